@@ -1,0 +1,48 @@
+# granshock: two commands set everything up on a fresh machine.
+#   make test   create .venv, install granshock with its test extra, run the tests
+#   make demo   create .venv, install, run the main job (a small pack, for now)
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-test
+
+.PHONY: test demo validate bench lint install clean clean-cache
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[test,lint]"
+	touch $@
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+validate: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
+
+demo: $(STAMP)
+	mkdir -p results/demo
+	$(BIN)/granshock pack configs/pack_disordered.yaml -o results/demo/packing.h5
+
+BENCH_STAMP := $(VENV)/.installed-bench
+$(BENCH_STAMP): benchmarks/requirements.txt | $(STAMP)
+	$(BIN)/python -m pip install --quiet -r benchmarks/requirements.txt
+	touch $@
+
+bench: $(BENCH_STAMP)
+	$(BIN)/python -m benchmarks.run
+
+lint: $(STAMP)
+	$(BIN)/ruff check granshock_cli tests benchmarks
+
+# Numba caches compiled kernels next to the sources; its cache key does not see
+# edits to inlined helpers in other files, so clear it after changing md/.
+clean-cache:
+	find granshock_cli -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
+	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -1,0 +1,3 @@
+from granshock_cli.cli import main
+
+main()

@@ -1,0 +1,248 @@
+"""Configs: pydantic models, YAML loading and ``--set`` overrides.
+
+Every key has a default except ``scene.kind``. Unknown keys are errors, and
+every error names its key path. YAML is read with the safe loader only.
+The key paths listed in DESIGN.md section 3 are a public contract.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from granshock_cli.errors import InputError
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=False)
+
+
+class Scene(Section):
+    kind: Literal["disordered", "hexagonal", "chain"] = Field(
+        description="disordered: jammed amorphous packing; hexagonal: monodisperse "
+        "triangular crystal; chain: grains on a line"
+    )
+    n_particles: int = Field(
+        1000, ge=2, le=20_000_000, description="number of grains (hexagonal: approximate)"
+    )
+    aspect_ratio: float = Field(
+        4.0, gt=0.0, le=1e4, description="box length / height Lx/Ly (ignored for chains)"
+    )
+    polydispersity: float | None = Field(
+        None,
+        ge=0.0,
+        lt=1.0,
+        description="radii uniform in [(1-p), (1+p)] x 1/2 [d]; default 0.2 for disordered, "
+        "0 (required) for hexagonal and chain",
+    )
+    seed: int = Field(0, ge=0, description="random seed of the packing")
+
+    @model_validator(mode="after")
+    def _polydispersity(self):
+        if self.polydispersity is None:
+            object.__setattr__(self, "polydispersity", 0.2 if self.kind == "disordered" else 0.0)
+        elif self.kind != "disordered" and self.polydispersity != 0.0:
+            raise ValueError(f"polydispersity: must be 0 for a {self.kind} scene")
+        return self
+
+
+class Target(Section):
+    delta0: float | None = Field(
+        None,
+        ge=0.0,
+        le=0.2,
+        description="target mean overlap over grain-grain contacts [d] (default 1e-3 "
+        "when pressure is not given)",
+    )
+    pressure: float | None = Field(None, gt=0.0, le=1.0, description="target pressure [E*]")
+
+    @model_validator(mode="after")
+    def _one_target(self):
+        if self.delta0 is not None and self.pressure is not None:
+            raise ValueError("delta0: give delta0 or pressure, not both")
+        if self.delta0 is None and self.pressure is None:
+            object.__setattr__(self, "delta0", 1e-3)
+        return self
+
+
+class Contact(Section):
+    alpha: float = Field(2.5, ge=2.0, le=10.0, description="exponent: U = eps/alpha delta^alpha")
+    prefactor: Literal["hertz", "paper", "constant"] = Field(
+        "hertz",
+        description="hertz: 4/3 sqrt(R_ij); paper: 4/3 R_ij; constant: eps (E* = 1)",
+    )
+    eps: float = Field(1.0, gt=0.0, description="prefactor for prefactor: constant")
+    mass: Literal["disk", "sphere"] = Field(
+        "disk", description="mass from density 1: disk pi R^2 or sphere 4/3 pi R^3"
+    )
+
+
+class Neighbors(Section):
+    skin: float = Field(0.1, gt=0.0, le=2.0, description="Verlet list skin [d]")
+
+
+class Minimize(Section):
+    """Packing protocol: FIRE 2.0 with the box lengths as degrees of freedom."""
+
+    force_tol: float = Field(
+        1e-9,
+        gt=0.0,
+        lt=1.0,
+        description="converged when max |net force| <= force_tol x mean contact force "
+        "(raised to the float64 floor at tiny overlaps, with a warning)",
+    )
+    stress_tol: float = Field(
+        1e-4, gt=0.0, lt=0.1, description="box relaxation: |sigma_aa - P|/P at convergence"
+    )
+    target_tol: float = Field(
+        1e-3, gt=0.0, le=5e-3, description="relative tolerance on the delta0 or pressure target"
+    )
+    max_iter: int = Field(5_000_000, ge=1, description="FIRE iteration cap per minimisation")
+    max_rounds: int = Field(12, ge=1, le=100, description="pressure updates to hit delta0")
+    phi_initial: float = Field(
+        0.9, gt=0.3, lt=1.5, description="packing fraction of the random initial state"
+    )
+    dt_max: float = Field(
+        0.3, gt=0.0, le=2.0, description="FIRE dt_max in units of sqrt(m/k) at the target"
+    )
+    box: Literal["independent", "isotropic"] = Field(
+        "independent",
+        description="independent: Lx, Ly relax separately (isotropic stress, aspect ratio "
+        "drifts by ~delta0); isotropic: one scale factor (fixed aspect ratio)",
+    )
+
+
+class PackConfig(Section):
+    scene: Scene
+    target: Target = Field(default_factory=Target)
+    contact: Contact = Field(default_factory=Contact)
+    neighbors: Neighbors = Field(default_factory=Neighbors)
+    minimize: Minimize = Field(default_factory=Minimize)
+
+    @model_validator(mode="after")
+    def _scene_target(self):
+        if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
+            raise ValueError("target.delta0: must be > 0 for a disordered packing")
+        return self
+
+
+# ---------------------------------------------------------------------------
+# loading
+
+
+class _SafeLoader(yaml.SafeLoader):
+    """Safe loader; duplicate keys are an error rather than silently overwritten."""
+
+
+def _construct_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    out = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in out:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        out[key] = loader.construct_object(value_node, deep=deep)
+    return out
+
+
+_SafeLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    try:
+        return yaml.load(text, Loader=_SafeLoader)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{source}: not valid YAML (only plain data is accepted): {exc}") from exc
+
+
+def read_yaml(path: str | Path) -> dict:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: config file not found")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: cannot read config: {exc}") from exc
+    data = parse_yaml(text, str(p))
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise InputError(f"{p}: the config must be a mapping of sections")
+    return data
+
+
+def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
+    """Apply ``key.path=value`` overrides (value parsed as YAML) to a nested dict."""
+    data = json.loads(json.dumps(data))  # deep copy of plain data
+    for item in overrides or []:
+        if "=" not in item:
+            raise InputError(f"--set {item!r}: expected key.path=value")
+        path, raw = item.split("=", 1)
+        keys = [k.strip() for k in path.strip().split(".")]
+        if not all(keys):
+            raise InputError(f"--set {item!r}: empty key in {path!r}")
+        value = parse_yaml(raw, f"--set {path}")
+        node = data
+        for depth, key in enumerate(keys[:-1]):
+            nxt = node.setdefault(key, {})
+            if not isinstance(nxt, dict):
+                where = ".".join(keys[: depth + 1])
+                raise InputError(f"--set {path}: {where} is a value, not a section")
+            node = nxt
+        node[keys[-1]] = value
+    return data
+
+
+def format_validation_error(exc: ValidationError, source: str) -> str:
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"])
+        msg = err["msg"]
+        if err["type"] == "value_error":
+            # our validators say "key: message"; fold the key into the path
+            msg = msg.removeprefix("Value error, ")
+            key, sep, rest = msg.partition(": ")
+            if sep and all(part.isidentifier() for part in key.split(".")):
+                loc, msg = (f"{loc}.{key}" if loc else key), rest
+        loc = loc or "(top level)"
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        lines.append(f"{source}: {loc}: {msg}")
+    return "\n".join(lines)
+
+
+def validate(model: type[BaseModel], data: dict, source: str):
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(format_validation_error(exc, source)) from None
+
+
+def load(model: type[BaseModel], path: str | Path, overrides: list[str] | None = None):
+    """Read, override and validate a config file; raises :class:`InputError`."""
+    data = apply_overrides(read_yaml(path), overrides)
+    return validate(model, data, str(path))
+
+
+def resolved(cfg: BaseModel) -> dict:
+    """The fully resolved config as plain data (defaults filled in)."""
+    return cfg.model_dump(mode="json")
+
+
+def content_hash(data: Any) -> str:
+    """Stable hash of plain data: sha256 of canonical JSON, 16 hex digits."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def to_yaml(data: Any) -> str:
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
