@@ -1,0 +1,65 @@
+"""The one place where Numba compilation flags are set.
+
+Every kernel in :mod:`granshock_cli.md` is compiled through :func:`kernel`, which
+returns a serial and a parallel build of the same Python source. Both builds
+perform the same floating-point operations in the same order (reductions go
+through fixed-size chunks, see :data:`CHUNK`), so results do not depend on the
+number of threads; the serial build exists because a parallel region costs a
+few microseconds to enter, which dominates for small systems.
+
+``fastmath`` stays off: it would let LLVM reassociate sums and break both the
+thread-count independence and bit-identical restarts.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numba
+
+# Fixed reduction granularity (particles per chunk). Partial sums are formed per
+# chunk and then added in chunk order, so the total is independent of threads.
+CHUNK = 512
+
+_CACHE = os.environ.get("GRANSHOCK_NO_JIT_CACHE", "") == ""
+_FLAGS = {"cache": _CACHE, "fastmath": False, "nogil": True, "error_model": "numpy"}
+
+inline = numba.njit(inline="always", **_FLAGS)
+"""Decorator for small device functions inlined into the kernels."""
+
+serial = numba.njit(**_FLAGS)
+"""Decorator for helper kernels that are never parallel (e.g. list builds)."""
+
+
+# Below this many particles a parallel region costs more than it saves
+# (measured on 2 cores, see benchmarks/); the serial build is used instead.
+PARALLEL_MIN = int(os.environ.get("GRANSHOCK_PARALLEL_MIN", "4096"))
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A serial and a parallel build of one kernel with identical arithmetic."""
+
+    serial: Callable
+    parallel: Callable
+
+    def for_size(self, n: int) -> Callable:
+        """The build to use for ``n`` particles with the current thread count."""
+        if numba.get_num_threads() > 1 and n >= PARALLEL_MIN:
+            return self.parallel
+        return self.serial
+
+
+def kernel(fn: Callable) -> Kernel:
+    """Compile ``fn`` (which may use ``numba.prange``) serially and in parallel."""
+    return Kernel(numba.njit(**_FLAGS)(fn), numba.njit(parallel=True, **_FLAGS)(fn))
+
+
+def set_threads(n: int | None) -> int:
+    """Set the Numba thread count (None: all cores Numba sees). Returns it."""
+    top = numba.config.NUMBA_NUM_THREADS
+    n = top if n is None else max(1, min(int(n), top))
+    numba.set_num_threads(n)
+    return n

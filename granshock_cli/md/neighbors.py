@@ -1,0 +1,246 @@
+"""Cell list and Verlet neighbour list with a skin.
+
+The list is a *half* list in CSR form: row ``i`` holds the ``j > i`` with
+``|x_i - x_j| < R_i + R_j + skin`` (minimum image in y), together with the pair
+prefactor eps_ij, so the force loop never recomputes it. A transposed index
+(for each ``j``, the slots ``k`` with ``index[k] == j``, in increasing ``k``)
+lets the force kernel gather the reaction forces without write conflicts,
+which is what makes forces independent of the thread count.
+
+Only rows ``i < n_rows`` are built: when particles are ordered by x and only a
+prefix is being integrated (the activation front of a shock run), the rest of
+the list is never needed.
+
+The list is valid while ``2 * max|x - x_ref| + |Ly - Ly_ref| < skin`` (a pair
+missing from the list was farther apart than R_i + R_j + skin at the build);
+:func:`needs_rebuild` is the check, the integrators evaluate it inline.
+Building counts first and fills second, so capacity is allocated exactly (with
+spare room for later builds) and a list is never truncated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from granshock_cli.md.contact import pair_prefactor
+from granshock_cli.md.jit import CHUNK, kernel, serial
+
+SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
+
+
+@dataclass
+class CellGrid:
+    """Uniform grid of cells of side >= the largest cutoff."""
+
+    x0: float
+    inv_wx: float
+    inv_wy: float
+    ncx: int
+    ncy: int
+    start: np.ndarray  # (ncx*ncy + 1,) int64
+    members: np.ndarray  # (N,) int64, particle indices sorted by cell, stable
+    cell_of: np.ndarray  # (N,) int64, the cell of each particle
+
+
+@dataclass
+class NeighborList:
+    """Half Verlet list; arrays are reused across rebuilds.
+
+    start ((n_rows+1,) int64): row offsets; ``index[start[i]:start[i+1]]`` = row i.
+    index ((capacity,) int64): neighbour j > i.
+    eps ((capacity,) float64): eps_ij for the slot.
+    tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index.
+    ref_pos ((N, 2) float64): positions at the last build [d].
+    ref_ly (float): the periodic length at the last build [d].
+    """
+
+    skin: float
+    n_rows: int
+    start: np.ndarray
+    index: np.ndarray
+    eps: np.ndarray
+    tr_start: np.ndarray
+    tr_slot: np.ndarray
+    ref_pos: np.ndarray
+    ref_ly: float = 0.0
+    n_builds: int = 0
+
+    @property
+    def n_pairs(self) -> int:
+        return int(self.start[self.n_rows])
+
+
+@serial
+def _bin_particles(pos, n, x0, inv_wx, inv_wy, ncx, ncy, cell_of, start, members):
+    ncell = ncx * ncy
+    for c in range(ncell + 1):
+        start[c] = 0
+    for i in range(n):
+        cx = int((pos[i, 0] - x0) * inv_wx)
+        cx = min(max(cx, 0), ncx - 1)
+        cy = int(pos[i, 1] * inv_wy)
+        cy = min(max(cy, 0), ncy - 1)
+        c = cx * ncy + cy
+        cell_of[i] = c
+        start[c + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    for i in range(n):  # increasing i: members of a cell stay in index order
+        c = cell_of[i]
+        members[fill[c]] = i
+        fill[c] += 1
+
+
+def _scan_rows(
+    pos, radius, n_rows, skin, ly, cell_of, cstart, members, ncx, ncy,
+    count_only, start, index, eps, pref_code, eps_const,
+):
+    half = 0.5 * ly
+    ny_scan = 3 if ncy >= 3 else 1
+    n_chunks = (n_rows + CHUNK - 1) // CHUNK
+    for ch in numba.prange(n_chunks):
+        for i in range(ch * CHUNK, min(n_rows, (ch + 1) * CHUNK)):
+            xi = pos[i, 0]
+            yi = pos[i, 1]
+            ri = radius[i]
+            c = cell_of[i]
+            cx = c // ncy
+            cy = c - cx * ncy
+            k = 0 if count_only else start[i]
+            for dcx in range(-1, 2):
+                ox = cx + dcx
+                if ox < 0 or ox >= ncx:
+                    continue
+                for dcy in range(ny_scan):
+                    oy = cy if ny_scan == 1 else (cy + dcy - 1) % ncy
+                    oc = ox * ncy + oy
+                    for m in range(cstart[oc], cstart[oc + 1]):
+                        j = members[m]
+                        if j <= i:
+                            continue
+                        dx = xi - pos[j, 0]
+                        dy = yi - pos[j, 1]
+                        if dy > half:
+                            dy -= ly
+                        elif dy < -half:
+                            dy += ly
+                        rc = ri + radius[j] + skin
+                        if dx * dx + dy * dy < rc * rc:
+                            if not count_only:
+                                index[k] = j
+                                eps[k] = pair_prefactor(ri, radius[j], pref_code, eps_const)
+                            k += 1
+            if count_only:
+                start[i + 1] = k
+
+
+_scan = kernel(_scan_rows)
+
+
+@serial
+def _transpose(n, n_rows, start, index, tr_start, tr_slot):
+    for j in range(n + 1):
+        tr_start[j] = 0
+    n_pairs = start[n_rows]
+    for k in range(n_pairs):
+        tr_start[index[k] + 1] += 1
+    for j in range(n):
+        tr_start[j + 1] += tr_start[j]
+    fill = tr_start[:-1].copy()
+    for k in range(n_pairs):  # increasing k keeps each column in slot order
+        j = index[k]
+        tr_slot[fill[j]] = k
+        fill[j] += 1
+
+
+def max_cutoff(radius: np.ndarray, skin: float) -> float:
+    return 2.0 * float(np.max(radius)) + skin
+
+
+def make_grid(pos: np.ndarray, radius: np.ndarray, skin: float, ly: float) -> CellGrid:
+    """Bin all particles into cells of side >= 2 R_max + skin."""
+    rc = max_cutoff(radius, skin)
+    if ly < 2.0 * rc:
+        raise ValueError(
+            f"periodic length Ly = {ly:.6g} is shorter than twice the contact cutoff "
+            f"{rc:.6g}: a pair would interact through two images"
+        )
+    n = len(radius)
+    x0 = float(pos[:, 0].min())
+    extent = max(float(pos[:, 0].max()) - x0, rc)
+    ncx = max(1, int(extent / rc))
+    ncy = int(ly / rc)
+    if ncy < 3:  # fewer than 3 cell rows would scan one cell twice
+        ncy = 1
+    start = np.empty(ncx * ncy + 1, dtype=np.int64)
+    members = np.empty(n, dtype=np.int64)
+    cell_of = np.empty(n, dtype=np.int64)
+    inv_wx = ncx / extent * (1.0 - 1e-12)
+    inv_wy = ncy / ly
+    _bin_particles(pos, n, x0, inv_wx, inv_wy, ncx, ncy, cell_of, start, members)
+    return CellGrid(x0, inv_wx, inv_wy, ncx, ncy, start, members, cell_of)
+
+
+def empty_list(n: int, skin: float) -> NeighborList:
+    cap = max(16, 4 * n)
+    return NeighborList(
+        skin=float(skin),
+        n_rows=0,
+        start=np.zeros(n + 1, dtype=np.int64),
+        index=np.empty(cap, dtype=np.int64),
+        eps=np.empty(cap, dtype=np.float64),
+        tr_start=np.zeros(n + 1, dtype=np.int64),
+        tr_slot=np.empty(cap, dtype=np.int64),
+        ref_pos=np.zeros((n, 2)),
+    )
+
+
+def build(
+    nl: NeighborList,
+    pos: np.ndarray,
+    radius: np.ndarray,
+    ly: float,
+    law,
+    n_rows: int | None = None,
+) -> NeighborList:
+    """(Re)build ``nl`` in place for rows ``[0, n_rows)`` (default: all).
+
+    ``pos`` y coordinates must lie in [0, Ly); callers wrap them first (the
+    integrators let them drift by less than the skin between builds).
+    """
+    n = len(radius)
+    n_rows = n if n_rows is None else int(n_rows)
+    grid = make_grid(pos, radius, nl.skin, ly)
+    args = (pos, radius, n_rows, nl.skin, ly, grid.cell_of, grid.start, grid.members,
+            grid.ncx, grid.ncy)
+    start = nl.start
+    start[0] = 0
+    scan = _scan.for_size(n_rows)
+    scan(*args, True, start, nl.index, nl.eps, law.prefactor_code, float(law.eps))
+    np.cumsum(start[1 : n_rows + 1], out=start[1 : n_rows + 1])
+    n_pairs = int(start[n_rows])
+    if n_pairs > len(nl.index):
+        cap = int(n_pairs * SPARE) + 16
+        nl.index = np.empty(cap, dtype=np.int64)
+        nl.eps = np.empty(cap, dtype=np.float64)
+        nl.tr_slot = np.empty(cap, dtype=np.int64)
+    scan(*args, False, start, nl.index, nl.eps, law.prefactor_code, float(law.eps))
+    start[n_rows + 1 :] = n_pairs
+    _transpose(n, n_rows, start, nl.index, nl.tr_start, nl.tr_slot)
+    nl.n_rows = n_rows
+    nl.ref_pos[:] = pos
+    nl.ref_ly = float(ly)
+    nl.n_builds += 1
+    return nl
+
+
+def needs_rebuild(nl: NeighborList, pos: np.ndarray, ly: float) -> bool:
+    """True when a pair could have come within contact unseen by the list."""
+    d = pos[: nl.n_rows] - nl.ref_pos[: nl.n_rows]
+    dmax = math.sqrt(float(np.max(np.einsum("ij,ij->i", d, d)))) if nl.n_rows else 0.0
+    return 2.0 * dmax + abs(ly - nl.ref_ly) >= nl.skin

@@ -1,0 +1,182 @@
+"""The dynamical state of a run and the one-call force evaluation.
+
+Parameters (:class:`Box`, :class:`~granshock_cli.md.contact.ContactLaw`) are
+frozen; the arrays of :class:`System` are mutated in place by the kernels,
+because copying (N, 2) arrays every step would cost more than the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from granshock_cli.md import neighbors
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.forces import (
+    A_DISS,
+    A_FSUM,
+    A_MAXDELTA,
+    A_NCONTACT,
+    A_WALL_HI,
+    A_WALL_LO,
+    A_WXX,
+    A_WYY,
+    compute_forces_kernel,
+    grain_observables,
+    n_chunks,
+    new_acc,
+)
+
+DEFAULT_SKIN = 0.1
+
+
+@dataclass(frozen=True)
+class Box:
+    """Walls at x = x_lo (piston) and x = x_hi; periodic in y with period ly [d]."""
+
+    x_lo: float
+    x_hi: float
+    ly: float
+
+    @property
+    def lx(self) -> float:
+        return self.x_hi - self.x_lo
+
+    @property
+    def area(self) -> float:
+        return self.lx * self.ly
+
+
+@dataclass(frozen=True)
+class ForceSummary:
+    """Totals of one force evaluation (see :meth:`System.compute_forces`)."""
+
+    wall_lo: float  # x force of the left wall on the grains [E* d^2]
+    wall_hi: float  # x force of the right wall on the grains
+    virial_xx: float  # contact virial sum (pairs + walls) [E* d^3]
+    virial_yy: float
+    n_contacts: int  # grain-grain plus grain-wall
+    force_sum: float  # sum of contact force magnitudes
+    dissipation: float  # dashpot power [E* d^3 / t]
+    max_overlap: float  # [d]
+
+
+@dataclass
+class System:
+    """Positions, velocities, forces and the neighbour list of N disks.
+
+    pos ((N, 2) float64): positions [d]; y kept in [0, ly) up to the skin.
+    vel ((N, 2) float64): velocities [d / t].
+    force ((N, 2) float64): force on each grain at ``pos`` [E* d^2].
+    radius ((N,) float64): radii [d]. mass ((N,) float64): masses [rho d^3].
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    box: Box
+    law: ContactLaw
+    skin: float = DEFAULT_SKIN
+    force: np.ndarray = field(default=None)
+    nl: neighbors.NeighborList = field(default=None)
+
+    def __post_init__(self):
+        n = len(self.radius)
+        self.pos = np.ascontiguousarray(self.pos, dtype=np.float64)
+        self.vel = np.ascontiguousarray(self.vel, dtype=np.float64)
+        self.radius = np.ascontiguousarray(self.radius, dtype=np.float64)
+        self.mass = np.ascontiguousarray(self.mass, dtype=np.float64)
+        if self.pos.shape != (n, 2) or self.vel.shape != (n, 2) or self.mass.shape != (n,):
+            raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+        if self.force is None:
+            self.force = np.zeros((n, 2))
+        self.inv_mass = 1.0 / self.mass
+        self.wall_eps = np.ascontiguousarray(self.law.wall_eps(self.radius))
+        self.acc = new_acc(n)
+        if self.nl is None:
+            self.nl = neighbors.empty_list(n, self.skin)
+        self.pair_force = np.zeros((len(self.nl.index), 2))
+
+    @property
+    def n(self) -> int:
+        return len(self.radius)
+
+    def wrap(self) -> None:
+        """Bring y into [0, ly): done only at list builds, so it is deterministic."""
+        y = self.pos[:, 1]
+        np.subtract(y, self.box.ly * np.floor(y / self.box.ly), out=y)
+
+    def rebuild(self, n_rows: int | None = None) -> None:
+        self.wrap()
+        neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows)
+        if len(self.pair_force) < len(self.nl.index):
+            self.pair_force = np.zeros((len(self.nl.index), 2))
+
+    def rebuild_from_reference(self) -> None:
+        """Rebuild the list exactly as it was last built (for bit-identical resume)."""
+        ref = self.nl.ref_pos.copy()
+        neighbors.build(self.nl, ref, self.radius, self.nl.ref_ly, self.law, self.nl.n_rows)
+        if len(self.pair_force) < len(self.nl.index):
+            self.pair_force = np.zeros((len(self.nl.index), 2))
+
+    def ensure_list(self, n_rows: int | None = None) -> None:
+        n_rows = self.n if n_rows is None else n_rows
+        if (
+            self.nl.n_builds == 0
+            or self.nl.n_rows < n_rows
+            or neighbors.needs_rebuild(self.nl, self.pos, self.box.ly)
+        ):
+            self.rebuild(n_rows)
+
+    def compute_forces(self, eta: float = 0.0, u_lo: float = 0.0, stats: bool = True,
+                       n_active: int | None = None) -> ForceSummary:
+        """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all)."""
+        n_active = self.n if n_active is None else int(n_active)
+        self.ensure_list(n_active)
+        nl = self.nl
+        compute_forces_kernel.for_size(n_active)(
+            self.pos, self.vel, self.radius, n_active, nl.start, nl.index, nl.eps,
+            nl.tr_start, nl.tr_slot, self.wall_eps, self.box.ly, self.box.x_lo,
+            self.box.x_hi, float(u_lo), self.law.alpha - 1.0, self.law.law, float(eta),
+            bool(stats), self.pair_force, self.force, self.acc,
+        )
+        return summarize(self.acc[: n_chunks(n_active)])
+
+    def grain_observables(self) -> tuple[np.ndarray, tuple]:
+        """Per-grain (N, 7) table and totals, see :func:`forces.grain_observables`."""
+        self.ensure_list()
+        out = np.empty((self.n, 7))
+        nl = self.nl
+        totals = grain_observables(
+            self.pos, self.radius, self.n, nl.start, nl.index, nl.eps, self.wall_eps,
+            self.box.ly, self.box.x_lo, self.box.x_hi, self.law.alpha, self.law.law, out,
+        )
+        return out, totals
+
+    def copy(self) -> System:
+        return replace(
+            self,
+            pos=self.pos.copy(),
+            vel=self.vel.copy(),
+            force=self.force.copy(),
+            nl=None,
+        )
+
+
+def summarize(acc: np.ndarray) -> ForceSummary:
+    """Add the per-chunk accumulators in chunk order."""
+    tot = np.zeros(acc.shape[1])
+    for row in acc:  # fixed order: the result must not depend on threads
+        tot += row
+    return ForceSummary(
+        wall_lo=float(tot[A_WALL_LO]),
+        wall_hi=float(tot[A_WALL_HI]),
+        virial_xx=float(tot[A_WXX]),
+        virial_yy=float(tot[A_WYY]),
+        n_contacts=round(tot[A_NCONTACT]),
+        force_sum=float(tot[A_FSUM]),
+        dissipation=float(tot[A_DISS]),
+        max_overlap=float(acc[:, A_MAXDELTA].max()),
+    )

@@ -1,0 +1,56 @@
+"""Shared fixtures: tiny seeded systems and one small jammed packing per session."""
+
+from __future__ import annotations
+
+import os
+
+# Two Numba threads must exist for the thread-independence tests, even on a
+# one-core runner; and the parallel builds must be exercised at test sizes.
+os.environ.setdefault("NUMBA_NUM_THREADS", "2")
+os.environ.setdefault("GRANSHOCK_PARALLEL_MIN", "64")
+
+import numpy as np
+import pytest
+
+from granshock_cli import config as cfgmod
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.jit import set_threads
+from granshock_cli.md.system import Box, System
+
+# One thread unless a test asks for more: on a shared 2-core machine a parallel
+# region waits at its barrier for whichever core another process holds.
+set_threads(1)
+
+
+def random_system(n=200, seed=0, law=None, lx=16.0, ly=12.0, skin=0.1, overlap_scale=1.0):
+    """Random (not force-balanced) disks in a walled, y-periodic box."""
+    rng = np.random.default_rng(seed)
+    radius = 0.5 * rng.uniform(0.8, 1.2, n) * overlap_scale
+    pos = np.column_stack([rng.uniform(0.2, lx - 0.2, n), rng.uniform(0.0, ly, n)])
+    vel = rng.normal(scale=1e-3, size=(n, 2))
+    law = law or ContactLaw()
+    return System(pos, vel, radius, np.pi * radius**2, Box(0.0, lx, ly), law, skin=skin)
+
+
+@pytest.fixture
+def make_system():
+    return random_system
+
+
+def pack_config(**overrides) -> cfgmod.PackConfig:
+    data = {"scene": {"kind": "disordered", "n_particles": 300, "seed": 3}}
+    for path, value in overrides.items():
+        node = data
+        keys = path.split("__")
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+    return cfgmod.validate(cfgmod.PackConfig, data, "test")
+
+
+@pytest.fixture(scope="session")
+def jammed():
+    """A jammed disordered packing, N = 300, delta0 = 1e-3 (built once)."""
+    from granshock_cli.scenes import build
+
+    return build(pack_config(target__delta0=1e-3))

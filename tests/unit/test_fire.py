@@ -1,0 +1,47 @@
+"""FIRE 2.0: reaches its tolerances, reports failure, relaxes the box to a pressure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granshock_cli.md.fire import FireParams, minimize
+from granshock_cli.scenes.disordered import time_unit
+from tests.conftest import random_system
+
+
+def test_fixed_box_reaches_force_tolerance():
+    s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+    unit = time_unit(s.law, 1e-2)
+    res = minimize(s, FireParams(force_tol=1e-10), unit)
+    assert res.converged
+    s.compute_forces()
+    fmax = np.abs(np.hypot(*s.force.T)).max()
+    assert fmax <= 1e-10 * res.mean_contact_force * (1 + 1e-9)
+    assert res.force_residual <= 1e-10
+    assert np.all(s.vel == 0.0)
+
+
+def test_not_converged_is_reported():
+    s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+    res = minimize(s, FireParams(force_tol=1e-12, max_iter=50), time_unit(s.law, 1e-2))
+    assert not res.converged
+    assert res.status == "max_iter"
+    assert res.iterations == 50
+
+
+@pytest.mark.parametrize("box_mode", ["independent", "isotropic"])
+def test_box_relaxation_hits_pressure(box_mode):
+    s = random_system(n=300, seed=4, lx=17.0, ly=14.0, overlap_scale=1.1)
+    lx0, ly0 = s.box.x_hi, s.box.ly
+    p_target = 2e-4
+    res = minimize(s, FireParams(force_tol=1e-9, pressure_tol=1e-5), time_unit(s.law, 5e-3),
+                   target_pressure=p_target, box_mode=box_mode)
+    assert res.converged
+    assert res.pressure == pytest.approx(p_target, rel=1e-5)
+    if box_mode == "independent":
+        assert res.sigma_xx == pytest.approx(p_target, rel=1e-5)
+        assert res.sigma_yy == pytest.approx(p_target, rel=1e-5)
+    else:  # one scale factor: the aspect ratio is kept
+        assert s.box.x_hi / s.box.ly == pytest.approx(lx0 / ly0, rel=1e-12)
+    assert s.box.x_lo == 0.0

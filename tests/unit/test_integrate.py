@@ -1,0 +1,62 @@
+"""Velocity Verlet: second-order energy error, restarts, moving walls."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granshock_cli.md.integrate import Diverged, Piston, VelocityVerlet
+
+
+def total_energy(s):
+    obs, _ = s.grain_observables()
+    return obs[:, 0].sum() + 0.5 * np.sum(s.mass[:, None] * s.vel**2)
+
+
+def nve_drift(packing, dt, t_end, seed=0):
+    s = packing.system()
+    rng = np.random.default_rng(seed)
+    s.vel[:] = rng.normal(scale=2e-4, size=s.vel.shape)
+    vv = VelocityVerlet(s, dt)
+    vv.prime()
+    e0 = total_energy(s)
+    errs = []
+    steps = round(t_end / dt)
+    for _ in range(10):
+        vv.run(steps // 10)
+        errs.append(abs(total_energy(s) - e0))
+    return max(errs) / e0
+
+
+def test_energy_error_is_second_order(jammed):
+    """Max |E - E0| over a run scales as dt^2 (velocity Verlet is 2nd order)."""
+    e1 = nve_drift(jammed, 0.04, 40.0)
+    e2 = nve_drift(jammed, 0.02, 40.0)
+    assert e1 < 1e-3
+    ratio = e1 / e2
+    # dt^2 predicts 4; allow for the O(dt^4) terms and sampling at 10 times
+    assert 3.0 < ratio < 5.0, ratio
+
+
+def test_split_runs_are_bit_identical(jammed):
+    """Running 300 steps at once or as 7 + 93 + 200 gives the same bits."""
+    out = []
+    for chunks in ([300], [7, 93, 200]):
+        s = jammed.system()
+        s.vel[:] = np.random.default_rng(1).normal(scale=1e-3, size=s.vel.shape)
+        vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 1e-3))
+        vv.prime()
+        for c in chunks:
+            vv.run(c)
+        out.append((s.pos.copy(), s.vel.copy(), vv.work, vv.step))
+    assert np.array_equal(out[0][0], out[1][0])
+    assert np.array_equal(out[0][1], out[1][1])
+    assert out[0][2:] == out[1][2:]
+
+
+def test_overlap_limit_raises(jammed):
+    s = jammed.system()
+    vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 0.5), delta_limit=0.05)
+    vv.prime()
+    with pytest.raises(Diverged, match="exceeded the limit"):
+        vv.run(2000)
