@@ -1,0 +1,40 @@
+"""The ``granshock`` command line (one thin module per command)."""
+
+from __future__ import annotations
+
+import typer
+
+from granshock_cli import __version__
+from granshock_cli.cli.pack import pack
+
+app = typer.Typer(
+    name="granshock",
+    help="Piston-compression shock experiments in jammed granular packings "
+    "(Gomez, Turner & Vitelli, PRE 86, 041302, 2012). Units: mean grain diameter d, "
+    "grain density 1, effective Young's modulus E* = 1.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool):
+    if value:
+        typer.echo(f"granshock {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """granshock: piston-driven shocks in jammed packings."""
+
+
+app.command("pack")(pack)
+
+
+def main() -> None:
+    app()

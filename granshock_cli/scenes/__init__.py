@@ -1,0 +1,19 @@
+"""Scene builders for ``granshock pack`` (DESIGN.md section 2)."""
+
+from __future__ import annotations
+
+from granshock_cli.config import PackConfig
+from granshock_cli.scenes.crystal import build_chain, build_hexagonal
+from granshock_cli.scenes.disordered import build as build_disordered
+from granshock_cli.scenes.packing import Packing
+
+BUILDERS = {"disordered": build_disordered, "hexagonal": build_hexagonal, "chain": build_chain}
+
+
+def build(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """Build the packing a pack config describes."""
+    packing = BUILDERS[cfg.scene.kind](cfg, log=log, progress=progress)
+    return packing
+
+
+__all__ = ["Packing", "build"]

@@ -1,0 +1,108 @@
+"""Ordered scenes built in closed form: the hexagonal crystal and the chain.
+
+Both are monodisperse (radius 1/2) with a uniform precompression delta0 >= 0
+(0: grains just touching, the sonic vacuum). The wall overlap is chosen so
+that the grains next to a wall are force-balanced: in the crystal a grain of
+the first column is pushed by two neighbours at +-30 degrees, so the wall
+force is sqrt(3) times a contact force; in the chain it equals it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from granshock_cli.config import PackConfig
+from granshock_cli.md.system import Box, System
+from granshock_cli.scenes.disordered import law_from
+from granshock_cli.scenes.packing import Packing, diagnose, masses
+
+RADIUS = 0.5
+CHAIN_PERIOD = 4.0  # [d]: far beyond the contact cutoff, so a chain never sees its image
+# At delta0 = 0 the spacing is 2R (1 + TOUCH_GAP): rounding in the lattice sums
+# would otherwise leave overlaps of ~1e-16 d that carry (negligible) force.
+TOUCH_GAP = 1e-13
+
+
+def _wall_overlap(law, delta0: float, balance: float) -> float:
+    """Wall overlap whose force is ``balance`` times the contact force at delta0."""
+    if delta0 == 0.0:
+        return 0.0
+    eps_pair = float(law.pair_eps(RADIUS, RADIUS))
+    eps_wall = float(law.wall_eps(np.array([RADIUS]))[0])
+    return (balance * eps_pair / eps_wall) ** (1.0 / (law.alpha - 1.0)) * delta0
+
+
+def crystal_overlap_from_pressure(law, pressure: float, hexagonal: bool) -> float:
+    """delta0 giving ``pressure``: P = sqrt(3) f / a (crystal, a = 1 - delta0) or f (chain)."""
+    eps = float(law.pair_eps(RADIUS, RADIUS))
+    delta = 0.0
+    for _ in range(100):  # fixed point: a depends weakly on delta
+        a = 2 * RADIUS - delta
+        f = pressure * a / math.sqrt(3.0) if hexagonal else pressure
+        new = (f / eps) ** (1.0 / (law.alpha - 1.0))
+        if abs(new - delta) <= 1e-15 * new:
+            break
+        delta = new
+    return new
+
+
+def spacing(delta0: float) -> float:
+    """Centre-to-centre distance of neighbours at overlap delta0 [d]."""
+    return 2 * RADIUS * (1.0 + TOUCH_GAP) if delta0 == 0.0 else 2 * RADIUS - delta0
+
+
+def _target_overlap(cfg: PackConfig, law, hexagonal: bool) -> float:
+    if cfg.target.pressure is not None:
+        return crystal_overlap_from_pressure(law, cfg.target.pressure, hexagonal)
+    return float(cfg.target.delta0)
+
+
+def build_hexagonal(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """Triangular crystal with close-packed columns parallel to the piston (along y)."""
+    t0 = time.perf_counter()
+    law = law_from(cfg)
+    delta0 = _target_overlap(cfg, law, True)
+    a = spacing(delta0)
+    n = cfg.scene.n_particles
+    ar = cfg.scene.aspect_ratio
+    ny = max(3, round(math.sqrt(n * math.sqrt(3.0) / (2.0 * ar))))
+    nx = max(2, round(n / ny))
+    dw = _wall_overlap(law, delta0, math.sqrt(3.0))
+    col = a * math.sqrt(3.0) / 2.0
+    x0 = RADIUS - dw
+    cols = np.arange(nx)
+    rows = np.arange(ny)
+    xs = np.repeat(x0 + cols * col, ny)
+    ys = ((rows[None, :] + 0.5 * (cols[:, None] % 2)) * a).ravel() % (ny * a)
+    pos = np.column_stack([xs, ys])
+    radius = np.full(nx * ny, RADIUS)
+    box = Box(0.0, x0 + (nx - 1) * col + RADIUS - dw, ny * a)
+    return _finish("hexagonal", cfg, pos, radius, box, law, t0, delta0, False)
+
+
+def build_chain(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """N equal grains on the line y = CHAIN_PERIOD / 2."""
+    t0 = time.perf_counter()
+    law = law_from(cfg)
+    delta0 = _target_overlap(cfg, law, False)
+    a = spacing(delta0)
+    n = cfg.scene.n_particles
+    dw = _wall_overlap(law, delta0, 1.0)
+    x0 = RADIUS - dw
+    pos = np.column_stack([x0 + a * np.arange(n), np.full(n, CHAIN_PERIOD / 2)])
+    radius = np.full(n, RADIUS)
+    box = Box(0.0, x0 + (n - 1) * a + RADIUS - dw, CHAIN_PERIOD)
+    return _finish("chain", cfg, pos, radius, box, law, t0, delta0, True)
+
+
+def _finish(kind, cfg, pos, radius, box, law, t0, delta0, one_d) -> Packing:
+    system = System(pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), box, law,
+                    skin=cfg.neighbors.skin)
+    diag = diagnose(system, one_dimensional=one_d)
+    diag["delta0_lattice"] = float(delta0)
+    diag["wall_seconds"] = time.perf_counter() - t0
+    return Packing(kind, system.pos, system.radius, system.mass, box, law, cfg.neighbors.skin,
+                   diag)

@@ -1,0 +1,188 @@
+"""Jammed amorphous packings at a target mean overlap or pressure.
+
+Protocol (walls in x, periodic in y, the geometry of the shock runs):
+
+1. radii uniform in [(1-p), (1+p)]/2, random positions at packing fraction
+   ``minimize.phi_initial`` (over-compressed: every grain starts in contact);
+2. FIRE 2.0 on the enthalpy U + P Lx Ly with the box lengths as degrees of
+   freedom (:mod:`granshock_cli.md.fire`), first loosely at pressures a
+   decade apart from 1e-3 down to the target (near jamming the box mode is
+   soft, and relaxing in stages is much faster than one long descent), then
+   to ``minimize.force_tol`` at the target;
+3. a target overlap is reached by updating the pressure, P <- P (delta0 /
+   delta)^(alpha - 1) (the Hertzian scaling), and re-minimising;
+4. grains are sorted by x, so grain 0 is next to the piston and a shock run
+   can integrate a prefix of the arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from granshock_cli.config import PackConfig
+from granshock_cli.errors import RunFailure
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.fire import FireParams, minimize
+from granshock_cli.md.system import Box, System
+from granshock_cli.scenes.packing import (
+    Packing,
+    contact_pairs,
+    diagnose,
+    find_rattlers,
+    float64_residual_floor,
+    masses,
+)
+
+# Empirical P ~ C eps delta^(alpha-1) for 2D jammed disks (C ~ Z phi / (4 pi <R^2>));
+# only a starting guess, refined by the overlap loop.
+PRESSURE_PER_OVERLAP = 1.05
+LOOSE_TOL = 1e-5  # force tolerance of the intermediate stages
+STAGE_START = 1e-3  # highest stage pressure [E*]
+
+
+def law_from(cfg: PackConfig) -> ContactLaw:
+    return ContactLaw(cfg.contact.alpha, cfg.contact.prefactor, cfg.contact.eps)
+
+
+def typical_eps(law: ContactLaw) -> float:
+    return float(law.pair_eps(0.5, 0.5))
+
+
+def pressure_guess(law: ContactLaw, delta0: float) -> float:
+    return PRESSURE_PER_OVERLAP * typical_eps(law) * delta0 ** (law.alpha - 1.0)
+
+
+def overlap_guess(law: ContactLaw, pressure: float) -> float:
+    return (pressure / (PRESSURE_PER_OVERLAP * typical_eps(law))) ** (1.0 / (law.alpha - 1.0))
+
+
+def time_unit(law: ContactLaw, delta: float) -> float:
+    """sqrt(m/k) for unit masses and the contact stiffness k at overlap delta."""
+    k = (law.alpha - 1.0) * typical_eps(law) * delta ** (law.alpha - 2.0)
+    return 1.0 / math.sqrt(k)
+
+
+def mean_network_overlap(system: System) -> float:
+    system.compute_forces(stats=False)
+    i, j, delta, _ = contact_pairs(system)
+    table, _ = system.grain_observables()
+    rattler = find_rattlers(system.n, i, j, table[:, 5].astype(np.int64))
+    keep = ~(rattler[i] | rattler[j])
+    return float(delta[keep].mean()) if keep.any() else 0.0
+
+
+def initial_state(cfg: PackConfig) -> System:
+    sc = cfg.scene
+    rng = np.random.default_rng(sc.seed)
+    radius = 0.5 * rng.uniform(1.0 - sc.polydispersity, 1.0 + sc.polydispersity, sc.n_particles)
+    area = np.pi * np.sum(radius**2) / cfg.minimize.phi_initial
+    lx = math.sqrt(area * sc.aspect_ratio)
+    ly = area / lx
+    n = sc.n_particles
+    pos = np.column_stack([rng.uniform(0.0, lx, n), rng.uniform(0.0, ly, n)])
+    return System(
+        pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), Box(0.0, lx, ly),
+        law_from(cfg), skin=cfg.neighbors.skin,
+    )
+
+
+def build(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """Build the packing of ``cfg`` (scene.kind == 'disordered').
+
+    ``log(msg)`` receives human-readable notes; ``progress(stage, it, result)``
+    FIRE progress. Raises :class:`RunFailure` if a minimisation does not converge.
+    """
+    log = log or (lambda msg: None)
+    t0 = time.perf_counter()
+    mz = cfg.minimize
+    system = initial_state(cfg)
+    law = system.law
+    by_pressure = cfg.target.pressure is not None
+    p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
+    delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
+    params = FireParams(
+        force_tol=mz.force_tol, pressure_tol=mz.stress_tol, max_iter=mz.max_iter, dt_max=mz.dt_max
+    )
+    total_iter = 0
+
+    def relax(pressure: float, force_tol: float, stage: str):
+        nonlocal total_iter
+        d = overlap_guess(law, pressure)
+        prm = FireParams(**{**params.__dict__, "force_tol": force_tol})
+        res = minimize(
+            system, prm, time_unit(law, d), pressure, box_mode=mz.box,
+            progress=(lambda it, r: progress(stage, it, r)) if progress else None,
+        )
+        total_iter += res.iterations
+        if not res.converged:
+            raise RunFailure(
+                f"FIRE did not converge ({res.status}) at stage '{stage}' after "
+                f"{res.iterations} iterations: force residual {res.force_residual:.3g} "
+                f"(tolerance {force_tol:.3g}), pressure {res.pressure:.6g} "
+                f"(target {pressure:.6g})",
+                hint="raise minimize.max_iter, loosen minimize.force_tol, or lower "
+                "minimize.dt_max (FIRE steps larger than the contact time scale stall)",
+            )
+        return res
+
+    floor = float64_residual_floor(system, delta_est)
+    force_tol = mz.force_tol
+    if force_tol < 2.0 * floor:
+        force_tol = 2.0 * floor
+        log(
+            f"force_tol {mz.force_tol:.3g} is below what float64 positions resolve at "
+            f"delta0 ~ {delta_est:.3g} in a box of {system.box.x_hi:.4g} d; using "
+            f"{force_tol:.3g} (2x the estimated floor)"
+        )
+    loose = max(LOOSE_TOL, force_tol)
+
+    # Stages a decade apart, from STAGE_START down to the target.
+    stages = []
+    p = p_target
+    while p * 10.0 <= STAGE_START * 1.0001:
+        p *= 10.0
+        stages.append(p)
+    for p in reversed(stages):
+        relax(p, loose, f"P = {p:.3g}")
+        log(f"stage P = {p:.3g}: {total_iter} FIRE iterations so far")
+
+    if by_pressure:
+        relax(p_target, force_tol, "target")
+    else:
+        target = cfg.target.delta0
+        tight = False
+        for rounds in range(mz.max_rounds):
+            relax(p_target, force_tol if tight else loose, f"delta round {rounds + 1}")
+            delta = mean_network_overlap(system)
+            err = delta / target - 1.0
+            log(f"round {rounds + 1}: P = {p_target:.6g} gives delta0 = {delta:.6g} ({err:+.2e})")
+            if tight and abs(err) <= 0.5 * mz.target_tol:
+                break
+            if not tight and abs(err) <= 0.25 * mz.target_tol:
+                tight = True  # close enough: polish at the same pressure
+                continue
+            p_target *= (target / delta) ** (law.alpha - 1.0)
+        else:
+            raise RunFailure(
+                f"mean overlap {delta:.6g} still {err:+.2e} off the target {target:.6g} "
+                f"after {mz.max_rounds} pressure updates",
+                hint="raise minimize.max_rounds or minimize.target_tol",
+            )
+
+    order = np.argsort(system.pos[:, 0], kind="stable")
+    packed = System(
+        system.pos[order], np.zeros_like(system.pos), system.radius[order], system.mass[order],
+        system.box, law, skin=cfg.neighbors.skin,
+    )
+    diag = diagnose(packed)
+    diag.update(
+        fire_iterations=total_iter,
+        force_tol_effective=force_tol,
+        target_pressure=float(p_target),
+        wall_seconds=time.perf_counter() - t0,
+    )
+    return Packing("disordered", packed.pos, packed.radius, packed.mass, packed.box, law,
+                   cfg.neighbors.skin, diag)

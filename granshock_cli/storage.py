@@ -1,0 +1,180 @@
+"""HDF5 files (the only module that imports h5py).
+
+Layout (DESIGN.md section 5): particle data follow H5MD 1.1 under
+``particles/all`` (box with ``edges`` and boundary ["none", "periodic"],
+``position`` and ``velocity`` as time-dependent elements, ``radius``,
+``mass`` and ``id`` as time-independent datasets), so OVITO, MDAnalysis or a
+few lines of h5py read them. granshock's own data live in ``parameters``
+(the resolved config as YAML, its hash, provenance) and ``observables``
+(scalar datasets with a ``unit`` attribute). Files are written under a
+temporary name and renamed once complete; the root attribute ``complete``
+marks a finished file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from granshock_cli import __version__
+from granshock_cli.errors import InputError
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.system import Box
+from granshock_cli.scenes.packing import Packing
+
+FORMAT_VERSION = 1
+
+# Units of the pack summary keys (d: mean diameter, E*: effective modulus).
+UNITS = {
+    "delta0": "d", "pressure": "E*", "sigma_xx": "E*", "sigma_yy": "E*", "sigma_xy": "E*",
+    "wall_pressure_left": "E*", "wall_pressure_right": "E*", "overlap_std": "d",
+    "overlap_min": "d", "overlap_max": "d", "mean_contact_force": "E* d^2",
+    "max_net_force": "E* d^2", "lx": "d", "ly": "d", "max_overlap_any": "d",
+    "wall_seconds": "s", "target_pressure": "E*", "delta0_lattice": "d",
+}
+
+
+@contextlib.contextmanager
+def atomic_h5(path: str | Path):
+    """Open a new HDF5 file for writing at a temporary name; rename on success.
+
+    On any exception (KeyboardInterrupt included) the temporary file is
+    removed, so a failed command leaves nothing at ``path``.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory, not an output file")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{path}: the directory {parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            yield f
+            f.attrs["complete"] = True
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _write_h5md_header(f: h5py.File) -> None:
+    h5md = f.create_group("h5md")
+    h5md.attrs["version"] = np.array([1, 1], dtype=np.int32)
+    h5md.create_group("author").attrs["name"] = "granshock"
+    creator = h5md.create_group("creator")
+    creator.attrs["name"] = "granshock"
+    creator.attrs["version"] = __version__
+
+
+def write_particles(f: h5py.File, pos, vel, radius, mass, box: Box, step=0, time=0.0) -> None:
+    """H5MD particle group ``particles/all`` with a single frame."""
+    grp = f.create_group("particles/all")
+    b = grp.create_group("box")
+    b.attrs["dimension"] = np.int32(2)
+    b.attrs["boundary"] = np.array([b"none", b"periodic"], dtype="S8")
+    edges = b.create_dataset("edges", data=np.array([box.x_hi - box.x_lo, box.ly]))
+    edges.attrs["unit"] = "d"
+    for name, data, unit in (("position", pos, "d"), ("velocity", vel, "d/t")):
+        g = grp.create_group(name)
+        g.create_dataset("step", data=np.array([step], dtype=np.int64))
+        g.create_dataset("time", data=np.array([time]))
+        v = g.create_dataset("value", data=np.asarray(data)[None, :, :])
+        v.attrs["unit"] = unit
+    grp.create_dataset("radius", data=radius).attrs["unit"] = "d"
+    grp.create_dataset("mass", data=mass).attrs["unit"] = "rho d^3"
+    grp.create_dataset("id", data=np.arange(len(radius), dtype=np.int64))
+
+
+def write_parameters(f: h5py.File, config: dict, config_yaml: str, config_hash: str,
+                     provenance: dict, law: ContactLaw, extra: dict) -> None:
+    p = f.create_group("parameters")
+    p.attrs["config"] = config_yaml
+    p.attrs["config_json"] = json.dumps(config, sort_keys=True)
+    p.attrs["config_hash"] = config_hash
+    p.attrs["contact_law"] = law.describe()
+    p.attrs["alpha"] = law.alpha
+    p.attrs["prefactor"] = law.prefactor
+    p.attrs["eps"] = law.eps
+    for key, val in {**provenance, **extra}.items():
+        p.attrs[key] = val
+
+
+def write_scalars(group: h5py.Group, values: dict) -> None:
+    for key, val in values.items():
+        if val is None:
+            continue
+        ds = group.create_dataset(key, data=val)
+        if key in UNITS:
+            ds.attrs["unit"] = UNITS[key]
+
+
+def write_packing(path, packing: Packing, config_yaml: str, config_hash: str,
+                  provenance: dict) -> None:
+    with atomic_h5(path) as f:
+        f.attrs["granshock_file"] = "packing"
+        f.attrs["format_version"] = FORMAT_VERSION
+        _write_h5md_header(f)
+        write_particles(f, packing.pos, np.zeros_like(packing.pos), packing.radius, packing.mass,
+                        packing.box)
+        write_parameters(
+            f, packing.config, config_yaml, config_hash, provenance, packing.law,
+            {
+                "scene_kind": packing.kind,
+                "skin": packing.skin,
+                "seed": int(packing.config.get("scene", {}).get("seed", 0)),
+                "x_lo": packing.box.x_lo,
+                "x_hi": packing.box.x_hi,
+                "ly": packing.box.ly,
+                "mass_model": packing.config.get("contact", {}).get("mass", "disk"),
+            },
+        )
+        write_scalars(f.create_group("observables/pack"), packing.diagnostics)
+
+
+def _open(path) -> h5py.File:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: file not found")
+    try:
+        return h5py.File(p, "r")
+    except OSError as exc:
+        raise InputError(f"{p}: not a readable HDF5 file ({exc})") from None
+
+
+def read_packing(path) -> Packing:
+    """Read a packing file; :class:`InputError` naming the file if it is not one."""
+    with _open(path) as f:
+        kind = f.attrs.get("granshock_file")
+        if kind != "packing":
+            raise InputError(f"{path}: not a granshock packing file (granshock_file = {kind!r})")
+        if not f.attrs.get("complete", False):
+            raise InputError(f"{path}: incomplete packing file (the run that wrote it failed)")
+        try:
+            grp = f["particles/all"]
+            pos = grp["position/value"][-1]
+            radius = grp["radius"][()]
+            mass = grp["mass"][()]
+            par = f["parameters"].attrs
+            law = ContactLaw(float(par["alpha"]), str(par["prefactor"]), float(par["eps"]))
+            box = Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"]))
+            config = json.loads(par["config_json"])
+            diag = {k: v[()].item() for k, v in f["observables/pack"].items()}
+            packing = Packing(
+                str(par["scene_kind"]), pos, radius, mass, box, law, float(par["skin"]), diag,
+                config, str(par["config_hash"]),
+            )
+        except (KeyError, ValueError, TypeError) as exc:
+            raise InputError(f"{path}: corrupt packing file ({exc})") from None
+    n = len(radius)
+    if pos.shape != (n, 2) or mass.shape != (n,):
+        raise InputError(f"{path}: corrupt packing file (inconsistent particle arrays)")
+    return packing
