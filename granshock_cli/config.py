@@ -131,6 +131,139 @@ class PackConfig(Section):
         return self
 
 
+PACK_SECTIONS = ("scene", "target", "contact", "neighbors", "minimize")
+
+
+class Piston(Section):
+    speed: float | None = Field(
+        None, gt=0.0, le=1.0, description="piston speed u_P [d/t] (default 1e-3)"
+    )
+    speed_ratio: float | None = Field(
+        None,
+        gt=0.0,
+        le=1e8,
+        description="u_P in units of the theory's crossover speed u_P* at the packing's "
+        "delta0 (instead of speed)",
+    )
+
+    @model_validator(mode="after")
+    def _one_speed(self):
+        if self.speed is not None and self.speed_ratio is not None:
+            raise ValueError("speed: give speed or speed_ratio, not both")
+        if self.speed is None and self.speed_ratio is None:
+            object.__setattr__(self, "speed", 1e-3)
+        return self
+
+
+class Dissipation(Section):
+    eta: float = Field(
+        0.0, ge=0.0, description="normal dashpot on overlapping contacts [mass/t]; 0: none"
+    )
+
+
+class Integration(Section):
+    dt: float | Literal["auto"] = Field(
+        "auto", description="time step [t]; auto: dt_factor x the contact time at the "
+        "stiffest contact the run will see"
+    )
+    duration: float | Literal["auto"] = Field(
+        "auto", description="simulated time [t]; auto: until the front is within "
+        "front_margin of the far wall (or max_duration)"
+    )
+    dt_factor: float = Field(
+        0.02, gt=0.0, le=0.5, description="dt = dt_factor sqrt(m_red / k_max) for dt: auto"
+    )
+    overlap_factor: float = Field(
+        2.0, ge=1.0, le=10.0, description="stiffest overlap = overlap_factor x max(shocked "
+        "overlap of the 1D theory, largest overlap of the packing)"
+    )
+    max_overlap: float = Field(
+        0.1, gt=0.0, le=0.5, description="refuse pistons whose predicted shocked overlap "
+        "exceeds this [d]: Hertz contacts assume overlaps small against the radius"
+    )
+    front_margin: float = Field(
+        0.15, gt=0.0, lt=1.0, description="duration auto: stop when the front is this "
+        "fraction of the box length from the far wall"
+    )
+    max_duration: float | None = Field(
+        None, gt=0.0, description="cap on the simulated time [t] (default: 3 x the time "
+        "the 1D theory's shock needs to cross the box)"
+    )
+
+
+class Record(Section):
+    every: int | Literal["auto"] = Field(
+        "auto", description="steps between records; auto: about n_records over the run"
+    )
+    n_records: int = Field(200, ge=10, le=100_000, description="records per run for every: auto")
+    bin_width: float = Field(1.0, gt=0.0, description="width of the x bins of profiles [d]")
+    strips: int | Literal["auto"] = Field(
+        "auto", description="y strips for the front roughness; auto: strips ~5 d high"
+    )
+    trajectory: bool = Field(False, description="store particle positions and velocities")
+    trajectory_every: int = Field(10, ge=1, description="records between trajectory frames")
+
+
+class Activation(Section):
+    enabled: bool = Field(
+        True, description="integrate only grains a disturbance may have reached"
+    )
+    margin: float = Field(
+        10.0, ge=0.0, description="distance kept between the farthest disturbed grain and "
+        "the activation boundary [d], on top of what the fastest signal covers between checks"
+    )
+    velocity_threshold: float = Field(
+        1e-9, gt=0.0, lt=1.0, description="a grain is disturbed when |v| > this x u_P"
+    )
+
+
+class Checkpoint(Section):
+    every: float = Field(
+        300.0, ge=0.0, description="wall-clock seconds between checkpoints; 0: none"
+    )
+
+
+SHOCK_SECTIONS = ("piston", "dissipation", "integration", "record", "activation", "checkpoint")
+
+
+class ShockConfig(Section):
+    packing: str | None = Field(
+        None, description="packing file (HDF5) to shock; otherwise scene/target/contact "
+        "describe the packing, which is built and cached"
+    )
+    scene: Scene | None = None
+    target: Target | None = None
+    contact: Contact | None = None
+    neighbors: Neighbors = Field(default_factory=Neighbors)
+    minimize: Minimize = Field(default_factory=Minimize)
+    piston: Piston = Field(default_factory=Piston)
+    dissipation: Dissipation = Field(default_factory=Dissipation)
+    integration: Integration = Field(default_factory=Integration)
+    record: Record = Field(default_factory=Record)
+    activation: Activation = Field(default_factory=Activation)
+    checkpoint: Checkpoint = Field(default_factory=Checkpoint)
+
+    @model_validator(mode="after")
+    def _packing_source(self):
+        if self.packing is None and self.scene is None:
+            raise ValueError("scene: give a packing file (packing: PATH) or a scene section")
+        if self.packing is None:
+            if self.target is None:
+                object.__setattr__(self, "target", Target())
+            if self.contact is None:
+                object.__setattr__(self, "contact", Contact())
+            if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
+                raise ValueError("target.delta0: must be > 0 for a disordered packing")
+        return self
+
+    def pack_config(self) -> PackConfig:
+        """The pack part (only when the packing is built from scene/target/contact)."""
+        return PackConfig(
+            scene=self.scene, target=self.target, contact=self.contact,
+            neighbors=self.neighbors, minimize=self.minimize,
+        )
+
+
 # ---------------------------------------------------------------------------
 # loading
 

@@ -17,6 +17,7 @@ import contextlib
 import json
 import os
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
@@ -178,3 +179,176 @@ def read_packing(path) -> Packing:
     if pos.shape != (n, 2) or mass.shape != (n,):
         raise InputError(f"{path}: corrupt packing file (inconsistent particle arrays)")
     return packing
+
+
+# ---------------------------------------------------------------------------
+# shock runs and checkpoints
+
+
+def write_state(path, arrays: dict, attrs: dict) -> None:
+    """A flat bag of arrays and attributes (checkpoints), written atomically."""
+    with atomic_h5(path) as f:
+        f.attrs["granshock_file"] = "checkpoint"
+        for key, val in attrs.items():
+            f.attrs[key] = val
+        for key, val in arrays.items():
+            f.create_dataset(key, data=val)
+
+
+def read_state(path) -> tuple[dict, dict]:
+    with _open(path) as f:
+        if f.attrs.get("granshock_file") != "checkpoint" or not f.attrs.get("complete", False):
+            raise InputError(f"{path}: not a complete granshock checkpoint")
+        arrays = {}
+
+        def grab(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                arrays[name] = obj[()]
+
+        f.visititems(grab)
+        return arrays, dict(f.attrs)
+
+
+def _observable(group: h5py.Group, name: str, steps, times, value, unit: str) -> None:
+    g = group.create_group(name)
+    g.create_dataset("step", data=np.asarray(steps, dtype=np.int64))
+    g.create_dataset("time", data=np.asarray(times, dtype=np.float64))
+    v = g.create_dataset("value", data=value, compression="gzip" if np.ndim(value) > 1 else None)
+    v.attrs["unit"] = unit
+
+
+def write_run(path, *, packing: Packing, records: dict, series_units: dict, profile_units: dict,
+              edges, frames: dict | None, config: dict, config_yaml: str, config_hash: str,
+              provenance: dict, plan_attrs: dict, summary: dict, packing_source: str,
+              final_pos, final_vel) -> None:
+    """The run file: H5MD particles (initial, trajectory and final frames), the
+    time series and profiles as H5MD observables, the plan, the summary."""
+    steps = records["series/step"]
+    times = records["series/time"]
+    with atomic_h5(path) as f:
+        f.attrs["granshock_file"] = "run"
+        f.attrs["format_version"] = FORMAT_VERSION
+        _write_h5md_header(f)
+        grp = f.create_group("particles/all")
+        b = grp.create_group("box")
+        b.attrs["dimension"] = np.int32(2)
+        b.attrs["boundary"] = np.array([b"none", b"periodic"], dtype="S8")
+        b.create_dataset("edges", data=np.array([packing.box.lx, packing.box.ly])).attrs[
+            "unit"] = "d"
+        fsteps = [0]
+        ftimes = [0.0]
+        fpos = [packing.pos]
+        fvel = [np.zeros_like(packing.pos)]
+        if frames:
+            for i in range(len(frames["frames/step"])):
+                if frames["frames/step"][i] == 0:
+                    continue
+                fsteps.append(int(frames["frames/step"][i]))
+                ftimes.append(float(frames["frames/time"][i]))
+                fpos.append(frames["frames/position"][i])
+                fvel.append(frames["frames/velocity"][i])
+        if fsteps[-1] != int(steps[-1]):
+            fsteps.append(int(steps[-1]))
+            ftimes.append(float(times[-1]))
+            fpos.append(final_pos)
+            fvel.append(final_vel)
+        for name, data, unit in (("position", fpos, "d"), ("velocity", fvel, "d/t")):
+            g = grp.create_group(name)
+            g.create_dataset("step", data=np.array(fsteps, dtype=np.int64))
+            g.create_dataset("time", data=np.array(ftimes))
+            g.create_dataset("value", data=np.stack(data), compression="gzip").attrs["unit"] = unit
+        grp.create_dataset("radius", data=packing.radius).attrs["unit"] = "d"
+        grp.create_dataset("mass", data=packing.mass).attrs["unit"] = "rho d^3"
+        grp.create_dataset("id", data=np.arange(packing.n, dtype=np.int64))
+
+        write_parameters(f, config, config_yaml, config_hash, provenance, packing.law, {
+            "scene_kind": packing.kind, "packing_source": packing_source,
+            "packing_config_hash": packing.config_hash,
+            "packing_config_json": json.dumps(packing.config, sort_keys=True),
+            "packing_diagnostics_json": json.dumps(packing.diagnostics, sort_keys=True),
+            "x_lo": packing.box.x_lo, "x_hi": packing.box.x_hi, "ly": packing.box.ly,
+            "skin": packing.skin,
+        })
+        plan = f["parameters"].create_group("plan")
+        for key, val in plan_attrs.items():
+            plan.attrs[key] = val
+
+        obs = f.create_group("observables")
+        for key, unit in series_units.items():
+            if key in ("step", "time"):
+                continue
+            _observable(obs, key, steps, times, records[f"series/{key}"], unit)
+        prof = obs.create_group("profiles")
+        prof.create_dataset("bin_edges", data=edges).attrs["unit"] = "d"
+        for key, unit in profile_units.items():
+            _observable(prof, key, steps, times, records[f"profiles/{key}"], unit)
+        _observable(obs, "front_strips", steps, times, records["strips"], "d")
+        summ = obs.create_group("summary")
+        write_scalars(summ, {k: v for k, v in summary.items() if isinstance(v, (int, float))})
+        f.attrs["summary_json"] = json.dumps(summary, sort_keys=True)
+
+
+@dataclass
+class RunData:
+    """A run file read back: enough for analysis and figures."""
+
+    path: str
+    config: dict
+    summary: dict
+    plan: dict
+    series: dict[str, np.ndarray]
+    profiles: dict[str, np.ndarray]
+    edges: np.ndarray
+    strips: np.ndarray
+    packing_diagnostics: dict
+    frames_step: np.ndarray
+    frames_time: np.ndarray
+    positions: h5py.Dataset | np.ndarray | None = None
+    radius: np.ndarray | None = None
+    box: Box | None = None
+    scene_kind: str = ""
+    analysis: dict | None = None
+
+
+def read_run(path, frames: bool = False) -> RunData:
+    """Read a finished run file; :class:`InputError` naming the file otherwise."""
+    with _open(path) as f:
+        kind = f.attrs.get("granshock_file")
+        if kind != "run":
+            raise InputError(f"{path}: not a granshock run file (granshock_file = {kind!r})")
+        if not f.attrs.get("complete", False):
+            raise InputError(f"{path}: incomplete run file (the run that wrote it failed)")
+        try:
+            par = f["parameters"].attrs
+            obs = f["observables"]
+            series = {"step": obs["front/step"][()], "time": obs["front/time"][()]}
+            for key in obs:
+                if key in ("profiles", "summary", "front_strips", "analysis"):
+                    continue
+                series[key] = obs[key]["value"][()]
+            prof = obs["profiles"]
+            profs = {k: prof[k]["value"][()] for k in prof if k != "bin_edges"}
+            grp = f["particles/all"]
+            data = RunData(
+                path=str(path),
+                config=json.loads(par["config_json"]),
+                summary=json.loads(f.attrs["summary_json"]),
+                plan=dict(f["parameters/plan"].attrs),
+                series=series,
+                profiles=profs,
+                edges=prof["bin_edges"][()],
+                strips=obs["front_strips/value"][()],
+                packing_diagnostics=json.loads(par["packing_diagnostics_json"]),
+                frames_step=grp["position/step"][()],
+                frames_time=grp["position/time"][()],
+                radius=grp["radius"][()],
+                box=Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"])),
+                scene_kind=str(par["scene_kind"]),
+            )
+            if frames:
+                data.positions = grp["position/value"][()]
+            if "analysis_json" in f.attrs:
+                data.analysis = json.loads(f.attrs["analysis_json"])
+        except (KeyError, ValueError, TypeError, OSError) as exc:
+            raise InputError(f"{path}: corrupt run file ({exc})") from None
+    return data

@@ -22,6 +22,13 @@ from granshock_cli.md.system import Box, System
 set_threads(1)
 
 
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """Commands set the thread count for the process; put it back after each test."""
+    yield
+    set_threads(1)
+
+
 def random_system(n=200, seed=0, law=None, lx=16.0, ly=12.0, skin=0.1, overlap_scale=1.0):
     """Random (not force-balanced) disks in a walled, y-periodic box."""
     rng = np.random.default_rng(seed)

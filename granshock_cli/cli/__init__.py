@@ -6,6 +6,7 @@ import typer
 
 from granshock_cli import __version__
 from granshock_cli.cli.pack import pack
+from granshock_cli.cli.shock import shock
 
 app = typer.Typer(
     name="granshock",
@@ -34,6 +35,7 @@ def _main(
 
 
 app.command("pack")(pack)
+app.command("shock")(shock)
 
 
 def main() -> None:

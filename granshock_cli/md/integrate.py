@@ -151,6 +151,7 @@ class VelocityVerlet:
         self.totals = np.zeros(TOTALS_WIDTH)
         self.flags = np.zeros(n_chunks(system.n), dtype=np.int64)
         self.n_active = system.n
+        self.n_rows = system.n  # neighbour-list rows to build (>= n_active)
         self.mid_step = False
 
     def piston_position(self, step: int | None = None) -> float:
@@ -170,7 +171,7 @@ class VelocityVerlet:
         s = self.sys
         remaining = int(n_steps)
         while remaining > 0:
-            if s.nl.n_rows < self.n_active:
+            if s.nl.n_rows < self.n_active or s.nl.n_builds == 0:
                 self._rebuild()
             nl = s.nl
             done, status = verlet_kernel.for_size(self.n_active)(
@@ -194,7 +195,7 @@ class VelocityVerlet:
         s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
 
     def _rebuild(self) -> None:
-        self.sys.rebuild(max(self.n_active, self.sys.nl.n_rows if self.sys.nl.n_builds else 0))
+        self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
 
     @property
     def work(self) -> float:
@@ -203,4 +204,10 @@ class VelocityVerlet:
 
     @property
     def dissipated(self) -> float:
+        """Energy removed by the dashpots since step 0 [E* d^3]."""
         return float(self.totals[T_DISS])
+
+    @property
+    def max_overlap(self) -> float:
+        """Largest overlap any contact has had since step 0 [d]."""
+        return float(self.totals[T_MAXDELTA])

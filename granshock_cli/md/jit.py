@@ -14,6 +14,7 @@ thread-count independence and bit-identical restarts.
 from __future__ import annotations
 
 import os
+import types
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -52,9 +53,28 @@ class Kernel:
         return self.serial
 
 
+def _renamed(fn: Callable, suffix: str) -> Callable:
+    """A copy of ``fn`` under another qualified name.
+
+    Numba's on-disk cache is keyed by the function's qualified name and
+    signature, not by the ``parallel`` flag: two builds of one function would
+    share (and overwrite) one cache entry, and the serial dispatcher could load
+    the parallel machine code.
+    """
+    clone = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + suffix,
+                               fn.__defaults__, fn.__closure__)
+    clone.__qualname__ = fn.__qualname__ + suffix
+    clone.__module__ = fn.__module__
+    clone.__doc__ = fn.__doc__
+    return clone
+
+
 def kernel(fn: Callable) -> Kernel:
     """Compile ``fn`` (which may use ``numba.prange``) serially and in parallel."""
-    return Kernel(numba.njit(**_FLAGS)(fn), numba.njit(parallel=True, **_FLAGS)(fn))
+    return Kernel(
+        numba.njit(**_FLAGS)(_renamed(fn, "_serial")),
+        numba.njit(parallel=True, **_FLAGS)(_renamed(fn, "_parallel")),
+    )
 
 
 def set_threads(n: int | None) -> int:

@@ -25,7 +25,7 @@ runner = CliRunner()
 
 
 def run(*args):
-    return runner.invoke(app, [str(a) for a in args])
+    return runner.invoke(app, [*(str(a) for a in args), "--threads", "1"])
 
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)

@@ -1,0 +1,1 @@
+"""Pure analysis functions: arrays in, arrays or numbers out (DESIGN.md section 4)."""

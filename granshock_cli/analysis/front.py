@@ -1,0 +1,29 @@
+"""Front position: where u_x first falls below u_P / 2 from the undisturbed side."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def front_position(centres: np.ndarray, u: np.ndarray, u_p: float) -> float:
+    """Front on a binned profile ``u`` (bin ``centres``), interpolated linearly.
+
+    Scans from the right (undisturbed) end for the first bin with u >= u_P / 2 and
+    interpolates between it and its right neighbour. Returns the left edge of the
+    profile if no bin is disturbed yet and the right end if every bin is.
+    """
+    half = 0.5 * u_p
+    above = np.nonzero(u >= half)[0]
+    if len(above) == 0:
+        return float(centres[0])
+    b = above[-1]
+    if b == len(u) - 1:
+        return float(centres[-1])
+    u0, u1 = u[b], u[b + 1]
+    frac = (u0 - half) / (u0 - u1) if u0 != u1 else 0.0
+    return float(centres[b] + frac * (centres[b + 1] - centres[b]))
+
+
+def strip_fronts(centres: np.ndarray, u_strips: np.ndarray, u_p: float) -> np.ndarray:
+    """:func:`front_position` of each row of ``u_strips`` ((n_strips, n_bins))."""
+    return np.array([front_position(centres, row, u_p) for row in u_strips])

@@ -1,0 +1,1 @@
+"""The piston experiment: planning, the run loop, recording, checkpoints."""

@@ -1,0 +1,135 @@
+"""Everything a shock run decides before its first step.
+
+The time step: dt = dt_factor * sqrt(m_red / k_max), with m_red half the
+lightest mass and k_max = (alpha - 1) eps_max delta_stiff^(alpha - 2) the
+stiffness of the stiffest contact the run is expected to see, delta_stiff =
+overlap_factor * max(delta_S, largest overlap of the packing), where delta_S is
+the shocked overlap predicted by the 1D theory of the paper's Sec. IV for this
+u_P and delta0 (:func:`granshock_cli.theory.shocked_overlap`). With a dashpot
+the step also resolves the damping time m_red / eta.
+
+The fastest signal: 1.5 x the larger of the theory's v_S and the 1D sound speed
+at delta_stiff. The activation boundary is kept ahead of the farthest
+disturbed grain by what that signal covers between two checks plus a margin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from granshock_cli import theory
+from granshock_cli.analysis.profiles import bin_edges
+from granshock_cli.config import ShockConfig
+from granshock_cli.errors import InputError
+from granshock_cli.scenes import Packing
+
+SIGNAL_SAFETY = 1.5
+DIVERGENCE_OVERLAP = 0.45  # [d]: an overlap this large means the integration blew up
+DAMPING_RESOLUTION = 0.1  # dt <= this x m_red / eta
+
+
+@dataclass(frozen=True)
+class Plan:
+    u_p: float  # piston speed [d/t]
+    delta0: float  # the packing's mean overlap [d]
+    eta: float
+    dt: float
+    dt_auto: bool
+    contact_time: float  # sqrt(m_red / k_max) [t]
+    delta_stiff: float  # [d]
+    delta_s_theory: float  # 1D theory's shocked overlap [d]
+    v_s_theory: float  # 1D theory's shock speed [d/t]
+    c0_theory: float  # 1D sound speed at delta0 [d/t]
+    u_star: float  # crossover speed u_P* [d/t]
+    duration: float | None  # None: until the front nears the far wall
+    max_duration: float
+    stop_front: float  # x at which an auto-duration run stops [d]
+    record_every: int
+    expected_steps: int
+    edges: np.ndarray
+    n_strips: int
+    v_signal: float
+    delta_limit: float
+    chain: tuple  # (R, m, eps) of the 1D theory for mean grains
+
+    def as_attrs(self) -> dict:
+        d = asdict(self)
+        d.pop("edges")
+        d["chain"] = list(self.chain)
+        d["duration"] = -1.0 if self.duration is None else self.duration
+        return d
+
+
+def chain_of(packing: Packing) -> tuple[float, float, float]:
+    mass = packing.config.get("contact", {}).get("mass", "disk") if packing.config else "disk"
+    law = packing.law
+    return theory.chain_parameters(law.alpha, law.prefactor, law.eps, mass)
+
+
+def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
+    law = packing.law
+    alpha = law.alpha
+    r, m, eps = chain_of(packing)
+    tk = {"alpha": alpha, "R": r, "m": m, "eps": eps}
+    delta0 = float(packing.diagnostics.get("delta0", 0.0))
+    u_star = float(theory.crossover_speed(delta0, alpha=alpha, R=r, m=m, eps=eps))
+    if cfg.piston.speed_ratio is not None:
+        if u_star <= 0.0:
+            raise InputError(
+                "piston.speed_ratio: the packing has delta0 = 0, so u_P* = 0; give piston.speed"
+            )
+        u_p = cfg.piston.speed_ratio * u_star
+    else:
+        u_p = float(cfg.piston.speed)
+    if not u_p > 0.0:
+        raise InputError("piston.speed: must be > 0")
+    integ = cfg.integration
+    delta_s = float(theory.shocked_overlap(u_p, delta0, **tk))
+    if not delta_s <= integ.max_overlap:
+        raise InputError(
+            f"piston.speed = {u_p:.4g}: the 1D shock theory predicts a shocked overlap of "
+            f"{delta_s:.3g} d, above integration.max_overlap = {integ.max_overlap:.3g} d "
+            "(Hertz contacts assume overlaps small against the radius 0.5 d); lower the "
+            "piston speed, or raise integration.max_overlap if you accept the model outside "
+            "its range"
+        )
+    v_s = float(theory.shock_speed(u_p, delta0, **tk))
+    c0 = float(theory.sound_speed(delta0, **tk))
+    over_max = float(packing.diagnostics.get("overlap_max", delta0) or 0.0)
+    delta_stiff = integ.overlap_factor * max(delta_s, over_max, 1e-12)
+    radius = packing.radius
+    eps_max = float(law.pair_eps(radius.max(), radius.max()))
+    k_max = (alpha - 1.0) * eps_max * delta_stiff ** (alpha - 2.0)
+    m_red = 0.5 * float(packing.mass.min())
+    t_c = math.sqrt(m_red / k_max)
+    eta = float(cfg.dissipation.eta)
+    if integ.dt == "auto":
+        dt = integ.dt_factor * t_c
+        if eta > 0.0:
+            dt = min(dt, DAMPING_RESOLUTION * m_red / eta)
+    else:
+        dt = float(integ.dt)
+    box = packing.box
+    lx = box.lx
+    c_stiff = float(theory.sound_speed(delta_stiff, **tk))
+    v_signal = SIGNAL_SAFETY * max(v_s, c_stiff)
+    stop_front = box.x_hi - integ.front_margin * lx
+    crossing = (stop_front - box.x_lo) / v_s
+    max_duration = integ.max_duration or 3.0 * lx / v_s
+    duration = None if integ.duration == "auto" else float(integ.duration)
+    expected = (duration if duration is not None else min(crossing, max_duration)) / dt
+    rec = cfg.record
+    every = max(1, round(expected / rec.n_records)) if rec.every == "auto" else int(rec.every)
+    strips = max(1, round(box.ly / 5.0)) if rec.strips == "auto" else int(rec.strips)
+    return Plan(
+        u_p=u_p, delta0=delta0, eta=eta, dt=dt, dt_auto=integ.dt == "auto", contact_time=t_c,
+        delta_stiff=delta_stiff, delta_s_theory=delta_s, v_s_theory=v_s, c0_theory=c0,
+        u_star=u_star, duration=duration, max_duration=float(max_duration),
+        stop_front=float(stop_front), record_every=every,
+        expected_steps=int(math.ceil(expected)),
+        edges=bin_edges(box.x_lo, box.x_hi, rec.bin_width), n_strips=int(strips),
+        v_signal=float(v_signal), delta_limit=DIVERGENCE_OVERLAP, chain=(r, m, eps),
+    )

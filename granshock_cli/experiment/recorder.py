@@ -1,0 +1,108 @@
+"""What a shock run records, every ``record.every`` steps (DESIGN.md section 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from granshock_cli.analysis.front import front_position, strip_fronts
+from granshock_cli.analysis.profiles import FIELDS, profiles, strip_velocity
+
+# Scalar time series and their units.
+SERIES = {
+    "step": "1",
+    "time": "t",
+    "kinetic_energy": "E* d^3",
+    "elastic_energy": "E* d^3",
+    "work": "E* d^3",
+    "dissipated": "E* d^3",
+    "piston_position": "d",
+    "piston_force": "E* d^2",
+    "wall_force": "E* d^2",
+    "front": "d",
+    "n_active": "1",
+    "max_overlap": "d",
+}
+
+
+class Recorder:
+    """Accumulates records in memory; :meth:`state` / :meth:`restore` for checkpoints."""
+
+    def __init__(self, edges: np.ndarray, ly: float, u_p: float, n_strips: int,
+                 trajectory_every: int = 0):
+        self.edges = edges
+        self.centres = 0.5 * (edges[1:] + edges[:-1])
+        self.ly = ly
+        self.u_p = u_p
+        self.n_strips = n_strips
+        self.trajectory_every = trajectory_every
+        self.series = {k: [] for k in SERIES}
+        self.profiles = {k: [] for k in FIELDS}
+        self.strips: list[np.ndarray] = []
+        self.frames: list[tuple[int, float, np.ndarray, np.ndarray]] = []
+
+    @property
+    def n_records(self) -> int:
+        return len(self.series["step"])
+
+    def record(self, vv, n_active: int) -> dict:
+        s = vv.sys
+        grain, totals = s.grain_observables()
+        prof = profiles(s.pos, s.vel, s.radius, s.mass, grain, self.edges, self.ly)
+        front = front_position(self.centres, prof["u_x"], self.u_p)
+        ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)
+        values = {
+            "step": vv.step,
+            "time": vv.step * vv.dt,
+            "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
+            "elastic_energy": float(grain[:, 0].sum()),
+            "work": vv.work,
+            "dissipated": vv.dissipated,
+            "piston_position": s.box.x_lo,
+            "piston_force": float(totals[0]),
+            "wall_force": float(-totals[1]),
+            "front": front,
+            "n_active": n_active,
+            "max_overlap": vv.max_overlap,
+        }
+        for k, v in values.items():
+            self.series[k].append(v)
+        for k in FIELDS:
+            self.profiles[k].append(prof[k])
+        self.strips.append(strip_fronts(self.centres, ustrip, self.u_p))
+        if self.trajectory_every and (self.n_records - 1) % self.trajectory_every == 0:
+            self.frames.append((vv.step, vv.step * vv.dt, s.pos.copy(), s.vel.copy()))
+        return values
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {f"series/{k}": np.asarray(v) for k, v in self.series.items()}
+        out.update({f"profiles/{k}": np.asarray(v) for k, v in self.profiles.items()})
+        out["strips"] = np.asarray(self.strips)
+        if self.frames:
+            out["frames/step"] = np.array([f[0] for f in self.frames])
+            out["frames/time"] = np.array([f[1] for f in self.frames])
+            out["frames/position"] = np.stack([f[2] for f in self.frames])
+            out["frames/velocity"] = np.stack([f[3] for f in self.frames])
+        return out
+
+    state = arrays
+
+    def restore(self, arrays: dict[str, np.ndarray]) -> None:
+        for k in SERIES:
+            self.series[k] = list(arrays[f"series/{k}"])
+        for k in FIELDS:
+            self.profiles[k] = list(arrays[f"profiles/{k}"])
+        self.strips = list(arrays["strips"])
+        self.frames = []
+        if "frames/step" in arrays:
+            for i in range(len(arrays["frames/step"])):
+                self.frames.append((int(arrays["frames/step"][i]), float(arrays["frames/time"][i]),
+                                    arrays["frames/position"][i], arrays["frames/velocity"][i]))
+
+    def energy_balance_error(self) -> float:
+        """|W - dE_kin - dE_el - E_diss| / W since the first record."""
+        ser = self.series
+        w = ser["work"][-1] - ser["work"][0]
+        de = (ser["kinetic_energy"][-1] - ser["kinetic_energy"][0]
+              + ser["elastic_energy"][-1] - ser["elastic_energy"][0]
+              + ser["dissipated"][-1] - ser["dissipated"][0])
+        return abs(w - de) / abs(w) if w != 0 else float("nan")

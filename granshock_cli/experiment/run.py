@@ -1,0 +1,207 @@
+"""The piston run loop.
+
+Pseudocode (HOOMD-style: the order of one run written out)::
+
+    grains at rest in the packing, piston (left wall) at x = 0, moving at u_P
+    forces at t = 0; record 0
+    boundary = piston + margin + v_signal * record interval
+    loop:
+        n_active = grains whose initial x is left of the boundary (a prefix:
+                   packings are sorted by x); grains beyond are static
+        advance record.every steps (velocity Verlet; the neighbour list covers
+                   the active rows and is rebuilt when a grain moved skin/2)
+        record: profiles, fronts (global and per strip), energies, work
+        boundary = max(boundary, farthest grain with |v| > threshold u_P
+                       + margin + v_signal * record interval)
+        checkpoint if checkpoint.every seconds have passed
+        stop: duration reached; or (duration: auto) the front is within
+              front_margin of the far wall, or max_duration
+
+Grains beyond the boundary are force-balanced and nothing that moves at the
+fastest signal speed can have reached them, so leaving them out changes
+nothing the records see (tests/integration/test_shock_cli.py measures it).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from granshock_cli import storage
+from granshock_cli.config import ShockConfig
+from granshock_cli.errors import InputError, RunFailure
+from granshock_cli.experiment.plan import Plan
+from granshock_cli.experiment.recorder import Recorder
+from granshock_cli.md.integrate import Diverged, Piston, VelocityVerlet
+from granshock_cli.md.system import Box
+from granshock_cli.scenes import Packing
+
+
+@dataclass
+class Outcome:
+    recorder: Recorder
+    vv: VelocityVerlet
+    stop_reason: str
+    wall_seconds: float
+    particle_steps: int  # sum over steps of the grains integrated
+    extra: dict = field(default_factory=dict)
+
+
+class ShockRun:
+    """One piston experiment on ``packing`` following ``plan``."""
+
+    def __init__(self, cfg: ShockConfig, packing: Packing, plan: Plan, config_hash: str = ""):
+        self.cfg = cfg
+        self.packing = packing
+        self.plan = plan
+        self.config_hash = config_hash
+        system = packing.system()
+        self.vv = VelocityVerlet(system, plan.dt, piston=Piston(packing.box.x_lo, plan.u_p),
+                                 eta=plan.eta, delta_limit=plan.delta_limit)
+        rec = cfg.record
+        self.recorder = Recorder(plan.edges, packing.box.ly, plan.u_p, plan.n_strips,
+                                 rec.trajectory_every if rec.trajectory else 0)
+        self.x_initial = packing.pos[:, 0].copy()
+        if np.any(np.diff(self.x_initial) < 0) and cfg.activation.enabled:
+            raise InputError("the packing is not sorted by x (write it with granshock pack)")
+        act = cfg.activation
+        self.activation = act.enabled
+        self.reach = act.margin + plan.v_signal * plan.record_every * plan.dt
+        self.boundary = packing.box.x_lo + self.reach
+        self.particle_steps = 0
+        self.wall_seconds = 0.0
+
+    # -- activation -----------------------------------------------------------
+
+    def n_active(self) -> int:
+        if not self.activation:
+            return self.packing.n
+        return int(np.searchsorted(self.x_initial, self.boundary, side="right"))
+
+    def _advance_boundary(self) -> None:
+        if not self.activation:
+            return
+        s = self.vv.sys
+        n = self.vv.n_active
+        speed2 = np.einsum("ij,ij->i", s.vel[:n], s.vel[:n])
+        thr = (self.cfg.activation.velocity_threshold * self.plan.u_p) ** 2
+        moving = np.nonzero(speed2 > thr)[0]
+        far = s.pos[moving, 0].max() if len(moving) else s.box.x_lo
+        self.boundary = max(self.boundary, far + self.reach)
+
+    # -- the loop -------------------------------------------------------------
+
+    def start(self) -> None:
+        self.vv.prime()  # forces on every grain, static ones included
+        self.vv.n_active = self.n_active()
+        self.vv.n_rows = self._rows()
+        self.vv.sys.rebuild(self.vv.n_rows)
+        self.recorder.record(self.vv, self.vv.n_active)
+
+    def _rows(self) -> int:
+        """List rows to build: the active grains plus the next stretch of the box."""
+        n = self.packing.n
+        if not self.activation:
+            return n
+        ahead = int(np.searchsorted(self.x_initial, self.boundary + 2.0 * self.reach))
+        return min(n, max(self.vv.n_active, ahead))
+
+    def finished(self) -> str | None:
+        p = self.plan
+        t = self.vv.step * p.dt
+        if p.duration is not None:
+            return "duration" if self.vv.step >= round(p.duration / p.dt) else None
+        if self.recorder.series["front"][-1] >= p.stop_front:
+            return "front_reached_far_wall"
+        if t >= p.max_duration:
+            return "max_duration"
+        return None
+
+    def steps_now(self) -> int:
+        p = self.plan
+        if p.duration is not None:
+            return max(0, min(p.record_every, round(p.duration / p.dt) - self.vv.step))
+        return p.record_every
+
+    def run(self, on_record=None, checkpoint: Path | None = None,
+            checkpoint_every: float = 0.0) -> Outcome:
+        """Run to the stop criterion. ``on_record(run, values)`` after each record."""
+        t_start = time.perf_counter() - self.wall_seconds
+        last_ckpt = time.perf_counter()
+        reason = self.finished()
+        while reason is None:
+            n_act = self.n_active()
+            if n_act != self.vv.n_active:
+                self.vv.n_active = n_act
+                if self.vv.sys.nl.n_rows < n_act:
+                    self.vv.n_rows = self._rows()
+                    self.vv.sys.rebuild(self.vv.n_rows)
+            steps = self.steps_now()
+            try:
+                self.vv.run(steps)
+            except Diverged as exc:
+                raise RunFailure(
+                    f"the integration diverged: {exc}",
+                    hint="lower integration.dt (or integration.dt_factor for dt: auto); the "
+                    "contacts are stiffer than the step resolves",
+                ) from None
+            self.particle_steps += steps * self.vv.n_active
+            values = self.recorder.record(self.vv, self.vv.n_active)
+            if not np.isfinite(values["kinetic_energy"]):
+                raise RunFailure("the kinetic energy is not finite: the integration blew up",
+                                 hint="lower integration.dt")
+            self._advance_boundary()
+            self.wall_seconds = time.perf_counter() - t_start
+            if on_record is not None:
+                on_record(self, values)
+            reason = self.finished()
+            if (checkpoint is not None and checkpoint_every > 0 and reason is None
+                    and time.perf_counter() - last_ckpt >= checkpoint_every):
+                self.save_checkpoint(checkpoint)
+                last_ckpt = time.perf_counter()
+        self.wall_seconds = time.perf_counter() - t_start
+        return Outcome(self.recorder, self.vv, reason, self.wall_seconds, self.particle_steps)
+
+    # -- checkpoints ----------------------------------------------------------
+
+    def save_checkpoint(self, path: Path) -> None:
+        s = self.vv.sys
+        arrays = {
+            "pos": s.pos, "vel": s.vel, "force": s.force, "totals": self.vv.totals,
+            "nl_ref_pos": s.nl.ref_pos,
+        }
+        arrays.update({f"rec/{k}": v for k, v in self.recorder.state().items()})
+        attrs = {
+            "config_hash": self.config_hash, "step": self.vv.step, "n_active": self.vv.n_active,
+            "nl_n_rows": s.nl.n_rows, "nl_ref_ly": s.nl.ref_ly, "boundary": self.boundary,
+            "vv_n_rows": self.vv.n_rows,
+            "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
+            "box_x_lo": s.box.x_lo,
+        }
+        storage.write_state(path, arrays, attrs)
+
+    def restore_checkpoint(self, path: Path) -> None:
+        arrays, attrs = storage.read_state(path)
+        if attrs.get("config_hash") != self.config_hash:
+            raise InputError(f"{path}: checkpoint of a different config (hash "
+                             f"{attrs.get('config_hash')}, this config {self.config_hash})")
+        s = self.vv.sys
+        s.pos[:] = arrays["pos"]
+        s.vel[:] = arrays["vel"]
+        s.force[:] = arrays["force"]
+        self.vv.totals[:] = arrays["totals"]
+        self.vv.step = int(attrs["step"])
+        self.vv.n_active = int(attrs["n_active"])
+        self.vv.n_rows = int(attrs["vv_n_rows"])
+        self.boundary = float(attrs["boundary"])
+        self.particle_steps = int(attrs["particle_steps"])
+        self.wall_seconds = float(attrs["wall_seconds"])
+        s.box = Box(float(attrs["box_x_lo"]), s.box.x_hi, s.box.ly)
+        s.nl.ref_pos[:] = arrays["nl_ref_pos"]
+        s.nl.ref_ly = float(attrs["nl_ref_ly"])
+        s.nl.n_rows = int(attrs["nl_n_rows"])
+        s.rebuild_from_reference()
+        self.recorder.restore({k[4:]: v for k, v in arrays.items() if k.startswith("rec/")})
