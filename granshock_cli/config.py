@@ -223,7 +223,32 @@ class Checkpoint(Section):
     )
 
 
-SHOCK_SECTIONS = ("piston", "dissipation", "integration", "record", "activation", "checkpoint")
+class Analysis(Section):
+    """How ``granshock analyze`` (and shock, at the end) reads a run."""
+
+    c0: Literal["measure", "theory"] | float = Field(
+        "measure", description="sound speed of the packing: measure (weak-piston run, cached "
+        "with the packing), theory (1D chain value) or a number [d/t]"
+    )
+    weak_ratio: float = Field(
+        0.05, gt=0.0, le=0.5, description="u_P / u_P* of the weak-piston run that measures c0"
+    )
+    piston_exclusion: float = Field(
+        5.0, ge=0.0, description="profile bins within this of the piston are left out [d]"
+    )
+    wall_fraction: float = Field(
+        0.05, gt=0.0, lt=1.0, description="the far-wall approach starts when the wall force "
+        "has risen by this fraction of the piston's force rise; later records are left out"
+    )
+    steady_tol: float = Field(
+        0.05, gt=0.0, lt=1.0, description="steady if the slopes of the two halves of the "
+        "fit window differ by at most this fraction"
+    )
+
+
+SHOCK_SECTIONS = (
+    "piston", "dissipation", "integration", "record", "activation", "checkpoint", "analysis",
+)
 
 
 class ShockConfig(Section):
@@ -242,6 +267,7 @@ class ShockConfig(Section):
     record: Record = Field(default_factory=Record)
     activation: Activation = Field(default_factory=Activation)
     checkpoint: Checkpoint = Field(default_factory=Checkpoint)
+    analysis: Analysis = Field(default_factory=Analysis)
 
     @model_validator(mode="after")
     def _packing_source(self):

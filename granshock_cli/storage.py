@@ -38,6 +38,9 @@ UNITS = {
     "overlap_min": "d", "overlap_max": "d", "mean_contact_force": "E* d^2",
     "max_net_force": "E* d^2", "lx": "d", "ly": "d", "max_overlap_any": "d",
     "wall_seconds": "s", "target_pressure": "E*", "delta0_lattice": "d",
+    "piston_speed": "d/t", "v_S": "d/t", "v_S_err": "d/t", "c0": "d/t", "u_behind": "d/t",
+    "rho_S": "rho", "P_S": "E*", "delta_S": "d", "width": "d", "roughness": "d", "dt": "t",
+    "rho0": "rho", "P0": "E*", "sigma_xx_S": "E*", "sigma_yy_S": "E*", "duration": "t",
 }
 
 
@@ -305,6 +308,8 @@ class RunData:
     frames_time: np.ndarray
     positions: h5py.Dataset | np.ndarray | None = None
     radius: np.ndarray | None = None
+    mass: np.ndarray | None = None
+    alpha: float = 2.5
     box: Box | None = None
     scene_kind: str = ""
     analysis: dict | None = None
@@ -342,6 +347,8 @@ def read_run(path, frames: bool = False) -> RunData:
                 frames_step=grp["position/step"][()],
                 frames_time=grp["position/time"][()],
                 radius=grp["radius"][()],
+                mass=grp["mass"][()],
+                alpha=float(par["alpha"]),
                 box=Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"])),
                 scene_kind=str(par["scene_kind"]),
             )
@@ -352,3 +359,68 @@ def read_run(path, frames: bool = False) -> RunData:
         except (KeyError, ValueError, TypeError, OSError) as exc:
             raise InputError(f"{path}: corrupt run file ({exc})") from None
     return data
+
+
+def _rewrite(path, edit) -> None:
+    """Apply ``edit(h5file)`` to a copy of ``path`` and replace it atomically."""
+    import shutil
+
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        shutil.copyfile(path, tmp)
+        with h5py.File(tmp, "a") as f:
+            edit(f)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def read_c0(packing_path, key: str) -> dict | None:
+    with _open(packing_path) as f:
+        grp = f.get(f"observables/c0/{key}")
+        return json.loads(grp.attrs["json"]) if grp is not None else None
+
+
+def write_c0(packing_path, key: str, result: dict) -> None:
+    def edit(f):
+        g = f.require_group("observables/c0")
+        if key in g:
+            del g[key]
+        sub = g.create_group(key)
+        sub.attrs["json"] = json.dumps(result, sort_keys=True)
+        if result.get("c0") is not None:
+            sub.create_dataset("c0", data=float(result["c0"])).attrs["unit"] = "d/t"
+
+    _rewrite(packing_path, edit)
+
+
+def write_analysis(run_path, analysis: dict) -> None:
+    """Store an analysis in the run file: group ``observables/analysis`` (scalars,
+    with units where known) and the attribute ``analysis_json`` (everything)."""
+    def edit(f):
+        obs = f["observables"]
+        if "analysis" in obs:
+            del obs["analysis"]
+        grp = obs.create_group("analysis")
+        write_scalars(grp, {k: v for k, v in analysis.items()
+                            if isinstance(v, (int, float)) and not isinstance(v, bool)})
+        for k, v in analysis.items():
+            if isinstance(v, bool):
+                grp.attrs[k] = v
+        f.attrs["analysis_json"] = json.dumps(analysis, sort_keys=True)
+        summary = json.loads(f.attrs["summary_json"])
+        summary.update({k: v for k, v in analysis.items() if not isinstance(v, (dict, list))})
+        f.attrs["summary_json"] = json.dumps(summary, sort_keys=True)
+
+    _rewrite(run_path, edit)
+
+
+@contextlib.contextmanager
+def h5_attrs(path, group: str = "/"):
+    """The attributes of one group of a file, as a dict (read only)."""
+    with _open(path) as f:
+        yield dict(f[group].attrs)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from granshock_cli import __version__
+from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.shock import shock
 
@@ -36,6 +37,7 @@ def _main(
 
 app.command("pack")(pack)
 app.command("shock")(shock)
+app.command("analyze")(analyze)
 
 
 def main() -> None:

@@ -11,6 +11,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from granshock_cli import config as cfgmod
 from granshock_cli import provenance, storage
 from granshock_cli.analysis.profiles import FIELDS
+from granshock_cli.analysis.run import analyze
 from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
@@ -22,7 +23,7 @@ from granshock_cli.cli.common import (
     handle_errors,
 )
 from granshock_cli.errors import InputError
-from granshock_cli.experiment import source
+from granshock_cli.experiment import sound, source
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.experiment.recorder import SERIES
 from granshock_cli.experiment.run import ShockRun
@@ -41,8 +42,11 @@ def checkpoint_path(output: Path) -> Path:
 
 def execute(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
             progress: bool = False, cache_dir: Path | None = None, base_dir: Path | None = None,
-            threads: int | None = None) -> dict:
-    """Run one shock config to ``output``; returns the summary (used by sweeps too)."""
+            threads: int | None = None, analyze_at_end: bool = True) -> dict:
+    """Run one shock config to ``output`` and analyse it; returns the summary.
+
+    The same path serves the command line, the weak-piston c0 runs and sweeps.
+    """
     output = Path(output)
     log = log or (lambda msg: None)
     n_threads = set_threads(threads) if threads is not None else None
@@ -119,7 +123,19 @@ def execute(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=
     )
     if ckpt.exists():
         ckpt.unlink()
+    if analyze_at_end:
+        summary.update(analyze_file(output, cfg, packing, packing_src, log=log))
     return summary
+
+
+def analyze_file(path: Path, cfg: cfgmod.ShockConfig, packing, packing_src: str | None,
+                 log=None) -> dict:
+    """Analyse a run file in place (``observables/analysis``) and return the analysis."""
+    run = storage.read_run(path)
+    c0, c0_src = sound.resolve_c0(cfg.analysis, packing, packing_src, cfg, run.summary, log=log)
+    result = analyze(run, c0, cfg.analysis, c0_source=c0_src)
+    storage.write_analysis(path, result)
+    return result
 
 
 @handle_errors

@@ -129,7 +129,7 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
         delta_stiff=delta_stiff, delta_s_theory=delta_s, v_s_theory=v_s, c0_theory=c0,
         u_star=u_star, duration=duration, max_duration=float(max_duration),
         stop_front=float(stop_front), record_every=every,
-        expected_steps=int(math.ceil(expected)),
+        expected_steps=math.ceil(expected),
         edges=bin_edges(box.x_lo, box.x_hi, rec.bin_width), n_strips=int(strips),
         v_signal=float(v_signal), delta_limit=DIVERGENCE_OVERLAP, chain=(r, m, eps),
     )

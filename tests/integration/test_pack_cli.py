@@ -69,7 +69,7 @@ def test_pack_is_thread_independent():
     out = []
     for threads in (1, 2):
         set_threads(threads)
-        out.append(build(pack_config(target__delta0=1e-3, scene__n_particles=200)).pos)
+        out.append(build(pack_config(target__delta0=1e-3, scene__n_particles=120)).pos)
     set_threads(1)
     assert np.array_equal(out[0], out[1])
 

@@ -1,0 +1,89 @@
+"""c0 of a packing: the front speed of a weak-piston run, cached in the packing file.
+
+The weak run drives the piston at u_P = weak_ratio x u_P* (well inside the
+linear regime); its measured front speed is divided by the 1D theory's Mach
+number at that u_P / u_P* (1 + (alpha-2)/4 weak_ratio to first order, 0.6 % at
+the default 0.05), which removes the leading nonlinear correction.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+from granshock_cli import config as cfgmod
+from granshock_cli import storage, theory
+from granshock_cli.scenes import Packing
+
+
+def c0_key(options, cfg: cfgmod.ShockConfig) -> str:
+    return cfgmod.content_hash({
+        "weak_ratio": options.weak_ratio, "integration": cfgmod.resolved(cfg.integration),
+        "record": cfgmod.resolved(cfg.record), "neighbors": cfgmod.resolved(cfg.neighbors),
+    })
+
+
+def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log=None) -> dict:
+    """The packing's c0 (cached under ``observables/c0/<key>`` in the packing file)."""
+    log = log or (lambda msg: None)
+    options = cfg.analysis
+    delta0 = float(packing.diagnostics.get("delta0", 0.0))
+    if delta0 <= 0.0:
+        return {"c0": 0.0, "source": "sonic vacuum (delta0 = 0)"}
+    key = c0_key(options, cfg)
+    cached = storage.read_c0(packing_path, key)
+    if cached is not None:
+        return cached
+    from granshock_cli.cli.shock import execute  # the same run path as any shock
+
+    data = cfgmod.resolved(cfg)
+    data["piston"] = {"speed": None, "speed_ratio": options.weak_ratio}
+    data["analysis"] = {**data["analysis"], "c0": "theory"}
+    data["packing"] = packing_path
+    for sec in ("scene", "target", "contact"):
+        data[sec] = None
+    data["checkpoint"] = {"every": 0}
+    data["record"]["trajectory"] = False
+    weak_cfg = cfgmod.validate(cfgmod.ShockConfig, data, "weak-piston run")
+    log(f"measuring c0: weak-piston run at u_P = {options.weak_ratio} u_P*")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "weak.h5"
+        summary = execute(weak_cfg, out, analyze_at_end=True)
+    r, _, _ = theory.chain_parameters(packing.law.alpha, packing.law.prefactor, packing.law.eps)
+    mach = float(theory.master_curve(options.weak_ratio, alpha=packing.law.alpha,
+                                     delta0=delta0, R=r))
+    v_weak = summary.get("v_S")
+    result = {
+        "c0": v_weak / mach if v_weak else None,
+        "c0_err": (summary.get("v_S_err") or 0.0) / mach if v_weak else None,
+        "v_weak": v_weak,
+        "weak_ratio": options.weak_ratio,
+        "mach_correction": mach,
+        "steady": summary.get("steady"),
+        "source": "weak-piston run",
+        "key": key,
+    }
+    if result["c0"] is not None:
+        try:
+            storage.write_c0(packing_path, key, result)
+        except OSError as exc:
+            log(f"could not cache c0 in {packing_path}: {exc}")
+    return result
+
+
+def resolve_c0(options, packing: Packing | None, packing_path: str | None,
+               cfg: cfgmod.ShockConfig | None, summary: dict, log=None) -> tuple[float | None, str]:
+    """c0 for the analysis by the ``analysis.c0`` rule."""
+    if isinstance(options.c0, (int, float)):
+        return float(options.c0), "config"
+    if options.c0 == "theory":
+        return float(summary.get("c0_theory", float("nan"))), "1D theory"
+    if packing is None or cfg is None:
+        return None, "unavailable"
+    res = measure_c0(packing, packing_path, cfg, log=log)
+    return res.get("c0"), res.get("source", "") + (" (cached)" if "key" in res else "")
+
+
+def dumps(d: dict) -> str:
+    return json.dumps(d, sort_keys=True)
