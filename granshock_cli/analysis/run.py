@@ -131,7 +131,9 @@ def analyze(run, c0: float | None, options, c0_source: str = "") -> dict:
         mean = {k: float(np.mean([r[k] for r in rows])) for k in keys}
         err = {k: float(np.std([r[k] for r in rows]) / math.sqrt(len(rows))) for k in keys}
     else:
-        mean = dict.fromkeys(("u", "rho", "phi", "sigma_xx", "sigma_yy", "pressure", "kinetic_xx", "overlap", "temperature"), NAN)
+        names = ("u", "rho", "phi", "sigma_xx", "sigma_yy", "pressure", "kinetic_xx", "overlap",
+                 "temperature")
+        mean = dict.fromkeys(names, NAN)
         err = dict.fromkeys(mean, NAN)
     lx, ly = box.lx, box.ly
     rho0 = float(np.sum(run.mass) / (lx * ly))
