@@ -8,6 +8,7 @@ from granshock_cli import __version__
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.shock import shock
+from granshock_cli.cli.sweep import sweep
 
 app = typer.Typer(
     name="granshock",
@@ -38,6 +39,7 @@ def _main(
 app.command("pack")(pack)
 app.command("shock")(shock)
 app.command("analyze")(analyze)
+app.command("sweep")(sweep)
 
 
 def main() -> None:

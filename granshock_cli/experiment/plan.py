@@ -69,6 +69,28 @@ def chain_of(packing: Packing) -> tuple[float, float, float]:
     return theory.chain_parameters(law.alpha, law.prefactor, law.eps, mass)
 
 
+def refusal(cfg: ShockConfig, delta0: float, chain: tuple, alpha: float) -> str | None:
+    """Why a piston is too fast for the model (None if it is not), before any run.
+
+    Used by sweeps with the target delta0, and by :func:`make_plan` with the
+    packing's measured one.
+    """
+    r, m, eps = chain
+    if cfg.piston.speed_ratio is not None:
+        u_star = float(theory.crossover_speed(delta0, alpha=alpha, R=r, m=m, eps=eps))
+        u_p = cfg.piston.speed_ratio * u_star
+    else:
+        u_p = float(cfg.piston.speed)
+    delta_s = float(theory.shocked_overlap(u_p, delta0, alpha=alpha, R=r, m=m, eps=eps))
+    limit = cfg.integration.max_overlap
+    if delta_s <= limit:
+        return None
+    return (f"piston.speed = {u_p:.4g}: the 1D shock theory predicts a shocked overlap of "
+            f"{delta_s:.3g} d, above integration.max_overlap = {limit:.3g} d (Hertz contacts "
+            "assume overlaps small against the radius 0.5 d); lower the piston speed, or raise "
+            "integration.max_overlap if you accept the model outside its range")
+
+
 def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     law = packing.law
     alpha = law.alpha
@@ -87,15 +109,10 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     if not u_p > 0.0:
         raise InputError("piston.speed: must be > 0")
     integ = cfg.integration
+    why = refusal(cfg, delta0, (r, m, eps), alpha)
+    if why is not None:
+        raise InputError(why)
     delta_s = float(theory.shocked_overlap(u_p, delta0, **tk))
-    if not delta_s <= integ.max_overlap:
-        raise InputError(
-            f"piston.speed = {u_p:.4g}: the 1D shock theory predicts a shocked overlap of "
-            f"{delta_s:.3g} d, above integration.max_overlap = {integ.max_overlap:.3g} d "
-            "(Hertz contacts assume overlaps small against the radius 0.5 d); lower the "
-            "piston speed, or raise integration.max_overlap if you accept the model outside "
-            "its range"
-        )
     v_s = float(theory.shock_speed(u_p, delta0, **tk))
     c0 = float(theory.sound_speed(delta0, **tk))
     over_max = float(packing.diagnostics.get("overlap_max", delta0) or 0.0)

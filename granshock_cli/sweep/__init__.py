@@ -1,0 +1,1 @@
+"""Parameter sweeps: grids, executors (local pool or Dask), tables, the master curve."""

@@ -1,0 +1,123 @@
+"""Sweep configs and their grids.
+
+A sweep YAML has ``base`` (any pack and shock keys), ``axes`` (key path ->
+a list, ``{log: [start, stop, n]}`` or ``{lin: [start, stop, n]}``) and
+optional ``seeds`` (values of scene.seed). The grid is the product of the
+axes and the seeds; every point is validated as a shock config before
+anything runs, and errors name the axis or the point.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from granshock_cli import config as cfgmod
+from granshock_cli.errors import InputError
+
+
+class Range(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    log: tuple[float, float, int] | None = None
+    lin: tuple[float, float, int] | None = None
+
+    def values(self) -> list[float]:
+        if (self.log is None) == (self.lin is None):
+            raise ValueError("give exactly one of log: [start, stop, n] or lin: [start, stop, n]")
+        a, b, n = self.log if self.log is not None else self.lin
+        if n < 1:
+            raise ValueError("n must be >= 1")
+        if self.log is not None:
+            if a <= 0 or b <= 0:
+                raise ValueError("log ranges need positive ends")
+            return [float(v) for v in np.geomspace(a, b, n)]
+        return [float(v) for v in np.linspace(a, b, n)]
+
+
+class SweepConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    base: dict[str, Any] = Field(default_factory=dict, description="pack + shock keys")
+    axes: dict[str, list[Any] | Range] = Field(default_factory=dict)
+    seeds: list[int] | None = Field(None, description="values of scene.seed")
+    name: str | None = None
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, axes):
+        for key, spec in axes.items():
+            if not all(part.isidentifier() for part in key.split(".")):
+                raise ValueError(f"{key}: not a key path")
+            vals = spec.values() if isinstance(spec, Range) else spec
+            if len(vals) == 0:
+                raise ValueError(f"{key}: an axis needs at least one value")
+        return axes
+
+
+@dataclass(frozen=True)
+class Point:
+    """One run of the grid: its overrides, its validated config and its ids."""
+
+    index: int
+    values: dict  # axis key -> value (and "scene.seed" when seeds are given)
+    config: cfgmod.ShockConfig
+    run_id: str  # content hash of the resolved shock config
+    pack_id: str  # content hash of the resolved pack part
+
+    @property
+    def cfg_packing_file(self) -> str | None:
+        return self.config.packing
+
+
+def axis_values(sweep: SweepConfig) -> dict[str, list]:
+    return {k: (v.values() if isinstance(v, Range) else list(v)) for k, v in sweep.axes.items()}
+
+
+def expand(sweep: SweepConfig, source: str = "sweep") -> list[Point]:
+    """Every grid point, validated. Raises :class:`InputError` naming the point."""
+    axes = axis_values(sweep)
+    if sweep.seeds is not None:
+        if "scene.seed" in axes:
+            raise InputError(f"{source}: seeds and an axis scene.seed cannot both be given")
+        axes["scene.seed"] = list(sweep.seeds)
+    keys = list(axes)
+    points = []
+    combos = itertools.product(*(axes[k] for k in keys)) if keys else [()]
+    for i, combo in enumerate(combos):
+        values = dict(zip(keys, combo, strict=True))
+        sets = [f"{k}={cfgmod.to_yaml(v).strip()}" if not isinstance(v, str) else f"{k}={v}"
+                for k, v in values.items()]
+        where = ", ".join(f"{k}={v}" for k, v in values.items()) or "the base"
+        data = cfgmod.apply_overrides(sweep.base, sets)
+        if "piston.speed_ratio" in values:  # the ratio stands in for the base's speed
+            data.setdefault("piston", {}).pop("speed", None)
+        if "piston.speed" in values:
+            data.setdefault("piston", {}).pop("speed_ratio", None)
+        try:
+            cfg = cfgmod.validate(cfgmod.ShockConfig, data, f"{source} point {i} ({where})")
+        except InputError as exc:
+            raise InputError(str(exc)) from None
+        if cfg.packing is None:
+            pack_id = cfgmod.content_hash(cfgmod.resolved(cfg.pack_config()))
+        else:
+            pack_id = cfgmod.content_hash({"file": cfg.packing})
+        points.append(Point(i, values, cfg, cfgmod.content_hash(cfgmod.resolved(cfg)), pack_id))
+    ids = [p.run_id for p in points]
+    if len(set(ids)) != len(ids):
+        raise InputError(f"{source}: two grid points give the same config (repeated axis value?)")
+    return points
+
+
+def load(path, overrides=None) -> SweepConfig:
+    """Read a sweep YAML; ``--set`` overrides apply to its base (``base.`` optional)."""
+    data = cfgmod.read_yaml(path)
+    fixed = []
+    for item in overrides or []:
+        key = item.split("=", 1)[0]
+        fixed.append(item if key.split(".")[0] in ("base", "axes", "seeds", "name")
+                     else "base." + item)
+    data = cfgmod.apply_overrides(data, fixed)
+    return cfgmod.validate(SweepConfig, data, str(path))
