@@ -28,12 +28,16 @@ demo: $(STAMP)
 	mkdir -p results/demo
 	$(BIN)/granshock pack configs/pack_disordered.yaml -o results/demo/packing.h5
 
-BENCH_STAMP := $(VENV)/.installed-bench
-$(BENCH_STAMP): benchmarks/requirements.txt | $(STAMP)
-	$(BIN)/python -m pip install --quiet -r benchmarks/requirements.txt
+# The reference engines (LAMMPS, jax-md) live in their own environment: their
+# pins (jax, mpich, ...) must not leak into granshock's.
+REF_VENV  := .venv-ref
+REF_STAMP := $(REF_VENV)/.installed
+$(REF_STAMP): benchmarks/reference/requirements-reference.txt
+	$(PYTHON) -m venv $(REF_VENV)
+	$(REF_VENV)/bin/python -m pip install --quiet -r benchmarks/reference/requirements-reference.txt
 	touch $@
 
-bench: $(BENCH_STAMP)
+bench: $(STAMP) $(REF_STAMP)
 	$(BIN)/python -m benchmarks.run
 
 lint: $(STAMP)

@@ -352,8 +352,19 @@ def read_yaml(path: str | Path) -> dict:
     return data
 
 
+# Keys of which a config gives one: an override of one replaces the other.
+EXCLUSIVE = {
+    "target.delta0": "target.pressure", "target.pressure": "target.delta0",
+    "piston.speed": "piston.speed_ratio", "piston.speed_ratio": "piston.speed",
+}
+
+
 def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
-    """Apply ``key.path=value`` overrides (value parsed as YAML) to a nested dict."""
+    """Apply ``key.path=value`` overrides (value parsed as YAML) to a nested dict.
+
+    Setting one of a pair of exclusive keys (:data:`EXCLUSIVE`) drops the other,
+    so ``--set target.pressure=1e-4`` works on a config that gives delta0.
+    """
     data = json.loads(json.dumps(data))  # deep copy of plain data
     for item in overrides or []:
         if "=" not in item:
@@ -371,6 +382,9 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
                 raise InputError(f"--set {path}: {where} is a value, not a section")
             node = nxt
         node[keys[-1]] = value
+        other = EXCLUSIVE.get(".".join(keys[-2:]))
+        if other is not None and value is not None:
+            node.pop(other.split(".")[1], None)
     return data
 
 

@@ -36,11 +36,16 @@ def bin_edges(x_lo: float, x_hi: float, width: float) -> np.ndarray:
     return np.linspace(x_lo, x_hi, n + 1)
 
 
-def binned(x, weights, edges) -> np.ndarray:
-    """Sum of ``weights`` per bin of ``edges`` (grains outside are clipped in)."""
+def bin_index(x, edges) -> np.ndarray:
+    """Bin of each x (grains outside the edges are clipped into the end bins)."""
     n = len(edges) - 1
-    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n - 1)
-    return np.bincount(idx, weights=weights, minlength=n)
+    return np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n - 1)
+
+
+def binned(x, weights, edges, idx=None) -> np.ndarray:
+    """Sum of ``weights`` per bin of ``edges``; ``idx`` from :func:`bin_index` if known."""
+    idx = bin_index(x, edges) if idx is None else idx
+    return np.bincount(idx, weights=weights, minlength=len(edges) - 1)
 
 
 def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
@@ -50,41 +55,43 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     :func:`granshock_cli.md.forces.grain_observables` (energy, W_xx, W_yy, W_xy,
     contacts, wall contacts, overlap sum); ly: the period in y [d].
     """
-    x = pos[:, 0]
+    idx = bin_index(pos[:, 0], edges)
+    n = len(edges) - 1
+
+    def total(w):
+        return np.bincount(idx, weights=w, minlength=n)
+
     area = np.diff(edges) * ly
-    count = binned(x, np.ones_like(x), edges)
-    m = binned(x, mass, edges)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ux = binned(x, mass * vel[:, 0], edges) / m
-        uy = binned(x, mass * vel[:, 1], edges) / m
-        ux = np.where(m > 0, ux, 0.0)
-        uy = np.where(m > 0, uy, 0.0)
-        n = len(edges) - 1
-        idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n - 1)
-        dvx = vel[:, 0] - ux[idx]
-        dvy = vel[:, 1] - uy[idx]
-        kxx = binned(x, mass * dvx * dvx, edges)
-        kyy = binned(x, mass * dvy * dvy, edges)
-        temperature = np.where(count > 0, 0.5 * (kxx + kyy) / (2.0 * np.maximum(count, 1)), 0.0)
-        contacts = binned(x, grain[:, 4], edges)
-        overlap = np.where(contacts > 0, binned(x, grain[:, 6], edges) / contacts, 0.0)
-    sxx = binned(x, grain[:, 1], edges) / area
-    syy = binned(x, grain[:, 2], edges) / area
+    count = np.bincount(idx, minlength=n).astype(float)
+    m = total(mass)
+    has = m > 0
+    safe_m = np.where(has, m, 1.0)
+    ux = np.where(has, total(mass * vel[:, 0]) / safe_m, 0.0)
+    uy = np.where(has, total(mass * vel[:, 1]) / safe_m, 0.0)
+    dvx = vel[:, 0] - ux[idx]
+    dvy = vel[:, 1] - uy[idx]
+    kxx = total(mass * dvx * dvx)
+    kyy = total(mass * dvy * dvy)
+    temperature = np.where(count > 0, 0.5 * (kxx + kyy) / (2.0 * np.maximum(count, 1)), 0.0)
+    contacts = total(grain[:, 4])
+    overlap = np.where(contacts > 0, total(grain[:, 6]) / np.maximum(contacts, 1), 0.0)
+    sxx = total(grain[:, 1]) / area
+    syy = total(grain[:, 2]) / area
     return {
         "count": count,
-        "packing_fraction": binned(x, np.pi * radius**2, edges) / area,
+        "packing_fraction": total(np.pi * radius**2) / area,
         "density": m / area,
         "u_x": ux,
         "u_y": uy,
         "temperature": temperature,
         "sigma_xx": sxx,
         "sigma_yy": syy,
-        "sigma_xy": binned(x, grain[:, 3], edges) / area,
+        "sigma_xy": total(grain[:, 3]) / area,
         "pressure": 0.5 * (sxx + syy),
         "kinetic_xx": kxx / area,
         "kinetic_yy": kyy / area,
         "overlap": overlap,
-        "elastic_energy": binned(x, grain[:, 0], edges) / area,
+        "elastic_energy": total(grain[:, 0]) / area,
     }
 
 

@@ -8,9 +8,12 @@ the shocked overlap predicted by the 1D theory of the paper's Sec. IV for this
 u_P and delta0 (:func:`granshock_cli.theory.shocked_overlap`). With a dashpot
 the step also resolves the damping time m_red / eta.
 
-The fastest signal: 1.5 x the larger of the theory's v_S and the 1D sound speed
-at delta_stiff. The activation boundary is kept ahead of the farthest
-disturbed grain by what that signal covers between two checks plus a margin.
+The fastest signal ahead of the front: 1.5 x the larger of the theory's v_S and
+its sound speed c0 of the undisturbed packing (a shock is subsonic with respect
+to the material behind it, so nothing from behind overtakes the front, and the
+1D chain is stiffer than the 2D packing, so both are upper bounds). The
+activation boundary is kept ahead of the farthest disturbed grain by what that
+signal covers between two checks plus a margin.
 """
 
 from __future__ import annotations
@@ -131,8 +134,7 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
         dt = float(integ.dt)
     box = packing.box
     lx = box.lx
-    c_stiff = float(theory.sound_speed(delta_stiff, **tk))
-    v_signal = SIGNAL_SAFETY * max(v_s, c_stiff)
+    v_signal = SIGNAL_SAFETY * max(v_s, c0)
     stop_front = box.x_hi - integ.front_margin * lx
     crossing = (stop_front - box.x_lo) / v_s
     max_duration = integ.max_duration or 3.0 * lx / v_s

@@ -181,8 +181,9 @@ def _fire(pos, vel, force, radius, wall_eps, n, start, index, eps, tr_start, tr_
                         vy = 0.0
                     vx = c1 * (vx + dt * force[j, 0]) + c2 * force[j, 0]
                     vy = c1 * (vy + dt * force[j, 1]) + c2 * force[j, 1]
-                    sp = dt * math.sqrt(vx * vx + vy * vy)
-                    if sp > dmax:
+                    sp2 = dt * dt * (vx * vx + vy * vy)
+                    if sp2 > dmax * dmax:
+                        sp = math.sqrt(sp2)
                         vx *= dmax / sp
                         vy *= dmax / sp
                     x = (x + dt * vx) * sx
@@ -211,21 +212,24 @@ def _fire(pos, vel, force, radius, wall_eps, n, start, index, eps, tr_start, tr_
                       wall_eps, ly, 0.0, box[0], 0.0, am1, law, 0.0, True, pair_force, force,
                       acc[ch])
         for ch in numba.prange(nch):
-            r = red[ch]
-            r[0] = 0.0
-            r[1] = 0.0
-            r[2] = 0.0
-            r[3] = 0.0
+            # sums in registers, one store per chunk: rows of red share cache lines
+            fv = 0.0
+            f2c = 0.0
+            v2c = 0.0
+            fm2 = 0.0
             for j in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
                 column_forces(j, tr_start, tr_slot, pair_force, force)
                 fx = force[j, 0]
                 fy = force[j, 1]
-                r[0] += fx * vel[j, 0] + fy * vel[j, 1]
+                fv += fx * vel[j, 0] + fy * vel[j, 1]
                 ff = fx * fx + fy * fy
-                r[1] += ff
-                r[2] += vel[j, 0] * vel[j, 0] + vel[j, 1] * vel[j, 1]
-                if ff > r[3]:
-                    r[3] = ff
+                f2c += ff
+                v2c += vel[j, 0] * vel[j, 0] + vel[j, 1] * vel[j, 1]
+                fm2 = max(fm2, ff)
+            red[ch, 0] = fv
+            red[ch, 1] = f2c
+            red[ch, 2] = v2c
+            red[ch, 3] = fm2
         p = 0.0
         f2 = 0.0
         v2 = 0.0

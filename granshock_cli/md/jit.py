@@ -78,8 +78,23 @@ def kernel(fn: Callable) -> Kernel:
 
 
 def set_threads(n: int | None) -> int:
-    """Set the Numba thread count (None: all cores Numba sees). Returns it."""
+    """Set the Numba thread count (None: all cores Numba sees). Returns it.
+
+    When the first call of a process asks for several threads, OpenMP threads
+    are bound to cores (unless the user set OMP_PROC_BIND): unbound, the two
+    threads of a FIRE iteration were measured to share a core often enough to
+    make 2 threads slower than 1 at N = 4096 (338 vs 204 us per iteration;
+    bound: 144 us). Single-thread processes (sweep workers) stay unbound, or
+    they would all be pinned to the first core.
+    """
     top = numba.config.NUMBA_NUM_THREADS
     n = top if n is None else max(1, min(int(n), top))
+    if n > 1 and not _state["launched"]:
+        os.environ.setdefault("OMP_PROC_BIND", "true")
+        os.environ.setdefault("OMP_PLACES", "cores")
+    _state["launched"] = True
     numba.set_num_threads(n)
     return n
+
+
+_state = {"launched": False}

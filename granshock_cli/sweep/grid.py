@@ -91,11 +91,7 @@ def expand(sweep: SweepConfig, source: str = "sweep") -> list[Point]:
         sets = [f"{k}={cfgmod.to_yaml(v).strip()}" if not isinstance(v, str) else f"{k}={v}"
                 for k, v in values.items()]
         where = ", ".join(f"{k}={v}" for k, v in values.items()) or "the base"
-        data = cfgmod.apply_overrides(sweep.base, sets)
-        if "piston.speed_ratio" in values:  # the ratio stands in for the base's speed
-            data.setdefault("piston", {}).pop("speed", None)
-        if "piston.speed" in values:
-            data.setdefault("piston", {}).pop("speed_ratio", None)
+        data = cfgmod.apply_overrides(sweep.base, sets)  # speed_ratio replaces speed
         try:
             cfg = cfgmod.validate(cfgmod.ShockConfig, data, f"{source} point {i} ({where})")
         except InputError as exc:

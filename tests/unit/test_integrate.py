@@ -60,3 +60,27 @@ def test_overlap_limit_raises(jammed):
     vv.prime()
     with pytest.raises(Diverged, match="exceeded the limit"):
         vv.run(2000)
+
+
+def test_verlet_is_thread_independent(jammed):
+    """The serial build fuses columns and rows into one sweep, the parallel one
+    runs two passes: every value must still come out bit for bit the same."""
+    import numba
+
+    from granshock_cli.md.jit import set_threads
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS >= 2")
+    out = []
+    for threads in (1, 2):
+        set_threads(threads)
+        s = jammed.system()
+        s.vel[:] = np.random.default_rng(5).normal(scale=1e-3, size=s.vel.shape)
+        vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 2e-3), eta=0.01)
+        vv.prime()
+        vv.run(400)
+        out.append((s.pos.copy(), s.vel.copy(), s.force.copy(), vv.totals.copy(),
+                    s.nl.n_builds))
+    set_threads(1)
+    for a, b in zip(out[0], out[1], strict=True):
+        assert np.array_equal(a, b)

@@ -1,0 +1,106 @@
+"""MD step throughput (issue 2): granshock 1 and 2 threads vs LAMMPS, and N scaling.
+
+The scene: a jammed disordered packing, N = 10^4, delta0 = 1e-3, walls in x,
+the left one a piston at u_P = 1e-3; dt 0.01, skin 0.1; 200 warm-up steps,
+then the timed steps. LAMMPS (gran/hertz/history, Kn = 4/3, zero damping and
+friction, flat granular walls: exactly granshock's default law) runs the same
+data file, with the same dt, skin and steps, in the same benchmark run.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from benchmarks.common import (
+    CACHE,
+    REF_DIR,
+    ensure_packing,
+    granshock_worker,
+    lammps,
+    median,
+    reference_available,
+    write,
+)
+
+PACK_SETS = ["scene.n_particles=10000", "scene.aspect_ratio=4", "target.delta0=1e-3",
+             "scene.seed=1"]
+
+
+def lammps_data(packing_path, name):
+    sys.path.insert(0, str(REF_DIR))
+    from lammps_ref import write_lammps_data
+
+    from granshock_cli.storage import read_packing
+
+    p = read_packing(packing_path)
+    path = CACHE / f"{name}.data"
+    if not path.exists():
+        write_lammps_data(path, p.pos, p.radius, p.mass, p.box.x_lo, p.box.x_hi, 0.0, p.box.ly)
+    return path
+
+
+def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> dict:
+    pack = ensure_packing("disordered_10k", PACK_SETS)
+    common = ["--nsteps", str(nsteps), "--nwarm", str(nwarm), "--dt", "0.01", "--skin", "0.1"]
+    samples = {k: [] for k in ("granshock_1", "granshock_2", "lammps_serial", "lammps_omp2",
+                               "lammps_mpi2")}
+    finals = {}
+    ref = reference_available()
+    data = lammps_data(pack, "disordered_10k") if ref else None
+    for rep in range(repeats):  # interleaved, so a noisy minute hurts every engine alike
+        for th in (1, 2):
+            r = granshock_worker("md", str(pack), *common, "--up", "1e-3", threads=th)
+            samples[f"granshock_{th}"].append(r["particle_steps_per_second"])
+            finals[f"granshock_{th}"] = r
+        if ref:
+            for mode in ("serial", "omp2", "mpi2"):
+                r = lammps("run", str(data), "--mode", mode, *common, "--uP", "1e-3")
+                samples[f"lammps_{mode}"].append(r["particle_steps_per_second"])
+                finals[f"lammps_{mode}"] = r
+        log(f"  md repeat {rep + 1}/{repeats}: " + ", ".join(
+            f"{k} {v[-1]:.3g}" for k, v in samples.items() if v))
+    med = {k: median(v) for k, v in samples.items()}
+    out = {"scene": "disordered N=1e4 delta0=1e-3, dt 0.01, skin 0.1, u_P 1e-3",
+           "nsteps": nsteps, "nwarm": nwarm, "samples": samples, "median": med}
+    if ref:
+        best2 = max(med["lammps_omp2"], med["lammps_mpi2"])
+        out["ratio_1_thread"] = med["granshock_1"] / med["lammps_serial"]
+        out["ratio_2_threads"] = med["granshock_2"] / best2
+        out["target_1_thread"] = 3.0
+        out["target_2_threads"] = 2.0
+        g, lam = finals["granshock_1"], finals["lammps_serial"]
+        out["cross_check"] = {
+            "kinetic_energy": [g["kinetic_energy"], lam["kinetic_energy"]],
+            "piston_force": [g["piston_force"], -lam["piston_force"]],
+            "kinetic_energy_rel_diff": abs(g["kinetic_energy"] / lam["kinetic_energy"] - 1),
+            "piston_force_rel_diff": abs(g["piston_force"] / -lam["piston_force"] - 1),
+        }
+    out["scaling"] = scaling(log=log)
+    write("md", out)
+    return out
+
+
+def scaling(log=print) -> dict:
+    """Seconds per particle-step, one thread, N = 10^3 ... 10^6.
+
+    10^3 is its own packing; 10^5 and 10^6 stack 10 and 100 copies of the
+    10^4 packing along y (periodic, so still force-balanced)."""
+    small = ensure_packing("disordered_1k", ["scene.n_particles=1000", "scene.aspect_ratio=4",
+                                             "target.delta0=1e-3", "scene.seed=1"])
+    base = ensure_packing("disordered_10k", PACK_SETS)
+    files = {1000: small, 10000: base}
+    for c in (10, 100):
+        path = CACHE / f"disordered_10k_x{c}.h5"
+        if not path.exists():
+            granshock_worker("tile", str(base), "--copies", str(c), "-o", str(path))
+        files[10000 * c] = path
+    out = {}
+    for n, path in files.items():
+        steps = max(20, int(4e7 / n))
+        rates = [granshock_worker("md", str(path), "--nsteps", str(steps), "--nwarm", "20",
+                                  threads=1)["particle_steps_per_second"]
+                 for _ in range(3 if n <= 1e5 else 1)]
+        out[str(n)] = {"steps": steps, "particle_steps_per_second": median(rates),
+                       "ns_per_particle_step": 1e9 / median(rates), "samples": rates}
+        log(f"  scaling N = {n}: {1e9 / median(rates):.1f} ns per particle-step")
+    return out

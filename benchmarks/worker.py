@@ -1,0 +1,114 @@
+"""Measurements of granshock run in a fresh process each (see benchmarks/common.py).
+
+    python -m benchmarks.worker md PACKING --nsteps S --nwarm W --dt DT --skin K --up U
+    python -m benchmarks.worker tile PACKING --copies C -o OUT
+    python -m benchmarks.worker pack --n N --pressure P [--force-tol T]
+    python -m benchmarks.worker fire PACKING --iters I
+
+Each prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+
+def md(ns) -> dict:
+    from granshock_cli.md.integrate import Piston, VelocityVerlet
+    from granshock_cli.md.system import System
+    from granshock_cli.storage import read_packing
+
+    p = read_packing(ns.packing)
+    s = System(p.pos.copy(), np.zeros_like(p.pos), p.radius, p.mass, p.box, p.law, skin=ns.skin)
+    vv = VelocityVerlet(s, ns.dt, piston=Piston(p.box.x_lo, ns.up))
+    vv.prime()
+    vv.run(ns.nwarm)
+    builds0 = s.nl.n_builds
+    t = time.perf_counter()
+    vv.run(ns.nsteps)
+    el = time.perf_counter() - t
+    _, totals = s.grain_observables()
+    return {
+        "n": s.n, "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
+        "particle_steps_per_second": s.n * ns.nsteps / el, "rebuilds": s.nl.n_builds - builds0,
+        "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
+        "piston_force": float(totals[0]), "far_wall_force": float(-totals[1]),
+        "piston_position": vv.piston_position(), "pairs": s.nl.n_pairs,
+    }
+
+
+def tile(ns) -> dict:
+    """Stack ``copies`` of a packing along y: periodic in y, so still force-balanced."""
+    from granshock_cli import provenance, storage
+    from granshock_cli.md.system import Box
+    from granshock_cli.scenes.packing import Packing, diagnose
+
+    p = storage.read_packing(ns.packing)
+    c = ns.copies
+    pos = np.concatenate([p.pos + np.array([0.0, k * p.box.ly]) for k in range(c)])
+    order = np.argsort(pos[:, 0], kind="stable")
+    box = Box(p.box.x_lo, p.box.x_hi, p.box.ly * c)
+    radius = np.tile(p.radius, c)[order]
+    mass = np.tile(p.mass, c)[order]
+    q = Packing(p.kind, pos[order], radius, mass, box, p.law, p.skin, {}, p.config, p.config_hash)
+    q.diagnostics = diagnose(q.system())
+    storage.write_packing(ns.output, q, "tiled", p.config_hash, provenance.record(1))
+    return {"n": q.n, "force_residual": q.diagnostics["force_residual"]}
+
+
+def pack(ns) -> dict:
+    from granshock_cli import config as cfgmod
+    from granshock_cli.scenes import build
+
+    data = {"scene": {"kind": "disordered", "n_particles": ns.n, "aspect_ratio": 1.0,
+                      "seed": ns.seed},
+            "target": {"pressure": ns.pressure},
+            "contact": {"prefactor": "constant", "eps": 1.0},
+            "minimize": {"force_tol": ns.force_tol}}
+    cfg = cfgmod.validate(cfgmod.PackConfig, data, "bench")
+    t = time.perf_counter()
+    p = build(cfg)
+    el = time.perf_counter() - t
+    d = p.diagnostics
+    return {"n": ns.n, "pressure_target": ns.pressure, "seconds": el,
+            "fire_iterations": d["fire_iterations"], "pressure": d["pressure"],
+            "force_residual": d["force_residual"], "max_net_force": d["max_net_force"],
+            "force_tol": ns.force_tol, "stress_anisotropy": d["stress_anisotropy"]}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    a = sub.add_parser("md")
+    a.add_argument("packing")
+    a.add_argument("--nsteps", type=int, default=2000)
+    a.add_argument("--nwarm", type=int, default=200)
+    a.add_argument("--dt", type=float, default=0.01)
+    a.add_argument("--skin", type=float, default=0.1)
+    a.add_argument("--up", type=float, default=1e-3)
+    b = sub.add_parser("tile")
+    b.add_argument("packing")
+    b.add_argument("--copies", type=int, required=True)
+    b.add_argument("-o", "--output", required=True)
+    c = sub.add_parser("pack")
+    c.add_argument("--n", type=int, required=True)
+    c.add_argument("--pressure", type=float, required=True)
+    c.add_argument("--force-tol", type=float, default=1e-9)
+    c.add_argument("--seed", type=int, default=0)
+    for p in (a, b, c):
+        p.add_argument("--threads", type=int, default=1)
+    ns = ap.parse_args()
+    from granshock_cli.md.jit import set_threads
+
+    set_threads(ns.threads)
+    out = {"md": md, "tile": tile, "pack": pack}[ns.cmd](ns)
+    out["threads"] = ns.threads
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
