@@ -1,12 +1,13 @@
 # granshock: two commands set everything up on a fresh machine.
 #   make test   create .venv, install granshock with its test extra, run the tests
-#   make demo   create .venv, install, run the main job (a small pack, for now)
+#   make demo   create .venv, install, run the main job: the smoke sweep, the
+#               crystal runs of Fig. 3 and their report
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench lint install clean clean-cache
+.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,9 +25,20 @@ test: $(STAMP)
 validate: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow
 
-demo: $(STAMP)
-	mkdir -p results/demo
-	$(BIN)/granshock pack configs/pack_disordered.yaml -o results/demo/packing.h5
+demo: sweep-smoke
+	$(BIN)/granshock sweep configs/sweep_crystal.yaml -o results/sweep_crystal
+	$(BIN)/granshock report results/sweep_smoke results/sweep_crystal -o results/demo_report
+	@echo "report: $(CURDIR)/results/demo_report/report.html"
+
+sweep-smoke: $(STAMP)
+	$(BIN)/granshock sweep configs/sweep_smoke.yaml -o results/sweep_smoke
+
+# The paper's Fig. 5 at its scale (180 runs at N = 10^4); the wall time goes to
+# benchmarks/results/fig5.json.
+fig5: $(STAMP)
+	$(BIN)/python -m benchmarks.fig5 results/sweep_fig5
+	$(BIN)/granshock report results/sweep_fig5 -o results/sweep_fig5/report
+	@echo "report: $(CURDIR)/results/sweep_fig5/report/report.html"
 
 # The reference engines (LAMMPS, jax-md) live in their own environment: their
 # pins (jax, mpich, ...) must not leak into granshock's.

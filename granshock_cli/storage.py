@@ -424,3 +424,11 @@ def h5_attrs(path, group: str = "/"):
     """The attributes of one group of a file, as a dict (read only)."""
     with _open(path) as f:
         yield dict(f[group].attrs)
+
+
+@contextlib.contextmanager
+def h5_dataset(path, name: str, index=None):
+    """One dataset (or one index of its first axis) as an array."""
+    with _open(path) as f:
+        ds = f[name]
+        yield ds[()] if index is None else ds[index]

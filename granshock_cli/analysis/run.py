@@ -135,8 +135,11 @@ def analyze(run, c0: float | None, options, c0_source: str = "") -> dict:
                  "temperature")
         mean = dict.fromkeys(names, NAN)
         err = dict.fromkeys(mean, NAN)
-    lx, ly = box.lx, box.ly
-    rho0 = float(np.sum(run.mass) / (lx * ly))
+    # the undisturbed state from the first record's bulk bins: the box average would
+    # include the sparse layers at the walls
+    bulk = (centres > box.x_lo + options.piston_exclusion) & (
+        centres < box.x_hi - options.piston_exclusion)
+    rho0 = float(run.profiles["density"][0][bulk].mean())
     p0 = float(pk.get("pressure", NAN))
     sxx0 = float(pk.get("sigma_xx", p0))
     s_tot = mean["sigma_xx"] + mean["kinetic_xx"]
@@ -146,7 +149,8 @@ def analyze(run, c0: float | None, options, c0_source: str = "") -> dict:
         u_behind=mean["u"], u_behind_err=err["u"], rho_S=mean["rho"], rho_S_err=err["rho"],
         phi_S=mean["phi"], P_S=mean["pressure"], P_S_err=err["pressure"],
         sigma_xx_S=mean["sigma_xx"], sigma_yy_S=mean["sigma_yy"],
-        kinetic_xx_S=mean["kinetic_xx"], delta_S=mean["overlap"], delta_S_err=err["overlap"],
+        kinetic_xx_S=mean["kinetic_xx"], sigma_xx_total_S=s_tot, delta_S=mean["overlap"],
+        delta_S_err=err["overlap"],
         temperature_S=mean["temperature"], rho0=rho0, P0=p0, sigma_xx0=sxx0,
         mass_residual=mass_res, momentum_residual=mom_res,
     )

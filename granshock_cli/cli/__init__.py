@@ -7,6 +7,7 @@ import typer
 from granshock_cli import __version__
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.pack import pack
+from granshock_cli.cli.report import report
 from granshock_cli.cli.shock import shock
 from granshock_cli.cli.sweep import sweep
 
@@ -40,6 +41,7 @@ app.command("pack")(pack)
 app.command("shock")(shock)
 app.command("analyze")(analyze)
 app.command("sweep")(sweep)
+app.command("report")(report)
 
 
 def main() -> None:

@@ -157,17 +157,25 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     else:
         target = cfg.target.delta0
         tight = False
+        last_err = 0.0
+        damping = 1.0
         for rounds in range(mz.max_rounds):
             relax(p_target, force_tol if tight else loose, f"delta round {rounds + 1}")
             delta = mean_network_overlap(system)
             err = delta / target - 1.0
             log(f"round {rounds + 1}: P = {p_target:.6g} gives delta0 = {delta:.6g} ({err:+.2e})")
-            if tight and abs(err) <= 0.5 * mz.target_tol:
+            if tight and abs(err) <= mz.target_tol:
                 break
             if not tight and abs(err) <= 0.25 * mz.target_tol:
                 tight = True  # close enough: polish at the same pressure
                 continue
-            p_target *= (target / delta) ** (law.alpha - 1.0)
+            # In a small packing the mean overlap jumps when a contact opens or closes
+            # (measured: +-1e-3 at N = 500), so a pressure update can overshoot back
+            # and forth; halve the step whenever the error changes sign.
+            if tight and err * last_err < 0:
+                damping *= 0.5
+            last_err = err if tight else 0.0
+            p_target *= (target / delta) ** ((law.alpha - 1.0) * damping)
         else:
             raise RunFailure(
                 f"mean overlap {delta:.6g} still {err:+.2e} off the target {target:.6g} "

@@ -1,0 +1,29 @@
+"""``make fig5``: the Fig. 5 sweep, timed; its wall time and fits go to
+benchmarks/results/fig5.json (the target: under 30 minutes on 2 cores)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+from benchmarks.common import ROOT, write
+
+
+def main() -> int:
+    out = sys.argv[1] if len(sys.argv) > 1 else "results/sweep_fig5"
+    t = time.perf_counter()
+    res = subprocess.run([sys.executable, "-m", "granshock_cli", "sweep",
+                          str(ROOT / "configs/sweep_fig5.yaml"), "-o", out, "--json"],
+                         stdout=subprocess.PIPE, text=True)
+    el = time.perf_counter() - t
+    summary = json.loads(res.stdout) if res.stdout.strip() else {}
+    write("fig5", {"wall_seconds": el, "wall_minutes": el / 60, "target_minutes": 30,
+                   "summary": summary})
+    print(f"fig5 sweep: {el / 60:.1f} min", file=sys.stderr)
+    return res.returncode
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
