@@ -79,14 +79,18 @@ def _write_h5md_header(f: h5py.File) -> None:
     creator.attrs["version"] = __version__
 
 
-def write_particles(f: h5py.File, pos, vel, radius, mass, box: Box, step=0, time=0.0) -> None:
-    """H5MD particle group ``particles/all`` with a single frame."""
-    grp = f.create_group("particles/all")
+def _write_box(grp: h5py.Group, box: Box) -> None:
+    """H5MD box: walls in x (boundary none), periodic in y."""
     b = grp.create_group("box")
     b.attrs["dimension"] = np.int32(2)
     b.attrs["boundary"] = np.array([b"none", b"periodic"], dtype="S8")
-    edges = b.create_dataset("edges", data=np.array([box.x_hi - box.x_lo, box.ly]))
-    edges.attrs["unit"] = "d"
+    b.create_dataset("edges", data=np.array([box.x_hi - box.x_lo, box.ly])).attrs["unit"] = "d"
+
+
+def write_particles(f: h5py.File, pos, vel, radius, mass, box: Box, step=0, time=0.0) -> None:
+    """H5MD particle group ``particles/all`` with a single frame."""
+    grp = f.create_group("particles/all")
+    _write_box(grp, box)
     for name, data, unit in (("position", pos, "d"), ("velocity", vel, "d/t")):
         g = grp.create_group(name)
         g.create_dataset("step", data=np.array([step], dtype=np.int64))
@@ -233,11 +237,7 @@ def write_run(path, *, packing: Packing, records: dict, series_units: dict, prof
         f.attrs["format_version"] = FORMAT_VERSION
         _write_h5md_header(f)
         grp = f.create_group("particles/all")
-        b = grp.create_group("box")
-        b.attrs["dimension"] = np.int32(2)
-        b.attrs["boundary"] = np.array([b"none", b"periodic"], dtype="S8")
-        b.create_dataset("edges", data=np.array([packing.box.lx, packing.box.ly])).attrs[
-            "unit"] = "d"
+        _write_box(grp, packing.box)
         fsteps = [0]
         ftimes = [0.0]
         fpos = [packing.pos]

@@ -126,7 +126,10 @@ def collapse(table, alpha: float, r: float = 0.5) -> dict:
     for d0, grp in table.groupby("delta0_group"):
         grp = grp.sort_values("piston_speed")
         c0 = float(np.nanmean(grp["c0"]))
-        c0_err = float(np.nanmean(grp["c0_err"])) if "c0_err" in grp else math.nan
+        # the error of c0: of its weak-piston fit if known, else the spread over seeds
+        err_col = "c0_err" if "c0_err" in grp else "c0_sem" if "c0_sem" in grp else None
+        errs = grp[err_col].to_numpy(dtype=float) if err_col else np.array([])
+        c0_err = float(np.mean(errs[np.isfinite(errs)])) if np.isfinite(errs).any() else math.nan
         d0_meas = float(np.nanmean(grp["delta0"]))
         mach = grp["v_S"].to_numpy() / c0
         fit = fit_ustar(grp["piston_speed"].to_numpy(), mach, alpha, d0_meas, r)
@@ -162,6 +165,7 @@ def collapse(table, alpha: float, r: float = 0.5) -> dict:
                 "stable": bool(np.all((dy >= -1.0 - 1e-9) & (dy < 1.0 + 2.0 * m_s))),
             }
         by_d[f"{d0:.6g}"] = entry
+    by_d = dict(sorted(by_d.items(), key=lambda kv: kv[1]["delta0"]))
     groups = list(by_d.values())
     d0s = np.array([g["delta0"] for g in groups])
     c0_fit = power_law(d0s, [g["c0"] for g in groups], [g["c0_err"] for g in groups])

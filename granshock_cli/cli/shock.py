@@ -22,7 +22,6 @@ from granshock_cli.cli.common import (
     err_console,
     handle_errors,
 )
-from granshock_cli.errors import InputError
 from granshock_cli.experiment import sound, source
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.experiment.recorder import SERIES
@@ -162,10 +161,6 @@ def shock(
     """
     cfg = cfgmod.load(cfgmod.ShockConfig, config, overrides)
     check_output(output)
-    if cfg.packing is not None and not Path(cfg.packing).exists() and not (
-        config.parent / cfg.packing
-    ).exists():
-        raise InputError(f"{cfg.packing}: packing file not found (config key packing)")
     log = (lambda msg: None) if quiet else (lambda msg: err_console.print(f"  {msg}"))
     summary = execute(cfg, output, resume=resume, log=log, progress=not quiet, cache_dir=cache,
                       base_dir=config.parent, threads=threads if threads else None)

@@ -58,7 +58,7 @@ class ShockRun:
         self.packing = packing
         self.plan = plan
         self.config_hash = config_hash
-        system = packing.system()
+        system = packing.system(skin=cfg.neighbors.skin)
         self.vv = VelocityVerlet(system, plan.dt, piston=Piston(packing.box.x_lo, plan.u_p),
                                  eta=plan.eta, delta_limit=plan.delta_limit)
         rec = cfg.record

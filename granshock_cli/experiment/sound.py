@@ -8,7 +8,6 @@ the default 0.05), which removes the leading nonlinear correction.
 
 from __future__ import annotations
 
-import json
 import tempfile
 from pathlib import Path
 
@@ -84,6 +83,3 @@ def resolve_c0(options, packing: Packing | None, packing_path: str | None,
     res = measure_c0(packing, packing_path, cfg, log=log)
     return res.get("c0"), res.get("source", "") + (" (cached)" if "key" in res else "")
 
-
-def dumps(d: dict) -> str:
-    return json.dumps(d, sort_keys=True)

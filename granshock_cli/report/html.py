@@ -46,7 +46,8 @@ def fit_rows(data: ReportData) -> list[list[str]]:
 
 def delta_rows(data: ReportData) -> list[list[str]]:
     out = []
-    for g in (data.collapse or {}).get("per_delta0", {}).values():
+    per = (data.collapse or {}).get("per_delta0", {}).values()
+    for g in sorted(per, key=lambda g: g["delta0"]):
         out.append([_f(g["delta0"], 3), _f(g["c0"]), _f(g.get("c0_err"), 2), _f(g["u_star"]),
                     _f(g.get("u_star_theory")), _f(g.get("collapse_residual"), 2),
                     _f(g.get("dyakov", {}).get("stable"))])
@@ -71,11 +72,21 @@ def warnings(data: ReportData) -> list[str]:
         e = r.summary.get("energy_balance_error")
         if e is not None and e > 1e-3:
             out.append(f"energy balance error {e:.2g} in {r.path.name}")
+    refused = [f for f in data.failed if f["status"] == "refused"]
     for f in data.failed:
-        vals = ", ".join(f"{k} = {_f(v, 3)}" for k, v in f.items()
-                         if k not in ("run_id", "status", "error"))
-        out.append(f"{f['status']}: {vals}: {f.get('error', '')}")
+        if f["status"] == "refused":
+            continue
+        out.append(f"{f['status']}: {_point(f)}: {f.get('error', '')}")
+    if refused:
+        out.append(f"{len(refused)} grid points refused before running: the 1D theory predicts "
+                   "a shocked overlap above integration.max_overlap (Hertz contacts need "
+                   "overlaps small against the radius): " + "; ".join(_point(f) for f in refused))
     return out
+
+
+def _point(f: dict) -> str:
+    return ", ".join(f"{k} = {_f(v, 3)}" for k, v in f.items()
+                     if k not in ("run_id", "status", "error"))
 
 
 def _table(head, rows) -> str:

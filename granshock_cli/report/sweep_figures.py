@@ -4,6 +4,7 @@ asymmetry), Fig. 8 (Hugoniot), Fig. 9 (Dyakov)."""
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from granshock_cli import theory
 from granshock_cli.report import style
@@ -39,18 +40,26 @@ def plot_speed(runs, collapse, ax=None):
     ax.set_ylabel(style.V_S)
     ax.legend(loc="upper left", fontsize=7)
     if per:
-        ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
-        d = np.array([g["delta0"] for g in per.values()])
-        c = np.array([g["c0"] for g in per.values()])
-        ins.loglog(d, c, "o", color="k", ms=3)
-        dd = np.geomspace(d.min() / 2, d.max() * 2, 50)
-        ins.loglog(dd, c[len(c) // 2] * (dd / d[len(d) // 2]) ** 0.25, "-", color="C3", lw=1,
-                   label=r"$\delta_0^{1/4}$")
-        ins.set_xlabel(r"$\delta_0$", fontsize=8)
-        ins.set_title(r"$c_0$", fontsize=8)
-        ins.tick_params(labelsize=7)
-        ins.legend(fontsize=7)
+        _inset_power_law(ax, per, "c0", theory.sound_speed_exponent(alpha), r"$c_0$")
     return ax
+
+
+def _inset_power_law(ax, per, key, exponent, title):
+    """Inset: ``key`` per delta0 with the theory's power law through the middle point."""
+    ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
+    d = np.array([g["delta0"] for g in per.values()])
+    y = np.array([g[key] for g in per.values()])
+    ins.loglog(d, y, "o", color="k", ms=3)
+    dd = np.geomspace(d.min() / 2, d.max() * 2, 50)
+    mid = len(d) // 2
+    frac = {0.25: "1/4", 1.25: "5/4"}.get(round(exponent, 6), f"{exponent:.3g}")
+    ins.loglog(dd, y[mid] * (dd / d[mid]) ** exponent, "-", color="C3", lw=1,
+               label=rf"$\delta_0^{{{frac}}}$")
+    ins.set_xlabel(r"$\delta_0$", fontsize=8)
+    ins.set_title(title, fontsize=8)
+    ins.yaxis.set_minor_formatter(NullFormatter())  # minor labels ran into the main axes
+    ins.tick_params(labelsize=7)
+    ins.legend(fontsize=7)
 
 
 def plot_collapse(runs, collapse, ax=None):
@@ -61,7 +70,7 @@ def plot_collapse(runs, collapse, ax=None):
     alpha = (collapse or {}).get("alpha", 2.5)
     colours = style.Delta0Colours([g["delta0"] for g in per.values()])
     ymin, ymax = np.inf, 0.0
-    for g in per.values():
+    for g in sorted(per.values(), key=lambda g: g["delta0"]):
         if not g.get("u_star"):
             continue
         y = np.array(g["u_p"]) / g["u_star"]
@@ -83,17 +92,7 @@ def plot_collapse(runs, collapse, ax=None):
     ax.set_ylabel(r"$M = v_S / c_0$")
     ax.legend(loc="upper left", fontsize=7)
     if per:
-        ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
-        d = np.array([g["delta0"] for g in per.values()])
-        us = np.array([g["u_star"] for g in per.values()])
-        ins.loglog(d, us, "o", color="k", ms=3)
-        dd = np.geomspace(d.min() / 2, d.max() * 2, 50)
-        ins.loglog(dd, us[len(us) // 2] * (dd / d[len(d) // 2]) ** 1.25, "-", color="C3", lw=1,
-                   label=r"$\delta_0^{5/4}$")
-        ins.set_xlabel(r"$\delta_0$", fontsize=8)
-        ins.set_title(r"$u_P^*$", fontsize=8)
-        ins.tick_params(labelsize=7)
-        ins.legend(fontsize=7)
+        _inset_power_law(ax, per, "u_star", theory.crossover_exponent(alpha), r"$u_P^*$")
     return ax
 
 

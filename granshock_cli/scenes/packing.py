@@ -38,10 +38,11 @@ class Packing:
     def n(self) -> int:
         return len(self.radius)
 
-    def system(self) -> System:
+    def system(self, skin: float | None = None) -> System:
+        """A System at rest in this packing (neighbour skin: ``skin`` or the packing's)."""
         return System(
             self.pos.copy(), np.zeros_like(self.pos), self.radius, self.mass, self.box, self.law,
-            skin=self.skin,
+            skin=self.skin if skin is None else skin,
         )
 
 
