@@ -126,10 +126,14 @@ def collapse(table, alpha: float, r: float = 0.5) -> dict:
     for d0, grp in table.groupby("delta0_group"):
         grp = grp.sort_values("piston_speed")
         c0 = float(np.nanmean(grp["c0"]))
-        # the error of c0: of its weak-piston fit if known, else the spread over seeds
-        err_col = "c0_err" if "c0_err" in grp else "c0_sem" if "c0_sem" in grp else None
-        errs = grp[err_col].to_numpy(dtype=float) if err_col else np.array([])
-        c0_err = float(np.mean(errs[np.isfinite(errs)])) if np.isfinite(errs).any() else math.nan
+        # the error of c0: the spread over seeds when there are several (it holds the
+        # packing-to-packing scatter), else the error of the weak-piston fit
+        c0_err = math.nan
+        for err_col in ("c0_sem", "c0_err"):
+            errs = grp[err_col].to_numpy(dtype=float) if err_col in grp else np.array([])
+            if np.isfinite(errs).any():
+                c0_err = float(np.mean(errs[np.isfinite(errs)]))
+                break
         d0_meas = float(np.nanmean(grp["delta0"]))
         mach = grp["v_S"].to_numpy() / c0
         fit = fit_ustar(grp["piston_speed"].to_numpy(), mach, alpha, d0_meas, r)

@@ -51,11 +51,13 @@ def wall_approach_index(series: dict, fraction: float) -> int:
     return int(hit[0]) if len(hit) else len(fw)
 
 
-def analyze(run, c0: float | None, options, c0_source: str = "") -> dict:
+def analyze(run, c0: float | None, options, c0_source: str = "",
+            c0_err: float | None = None) -> dict:
     """All shock summary keys (DESIGN.md section 3) and the details behind them.
 
     run: :class:`granshock_cli.storage.RunData`; c0: the packing's sound speed
-    (None if unknown; 0 for a sonic vacuum); options: the config's analysis section.
+    (None if unknown; 0 for a sonic vacuum) and c0_err its standard error (None if
+    it has none, e.g. taken from the theory); options: the config's analysis section.
     """
     ser = run.series
     t = np.asarray(ser["time"], float)
@@ -172,6 +174,7 @@ def analyze(run, c0: float | None, options, c0_source: str = "") -> dict:
 
     # speed of sound and Mach number
     out["c0"] = c0 if c0 is not None else NAN
+    out["c0_err"] = c0_err if c0_err is not None else NAN
     out["mach"] = v_s / c0 if c0 else NAN
     out["c0_theory"] = float(run.summary.get("c0_theory", NAN))
     out["v_s_theory"] = float(run.summary.get("v_s_theory", NAN))

@@ -131,8 +131,9 @@ def analyze_file(path: Path, cfg: cfgmod.ShockConfig, packing, packing_src: str 
                  log=None) -> dict:
     """Analyse a run file in place (``observables/analysis``) and return the analysis."""
     run = storage.read_run(path)
-    c0, c0_src = sound.resolve_c0(cfg.analysis, packing, packing_src, cfg, run.summary, log=log)
-    result = analyze(run, c0, cfg.analysis, c0_source=c0_src)
+    c0, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, packing_src, cfg, run.summary,
+                                          log=log)
+    result = analyze(run, c0, cfg.analysis, c0_source=c0_src, c0_err=c0_err)
     storage.write_analysis(path, result)
     return result
 

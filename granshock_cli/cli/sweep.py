@@ -23,6 +23,8 @@ from granshock_cli.sweep.runner import run_sweep
 
 
 def _fmt(v):
+    if v is None:  # e.g. the Mach number of a sonic vacuum, whose c0 is 0
+        return "n/a"
     return f"{v:.3g}" if isinstance(v, float) else str(v)
 
 

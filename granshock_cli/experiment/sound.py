@@ -72,14 +72,16 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
 
 
 def resolve_c0(options, packing: Packing | None, packing_path: str | None,
-               cfg: cfgmod.ShockConfig | None, summary: dict, log=None) -> tuple[float | None, str]:
-    """c0 for the analysis by the ``analysis.c0`` rule."""
+               cfg: cfgmod.ShockConfig | None, summary: dict,
+               log=None) -> tuple[float | None, float | None, str]:
+    """(c0, its standard error or None, where it came from) by the ``analysis.c0`` rule."""
     if isinstance(options.c0, (int, float)):
-        return float(options.c0), "config"
+        return float(options.c0), None, "config"
     if options.c0 == "theory":
-        return float(summary.get("c0_theory", float("nan"))), "1D theory"
+        return float(summary.get("c0_theory", float("nan"))), None, "1D theory"
     if packing is None or cfg is None:
-        return None, "unavailable"
+        return None, None, "unavailable"
     res = measure_c0(packing, packing_path, cfg, log=log)
-    return res.get("c0"), res.get("source", "") + (" (cached)" if "key" in res else "")
+    return (res.get("c0"), res.get("c0_err"),
+            res.get("source", "") + (" (cached)" if "key" in res else ""))
 

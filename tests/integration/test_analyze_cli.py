@@ -60,7 +60,11 @@ def test_c0_is_measured_once_and_cached_in_the_packing(run_file):
         assert "observables/c0" in f
         (key,) = f["observables/c0"].keys()
         c0 = f[f"observables/c0/{key}/c0"][()]
+        c0_err = json.loads(f[f"observables/c0/{key}"].attrs["json"])["c0_err"]
     assert c0 == pytest.approx(s["c0"])
+    # the weak run's fit error travels with c0: positive, and a fit over a steady
+    # window of tens of records pins v_S to well under a percent
+    assert s["c0_err"] == pytest.approx(c0_err) and 0 < s["c0_err"] < 0.01 * c0
     res = runner.invoke(app, ["analyze", str(path), "--json", "-q", "--threads", "1"])
     assert res.exit_code == 0, res.output
     again = json.loads(res.stdout)

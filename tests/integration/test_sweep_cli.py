@@ -35,8 +35,8 @@ def smoke(tmp_path_factory):
 
 
 def test_smoke_sweep_recovers_the_paper_exponents(smoke):
-    """3 delta0 x 5 u_P at N = 1000 (measured: 0.256, 1.18, 0.218). Tolerances:
-    the c0 fit spans 1.3 decades of delta0 with ~1 % errors per point (+-0.05);
+    """3 delta0 x 5 u_P at N = 1000 (measured: 0.254, 1.21, 0.220). Tolerances:
+    the c0 fit spans 1.3 decades of delta0 with 1-5 % errors per point (+-0.05);
     u_P* comes from collapsing 5 points per delta0 on the theory curve, whose 1D
     shape the 2D packing follows only approximately (+-0.15); the strong branch
     has 2 points per delta0 at u_P / u_P* = 20 and 80, where the theory curve's
