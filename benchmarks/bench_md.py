@@ -4,7 +4,10 @@ The scene: a jammed disordered packing, N = 10^4, delta0 = 1e-3, walls in x,
 the left one a piston at u_P = 1e-3; dt 0.01, skin 0.1; 200 warm-up steps,
 then the timed steps. LAMMPS (gran/hertz/history, Kn = 4/3, zero damping and
 friction, flat granular walls: exactly granshock's default law) runs the same
-data file, with the same dt, skin and steps, in the same benchmark run.
+data file, with the same dt, skin and steps, in the same benchmark run. So does
+the project's reference deck (``in.frozen``: walls made of frozen grain layers,
+LAMMPS's cheapest walls, 10-25 % faster than its flat walls here); the headline
+ratios are against the faster of the two decks.
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
     pack = ensure_packing("disordered_10k", PACK_SETS)
     common = ["--nsteps", str(nsteps), "--nwarm", str(nwarm), "--dt", "0.01", "--skin", "0.1"]
     samples = {k: [] for k in ("granshock_1", "granshock_2", "lammps_serial", "lammps_omp2",
-                               "lammps_mpi2")}
+                               "lammps_mpi2", "lammps_frozen_serial", "lammps_frozen_mpi2")}
     finals = {}
     ref = reference_available()
     data = lammps_data(pack, "disordered_10k") if ref else None
@@ -57,15 +60,22 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
                 r = lammps("run", str(data), "--mode", mode, *common, "--uP", "1e-3")
                 samples[f"lammps_{mode}"].append(r["particle_steps_per_second"])
                 finals[f"lammps_{mode}"] = r
+            for mode in ("serial", "mpi2"):  # omp2 is the slowest two-core mode of both decks
+                r = lammps("frozen", str(data), "--mode", mode, *common, "--uP", "1e-3")
+                samples[f"lammps_frozen_{mode}"].append(r["particle_steps_per_second"])
         log(f"  md repeat {rep + 1}/{repeats}: " + ", ".join(
             f"{k} {v[-1]:.3g}" for k, v in samples.items() if v))
     med = {k: median(v) for k, v in samples.items()}
     out = {"scene": "disordered N=1e4 delta0=1e-3, dt 0.01, skin 0.1, u_P 1e-3",
            "nsteps": nsteps, "nwarm": nwarm, "samples": samples, "median": med}
     if ref:
-        best2 = max(med["lammps_omp2"], med["lammps_mpi2"])
-        out["ratio_1_thread"] = med["granshock_1"] / med["lammps_serial"]
+        best1 = max(med["lammps_serial"], med["lammps_frozen_serial"])
+        best2 = max(med["lammps_omp2"], med["lammps_mpi2"], med["lammps_frozen_mpi2"])
+        out["ratio_1_thread"] = med["granshock_1"] / best1
         out["ratio_2_threads"] = med["granshock_2"] / best2
+        out["ratio_1_thread_same_scene"] = med["granshock_1"] / med["lammps_serial"]
+        out["ratio_2_threads_same_scene"] = med["granshock_2"] / max(med["lammps_omp2"],
+                                                                     med["lammps_mpi2"])
         out["target_1_thread"] = 3.0
         out["target_2_threads"] = 2.0
         g, lam = finals["granshock_1"], finals["lammps_serial"]

@@ -382,6 +382,45 @@ def run_lammps(
     return res
 
 
+def run_frozen(data_path, nsteps: int, dt: float, skin: float, u_piston: float, mode: str,
+               nwarm: int = 200, *, timeout: float | None = None) -> dict:
+    """Run ``in.frozen`` (the project's reference deck: walls of frozen grains,
+    ``gran/hertz/history``) on a data file; timing of the timed run only.
+
+    Not the same scene as :func:`run_lammps` (a grain layer, not a plane, is the
+    wall, and Kn = 2/3), so only its speed is comparable; it is LAMMPS's fastest
+    way to put walls on this packing and so the stricter reference.
+    """
+    cmd, env = lammps_command(mode)
+    data_path = Path(data_path).resolve()
+    if not data_path.exists():
+        raise FileNotFoundError(f"data file {data_path} not found")
+    deck = Path(__file__).with_name("in.frozen")
+    variables = {"data": str(data_path), "style": "hertzhist", "nsteps": str(int(nsteps)),
+                 "nwarm": str(int(nwarm)), "dt": _f(dt), "skin": _f(skin), "uP": _f(u_piston)}
+    args = ["-in", str(deck), "-log", "none", "-nocite"]
+    for key, val in variables.items():
+        args += ["-var", key, val]
+    with tempfile.TemporaryDirectory(prefix="lmp_ref_") as work:
+        proc = subprocess.run(cmd + args, cwd=work, env=env, capture_output=True, text=True,
+                              timeout=timeout, check=False)
+    out = proc.stdout
+    if proc.returncode != 0 or "ERROR" in out or "FROZEN_TIMED_RUN" not in out:
+        tail = "\n".join((out + proc.stderr).splitlines()[-20:])
+        raise RuntimeError(f"LAMMPS (in.frozen) failed (exit {proc.returncode}) in mode {mode}:"
+                           f"\n{tail}")
+    loop = _LOOP_RE.search(out.split("FROZEN_TIMED_RUN", 1)[1])
+    if loop is None:
+        raise RuntimeError("LAMMPS output lacks the timed run's Loop time")
+    t_loop = float(loop.group("t"))
+    n_atoms = int(loop.group("n"))
+    steps = int(loop.group("s"))
+    return {"deck": "in.frozen", "mode": mode, "loop_time_s": t_loop, "n_atoms": n_atoms,
+            "nsteps": steps, "procs": int(loop.group("p")),
+            "particle_steps_per_second": n_atoms * steps / t_loop if t_loop > 0 else math.inf,
+            "command": " ".join(cmd + args)}
+
+
 # --------------------------------------------------------------------------- CLI
 
 
@@ -411,7 +450,22 @@ def _main(argv=None) -> int:
     run.add_argument("--repeat", type=int, default=1, help="runs; the median rate is shown")
     run.add_argument("--json", action="store_true", help="print the result(s) as JSON")
 
+    frz = sub.add_parser("frozen", help="run in.frozen (frozen-grain walls) on a data file")
+    frz.add_argument("data", help="data file from write_lammps_data")
+    frz.add_argument("--mode", choices=MODES, default="serial")
+    frz.add_argument("--nsteps", type=int, default=1000)
+    frz.add_argument("--nwarm", type=int, default=200)
+    frz.add_argument("--dt", type=float, default=0.01)
+    frz.add_argument("--skin", type=float, default=0.1)
+    frz.add_argument("--uP", type=float, default=1e-3, dest="u_piston")
+    frz.add_argument("--json", action="store_true", help="print the result as JSON")
+
     ns = ap.parse_args(argv)
+    if ns.cmd == "frozen":
+        r = run_frozen(ns.data, ns.nsteps, ns.dt, ns.skin, ns.u_piston, ns.mode, nwarm=ns.nwarm)
+        print(json.dumps(r, indent=2) if ns.json else
+              f"{r['mode']}: {r['particle_steps_per_second']:.3e} particle-steps/s")
+        return 0
     if ns.cmd == "lattice":
         cfg = triangular_lattice(ns.nx, ns.ny, ns.delta0)
         dw = crystal_wall_overlap(ns.delta0)
