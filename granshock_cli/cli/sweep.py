@@ -19,7 +19,6 @@ from granshock_cli.cli.common import (
 from granshock_cli.errors import RunFailure
 from granshock_cli.sweep import grid
 from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
-from granshock_cli.sweep.runner import run_sweep
 
 
 def _fmt(v):
@@ -50,6 +49,9 @@ def sweep(
     Writes table.parquet/.csv (one row per run), table_mean.* (seed averages) and
     collapse.json. Exit 1 if any run failed (the others still run).
     """
+    # imported here: the runner pulls in pandas, which every other command can do without
+    from granshock_cli.sweep.runner import run_sweep
+
     sw = grid.load(config, overrides)
     points = grid.expand(sw, str(config))  # validate everything before starting
     out = output or Path("results") / (sw.name or config.stem)

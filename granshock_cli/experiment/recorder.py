@@ -44,9 +44,10 @@ class Recorder:
     def n_records(self) -> int:
         return len(self.series["step"])
 
-    def record(self, vv, n_active: int) -> dict:
+    def record(self, vv, n_active: int, static=None) -> dict:
+        """Append one record; ``static``: see :meth:`System.grain_observables`."""
         s = vv.sys
-        grain, totals = s.grain_observables()
+        grain, totals = s.grain_observables(static)
         prof = profiles(s.pos, s.vel, s.radius, s.mass, grain, self.edges, self.ly)
         front = front_position(self.centres, prof["u_x"], self.u_p)
         ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)

@@ -71,6 +71,15 @@ class ShockRun:
         self.activation = act.enabled
         self.reach = act.margin + plan.v_signal * plan.record_every * plan.dt
         self.boundary = packing.box.x_lo + self.reach
+        # The list of the untouched packing: records take the rows of grains the
+        # activation front has not reached from it, instead of rebuilding the
+        # run's partial list in full at every record (measured: ~300 full
+        # rebuilds, 10 % of a strong-shock run at N = 10^4).
+        self.static_nl = None
+        if self.activation:
+            static = packing.system(skin=cfg.neighbors.skin)
+            static.rebuild()
+            self.static_nl = static.nl
         self.particle_steps = 0
         self.wall_seconds = 0.0
 
@@ -99,7 +108,7 @@ class ShockRun:
         self.vv.n_active = self.n_active()
         self.vv.n_rows = self._rows()
         self.vv.sys.rebuild(self.vv.n_rows)
-        self.recorder.record(self.vv, self.vv.n_active)
+        self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
 
     def _rows(self) -> int:
         """List rows to build: the active grains plus the next stretch of the box."""
@@ -149,7 +158,7 @@ class ShockRun:
                     "contacts are stiffer than the step resolves",
                 ) from None
             self.particle_steps += steps * self.vv.n_active
-            values = self.recorder.record(self.vv, self.vv.n_active)
+            values = self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
             if not np.isfinite(values["kinetic_energy"]):
                 raise RunFailure("the kinetic energy is not finite: the integration blew up",
                                  hint="lower integration.dt")

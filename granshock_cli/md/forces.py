@@ -208,10 +208,50 @@ def _compute_forces(pos, vel, radius, n_active, start, index, eps, tr_start, tr_
 compute_forces_kernel = kernel(_compute_forces)
 
 
+@inline
+def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, law, out):
+    """The pairs of row i into ``out``; returns (contacts, sum of |f|)."""
+    xi = pos[i, 0]
+    yi = pos[i, 1]
+    ri = radius[i]
+    n_contacts = 0
+    f_sum = 0.0
+    for k in range(start[i], start[i + 1]):
+        j = index[k]
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        if dy > half:
+            dy -= ly
+        elif dy < -half:
+            dy += ly
+        sr = ri + radius[j]
+        r2 = dx * dx + dy * dy
+        if r2 < sr * sr:
+            r = math.sqrt(r2)
+            d = sr - r
+            fm = eps[k] * force_magnitude(d, am1, law)
+            u = 0.5 * fm * d / alpha
+            f = 0.5 * fm / r
+            for g in (i, j):
+                out[g, 0] += u
+                out[g, 1] += f * dx * dx
+                out[g, 2] += f * dy * dy
+                out[g, 3] += f * dx * dy
+                out[g, 4] += 1.0
+                out[g, 6] += d
+            n_contacts += 1
+            f_sum += fm
+    return n_contacts, f_sum
+
+
 @serial
-def grain_observables(pos, radius, n, start, index, eps, wall_eps, ly, x_lo, x_hi,
-                      alpha, law, out):
+def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, eps2,
+                      wall_eps, ly, x_lo, x_hi, alpha, law, out):
     """Per-grain contact observables (serial: called at recording times only).
+
+    Rows ``i < split`` come from the list (start, index, eps), rows ``i >= split``
+    from (start2, index2, eps2): a shock run passes its partial list and a list
+    of the untouched packing, whose grains beyond the active rows have not moved.
 
     out ((n, 7) float64), columns: elastic energy (half of each pair's plus all
     of its wall contacts') [E* d^3]; virial W_xx, W_yy, W_xy (half of each
@@ -232,34 +272,16 @@ def grain_observables(pos, radius, n, start, index, eps, wall_eps, ly, x_lo, x_h
     f_sum = 0.0
     fw_sum = 0.0
     for i in range(n):
+        if i < split:
+            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha,
+                                      law, out)
+        else:
+            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, ly, am1,
+                                      alpha, law, out)
+        n_contacts += nc
+        f_sum += fs
         xi = pos[i, 0]
-        yi = pos[i, 1]
         ri = radius[i]
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            dx = xi - pos[j, 0]
-            dy = yi - pos[j, 1]
-            if dy > half:
-                dy -= ly
-            elif dy < -half:
-                dy += ly
-            sr = ri + radius[j]
-            r2 = dx * dx + dy * dy
-            if r2 < sr * sr:
-                r = math.sqrt(r2)
-                d = sr - r
-                fm = eps[k] * force_magnitude(d, am1, law)
-                u = 0.5 * fm * d / alpha
-                f = 0.5 * fm / r
-                for g in (i, j):
-                    out[g, 0] += u
-                    out[g, 1] += f * dx * dx
-                    out[g, 2] += f * dy * dy
-                    out[g, 3] += f * dx * dy
-                    out[g, 4] += 1.0
-                    out[g, 6] += d
-                n_contacts += 1
-                f_sum += fm
         d = ri - (xi - x_lo)
         if d > 0.0:
             fw = wall_eps[i] * force_magnitude(d, am1, law)

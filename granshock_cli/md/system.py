@@ -144,14 +144,27 @@ class System:
         )
         return summarize(self.acc[: n_chunks(n_active)])
 
-    def grain_observables(self) -> tuple[np.ndarray, tuple]:
-        """Per-grain (N, 7) table and totals, see :func:`forces.grain_observables`."""
-        self.ensure_list()
+    def grain_observables(
+        self, static: neighbors.NeighborList | None = None
+    ) -> tuple[np.ndarray, tuple]:
+        """Per-grain (N, 7) table and totals, see :func:`forces.grain_observables`.
+
+        static: a full list of the starting configuration, for a run whose grains
+        beyond the current list's rows have never moved (the activation front):
+        their rows come from it, and the current list is not rebuilt in full.
+        """
+        if static is not None and self.nl.n_builds > 0 and self.nl.n_rows < self.n:
+            self.ensure_list(self.nl.n_rows)
+            tail = static
+        else:
+            self.ensure_list()
+            tail = self.nl
         out = np.empty((self.n, 7))
         nl = self.nl
         totals = grain_observables(
-            self.pos, self.radius, self.n, nl.start, nl.index, nl.eps, self.wall_eps,
-            self.box.ly, self.box.x_lo, self.box.x_hi, self.law.alpha, self.law.law, out,
+            self.pos, self.radius, self.n, nl.start, nl.index, nl.eps, nl.n_rows, tail.start,
+            tail.index, tail.eps, self.wall_eps, self.box.ly, self.box.x_lo, self.box.x_hi,
+            self.law.alpha, self.law.law, out,
         )
         return out, totals
 

@@ -129,3 +129,32 @@ def test_results_do_not_depend_on_thread_count():
     set_threads(1)
     assert np.array_equal(out[0][0], out[1][0])
     assert out[0][1:] == out[1][1:]
+
+
+def test_observables_from_a_partial_list_and_a_static_one():
+    """A shock run with the activation front keeps a list of the first rows only;
+    its records take the rows beyond from a list of the starting configuration,
+    whose grains have not moved. Sorted by x, grains 0..k-1 are displaced; the
+    table must equal the one from a full list (sums in another order: ulps)."""
+    s = random_system(n=300, seed=3, skin=0.2)
+    order = np.argsort(s.pos[:, 0])
+    s.pos[:] = s.pos[order]
+    s.rebuild()
+    static = s.nl
+    s.nl = neighbors.empty_list(s.n, s.skin)
+    k = 120
+    rng = np.random.default_rng(4)
+    # beyond skin/2: the static list is wrong for these rows, so it must not be used
+    s.pos[:k] += rng.uniform(-0.3, 0.3, (k, 2))
+    s.wrap()
+    s.rebuild(k + 20)
+    assert s.nl.n_rows == k + 20
+    got, got_tot = s.grain_observables(static)
+    assert s.nl.n_rows == k + 20  # no full rebuild behind the caller's back
+    full = random_system(n=300, seed=3, skin=0.2)
+    full.pos[:] = s.pos
+    want, want_tot = full.grain_observables()
+    scale = np.abs(want).max(axis=0)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * scale.max())
+    np.testing.assert_allclose(got_tot, want_tot, rtol=1e-13)
+    assert got[:, 4].sum() > 0.5 * s.n  # the system has contacts to compare
