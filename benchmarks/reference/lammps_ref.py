@@ -434,14 +434,19 @@ def _main(argv=None) -> int:
     lat.add_argument("--delta0", type=float, default=1e-3, help="contact overlap (1e-3)")
     lat.add_argument("-o", "--output", required=True, help="data file to write")
 
-    run = sub.add_parser("run", help="run in.flatwall on a data file")
-    run.add_argument("data", help="data file from write_lammps_data")
-    run.add_argument("--mode", choices=MODES, default="serial")
-    run.add_argument("--nsteps", type=int, default=1000)
-    run.add_argument("--nwarm", type=int, default=200)
-    run.add_argument("--dt", type=float, default=0.01)
-    run.add_argument("--skin", type=float, default=0.1)
-    run.add_argument("--uP", type=float, default=1e-3, dest="u_piston")
+    def deck_parser(name, help_text):
+        """A subcommand with the arguments both decks take."""
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("data", help="data file from write_lammps_data")
+        p.add_argument("--mode", choices=MODES, default="serial")
+        p.add_argument("--nsteps", type=int, default=1000)
+        p.add_argument("--nwarm", type=int, default=200)
+        p.add_argument("--dt", type=float, default=0.01)
+        p.add_argument("--skin", type=float, default=0.1)
+        p.add_argument("--uP", type=float, default=1e-3, dest="u_piston")
+        return p
+
+    run = deck_parser("run", "run in.flatwall on a data file")
     run.add_argument("--dump", default=None, help="write the final state here")
     run.add_argument("--wallmodel", choices=("granular", "hertzhist"), default="granular")
     run.add_argument(
@@ -450,14 +455,7 @@ def _main(argv=None) -> int:
     run.add_argument("--repeat", type=int, default=1, help="runs; the median rate is shown")
     run.add_argument("--json", action="store_true", help="print the result(s) as JSON")
 
-    frz = sub.add_parser("frozen", help="run in.frozen (frozen-grain walls) on a data file")
-    frz.add_argument("data", help="data file from write_lammps_data")
-    frz.add_argument("--mode", choices=MODES, default="serial")
-    frz.add_argument("--nsteps", type=int, default=1000)
-    frz.add_argument("--nwarm", type=int, default=200)
-    frz.add_argument("--dt", type=float, default=0.01)
-    frz.add_argument("--skin", type=float, default=0.1)
-    frz.add_argument("--uP", type=float, default=1e-3, dest="u_piston")
+    frz = deck_parser("frozen", "run in.frozen (frozen-grain walls) on a data file")
     frz.add_argument("--json", action="store_true", help="print the result as JSON")
 
     ns = ap.parse_args(argv)
