@@ -27,6 +27,7 @@ import numba
 import numpy as np
 
 from granshock_cli.md.contact import force_magnitude
+from granshock_cli.md.geometry import separation
 from granshock_cli.md.jit import CHUNK, inline, kernel, serial
 
 # Columns of the per-chunk accumulator.
@@ -59,12 +60,7 @@ def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
     dmax = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        if dy > half:
-            dy -= ly
-        elif dy < -half:
-            dy += ly
+        dx, dy = separation(xi, yi, pos, j, half, ly)
         sr = ri + radius[j]
         r2 = dx * dx + dy * dy
         if r2 < sr * sr:
@@ -218,12 +214,7 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, la
     f_sum = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        if dy > half:
-            dy -= ly
-        elif dy < -half:
-            dy += ly
+        dx, dy = separation(xi, yi, pos, j, half, ly)
         sr = ri + radius[j]
         r2 = dx * dx + dy * dy
         if r2 < sr * sr:

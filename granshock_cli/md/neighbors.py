@@ -27,6 +27,7 @@ import numba
 import numpy as np
 
 from granshock_cli.md.contact import pair_prefactor
+from granshock_cli.md.geometry import separation
 from granshock_cli.md.jit import CHUNK, kernel, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
@@ -123,12 +124,7 @@ def _scan_rows(
                         j = members[m]
                         if j <= i:
                             continue
-                        dx = xi - pos[j, 0]
-                        dy = yi - pos[j, 1]
-                        if dy > half:
-                            dy -= ly
-                        elif dy < -half:
-                            dy += ly
+                        dx, dy = separation(xi, yi, pos, j, half, ly)
                         rc = ri + radius[j] + skin
                         if dx * dx + dy * dy < rc * rc:
                             if not count_only:
