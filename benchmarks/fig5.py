@@ -7,18 +7,25 @@ import json
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from benchmarks.common import ROOT, write
 
 
 def main() -> int:
     out = sys.argv[1] if len(sys.argv) > 1 else "results/sweep_fig5"
+    # a sweep resumes what is on disk: timing that would time only the remainder
+    resumed = any((Path(out) / "runs").glob("*.h5"))
     t = time.perf_counter()
     res = subprocess.run([sys.executable, "-m", "granshock_cli", "sweep",
                           str(ROOT / "configs/sweep_fig5.yaml"), "-o", out, "--json"],
                          stdout=subprocess.PIPE, text=True)
     el = time.perf_counter() - t
     summary = json.loads(res.stdout) if res.stdout.strip() else {}
+    if resumed:
+        print(f"fig5 sweep: {el / 60:.1f} min, resumed from {out}: not recorded as the "
+              f"benchmark (remove {out} to time a whole sweep)", file=sys.stderr)
+        return res.returncode
     write("fig5", {"wall_seconds": el, "wall_minutes": el / 60, "target_minutes": 30,
                    "summary": summary})
     print(f"fig5 sweep: {el / 60:.1f} min", file=sys.stderr)
