@@ -43,12 +43,6 @@ PRESSURE_PER_OVERLAP = 1.05
 STAGE_TOL = 1e-2  # force and stress tolerance of the intermediate pressure stages
 ROUND_TOL = 1e-5  # force tolerance while hunting a target overlap
 STAGE_START = 1e-2  # highest stage pressure [E*]
-# Skin [d] of the first minimisation, the push-off from random positions: grains
-# travel far there, and with the default skin it rebuilt its list every few
-# iterations (measured at N = 4096: 350 builds in 2100 iterations, a quarter
-# of the whole protocol). A wider skin costs more listed pairs per iteration
-# but saves 10-15 % of the protocol (N = 4096 and 16384).
-PUSH_OFF_SKIN = 0.5
 
 
 def law_from(cfg: PackConfig) -> ContactLaw:
@@ -115,24 +109,16 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
         force_tol=mz.force_tol, pressure_tol=mz.stress_tol, max_iter=mz.max_iter, dt_max=mz.dt_max
     )
     total_iter = 0
-    skin = system.skin
 
     def relax(pressure: float, force_tol: float, stage: str, stress_tol: float | None = None):
         nonlocal total_iter
         d = overlap_guess(law, pressure)
         prm = FireParams(**{**params.__dict__, "force_tol": force_tol,
                             "pressure_tol": stress_tol or mz.stress_tol})
-        push_off = total_iter == 0
-        if push_off:
-            # a narrow periodic box must stay wider than twice the cutoff
-            room = 0.45 * system.box.ly - 2.0 * float(system.radius.max())
-            system.set_skin(max(skin, min(PUSH_OFF_SKIN, room)))
         res = minimize(
             system, prm, time_unit(law, d), pressure, box_mode=mz.box,
             progress=(lambda it, r: progress(stage, it, r)) if progress else None,
         )
-        if push_off:
-            system.set_skin(skin)
         total_iter += res.iterations
         if not res.converged:
             raise RunFailure(

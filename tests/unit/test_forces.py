@@ -158,14 +158,3 @@ def test_observables_from_a_partial_list_and_a_static_one():
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * scale.max())
     np.testing.assert_allclose(got_tot, want_tot, rtol=1e-13)
     assert got[:, 4].sum() > 0.5 * s.n  # the system has contacts to compare
-
-
-def test_set_skin_rebuilds_the_list_for_the_new_skin():
-    """The packing protocol widens the skin for the push-off and narrows it after."""
-    s = random_system(n=250, seed=5, skin=0.05)
-    s.rebuild()
-    for skin in (0.3, 0.05):
-        s.set_skin(skin)
-        nl = s.nl
-        got = {(i, int(j)) for i in range(s.n) for j in nl.index[nl.start[i] : nl.start[i + 1]]}
-        assert got == pairs_within(s.pos, s.radius, s.box.ly, skin)
