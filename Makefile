@@ -52,8 +52,10 @@ $(REF_STAMP): benchmarks/reference/requirements-reference.txt
 bench: $(STAMP) $(REF_STAMP)
 	$(BIN)/python -m benchmarks.run
 
+# ruff, and the layers rule of ARCHITECTURE.md (import-linter; also a test)
 lint: $(STAMP)
 	$(BIN)/ruff check granshock_cli tests benchmarks
+	$(BIN)/lint-imports
 
 # Numba caches compiled kernels next to the sources; its cache key does not see
 # edits to inlined helpers in other files, so clear it after changing md/.

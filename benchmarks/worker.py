@@ -54,9 +54,10 @@ def tile(ns) -> dict:
     box = Box(p.box.x_lo, p.box.x_hi, p.box.ly * c)
     radius = np.tile(p.radius, c)[order]
     mass = np.tile(p.mass, c)[order]
-    q = Packing(p.kind, pos[order], radius, mass, box, p.law, p.skin, {}, p.config, p.config_hash)
+    q = Packing(p.kind, pos[order], radius, mass, box, p.law, p.skin, {}, p.config, p.config_hash,
+                p.mass_model)
     q.diagnostics = diagnose(q.system())
-    storage.write_packing(ns.output, q, "tiled", p.config_hash, provenance.record(1))
+    storage.write_packing(ns.output, q, provenance.record(1))
     return {"n": q.n, "force_residual": q.diagnostics["force_residual"]}
 
 

@@ -421,6 +421,22 @@ def load(model: type[BaseModel], path: str | Path, overrides: list[str] | None =
     return validate(model, data, str(path))
 
 
+def coerce(model: type[BaseModel], config, overrides: list[str] | None = None):
+    """A config given as a YAML path, a plain dict or a ``model`` instance, validated
+    with ``overrides`` applied. Returns (config, the directory relative paths in it
+    are taken from: a file's directory, else None)."""
+    if isinstance(config, (str, Path)):
+        return load(model, config, overrides), Path(config).parent
+    if isinstance(config, model):
+        if not overrides:
+            return config, None
+        config = resolved(config)
+    if not isinstance(config, dict):
+        raise InputError(f"config: expected a path, a mapping or a {model.__name__}, got "
+                         f"{type(config).__name__}")
+    return validate(model, apply_overrides(config, overrides), "config"), None
+
+
 def resolved(cfg: BaseModel) -> dict:
     """The fully resolved config as plain data (defaults filled in)."""
     return cfg.model_dump(mode="json")

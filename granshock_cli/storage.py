@@ -24,6 +24,7 @@ import h5py
 import numpy as np
 
 from granshock_cli import __version__
+from granshock_cli.config import to_yaml
 from granshock_cli.errors import InputError
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.system import Box
@@ -44,6 +45,17 @@ UNITS = {
 }
 
 
+def check_writable(path: Path) -> Path:
+    """Fail early (InputError) if ``path`` cannot be an output file, before any work."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory, not an output file")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{path}: the directory {parent} does not exist")
+    return path
+
+
 @contextlib.contextmanager
 def atomic_h5(path: str | Path):
     """Open a new HDF5 file for writing at a temporary name; rename on success.
@@ -51,13 +63,8 @@ def atomic_h5(path: str | Path):
     On any exception (KeyboardInterrupt included) the temporary file is
     removed, so a failed command leaves nothing at ``path``.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise InputError(f"{path}: is a directory, not an output file")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"{path}: the directory {parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent)
+    path = check_writable(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
         with h5py.File(tmp, "w") as f:
@@ -125,8 +132,9 @@ def write_scalars(group: h5py.Group, values: dict) -> None:
             ds.attrs["unit"] = UNITS[key]
 
 
-def write_packing(path, packing: Packing, config_yaml: str, config_hash: str,
-                  provenance: dict) -> None:
+def write_packing(path, packing: Packing, provenance: dict) -> None:
+    """The packing file: its one frame, the resolved pack config it carries (see
+    :func:`granshock_cli.scenes.build`), provenance and the diagnostics."""
     with atomic_h5(path) as f:
         f.attrs["granshock_file"] = "packing"
         f.attrs["format_version"] = FORMAT_VERSION
@@ -134,7 +142,8 @@ def write_packing(path, packing: Packing, config_yaml: str, config_hash: str,
         write_particles(f, packing.pos, np.zeros_like(packing.pos), packing.radius, packing.mass,
                         packing.box)
         write_parameters(
-            f, packing.config, config_yaml, config_hash, provenance, packing.law,
+            f, packing.config, to_yaml(packing.config), packing.config_hash, provenance,
+            packing.law,
             {
                 "scene_kind": packing.kind,
                 "skin": packing.skin,
@@ -142,7 +151,7 @@ def write_packing(path, packing: Packing, config_yaml: str, config_hash: str,
                 "x_lo": packing.box.x_lo,
                 "x_hi": packing.box.x_hi,
                 "ly": packing.box.ly,
-                "mass_model": packing.config.get("contact", {}).get("mass", "disk"),
+                "mass_model": packing.mass_model,
             },
         )
         write_scalars(f.create_group("observables/pack"), packing.diagnostics)
@@ -176,9 +185,11 @@ def read_packing(path) -> Packing:
             box = Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"]))
             config = json.loads(par["config_json"])
             diag = {k: v[()].item() for k, v in f["observables/pack"].items()}
+            mass_model = str(par.get("mass_model", config.get("contact", {}).get("mass",
+                                                                                 "disk")))
             packing = Packing(
                 str(par["scene_kind"]), pos, radius, mass, box, law, float(par["skin"]), diag,
-                config, str(par["config_hash"]),
+                config, str(par["config_hash"]), mass_model,
             )
         except (KeyError, ValueError, TypeError) as exc:
             raise InputError(f"{path}: corrupt packing file ({exc})") from None

@@ -7,20 +7,16 @@ from typing import Annotated, Optional
 
 import typer
 
-from granshock_cli import config as cfgmod
-from granshock_cli import storage
+from granshock_cli import api
 from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
     SetOption,
     ThreadsOption,
     emit_summary,
-    err_console,
     handle_errors,
 )
-from granshock_cli.cli.shock import SHOCK_KEYS, analyze_file
-from granshock_cli.errors import InputError
-from granshock_cli.md.jit import set_threads
+from granshock_cli.cli.display import logger
 
 
 @handle_errors
@@ -39,30 +35,5 @@ def analyze(
     (observables/analysis) and printed. --set analysis.KEY=VALUE changes how the
     run is read. Exit 2 if the file is not a finished run.
     """
-    data = storage.read_run(run)  # InputError (exit 2) for anything but a finished run
-    raw = cfgmod.apply_overrides(data.config, overrides)
-    extra = [k for k in raw if k not in data.config]
-    if extra or any(o.split("=", 1)[0].split(".")[0] != "analysis" for o in overrides or []):
-        raise InputError("--set: analyze changes only analysis.* keys (the run is done)")
-    if c0 is not None:
-        raw["analysis"]["c0"] = c0
-    cfg = cfgmod.validate(cfgmod.ShockConfig, raw, f"{run} (stored config)")
-    set_threads(threads)
-    log = (lambda msg: None) if quiet else (lambda msg: err_console.print(f"  {msg}"))
-    packing = None
-    src = None
-    if cfg.analysis.c0 == "measure":
-        src = str(data.config.get("packing") or "")
-        with storage.h5_attrs(run, "parameters") as par:
-            src = str(par.get("packing_source", src))
-        if not Path(src).exists():
-            raise InputError(
-                f"{run}: analysis.c0 = measure needs the packing file {src}, which is not "
-                "there; use --set analysis.c0=theory or --c0 VALUE"
-            )
-        packing = storage.read_packing(src)
-    result = analyze_file(run, cfg, packing, src, log=log)
-    ordered = {k: result.get(k) for k in SHOCK_KEYS}
-    ordered.update({k: v for k, v in result.items()
-                    if k not in ordered and not isinstance(v, (dict, list))})
-    emit_summary(ordered, as_json, f"analysis of {run}")
+    summary = api.analyze(run, overrides, c0=c0, threads=threads, log=logger(quiet))
+    emit_summary(summary, as_json, f"analysis of {run}")

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import sys
-from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
 
 from granshock_cli.errors import InputError, RunFailure
+from granshock_cli.summary import plain
 
 err_console = Console(stderr=True, highlight=False)
 
@@ -57,32 +56,9 @@ def handle_errors(fn):
     return wrapper
 
 
-def check_output(path: Path) -> Path:
-    """Fail early (exit 2) if ``path`` cannot be written, before any work is done."""
-    if path.is_dir():
-        raise InputError(f"{path}: is a directory, not an output file")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"{path}: the directory {parent} does not exist")
-    return path
-
-
-def clean_json(value):
-    """Plain JSON data: numpy scalars to Python, non-finite floats to None."""
-    if isinstance(value, dict):
-        return {str(k): clean_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [clean_json(v) for v in value]
-    if hasattr(value, "item") and callable(value.item):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def emit_summary(summary: dict, as_json: bool, title: str) -> None:
     if as_json:
-        sys.stdout.write(json.dumps(clean_json(summary), allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps(plain(summary), allow_nan=False) + "\n")
         sys.stdout.flush()
         return
     out = Console(highlight=False)

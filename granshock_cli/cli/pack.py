@@ -7,26 +7,16 @@ from typing import Annotated
 
 import typer
 
-from granshock_cli import config as cfgmod
-from granshock_cli import provenance, storage
+from granshock_cli import api
 from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
     SetOption,
     ThreadsOption,
-    check_output,
     emit_summary,
-    err_console,
     handle_errors,
 )
-from granshock_cli.md.jit import set_threads
-from granshock_cli.scenes import build
-
-PACK_KEYS = (
-    "n_particles", "delta0", "pressure", "packing_fraction", "contact_number",
-    "contact_number_no_rattlers", "rattler_fraction", "force_residual", "stress_anisotropy",
-    "wall_seconds",
-)
+from granshock_cli.cli.display import logger, pack_status
 
 
 @handle_errors
@@ -51,35 +41,7 @@ def pack(
     freedom, at the target mean overlap (target.delta0) or pressure (target.pressure).
     Exit codes: 0 success, 2 bad input, 1 the minimisation did not converge.
     """
-    cfg = cfgmod.load(cfgmod.PackConfig, config, overrides)
-    check_output(output)
-    n_threads = set_threads(threads)
-    resolved = cfgmod.resolved(cfg)
-    chash = cfgmod.content_hash(resolved)
-    log = (lambda msg: None) if quiet else (lambda msg: err_console.print(f"  {msg}"))
-    status = None if quiet else err_console.status("packing ...")
-
-    def progress(stage, it, res):
-        if status is not None:
-            status.update(
-                f"FIRE [{stage}] iteration {it}: residual {res.force_residual:.2e}, "
-                f"P = {res.pressure:.4e}"
-            )
-
-    if status is not None:
-        status.start()
-    try:
-        packing = build(cfg, log=log, progress=progress)
-    finally:
-        if status is not None:
-            status.stop()
-    packing.config = resolved
-    packing.config_hash = chash
-    storage.write_packing(output, packing, cfgmod.to_yaml(resolved), chash,
-                          provenance.record(n_threads))
-    d = packing.diagnostics
-    summary = {k: d.get(k) for k in PACK_KEYS}
-    summary.update({k: v for k, v in d.items() if k not in summary})
-    summary["output"] = str(output)
-    summary["config_hash"] = chash
+    with pack_status(quiet) as progress:
+        summary = api.pack(config, output, overrides=overrides, threads=threads,
+                           log=logger(quiet), progress=progress)
     emit_summary(summary, as_json, f"packing written to {output}")

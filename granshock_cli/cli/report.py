@@ -7,13 +7,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from granshock_cli.cli.common import (
-    JsonOption,
-    QuietOption,
-    emit_summary,
-    err_console,
-    handle_errors,
-)
+from granshock_cli import api
+from granshock_cli.cli.common import JsonOption, QuietOption, emit_summary, handle_errors
+from granshock_cli.cli.display import logger
 
 
 @handle_errors
@@ -31,20 +27,5 @@ def report(
     A figure whose data are missing is skipped with a note. Exit 2 if an input is
     neither a sweep directory nor a run file.
     """
-    from granshock_cli.report import data as rdata
-    from granshock_cli.report import figures, html
-
-    data = rdata.load(inputs)
-    first = inputs[0]
-    out = output or (first / "report" if first.is_dir() else
-                     first.with_name(first.stem + "_report"))
-    out.mkdir(parents=True, exist_ok=True)
-    figs = figures.build_all(data, out)
-    page, md = html.write(data, figs, out)
-    made = [f.name for f in figs if not f.skipped]
-    skipped = {f.name: f.skipped for f in figs if f.skipped}
-    if not quiet:
-        for name, why in skipped.items():
-            err_console.print(f"  skipped {name}: {why}")
-    emit_summary({"report": page, "markdown": md, "figures": made, "skipped": skipped},
-                 as_json, f"report written to {page}")
+    summary = api.report(inputs, output, log=logger(quiet))
+    emit_summary(summary, as_json, f"report written to {summary['report']}")

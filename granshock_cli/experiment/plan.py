@@ -67,9 +67,9 @@ class Plan:
 
 
 def chain_of(packing: Packing) -> tuple[float, float, float]:
-    mass = packing.config.get("contact", {}).get("mass", "disk") if packing.config else "disk"
+    """(R, m, eps) of the 1D theory's chain of mean grains of this packing's material."""
     law = packing.law
-    return theory.chain_parameters(law.alpha, law.prefactor, law.eps, mass)
+    return theory.chain_parameters(law.alpha, law.prefactor, law.eps, packing.mass_model)
 
 
 def refusal(cfg: ShockConfig, delta0: float, chain: tuple, alpha: float) -> str | None:

@@ -13,6 +13,9 @@ from pathlib import Path
 
 from granshock_cli import config as cfgmod
 from granshock_cli import storage, theory
+from granshock_cli.experiment import shock
+from granshock_cli.experiment.plan import chain_of
+from granshock_cli.experiment.reading import analyze_file
 from granshock_cli.scenes import Packing
 
 
@@ -34,8 +37,6 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
     cached = storage.read_c0(packing_path, key)
     if cached is not None:
         return cached
-    from granshock_cli.cli.shock import execute  # the same run path as any shock
-
     data = cfgmod.resolved(cfg)
     data["piston"] = {"speed": None, "speed_ratio": options.weak_ratio}
     data["analysis"] = {**data["analysis"], "c0": "theory"}
@@ -48,8 +49,10 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
     log(f"measuring c0: weak-piston run at u_P = {options.weak_ratio} u_P*")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "weak.h5"
-        summary = execute(weak_cfg, out, analyze_at_end=True)
-    r, _, _ = theory.chain_parameters(packing.law.alpha, packing.law.prefactor, packing.law.eps)
+        weak = shock.run(weak_cfg, out)
+        c0_1d = float(weak.summary["c0_theory"])  # only to normalise M; v_S is measured
+        summary = analyze_file(out, c0_1d, None, "1D theory", weak_cfg.analysis)
+    r, _, _ = chain_of(packing)
     mach = float(theory.master_curve(options.weak_ratio, alpha=packing.law.alpha,
                                      delta0=delta0, R=r))
     v_weak = summary.get("v_S")

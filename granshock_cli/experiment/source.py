@@ -1,4 +1,9 @@
-"""Where a shock run's packing comes from: a file, or built and cached by hash."""
+"""Where a shock run's packing comes from: a file, or built and cached by hash.
+
+:func:`build_and_write` is the one way a packing is made and stored: the
+``pack`` command, the packing cache of ``shock`` and the sweep's packing tasks
+all call it.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +21,19 @@ def default_cache_dir() -> Path:
     if env:
         return Path(env)
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "granshock"
+
+
+def build_and_write(cfg: cfgmod.PackConfig, path: Path, log=None, progress=None,
+                    threads: int | None = None) -> Packing:
+    """Build the packing of ``cfg`` (stamped with its config) and write it to ``path``.
+
+    ``progress(stage, iteration, fire_result)`` reports FIRE; ``threads`` goes into
+    the file's provenance (None: the current Numba thread count).
+    """
+    packing = build(cfg, log=log, progress=progress)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    storage.write_packing(path, packing, provenance.record(threads))
+    return packing
 
 
 def _check_matches(packing: Packing, cfg: cfgmod.ShockConfig, path: str) -> None:
@@ -41,27 +59,33 @@ def packing_cache_path(cache_dir: Path, pack_hash: str) -> Path:
     return Path(cache_dir) / "packings" / f"{pack_hash}.h5"
 
 
+def packing_file(cfg: cfgmod.ShockConfig, base_dir: Path | None = None) -> Path:
+    """The file named by ``packing:`` (relative to ``base_dir``, the config's directory,
+    when it is not found as given)."""
+    path = Path(cfg.packing)
+    if not path.is_absolute() and base_dir is not None and not path.exists():
+        path = base_dir / path
+    if not path.exists():
+        raise InputError(f"{cfg.packing}: packing file not found (config key packing)")
+    return path
+
+
 def resolve(cfg: cfgmod.ShockConfig, cache_dir: Path | None = None, log=None,
             progress=None, base_dir: Path | None = None) -> tuple[Packing, str]:
     """The packing of a shock config and where it lives (a path).
 
-    ``packing:`` paths are relative to ``base_dir`` (the config's directory) when not
-    absolute. Otherwise the pack sections are hashed and the packing is read from
-    the cache, or built and stored there.
+    A ``packing:`` file is read and checked against the config's own sections.
+    Otherwise the pack sections are hashed and the packing is read from the
+    cache, or built and stored there.
     """
     log = log or (lambda msg: None)
     if cfg.packing is not None:
-        path = Path(cfg.packing)
-        if not path.is_absolute() and base_dir is not None and not path.exists():
-            path = base_dir / path
-        if not path.exists():
-            raise InputError(f"{cfg.packing}: packing file not found (config key packing)")
+        path = packing_file(cfg, base_dir)
         packing = storage.read_packing(path)
         _check_matches(packing, cfg, str(path))
         return packing, str(path)
     pack_cfg = cfg.pack_config()
-    resolved = cfgmod.resolved(pack_cfg)
-    pack_hash = cfgmod.content_hash(resolved)
+    pack_hash = cfgmod.content_hash(cfgmod.resolved(pack_cfg))
     cached = packing_cache_path(cache_dir or default_cache_dir(), pack_hash)
     if cached.exists():
         try:
@@ -71,10 +95,5 @@ def resolve(cfg: cfgmod.ShockConfig, cache_dir: Path | None = None, log=None,
         except InputError:
             log(f"cached packing {cached} is unreadable; rebuilding it")
     log(f"building packing {pack_hash} ({pack_cfg.scene.kind}, N = {pack_cfg.scene.n_particles})")
-    packing = build(pack_cfg, log=log, progress=progress)
-    packing.config = resolved
-    packing.config_hash = pack_hash
-    cached.parent.mkdir(parents=True, exist_ok=True)
-    storage.write_packing(cached, packing, cfgmod.to_yaml(resolved), pack_hash,
-                          provenance.record())
+    packing = build_and_write(pack_cfg, cached, log=log, progress=progress)
     return packing, str(cached)

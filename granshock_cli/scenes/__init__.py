@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from granshock_cli import config as cfgmod
 from granshock_cli.config import PackConfig
 from granshock_cli.scenes.crystal import build_chain, build_hexagonal
 from granshock_cli.scenes.disordered import build as build_disordered
@@ -11,8 +12,16 @@ BUILDERS = {"disordered": build_disordered, "hexagonal": build_hexagonal, "chain
 
 
 def build(cfg: PackConfig, log=None, progress=None) -> Packing:
-    """Build the packing a pack config describes."""
+    """Build the packing a pack config describes, stamped with that config.
+
+    The stamp (the resolved config, its content hash and the mass model) is what
+    a packing file records, what the packing cache is keyed by, and what a shock
+    plan reads the grains' mass model from.
+    """
     packing = BUILDERS[cfg.scene.kind](cfg, log=log, progress=progress)
+    packing.config = cfgmod.resolved(cfg)
+    packing.config_hash = cfgmod.content_hash(packing.config)
+    packing.mass_model = cfg.contact.mass
     return packing
 
 

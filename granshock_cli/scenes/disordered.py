@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -91,35 +92,32 @@ def initial_state(cfg: PackConfig) -> System:
     )
 
 
-def build(cfg: PackConfig, log=None, progress=None) -> Packing:
-    """Build the packing of ``cfg`` (scene.kind == 'disordered').
+class Relaxer:
+    """FIRE on ``system`` at a set pressure, counting iterations; a minimisation
+    that does not converge is a :class:`RunFailure` that says what to change."""
 
-    ``log(msg)`` receives human-readable notes; ``progress(stage, it, result)``
-    FIRE progress. Raises :class:`RunFailure` if a minimisation does not converge.
-    """
-    log = log or (lambda msg: None)
-    t0 = time.perf_counter()
-    mz = cfg.minimize
-    system = initial_state(cfg)
-    law = system.law
-    by_pressure = cfg.target.pressure is not None
-    p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
-    delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
-    params = FireParams(
-        force_tol=mz.force_tol, pressure_tol=mz.stress_tol, max_iter=mz.max_iter, dt_max=mz.dt_max
-    )
-    total_iter = 0
+    def __init__(self, system: System, cfg: PackConfig, progress=None):
+        mz = cfg.minimize
+        self.system = system
+        self.box_mode = mz.box
+        self.stress_tol = mz.stress_tol
+        self.params = FireParams(force_tol=mz.force_tol, pressure_tol=mz.stress_tol,
+                                 max_iter=mz.max_iter, dt_max=mz.dt_max)
+        self.progress = progress
+        self.iterations = 0
 
-    def relax(pressure: float, force_tol: float, stage: str, stress_tol: float | None = None):
-        nonlocal total_iter
-        d = overlap_guess(law, pressure)
-        prm = FireParams(**{**params.__dict__, "force_tol": force_tol,
-                            "pressure_tol": stress_tol or mz.stress_tol})
+    def __call__(self, pressure: float, force_tol: float, stage: str,
+                 stress_tol: float | None = None):
+        law = self.system.law
+        prm = replace(self.params, force_tol=force_tol,
+                      pressure_tol=stress_tol or self.stress_tol)
+        report = self.progress
         res = minimize(
-            system, prm, time_unit(law, d), pressure, box_mode=mz.box,
-            progress=(lambda it, r: progress(stage, it, r)) if progress else None,
+            self.system, prm, time_unit(law, overlap_guess(law, pressure)), pressure,
+            box_mode=self.box_mode,
+            progress=(lambda it, r: report(stage, it, r)) if report else None,
         )
-        total_iter += res.iterations
+        self.iterations += res.iterations
         if not res.converged:
             raise RunFailure(
                 f"FIRE did not converge ({res.status}) at stage '{stage}' after "
@@ -131,57 +129,88 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
             )
         return res
 
-    floor = float64_residual_floor(system, delta_est)
-    force_tol = mz.force_tol
-    if force_tol < 2.0 * floor:
-        force_tol = 2.0 * floor
-        log(
-            f"force_tol {mz.force_tol:.3g} is below what float64 positions resolve at "
-            f"delta0 ~ {delta_est:.3g} in a box of {system.box.x_hi:.4g} d; using "
-            f"{force_tol:.3g} (2x the estimated floor)"
-        )
-    loose = max(ROUND_TOL, force_tol)
 
-    # Stages a decade apart, from STAGE_START down to the target.
+def effective_force_tol(system: System, delta_est: float, force_tol: float, log) -> float:
+    """``force_tol``, raised to twice the float64 floor where positions cannot resolve it."""
+    floor = float64_residual_floor(system, delta_est)
+    if force_tol >= 2.0 * floor:
+        return force_tol
+    log(
+        f"force_tol {force_tol:.3g} is below what float64 positions resolve at "
+        f"delta0 ~ {delta_est:.3g} in a box of {system.box.x_hi:.4g} d; using "
+        f"{2.0 * floor:.3g} (2x the estimated floor)"
+    )
+    return 2.0 * floor
+
+
+def stage_pressures(p_target: float) -> list[float]:
+    """The loose stages' pressures, a decade apart, from STAGE_START down to the target."""
     stages = []
     p = p_target
     while p * 10.0 <= STAGE_START * 1.0001:
         p *= 10.0
         stages.append(p)
-    for p in reversed(stages):
-        relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
-        log(f"stage P = {p:.3g}: {total_iter} FIRE iterations so far")
+    return stages[::-1]
 
+
+def hit_overlap(relax: Relaxer, cfg: PackConfig, p_target: float, force_tol: float,
+                log) -> float:
+    """Update the pressure until the mean network overlap is within target_tol of
+    target.delta0 (loosely first, then polished at force_tol); the final pressure."""
+    mz = cfg.minimize
+    system = relax.system
+    alpha = system.law.alpha
+    target = cfg.target.delta0
+    loose = max(ROUND_TOL, force_tol)
+    tight = False
+    last_err = 0.0
+    damping = 1.0
+    for rounds in range(mz.max_rounds):
+        relax(p_target, force_tol if tight else loose, f"delta round {rounds + 1}")
+        delta = mean_network_overlap(system)
+        err = delta / target - 1.0
+        log(f"round {rounds + 1}: P = {p_target:.6g} gives delta0 = {delta:.6g} ({err:+.2e})")
+        if tight and abs(err) <= mz.target_tol:
+            return p_target
+        if not tight and abs(err) <= 0.25 * mz.target_tol:
+            tight = True  # close enough: polish at the same pressure
+            continue
+        # In a small packing the mean overlap jumps when a contact opens or closes
+        # (measured: +-1e-3 at N = 500), so a pressure update can overshoot back
+        # and forth; halve the step whenever the error changes sign.
+        if tight and err * last_err < 0:
+            damping *= 0.5
+        last_err = err if tight else 0.0
+        p_target *= (target / delta) ** ((alpha - 1.0) * damping)
+    raise RunFailure(
+        f"mean overlap {delta:.6g} still {err:+.2e} off the target {target:.6g} "
+        f"after {mz.max_rounds} pressure updates",
+        hint="raise minimize.max_rounds or minimize.target_tol",
+    )
+
+
+def build(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """Build the packing of ``cfg`` (scene.kind == 'disordered').
+
+    ``log(msg)`` receives human-readable notes; ``progress(stage, it, result)``
+    FIRE progress. Raises :class:`RunFailure` if a minimisation does not converge.
+    """
+    log = log or (lambda msg: None)
+    t0 = time.perf_counter()
+    system = initial_state(cfg)
+    law = system.law
+    by_pressure = cfg.target.pressure is not None
+    p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
+    delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
+    relax = Relaxer(system, cfg, progress)
+    force_tol = effective_force_tol(system, delta_est, cfg.minimize.force_tol, log)
+    for p in stage_pressures(p_target):
+        relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
+        log(f"stage P = {p:.3g}: {relax.iterations} FIRE iterations so far")
     if by_pressure:
         relax(p_target, force_tol, "target")
     else:
-        target = cfg.target.delta0
-        tight = False
-        last_err = 0.0
-        damping = 1.0
-        for rounds in range(mz.max_rounds):
-            relax(p_target, force_tol if tight else loose, f"delta round {rounds + 1}")
-            delta = mean_network_overlap(system)
-            err = delta / target - 1.0
-            log(f"round {rounds + 1}: P = {p_target:.6g} gives delta0 = {delta:.6g} ({err:+.2e})")
-            if tight and abs(err) <= mz.target_tol:
-                break
-            if not tight and abs(err) <= 0.25 * mz.target_tol:
-                tight = True  # close enough: polish at the same pressure
-                continue
-            # In a small packing the mean overlap jumps when a contact opens or closes
-            # (measured: +-1e-3 at N = 500), so a pressure update can overshoot back
-            # and forth; halve the step whenever the error changes sign.
-            if tight and err * last_err < 0:
-                damping *= 0.5
-            last_err = err if tight else 0.0
-            p_target *= (target / delta) ** ((law.alpha - 1.0) * damping)
-        else:
-            raise RunFailure(
-                f"mean overlap {delta:.6g} still {err:+.2e} off the target {target:.6g} "
-                f"after {mz.max_rounds} pressure updates",
-                hint="raise minimize.max_rounds or minimize.target_tol",
-            )
+        p_target = hit_overlap(relax, cfg, p_target, force_tol, log)
 
     order = np.argsort(system.pos[:, 0], kind="stable")
     packed = System(
@@ -190,7 +219,7 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     )
     diag = diagnose(packed)
     diag.update(
-        fire_iterations=total_iter,
+        fire_iterations=relax.iterations,
         force_tol_effective=force_tol,
         target_pressure=float(p_target),
         wall_seconds=time.perf_counter() - t0,

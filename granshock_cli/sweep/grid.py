@@ -107,13 +107,17 @@ def expand(sweep: SweepConfig, source: str = "sweep") -> list[Point]:
     return points
 
 
-def load(path, overrides=None) -> SweepConfig:
-    """Read a sweep YAML; ``--set`` overrides apply to its base (``base.`` optional)."""
-    data = cfgmod.read_yaml(path)
+def from_data(data: dict, overrides=None, source: str = "sweep") -> SweepConfig:
+    """Validate sweep data; ``--set`` overrides apply to its base (``base.`` optional)."""
     fixed = []
     for item in overrides or []:
         key = item.split("=", 1)[0]
         fixed.append(item if key.split(".")[0] in ("base", "axes", "seeds", "name")
                      else "base." + item)
     data = cfgmod.apply_overrides(data, fixed)
-    return cfgmod.validate(SweepConfig, data, str(path))
+    return cfgmod.validate(SweepConfig, data, source)
+
+
+def load(path, overrides=None) -> SweepConfig:
+    """Read a sweep YAML (see :func:`from_data`)."""
+    return from_data(cfgmod.read_yaml(path), overrides, str(path))

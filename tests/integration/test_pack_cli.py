@@ -13,10 +13,10 @@ import pytest
 from typer.testing import CliRunner
 
 from granshock_cli.cli import app
-from granshock_cli.cli.pack import PACK_KEYS
 from granshock_cli.md.jit import set_threads
 from granshock_cli.scenes import build
 from granshock_cli.storage import read_packing
+from granshock_cli.summary import PACK_KEYS
 from tests.conftest import pack_config
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -21,7 +21,7 @@ from typer.testing import CliRunner
 from granshock_cli import config as cfgmod
 from granshock_cli import theory
 from granshock_cli.cli import app
-from granshock_cli.cli.shock import execute
+from granshock_cli.experiment.pipeline import shock as execute
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.integrate import Piston, VelocityVerlet
 from granshock_cli.md.system import Box, System

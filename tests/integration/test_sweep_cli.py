@@ -17,7 +17,7 @@ import pytest
 from typer.testing import CliRunner
 
 from granshock_cli.cli import app
-from granshock_cli.cli.shock import SHOCK_KEYS
+from granshock_cli.summary import SHOCK_KEYS
 
 ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()

@@ -13,7 +13,7 @@ import pytest
 
 from granshock_cli import config as cfgmod
 from granshock_cli import theory
-from granshock_cli.cli.shock import execute
+from granshock_cli.experiment.pipeline import shock as execute
 
 pytestmark = pytest.mark.slow
 

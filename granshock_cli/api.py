@@ -1,0 +1,129 @@
+"""The Python API: the pipeline as functions, for notebooks and scripts.
+
+Each function takes a config as a YAML path, a plain dict or the pydantic model
+(``overrides`` are ``key.path=value`` strings, as ``--set`` on the command
+line), and returns the summary dict the command's ``--json`` prints, as plain
+JSON data (numbers, strings, booleans, None for a value that is not finite).
+Errors are exceptions: :class:`~granshock_cli.errors.InputError` for bad input,
+:class:`~granshock_cli.errors.RunFailure` for a run that failed.
+
+``log(message)`` receives the progress notes the command prints on stderr,
+``progress(event)`` structured reports (:class:`~granshock_cli.progress.Progress`)
+for a bar of one's own. Example::
+
+    from granshock_cli import api
+    summary = api.shock({"scene": {"kind": "disordered", "n_particles": 1000},
+                         "piston": {"speed_ratio": 10.0}}, "run.h5")
+    print(summary["v_S"], summary["mach"])
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from granshock_cli import config as cfgmod
+from granshock_cli import storage
+from granshock_cli.errors import InputError
+from granshock_cli.experiment import pipeline
+from granshock_cli.md.jit import set_threads
+from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
+
+__all__ = ["analyze", "pack", "report", "shock", "sweep"]
+
+
+def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
+         progress=None) -> dict:
+    """Build a packing (disordered, hexagonal or chain) into ``output``; the pack summary."""
+    cfg, _ = cfgmod.coerce(cfgmod.PackConfig, config, overrides)
+    output = storage.check_writable(Path(output))
+    return plain(pipeline.pack(cfg, output, log=log, progress=progress, threads=threads))
+
+
+def shock(config, output="run.h5", resume=False, *, overrides=None, cache_dir=None,
+          threads=None, log=None, progress=None) -> dict:
+    """Run one piston experiment into ``output`` and analyse it; the shock summary.
+
+    ``resume`` continues from ``OUTPUT.ckpt`` if it is there. A config without
+    ``packing:`` builds its packing into ``cache_dir`` (default ``$GRANSHOCK_CACHE``
+    or ``~/.cache/granshock``) once, keyed by the pack config's hash.
+    """
+    cfg, base_dir = cfgmod.coerce(cfgmod.ShockConfig, config, overrides)
+    output = storage.check_writable(Path(output))
+    return plain(pipeline.shock(cfg, output, resume=resume, log=log, progress=progress,
+                                cache_dir=cache_dir, base_dir=base_dir, threads=threads))
+
+
+def analyze(run_path, overrides=None, *, c0=None, threads=None, log=None) -> dict:
+    """Analyse a finished run file again (stored in it); the shock summary.
+
+    ``overrides`` may change only ``analysis.*`` keys; ``c0`` [d/t] replaces the
+    run's analysis.c0 rule.
+    """
+    set_threads(threads)
+    return plain(pipeline.analyze(Path(run_path), overrides, c0, log=log))
+
+
+def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=False,
+          overrides=None, log=None, progress=None) -> dict:
+    """Run every point of a sweep into ``out_dir`` (default ``results/<name>``).
+
+    ``workers`` local processes (default: the core count), or the Dask cluster at
+    ``scheduler`` (``tcp://host:port``). Runs that fail are counted in
+    ``failed`` (the summary's ``first_error`` quotes one), not raised.
+    """
+    from granshock_cli.sweep import grid
+    from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
+    from granshock_cli.sweep.runner import run_sweep
+
+    if isinstance(config, (str, Path)):
+        sw, source = grid.load(config, overrides), str(config)
+        default_name = Path(config).stem
+    else:
+        data = config.model_dump(mode="json") if isinstance(config, grid.SweepConfig) else config
+        if not isinstance(data, dict):
+            raise InputError("config: expected a path, a mapping or a SweepConfig")
+        sw, source, default_name = grid.from_data(data, overrides, "sweep"), "sweep", "sweep"
+    grid.expand(sw, source)  # every point validated before anything starts
+    out = Path(out_dir) if out_dir is not None else Path("results") / (sw.name or default_name)
+    executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
+    try:
+        result = run_sweep(sw, out, executor, retry_failed=retry_failed, log=log,
+                           progress=progress, source=source)
+    finally:
+        executor.shutdown()
+    summary = {"output": str(out), "runs": len(result.points), **result.counts,
+               "wall_seconds": result.wall_seconds}
+    if result.collapse:
+        summary.update({k: result.collapse.get(k) for k in SWEEP_COLLAPSE_KEYS})
+    failed = [rid for rid, s in result.status.items() if s == "failed"]
+    if failed:
+        summary["first_error"] = result.errors.get(failed[0], "")
+    return plain(summary)
+
+
+def report(inputs, out_dir=None, *, log=None) -> dict:
+    """The paper's figures and report.html / report.md from sweep folders and run files.
+
+    ``out_dir`` defaults to ``INPUT/report`` for a sweep folder and
+    ``INPUT_report`` beside a run file. Figures without data are skipped (listed
+    under ``skipped`` with the reason).
+    """
+    from granshock_cli.report import data as rdata
+    from granshock_cli.report import figures, html
+
+    inputs = [Path(p) for p in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
+    if not inputs:
+        raise InputError("report: no inputs (give sweep folders and/or run files)")
+    data = rdata.load(inputs)
+    first = inputs[0]
+    out = Path(out_dir) if out_dir is not None else (
+        first / "report" if first.is_dir() else first.with_name(first.stem + "_report"))
+    out.mkdir(parents=True, exist_ok=True)
+    figs = figures.build_all(data, out)
+    page, md = html.write(data, figs, out)
+    skipped = {f.name: f.skipped for f in figs if f.skipped}
+    for name, why in skipped.items():
+        (log or (lambda msg: None))(f"skipped {name}: {why}")
+    return plain({"report": page, "markdown": md, "figures": [f.name for f in figs
+                                                               if not f.skipped],
+                  "skipped": skipped})

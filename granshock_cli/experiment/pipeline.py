@@ -1,0 +1,96 @@
+"""The pipeline of one experiment: make a packing, run a shock and analyse it,
+re-analyse a run. The command line, the Python API and the sweep workers all
+call these; each returns the summary the command prints.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from granshock_cli import config as cfgmod
+from granshock_cli import storage
+from granshock_cli.errors import InputError
+from granshock_cli.experiment import shock as shock_mod
+from granshock_cli.experiment import sound, source
+from granshock_cli.experiment.reading import analyze_file
+from granshock_cli.md.jit import set_threads
+from granshock_cli.progress import Progress, emitter
+from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, ordered
+
+
+def pack(cfg: cfgmod.PackConfig, output: Path, *, log=None, progress=None,
+         threads: int | None = None) -> dict:
+    """Build the packing of ``cfg`` into ``output``; the pack summary."""
+    n_threads = set_threads(threads)
+    report = emitter(progress)
+
+    def on_fire(stage, it, res):
+        report(Progress("pack", it, None, f"FIRE [{stage}] iteration {it}: residual "
+                        f"{res.force_residual:.2e}, P = {res.pressure:.4e}",
+                        {"stage": stage, "force_residual": res.force_residual,
+                         "pressure": res.pressure}))
+
+    packing = source.build_and_write(cfg, output, log=log, progress=on_fire,
+                                     threads=n_threads)
+    summary = ordered({k: packing.diagnostics.get(k) for k in PACK_KEYS} | packing.diagnostics,
+                      PACK_KEYS)
+    summary["output"] = str(output)
+    summary["config_hash"] = packing.config_hash
+    return summary
+
+
+def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
+          progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
+          threads: int | None = None) -> dict:
+    """Run one shock to ``output`` and analyse it there; the shock summary.
+
+    ``threads``: the Numba thread count for this run (None: leave it as it is).
+    """
+    res = shock_mod.run(cfg, output, resume=resume, log=log, progress=progress,
+                        cache_dir=cache_dir, base_dir=base_dir, threads=threads)
+    c0, c0_err, c0_src = sound.resolve_c0(cfg.analysis, res.packing, res.packing_source, cfg,
+                                          res.summary, log=log)
+    summary = dict(res.summary)
+    summary.update(analyze_file(output, c0, c0_err, c0_src, cfg.analysis))
+    summary["output"] = str(output)
+    return ordered(summary, SHOCK_KEYS)
+
+
+def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None = None,
+            log=None) -> dict:
+    """Analyse a finished run again, with ``analysis.*`` overrides or a given c0.
+
+    The run's own stored config is the base: only the analysis section can change
+    (the run is done). ``analysis.c0 = measure`` needs the run's packing file.
+    """
+    run_path = Path(run_path)
+    data = storage.read_run(run_path)  # InputError (exit 2) for anything but a finished run
+    raw = cfgmod.apply_overrides(data.config, overrides)
+    extra = [k for k in raw if k not in data.config]
+    if extra or any(o.split("=", 1)[0].split(".")[0] != "analysis" for o in overrides or []):
+        raise InputError("--set: analyze changes only analysis.* keys (the run is done)")
+    if c0 is not None:
+        raw["analysis"]["c0"] = c0
+    cfg = cfgmod.validate(cfgmod.ShockConfig, raw, f"{run_path} (stored config)")
+    packing = src = None
+    if cfg.analysis.c0 == "measure":
+        src = _packing_source(run_path, data.config)
+        packing = storage.read_packing(src)
+    c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
+                                           log=log)
+    result = analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis)
+    return ordered({k: result.get(k) for k in SHOCK_KEYS} | result, SHOCK_KEYS,
+                   scalars_only=True)
+
+
+def _packing_source(run_path: Path, config: dict) -> str:
+    """The packing file a run was shocked from (recorded in the run file)."""
+    src = str(config.get("packing") or "")
+    with storage.h5_attrs(run_path, "parameters") as par:
+        src = str(par.get("packing_source", src))
+    if not Path(src).exists():
+        raise InputError(
+            f"{run_path}: analysis.c0 = measure needs the packing file {src}, which is not "
+            "there; use --set analysis.c0=theory or --c0 VALUE"
+        )
+    return src
