@@ -18,11 +18,17 @@ from granshock_cli import __version__
 
 @functools.lru_cache(maxsize=1)
 def git_revision() -> str:
-    """Commit of the source tree this package runs from ('+dirty' if modified)."""
+    """Commit of the source tree this package runs from ('+dirty' if modified);
+    ``$GRANSHOCK_GIT_REVISION`` wins (an installed copy has no .git)."""
     env = os.environ.get("GRANSHOCK_GIT_REVISION")
     if env:
         return env
-    here = Path(__file__).resolve().parent
+    return revision_of(Path(__file__).resolve().parent)
+
+
+def revision_of(here: Path) -> str:
+    """Commit of the git work tree holding ``here`` ('+dirty' if tracked files are
+    modified), 'unknown' outside a work tree or without git."""
     try:
         rev = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5

@@ -56,8 +56,16 @@ def pack_config(**overrides) -> cfgmod.PackConfig:
 
 
 @pytest.fixture(scope="session")
-def jammed():
-    """A jammed disordered packing, N = 300, delta0 = 1e-3 (built once)."""
-    from granshock_cli.scenes import build
+def jammed_path():
+    """The stored jammed packing (tests/data/jammed_300.h5, see make_fixtures.py)."""
+    from tests.data.make_fixtures import JAMMED
 
-    return build(pack_config(target__delta0=1e-3))
+    return JAMMED
+
+
+@pytest.fixture(scope="session")
+def jammed(jammed_path):
+    """A jammed disordered packing, N = 300, delta0 = 1e-3, read from tests/data."""
+    from granshock_cli.storage import read_packing
+
+    return read_packing(jammed_path)

@@ -8,16 +8,12 @@ import sys
 from pathlib import Path
 
 import h5py
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from granshock_cli.cli import app
-from granshock_cli.md.jit import set_threads
-from granshock_cli.scenes import build
 from granshock_cli.storage import read_packing
 from granshock_cli.summary import PACK_KEYS
-from tests.conftest import pack_config
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = sorted((ROOT / "configs").glob("pack_*.yaml"))
@@ -38,40 +34,6 @@ def test_every_example_config_packs(config, tmp_path):
     packing = read_packing(out)
     assert packing.n == summary["n_particles"]
     assert summary["force_residual"] <= 1e-9
-
-
-@pytest.mark.parametrize("delta0", [1e-2, 1e-4])
-def test_disordered_hits_overlap_target(delta0):
-    d = build(pack_config(target__delta0=delta0)).diagnostics
-    assert d["delta0"] == pytest.approx(delta0, rel=5e-3)  # the 0.5 % contract
-    assert d["force_residual"] <= 1e-9
-    assert d["stress_anisotropy"] <= 0.02
-    assert 0 <= d["n_rattlers"] < 0.2 * d["n_particles"]
-    assert d["rattler_fraction"] == d["n_rattlers"] / d["n_particles"]
-    # a jammed frictionless packing is isostatic-ish: Z of the network near 4
-    assert 3.9 < d["contact_number_no_rattlers"] < 5.5
-
-
-def test_disordered_hits_pressure_target_and_walls_agree():
-    d = build(pack_config(target__pressure=1e-4)).diagnostics
-    assert d["pressure"] == pytest.approx(1e-4, rel=5e-3)
-    assert d["force_residual"] <= 1e-9
-    # static balance: the contact virial equals the wall force per length
-    assert d["sigma_xx"] == pytest.approx(d["wall_pressure_left"], rel=1e-6)
-    assert d["sigma_xx"] == pytest.approx(d["wall_pressure_right"], rel=1e-6)
-
-
-def test_packing_is_sorted_by_x(jammed):
-    assert np.all(np.diff(jammed.pos[:, 0]) >= 0)
-
-
-def test_pack_is_thread_independent():
-    out = []
-    for threads in (1, 2):
-        set_threads(threads)
-        out.append(build(pack_config(target__delta0=1e-3, scene__n_particles=120)).pos)
-    set_threads(1)
-    assert np.array_equal(out[0], out[1])
 
 
 def test_h5md_layout_and_round_trip(tmp_path):

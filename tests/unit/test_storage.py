@@ -1,0 +1,112 @@
+"""HDF5 files: round trips, the H5MD layout, atomic writes, refusals of foreign files."""
+
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from granshock_cli import provenance, storage
+from granshock_cli.analysis.profiles import FIELDS
+from granshock_cli.errors import InputError
+from granshock_cli.experiment.recorder import SERIES
+
+
+def test_packing_round_trip_is_exact(jammed, tmp_path):
+    path = tmp_path / "p.h5"
+    storage.write_packing(path, jammed, provenance.record(1))
+    back = storage.read_packing(path)
+    for name in ("pos", "radius", "mass"):
+        assert np.array_equal(getattr(back, name), getattr(jammed, name)), name
+    assert back.box == jammed.box and back.law == jammed.law
+    assert (back.kind, back.skin, back.mass_model) == (jammed.kind, jammed.skin,
+                                                       jammed.mass_model)
+    assert back.config == jammed.config and back.config_hash == jammed.config_hash
+    assert back.diagnostics == jammed.diagnostics
+    with h5py.File(path) as f:  # H5MD: a ten-line h5py script can read it
+        assert f["particles/all/position/value"].shape == (1, jammed.n, 2)
+        assert f["observables/pack/delta0"].attrs["unit"] == "d"
+        assert f["parameters"].attrs["mass_model"] == jammed.mass_model
+
+
+def fake_records(n_records: int, n_bins: int, n_strips: int, rng) -> dict:
+    rec = {f"series/{k}": rng.normal(size=n_records) for k in SERIES}
+    rec["series/step"] = np.arange(n_records) * 10
+    rec["series/time"] = rec["series/step"] * 0.01
+    rec.update({f"profiles/{k}": rng.normal(size=(n_records, n_bins)) for k in FIELDS})
+    rec["strips"] = rng.normal(size=(n_records, n_strips))
+    return rec
+
+
+def test_run_round_trip(jammed, tmp_path):
+    rng = np.random.default_rng(0)
+    rec = fake_records(7, 12, 3, rng)
+    edges = np.linspace(jammed.box.x_lo, jammed.box.x_hi, 13)
+    final = jammed.pos + 0.01
+    summary = {"piston_speed": 1e-3, "n_steps": 60, "note": "text", "ratio": None}
+    path = tmp_path / "r.h5"
+    storage.write_run(path, packing=jammed, records=rec, series_units=SERIES,
+                      profile_units=FIELDS, edges=edges, frames=None, config={"a": 1},
+                      config_yaml="a: 1\n", config_hash="h", provenance=provenance.record(1),
+                      plan_attrs={"dt": 0.01}, summary=summary, packing_source="p.h5",
+                      final_pos=final, final_vel=np.ones_like(final))
+    run = storage.read_run(path, frames=True)
+    assert run.summary == summary and run.config == {"a": 1} and run.plan["dt"] == 0.01
+    for k in SERIES:
+        assert np.array_equal(run.series[k], rec[f"series/{k}"]), k
+    for k in FIELDS:
+        assert np.array_equal(run.profiles[k], rec[f"profiles/{k}"]), k
+    assert np.array_equal(run.strips, rec["strips"]) and np.array_equal(run.edges, edges)
+    # the initial frame is the packing, the last one the final state
+    assert list(run.frames_step) == [0, 60]
+    assert np.array_equal(run.positions[0], jammed.pos)
+    assert np.array_equal(run.positions[-1], final)
+    storage.write_analysis(path, {"v_S": 0.2, "steady": True, "profile": {"X": [1.0]}})
+    again = storage.read_run(path)
+    assert again.summary["v_S"] == 0.2 and again.summary["note"] == "text"
+    assert "profile" not in again.summary and again.analysis["profile"] == {"X": [1.0]}
+
+
+def test_c0_cache_in_the_packing_file(jammed, tmp_path):
+    path = tmp_path / "p.h5"
+    storage.write_packing(path, jammed, provenance.record(1))
+    assert storage.read_c0(path, "k1") is None
+    storage.write_c0(path, "k1", {"c0": 0.21, "c0_err": 0.001})
+    storage.write_c0(path, "k1", {"c0": 0.22, "c0_err": 0.002})  # replaced, not appended
+    assert storage.read_c0(path, "k1") == {"c0": 0.22, "c0_err": 0.002}
+    assert storage.read_packing(path).diagnostics == jammed.diagnostics
+
+
+def test_a_failed_write_leaves_nothing(tmp_path):
+    path = tmp_path / "out.h5"
+    with pytest.raises(RuntimeError), storage.atomic_h5(path) as f:
+        f.create_dataset("x", data=np.arange(3))
+        raise RuntimeError("interrupted")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("kind", ["text", "foreign_h5", "incomplete", "run_as_packing"])
+def test_files_that_are_not_packings_are_refused_by_name(kind, jammed, tmp_path):
+    path = tmp_path / "x.h5"
+    if kind == "text":
+        path.write_text("not hdf5")
+    elif kind == "foreign_h5":
+        with h5py.File(path, "w") as f:
+            f.attrs["creator"] = "someone else"
+    elif kind == "incomplete":
+        storage.write_packing(path, jammed, provenance.record(1))
+        with h5py.File(path, "a") as f:
+            f.attrs["complete"] = False
+    else:
+        with h5py.File(path, "w") as f:
+            f.attrs["granshock_file"] = "run"
+    with pytest.raises(InputError, match=str(path)):
+        storage.read_packing(path)
+
+
+def test_check_writable_refuses_directories_and_missing_parents(tmp_path):
+    with pytest.raises(InputError, match="is a directory"):
+        storage.check_writable(tmp_path)
+    with pytest.raises(InputError, match="does not exist"):
+        storage.check_writable(tmp_path / "no" / "such.h5")
+    assert storage.check_writable(tmp_path / "ok.h5") == tmp_path / "ok.h5"
