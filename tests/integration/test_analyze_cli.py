@@ -9,6 +9,7 @@ import h5py
 import pytest
 from typer.testing import CliRunner
 
+from granshock_cli import theory
 from granshock_cli.cli import app
 from granshock_cli.storage import read_run
 from granshock_cli.summary import SHOCK_KEYS
@@ -38,7 +39,10 @@ def test_shock_summary_has_every_public_key(run_file):
     for key in SHOCK_KEYS:
         assert key in summary, key
     assert summary["steady"] is True
-    assert summary["c0"] > 0 and summary["mach"] == pytest.approx(summary["v_S"] / summary["c0"])
+    # a shock outruns sound, and the 2D packing's u_P* is larger than the chain's
+    # (measured 1.2-1.6x), so it is no faster than the 1D theory at the same u_P/u_P*
+    upper = float(theory.master_curve(summary["speed_ratio"], delta0=summary["delta0"]))
+    assert 1.0 < summary["mach"] < 1.05 * upper
 
 
 def test_jump_conditions_hold_on_a_real_run(run_file):
@@ -79,7 +83,7 @@ def test_analyze_stores_results_in_the_run_file(run_file):
     res = runner.invoke(app, ["analyze", str(path), "--json", "-q", "--c0", "0.1"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
-    assert out["c0"] == 0.1 and out["mach"] == pytest.approx(out["v_S"] / 0.1)
+    assert out["c0"] == 0.1 and out["c0_source"] == "config"
     with h5py.File(path) as f:
         assert f["observables/analysis/v_S"][()] == pytest.approx(out["v_S"])
         assert f["observables/analysis/v_S"].attrs["unit"] == "d/t"

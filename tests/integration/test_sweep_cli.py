@@ -74,14 +74,17 @@ def test_each_packing_is_built_once(smoke):
 
 
 def test_rerun_recomputes_nothing(smoke):
-    out, _, first = smoke
-    before = {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
-    t = time.perf_counter()
+    out, summary, _ = smoke
+    files = [*(out / "runs").glob("*.h5"), *(out / "packings").glob("*.h5")]
+    before = {p: p.stat().st_mtime_ns for p in files}
     res = runner.invoke(app, ["sweep", str(ROOT / "configs/sweep_smoke.yaml"), "-o", str(out),
-                              "--workers", "2", "-q", "--json"])
+                              "--workers", "2", "--json"])
     assert res.exit_code == 0
-    assert {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == before
-    assert time.perf_counter() - t < 0.2 * first
+    assert "15 runs: 15 already done or failed, 0 refused, 0 to run" in res.stderr
+    assert {p: p.stat().st_mtime_ns for p in files} == before  # not even c0 rewritten
+    again = json.loads(res.stdout)
+    for key in ("finished", "c0_exponent", "ustar_exponent", "strong_exponent"):
+        assert again[key] == summary[key], key
 
 
 def tiny_sweep(path: Path, extra_axes: str = "", checkpoint: float = 0.0) -> Path:
