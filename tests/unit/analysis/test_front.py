@@ -1,0 +1,48 @@
+"""front_position and strip_fronts on hand-made profiles whose crossing is known."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granshock_cli.analysis.front import front_position, strip_fronts
+
+U_P = 1e-3
+
+
+def test_front_is_exact_on_a_linear_ramp():
+    """u falls linearly from u_P at x = 10 to 0 at x = 30, so u = u_P / 2 at x = 20;
+    linear interpolation between bins is exact on a linear profile."""
+    x = np.arange(0.5, 50.0)
+    u = U_P * np.clip((30.0 - x) / 20.0, 0.0, 1.0)
+    assert front_position(x, u, U_P) == pytest.approx(20.0, abs=1e-12)
+
+
+def test_front_interpolates_a_logistic_front():
+    """u = u_P / (1 + exp(0.7 (x - 41.3))) crosses u_P / 2 at 41.3. The crossing is
+    near the inflection point, so the chord between the bins at 40.5 and 41.5 misses
+    it by only 0.004 d (from the closed form at those two bins); 0.01 is the bound."""
+    x = np.arange(0.5, 100.0)
+    u = U_P / (1 + np.exp(0.7 * (x - 41.3)))
+    assert front_position(x, u, U_P) == pytest.approx(41.3, abs=0.01)
+
+
+def test_front_is_the_last_crossing_seen_from_the_undisturbed_side():
+    """A dip below u_P / 2 behind the front does not count: the rightmost bin at or
+    above u_P / 2 (0.8 u_P at x = 3.5) and its neighbour (0 at 4.5) place the front at
+    3.5 + 0.3 / 0.8 = 3.875."""
+    x = np.arange(0.5, 6.0)
+    u = U_P * np.array([1.0, 1.0, 0.2, 0.8, 0.0, 0.0])
+    assert front_position(x, u, U_P) == pytest.approx(3.875, abs=1e-12)
+
+
+def test_front_before_and_after_the_box_is_crossed():
+    x = np.arange(0.5, 20.0)
+    assert front_position(x, np.zeros_like(x), U_P) == x[0]  # nothing disturbed yet
+    assert front_position(x, np.full_like(x, U_P), U_P) == x[-1]  # everything disturbed
+
+
+def test_strip_fronts_are_one_front_per_strip():
+    x = np.arange(0.5, 100.0)
+    strips = np.stack([U_P * np.clip((c + 5.0 - x) / 10.0, 0.0, 1.0) for c in (30.0, 35.5)])
+    np.testing.assert_allclose(strip_fronts(x, strips, U_P), [30.0, 35.5], atol=1e-12)
