@@ -1,0 +1,136 @@
+"""The front speed fit on trajectories with a known speed and noise of known size."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granshock_cli.analysis.speed import corrected_error, fit_front_speed, linear_fit
+
+from .synthetic import ar1
+
+V_TRUE = 0.2
+
+
+def noisy_fits(rho, n_trials, seed=0):
+    """Fits of x = 3 + 0.2 t + AR(1) noise (sigma 0.5 d, lag-1 correlation rho), 300 records."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0, 500, 300)
+    return [fit_front_speed(t, 3 + V_TRUE * t + ar1(300, 0.5, rho, rng), x_min=0.0, x_max=1e9)
+            for _ in range(n_trials)]
+
+
+def test_linear_fit_and_its_error_on_known_data():
+    """x = 1 + 2 t + e, e = +0.1 at even t and -0.1 at odd t, t = 0..9. The noise has a
+    slope of its own, 0.1 (sum_even (t - 4.5) - sum_odd (t - 4.5)) / sum (t - 4.5)^2
+    = 0.1 (-2.5 - 2.5) / 82.5; the standard error is numpy.polyfit's."""
+    t = np.arange(10.0)
+    x = 1 + 2 * t + 0.1 * (-1.0) ** np.arange(10)
+    b, a, se, res = linear_fit(t, x)
+    assert b == pytest.approx(2 - 0.5 / 82.5, abs=1e-12)
+    assert a + b * 4.5 == pytest.approx(x.mean(), abs=1e-12)  # the line passes the centroid
+    _, cov = np.polyfit(t, x, 1, cov=True)
+    assert se == pytest.approx(np.sqrt(cov[0, 0]), rel=1e-10)
+    assert np.sum(res) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_error_inflation_for_correlated_residuals():
+    """Residuals with lag-1 correlation r inflate the variance by (1 + r) / (1 - r):
+    a slowly alternating sign pattern has r < 0 (clipped to 0, no inflation), a smooth
+    one r near 1 (clipped to 0.95, inflation sqrt(39))."""
+    assert corrected_error(1.0, (-1.0) ** np.arange(50)) == (1.0, 0.0)
+    err, r = corrected_error(1.0, np.sin(np.linspace(0, 3, 200)))
+    assert r == 0.95 and err == pytest.approx(np.sqrt(1.95 / 0.05))
+
+
+@pytest.mark.parametrize(("rho", "min_2sigma", "min_3sigma"), [(0.0, 0.88, 0.97),
+                                                            (0.8, 0.75, 0.9)])
+def test_speed_and_an_honest_error(rho, min_2sigma, min_3sigma):
+    """An honest error puts the true speed within 1, 2, 3 sigma in 68, 95, 99.7 % of
+    trials. Measured over 200 trials: 1.0x the scatter, 96 % / 100 % for white noise;
+    for rho = 0.8 the error is ~1.4x too small (see the xfail below), 90 % / 98 %. With
+    100 trials a rate of 95 % (90 %) has a binomial spread of 2 % (3 %): the bounds are
+    2.5-5 spreads below the measured rates. Not inflated either: a 2x error would
+    put ~95 % within 1 sigma."""
+    fits = noisy_fits(rho, 100)
+    z = np.array([(f.v_s - V_TRUE) / f.v_s_err for f in fits])
+    assert np.mean(np.abs(z) <= 2) >= min_2sigma
+    assert np.mean(np.abs(z) <= 3) >= min_3sigma
+    assert np.mean(np.abs(z) <= 1) <= 0.85
+    # a steady front is called steady: at this noise the two halves of the ~150-record
+    # window differ by ~2 % of v_S (one standard deviation), the tolerance is 5 %
+    assert np.mean([f.steady for f in fits]) >= 0.95
+
+
+def test_correlated_error_is_honest_over_a_fixed_window():
+    """At the residual autocorrelation real runs show (0.87, 0.88, 0.91 for the three
+    runs of configs/shock.yaml), the AR(1)-corrected error of a fit over all records
+    matches the scatter of the slope over trials: measured 1.03 over 200 trials; 100
+    trials estimate the ratio to ~7 %, so [0.8, 1.25] is three of those either side."""
+    rng = np.random.default_rng(5)
+    t = np.linspace(0, 500, 300)
+    fits = []
+    for _ in range(100):
+        b, _, se, res = linear_fit(t, 3 + V_TRUE * t + ar1(300, 0.5, 0.87, rng))
+        fits.append((b, corrected_error(se, res)[0]))
+    v, err = np.array(fits).T
+    assert 0.8 <= v.std() / err.mean() <= 1.25
+
+
+@pytest.mark.xfail(strict=True, reason="v_S_err is ~1.5x smaller than the scatter of v_S at "
+                   "the autocorrelation of real runs: the transient rule compares the half "
+                   "slopes against naive (uncorrelated) errors, so the window start moves "
+                   "with the noise, and the error does not count that choice")
+def test_speed_error_is_honest_at_the_autocorrelation_of_real_runs():
+    """The same data as above through fit_front_speed: the ratio is 1.5 (1.03 without
+    the window choice); 1.25 is the bound above."""
+    fits = noisy_fits(0.87, 100, seed=5)
+    v = np.array([f.v_s for f in fits])
+    assert v.std() / np.mean([f.v_s_err for f in fits]) <= 1.25
+
+
+def test_speed_fit_drops_the_transient():
+    t = np.linspace(0, 400, 400)
+    # accelerating start (x ~ t^2 / 400 for t < 100), then steady at 0.5
+    x = np.where(t < 100, t**2 / 400, 25 + 0.5 * (t - 100))
+    fit = fit_front_speed(t, x, x_min=0.0, x_max=1e9)
+    # a few points of the bend may pass the 3-sigma test; they bias v by < 1e-4
+    assert fit.v_s == pytest.approx(0.5, rel=1e-4)
+    assert fit.t_start >= 90.0
+    assert fit.steady
+
+
+@pytest.mark.parametrize("x_of_t", [lambda t: 1e-3 * t**2, lambda t: 20.0 * np.sqrt(t),
+                                    lambda t: 300.0 - 0.5 * t],
+                         ids=["accelerating", "decelerating", "receding"])
+def test_speed_fit_says_unsteady(x_of_t):
+    t = np.linspace(1, 400, 400)
+    assert not fit_front_speed(t, x_of_t(t), x_min=0.0, x_max=1e9).steady
+
+
+def test_steady_tolerance_on_a_known_acceleration():
+    """x = t + a t^2: the least-squares slope of a quadratic over equally spaced points
+    is its derivative at their mid-time, so the half-window slopes are 1 + 2 a m_i
+    (m_i the halves' mid-times) whatever window the transient rule picks; steady iff
+    |b2 - b1| <= steady_tol v_S."""
+    a = 2e-4
+    t = np.arange(0.0, 200.0)
+    x = t + a * t**2
+    fit = fit_front_speed(t, x, x_min=0.0, x_max=1e9)
+    tw = t[t >= fit.t_start]
+    h = len(tw) // 2
+    m1, m2 = tw[:h].mean(), tw[h:].mean()
+    assert fit.slope_first == pytest.approx(1 + 2 * a * m1, rel=1e-10)
+    assert fit.slope_second == pytest.approx(1 + 2 * a * m2, rel=1e-10)
+    spread = (fit.slope_second - fit.slope_first) / fit.v_s
+    assert spread > 0.01  # a measurable acceleration, then on either side of it:
+    assert not fit_front_speed(t, x, 0.0, 1e9, steady_tol=0.9 * spread).steady
+    assert fit_front_speed(t, x, 0.0, 1e9, steady_tol=1.1 * spread).steady
+
+
+def test_speed_fit_respects_exclusions_and_needs_points():
+    t = np.arange(50.0)
+    assert fit_front_speed(t, t, x_min=0, x_max=5) is None  # 6 records in [0, 5]: too few
+    fit = fit_front_speed(t, t, x_min=10, x_max=30)
+    assert fit.t_start >= 10 and fit.t_end <= 30
+    assert fit.v_s == pytest.approx(1.0, rel=1e-12)
