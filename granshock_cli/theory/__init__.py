@@ -12,8 +12,8 @@ v_S(u_P) of Sec. IV, its thermal-energy estimate, and the steady profiles of App
 Modules (each one subject; everything public is re-exported here, so callers write
 ``from granshock_cli import theory; theory.master_curve(...)``)
 -------------------------------------------------------------------------------------
-* :mod:`.chain`     chain parameters, contact force, dashpot damping, the
-                    ``DEFAULT_*`` model constants
+* :mod:`.chain`     chain parameters (by the rule of :mod:`granshock_cli.md.material`),
+                    contact force, dashpot damping, the ``DEFAULT_*`` model constants
 * :mod:`.shock`     sound speed and the shock relation v_S(u_P) in every direction
                     (Sec. IV, Eqs. tt + shockspeedtheory)
 * :mod:`.master`    crossover speed u_P*, the master curve M(u_P/u_P*), its limits

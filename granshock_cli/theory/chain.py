@@ -2,7 +2,8 @@
 
 A chain of equal grains (radius ``R`` [d], mass ``m``) with the simulations' contact
 law, force eps delta^(alpha-1) (Sec. II; in 1D the pressure of Sec. IV), whose
-prefactor eps and mass follow from the grain material as in the simulation.  Also the
+prefactor eps and mass follow from the grain material exactly as in the simulation
+(:mod:`granshock_cli.md.material`, the one place that rule is written).  Also the
 paper's damping coefficient eta of App. B from the simulation's dashpot.
 
 The ``DEFAULT_*`` constants are the mean-size Hertz disks of the project's units and are
@@ -11,10 +12,9 @@ the default model parameters of every theory function.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from granshock_cli.md import material
 from granshock_cli.theory._numerics import check_alpha
 
 __all__ = [
@@ -28,9 +28,9 @@ __all__ = [
 
 DEFAULT_R = 0.5
 """Mean grain radius [d]: lengths are in mean diameters."""
-DEFAULT_MASS = math.pi * DEFAULT_R**2
+DEFAULT_MASS = material.grain_mass(DEFAULT_R, "disk")
 """Mass of a mean disk of density 1, pi R^2 [rho d^2 per unit thickness]."""
-DEFAULT_EPS = 4.0 / 3.0 * math.sqrt(DEFAULT_R / 2.0)
+DEFAULT_EPS = material.prefactor(material.HERTZ, material.reduced_radius(DEFAULT_R, DEFAULT_R), 1.0)
 """Hertz prefactor 4/3 E* sqrt(R_ij) for two mean grains, R_ij = R/2 [E* d^(2-alpha)]."""
 
 
@@ -55,29 +55,30 @@ def chain_parameters(
     R : float
         Grain radius [d]; 0.5 for mean grains.
     e_star, density : float
-        Effective Young's modulus and grain density (1 in project units).
+        Effective Young's modulus and grain density (1 in project units).  e_star
+        multiplies the ``hertz`` and ``paper`` prefactors, not ``constant``.
 
     Returns
     -------
     (R, m, eps) : tuple of float
     """
     check_alpha(alpha)
-    r_ij = R / 2.0
-    if prefactor == "hertz":
-        eps_out = 4.0 / 3.0 * e_star * math.sqrt(r_ij)
-    elif prefactor == "paper":
-        eps_out = 4.0 / 3.0 * e_star * r_ij
-    elif prefactor == "constant":
+    # The names are checked here so the messages keep listing what this function takes
+    # (a mass may also be a number); the rule itself is material's.
+    if prefactor not in material.PREFACTORS:
+        raise ValueError(f"unknown prefactor {prefactor!r} ({', '.join(material.PREFACTORS)})")
+    code = material.prefactor_code(prefactor)
+    # The same R_ij and eps_ij the force kernels compute for two grains of radius R.
+    r_ij = material.reduced_radius(R, R)
+    if code == material.CONSTANT:
         eps_out = float(eps)
     else:
-        raise ValueError(f"unknown prefactor {prefactor!r} (hertz, paper, constant)")
+        eps_out = e_star * material.prefactor(code, r_ij, eps)
     if isinstance(mass, str):
-        if mass == "disk":
-            m = density * math.pi * R**2
-        elif mass == "sphere":
-            m = density * 4.0 / 3.0 * math.pi * R**3
-        else:
-            raise ValueError(f"unknown mass {mass!r} (disk, sphere or a number)")
+        if mass not in material.MASS_MODELS:
+            models = ", ".join(material.MASS_MODELS)
+            raise ValueError(f"unknown mass {mass!r} ({models} or a number)")
+        m = material.grain_mass(R, mass, density)
     else:
         m = float(mass)
     if not (R > 0 and m > 0 and eps_out > 0):
