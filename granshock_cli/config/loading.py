@@ -1,0 +1,172 @@
+"""Reading configs: the safe YAML loader, ``--set`` overrides, validation with errors
+that name the key path, the resolved form and its content hash."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from granshock_cli.errors import InputError
+
+
+class _SafeLoader(yaml.SafeLoader):
+    """Safe loader; duplicate keys are an error rather than silently overwritten."""
+
+
+def _construct_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    out = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in out:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        out[key] = loader.construct_object(value_node, deep=deep)
+    return out
+
+
+_SafeLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+# YAML 1.1 (PyYAML) reads 1e-3 as a string; physicists write it everywhere, so
+# floats follow YAML 1.2: an exponent without a decimal point is a float too.
+_SafeLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+][0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    try:
+        return yaml.load(text, Loader=_SafeLoader)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{source}: not valid YAML (only plain data is accepted): {exc}") from exc
+
+
+def read_yaml(path: str | Path) -> dict:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: config file not found")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: cannot read config: {exc}") from exc
+    data = parse_yaml(text, str(p))
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise InputError(f"{p}: the config must be a mapping of sections")
+    return data
+
+
+# Keys of which a config gives one: an override of one replaces the other.
+EXCLUSIVE = {
+    "target.delta0": "target.pressure", "target.pressure": "target.delta0",
+    "piston.speed": "piston.speed_ratio", "piston.speed_ratio": "piston.speed",
+}
+
+
+def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
+    """Apply ``key.path=value`` overrides (value parsed as YAML) to a nested dict.
+
+    Setting one of a pair of exclusive keys (:data:`EXCLUSIVE`) drops the other,
+    so ``--set target.pressure=1e-4`` works on a config that gives delta0.
+    """
+    data = json.loads(json.dumps(data))  # deep copy of plain data
+    for item in overrides or []:
+        if "=" not in item:
+            raise InputError(f"--set {item!r}: expected key.path=value")
+        path, raw = item.split("=", 1)
+        keys = [k.strip() for k in path.strip().split(".")]
+        if not all(keys):
+            raise InputError(f"--set {item!r}: empty key in {path!r}")
+        value = parse_yaml(raw, f"--set {path}")
+        node = data
+        for depth, key in enumerate(keys[:-1]):
+            nxt = node.setdefault(key, {})
+            if not isinstance(nxt, dict):
+                where = ".".join(keys[: depth + 1])
+                raise InputError(f"--set {path}: {where} is a value, not a section")
+            node = nxt
+        node[keys[-1]] = value
+        other = EXCLUSIVE.get(".".join(keys[-2:]))
+        if other is not None and value is not None:
+            node.pop(other.split(".")[1], None)
+    return data
+
+
+def format_validation_error(exc: ValidationError, source: str) -> str:
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"])
+        msg = err["msg"]
+        if err["type"] == "value_error":
+            # our validators say "key: message"; fold the key into the path
+            msg = msg.removeprefix("Value error, ")
+            key, sep, rest = msg.partition(": ")
+            if sep and all(part.isidentifier() for part in key.split(".")):
+                loc, msg = (f"{loc}.{key}" if loc else key), rest
+        loc = loc or "(top level)"
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        lines.append(f"{source}: {loc}: {msg}")
+    return "\n".join(lines)
+
+
+def validate(model: type[BaseModel], data: dict, source: str):
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(format_validation_error(exc, source)) from None
+
+
+def load(model: type[BaseModel], path: str | Path, overrides: list[str] | None = None):
+    """Read, override and validate a config file; raises :class:`InputError`."""
+    data = apply_overrides(read_yaml(path), overrides)
+    return validate(model, data, str(path))
+
+
+def coerce(model: type[BaseModel], config, overrides: list[str] | None = None):
+    """A config given as a YAML path, a plain dict or a ``model`` instance, validated
+    with ``overrides`` applied. Returns (config, the directory relative paths in it
+    are taken from: a file's directory, else None)."""
+    if isinstance(config, (str, Path)):
+        return load(model, config, overrides), Path(config).parent
+    if isinstance(config, model):
+        if not overrides:
+            return config, None
+        config = resolved(config)
+    if not isinstance(config, dict):
+        raise InputError(f"config: expected a path, a mapping or a {model.__name__}, got "
+                         f"{type(config).__name__}")
+    return validate(model, apply_overrides(config, overrides), "config"), None
+
+
+def resolved(cfg: BaseModel) -> dict:
+    """The fully resolved config as plain data (defaults filled in)."""
+    return cfg.model_dump(mode="json")
+
+
+def content_hash(data: Any) -> str:
+    """Stable hash of plain data: sha256 of canonical JSON, 16 hex digits."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def to_yaml(data: Any) -> str:
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
