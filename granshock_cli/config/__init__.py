@@ -9,6 +9,7 @@ from granshock_cli.config.loading import (
     EXCLUSIVE,
     apply_overrides,
     coerce,
+    config_hash,
     content_hash,
     format_validation_error,
     load,
@@ -37,11 +38,12 @@ from granshock_cli.config.models import (
     ShockConfig,
     Target,
 )
+from granshock_cli.config.presets import PRESETS
 
 __all__ = [
-    "EXCLUSIVE", "PACK_SECTIONS", "SHOCK_SECTIONS", "Activation", "Analysis", "Checkpoint",
-    "Contact", "Dissipation", "Integration", "Minimize", "Neighbors", "PackConfig", "Piston",
-    "Record", "Scene", "Section", "ShockConfig", "Target", "apply_overrides", "coerce",
-    "content_hash", "format_validation_error", "load", "parse_yaml", "read_yaml", "resolved",
-    "to_yaml", "validate",
+    "EXCLUSIVE", "PACK_SECTIONS", "PRESETS", "SHOCK_SECTIONS", "Activation", "Analysis",
+    "Checkpoint", "Contact", "Dissipation", "Integration", "Minimize", "Neighbors",
+    "PackConfig", "Piston", "Record", "Scene", "Section", "ShockConfig", "Target",
+    "apply_overrides", "coerce", "config_hash", "content_hash", "format_validation_error",
+    "load", "parse_yaml", "read_yaml", "resolved", "to_yaml", "validate",
 ]

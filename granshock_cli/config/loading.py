@@ -168,5 +168,18 @@ def content_hash(data: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+# Keys of a resolved config that do not change what a run computes: a preset is
+# fully represented by the values it filled in, so it is not part of identity.
+NOT_IDENTITY = ("preset",)
+
+
+def config_hash(cfg: BaseModel | dict) -> str:
+    """The identity of a config (a model or its resolved dict): the content hash of
+    the resolved form without :data:`NOT_IDENTITY`. Run ids, packing cache keys and
+    checkpoints use it, so ``preset: default`` hashes like no preset at all."""
+    data = resolved(cfg) if isinstance(cfg, BaseModel) else cfg
+    return content_hash({k: v for k, v in data.items() if k not in NOT_IDENTITY})
+
+
 def to_yaml(data: Any) -> str:
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)

@@ -10,6 +10,14 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from granshock_cli.config import presets
+
+PresetName = Literal["fast", "default", "precise"]
+PRESET_DESCRIPTION = (
+    "accuracy preset: fills the knobs it governs (dt_factor, records, bin width, activation "
+    "margin, packing force_tol) where the config leaves them out; an explicit key wins"
+)
+
 
 class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=False)
@@ -111,11 +119,17 @@ class Minimize(Section):
 
 
 class PackConfig(Section):
+    preset: PresetName = Field("default", description=PRESET_DESCRIPTION)
     scene: Scene
     target: Target = Field(default_factory=Target)
     contact: Contact = Field(default_factory=Contact)
     neighbors: Neighbors = Field(default_factory=Neighbors)
     minimize: Minimize = Field(default_factory=Minimize)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data):
+        return presets.fill(data, PACK_SECTIONS)
 
     @model_validator(mode="after")
     def _scene_target(self):
@@ -245,6 +259,7 @@ SHOCK_SECTIONS = (
 
 
 class ShockConfig(Section):
+    preset: PresetName = Field("default", description=PRESET_DESCRIPTION)
     packing: str | None = Field(
         None, description="packing file (HDF5) to shock; otherwise scene/target/contact "
         "describe the packing, which is built and cached"
@@ -261,6 +276,11 @@ class ShockConfig(Section):
     activation: Activation = Field(default_factory=Activation)
     checkpoint: Checkpoint = Field(default_factory=Checkpoint)
     analysis: Analysis = Field(default_factory=Analysis)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data):
+        return presets.fill(data, PACK_SECTIONS + SHOCK_SECTIONS)
 
     @model_validator(mode="after")
     def _packing_source(self):

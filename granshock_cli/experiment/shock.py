@@ -44,7 +44,7 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     log = log or (lambda msg: None)
     n_threads = set_threads(threads) if threads is not None else None
     resolved = cfgmod.resolved(cfg)
-    chash = cfgmod.content_hash(resolved)
+    chash = cfgmod.config_hash(resolved)
     packing, packing_src = source.resolve(cfg, cache_dir, log=log, base_dir=base_dir)
     plan = make_plan(cfg, packing)
     ratio = plan.u_p / plan.u_star if plan.u_star else float("inf")

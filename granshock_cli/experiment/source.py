@@ -85,7 +85,7 @@ def resolve(cfg: cfgmod.ShockConfig, cache_dir: Path | None = None, log=None,
         _check_matches(packing, cfg, str(path))
         return packing, str(path)
     pack_cfg = cfg.pack_config()
-    pack_hash = cfgmod.content_hash(cfgmod.resolved(pack_cfg))
+    pack_hash = cfgmod.config_hash(pack_cfg)
     cached = packing_cache_path(cache_dir or default_cache_dir(), pack_hash)
     if cached.exists():
         try:

@@ -20,7 +20,7 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     """
     packing = BUILDERS[cfg.scene.kind](cfg, log=log, progress=progress)
     packing.config = cfgmod.resolved(cfg)
-    packing.config_hash = cfgmod.content_hash(packing.config)
+    packing.config_hash = cfgmod.config_hash(packing.config)
     packing.mass_model = cfg.contact.mass
     return packing
 

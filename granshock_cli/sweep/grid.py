@@ -97,10 +97,10 @@ def expand(sweep: SweepConfig, source: str = "sweep") -> list[Point]:
         except InputError as exc:
             raise InputError(str(exc)) from None
         if cfg.packing is None:
-            pack_id = cfgmod.content_hash(cfgmod.resolved(cfg.pack_config()))
+            pack_id = cfgmod.config_hash(cfg.pack_config())
         else:
             pack_id = cfgmod.content_hash({"file": cfg.packing})
-        points.append(Point(i, values, cfg, cfgmod.content_hash(cfgmod.resolved(cfg)), pack_id))
+        points.append(Point(i, values, cfg, cfgmod.config_hash(cfg), pack_id))
     ids = [p.run_id for p in points]
     if len(set(ids)) != len(ids):
         raise InputError(f"{source}: two grid points give the same config (repeated axis value?)")

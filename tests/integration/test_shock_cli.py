@@ -187,7 +187,7 @@ def test_resume_is_bit_identical(packing_file, tmp_path):
 
     packing, _ = source.resolve(cfg)
     plan = make_plan(cfg, packing)
-    chash = cfgmod.content_hash(cfgmod.resolved(cfg))
+    chash = cfgmod.config_hash(cfg)
     run = ShockRun(cfg, packing, plan, chash)
     run.start()
     calls = {"n": 0}

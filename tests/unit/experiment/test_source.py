@@ -20,8 +20,8 @@ def test_the_cache_builds_once_and_is_keyed_by_the_pack_config(tmp_path):
     p1, path1 = source.resolve(shock_cfg(CHAIN), tmp_path, log=notes.append)
     p2, path2 = source.resolve(shock_cfg(CHAIN), tmp_path, log=notes.append)
     assert path1 == path2 and "building" in notes[0] and "from the cache" in notes[1]
-    assert p1.config_hash == p2.config_hash == cfgmod.content_hash(
-        cfgmod.resolved(shock_cfg(CHAIN).pack_config()))
+    assert p1.config_hash == p2.config_hash == cfgmod.config_hash(
+        shock_cfg(CHAIN).pack_config())
     other = {**CHAIN, "target": {"delta0": 2e-3}}
     _, path3 = source.resolve(shock_cfg(other), tmp_path)
     assert path3 != path1
