@@ -108,23 +108,53 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
     return data
 
 
+# pydantic names the branches of a union in the error location ("constrained-float",
+# "literal['auto']", "int"): they are not config keys
+_TYPE_TAGS = {"float", "int", "str", "bool", "none", "dict", "list"}
+
+
+def _key_path(loc) -> str:
+    parts = [str(p) for p in loc]
+    return ".".join(p for p in parts if p.isidentifier() and p not in _TYPE_TAGS)
+
+
+def _message(err: dict) -> tuple[str, str]:
+    """(key path, message) of one pydantic error, in the config's own words."""
+    loc = _key_path(err["loc"])
+    msg = err["msg"]
+    if err["type"] == "value_error":
+        # our validators say "key: message"; fold the key into the path
+        msg = msg.removeprefix("Value error, ")
+        key, sep, rest = msg.partition(": ")
+        if sep and all(part.isidentifier() for part in key.split(".")):
+            loc, msg = (f"{loc}.{key}" if loc else key), rest
+    elif err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    return loc or "(top level)", msg
+
+
 def format_validation_error(exc: ValidationError, source: str) -> str:
-    lines = []
+    """One line per offending key, ``source: key.path: message``; the branches of a
+    union (a number or 'auto') are joined into one line with the value given."""
+    by_key: dict[str, list[str]] = {}
+    given: dict[str, object] = {}
     for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"])
-        msg = err["msg"]
-        if err["type"] == "value_error":
-            # our validators say "key: message"; fold the key into the path
-            msg = msg.removeprefix("Value error, ")
-            key, sep, rest = msg.partition(": ")
-            if sep and all(part.isidentifier() for part in key.split(".")):
-                loc, msg = (f"{loc}.{key}" if loc else key), rest
-        loc = loc or "(top level)"
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        lines.append(f"{source}: {loc}: {msg}")
+        loc, msg = _message(err)
+        by_key.setdefault(loc, [])
+        if msg not in by_key[loc]:
+            by_key[loc].append(msg)
+        if len(err["loc"]) > len(loc.split(".")):
+            given[loc] = err.get("input")
+    lines = []
+    for loc, msgs in by_key.items():
+        if len(msgs) > 1:
+            alts = [m.removeprefix("Input should be ") for m in msgs]
+            text = "should be " + " or ".join(alts) + f" (got {given.get(loc)!r})"
+        else:
+            text = msgs[0]
+        lines.append(f"{source}: {loc}: {text}")
     return "\n".join(lines)
 
 

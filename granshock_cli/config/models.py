@@ -6,7 +6,7 @@ key paths listed in DESIGN.md section 3 are a public contract.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -20,7 +20,13 @@ PRESET_DESCRIPTION = (
 
 
 class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=False)
+    # NaN and inf are never a valid setting: a NaN dt or speed would run and write NaNs
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, frozen=False,
+                              allow_inf_nan=False)
+
+
+Positive = Annotated[float, Field(gt=0.0)]
+Count = Annotated[int, Field(ge=1)]
 
 
 class Scene(Section):
@@ -169,11 +175,11 @@ class Dissipation(Section):
 
 
 class Integration(Section):
-    dt: float | Literal["auto"] = Field(
+    dt: Positive | Literal["auto"] = Field(
         "auto", description="time step [t]; auto: dt_factor x the contact time at the "
         "stiffest contact the run will see"
     )
-    duration: float | Literal["auto"] = Field(
+    duration: Positive | Literal["auto"] = Field(
         "auto", description="simulated time [t]; auto: until the front is within "
         "front_margin of the far wall (or max_duration)"
     )
@@ -199,12 +205,12 @@ class Integration(Section):
 
 
 class Record(Section):
-    every: int | Literal["auto"] = Field(
+    every: Count | Literal["auto"] = Field(
         "auto", description="steps between records; auto: about n_records over the run"
     )
     n_records: int = Field(200, ge=10, le=100_000, description="records per run for every: auto")
     bin_width: float = Field(1.0, gt=0.0, description="width of the x bins of profiles [d]")
-    strips: int | Literal["auto"] = Field(
+    strips: Count | Literal["auto"] = Field(
         "auto", description="y strips for the front roughness; auto: strips ~5 d high"
     )
     trajectory: bool = Field(False, description="store particle positions and velocities")
@@ -233,7 +239,7 @@ class Checkpoint(Section):
 class Analysis(Section):
     """How ``granshock analyze`` (and shock, at the end) reads a run."""
 
-    c0: Literal["measure", "theory"] | float = Field(
+    c0: Literal["measure", "theory"] | Positive = Field(
         "measure", description="sound speed of the packing: measure (weak-piston run, cached "
         "with the packing), theory (1D chain value) or a number [d/t]"
     )

@@ -73,3 +73,20 @@ def test_hash_is_stable_and_sensitive():
     c = cfgmod.resolved(cfgmod.validate(cfgmod.PackConfig, seeded, "x"))
     assert cfgmod.content_hash(a) == cfgmod.content_hash(b)  # 1000 is the default
     assert cfgmod.content_hash(a) != cfgmod.content_hash(c)
+
+
+@pytest.mark.parametrize(("setting", "needle"), [
+    ("integration.dt=0", "integration.dt: should be greater than 0 or 'auto' (got 0)"),
+    ("integration.duration=-5", "integration.duration: should be greater than 0 or 'auto'"),
+    ("integration.dt=.nan", "integration.dt: should be a finite number or 'auto'"),
+    ("contact.eps=.inf", "contact.eps: Input should be a finite number"),
+    ("record.every=0", "record.every: should be greater than or equal to 1 or 'auto'"),
+    ("analysis.c0=-1", "analysis.c0: should be 'measure' or 'theory' or greater than 0"),
+    ("piston.speed=.nan", "piston.speed: Input should be a finite number"),
+])
+def test_bad_numbers_are_refused_with_one_line_naming_the_key(setting, needle):
+    data = cfgmod.apply_overrides({"scene": {"kind": "chain"}}, [setting])
+    with pytest.raises(InputError) as err:
+        cfgmod.validate(cfgmod.ShockConfig, data, "cfg.yaml")
+    assert str(err.value) == f"cfg.yaml: {needle}" or needle in str(err.value)
+    assert len(str(err.value).splitlines()) == 1
