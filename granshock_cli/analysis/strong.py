@@ -1,0 +1,67 @@
+"""The strong-shock branch v_S ~ u_P^s, measured and as the template has it on the same points.
+
+The asymptotic exponent (alpha - 2)/alpha (1/5 for Hertz) is only reached for
+u_P/u_P* -> inf; on the points a sweep has (u_P/u_P* from 10 to a few hundred)
+the master curve's own apparent slope is 0.17-0.19. So the measured slope is
+compared with the slope the same fit gives on the template at the same
+u_P/u_P* (``strong_exponent_template``), beside the asymptote.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from granshock_cli import theory
+
+STRONG_MIN = 10.0  # u_P / u_P* above which a shock counts as strong
+
+
+def strong_exponent(groups: list[tuple[np.ndarray, np.ndarray, float]]) -> dict:
+    """Common slope of log v_S vs log u_P over the strong points of every group.
+
+    groups: (u_P, v_S, u_P*) per delta0. Each group gets its own intercept.
+    y_min, y_max: the range of u_P/u_P* of the points used.
+    """
+    xs, ys, gid, yr = [], [], [], []
+    for g, (u_p, v_s, u_star) in enumerate(groups):
+        u_p = np.asarray(u_p, float)
+        v_s = np.asarray(v_s, float)
+        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
+        xs.append(np.log(u_p[ok]))
+        ys.append(np.log(v_s[ok]))
+        gid.append(np.full(ok.sum(), g))
+        yr.append(u_p[ok] / u_star)
+    x = np.concatenate(xs) if xs else np.array([])
+    y = np.concatenate(ys) if ys else np.array([])
+    gi = np.concatenate(gid) if gid else np.array([], int)
+    groups_used = np.unique(gi)
+    out = {"exponent": math.nan, "exponent_err": math.nan, "n": len(x),
+           "min_ratio": STRONG_MIN, "y_min": math.nan, "y_max": math.nan}
+    if len(x) < len(groups_used) + 2:
+        return out
+    cols = [x] + [(gi == g).astype(float) for g in groups_used]
+    a_mat = np.column_stack(cols)
+    coef, *_ = np.linalg.lstsq(a_mat, y, rcond=None)
+    res = y - a_mat @ coef
+    dof = max(len(x) - a_mat.shape[1], 1)
+    cov = np.linalg.pinv(a_mat.T @ a_mat) * float(res @ res) / dof
+    ratios = np.concatenate(yr)
+    out.update(exponent=float(coef[0]), exponent_err=float(math.sqrt(cov[0, 0])),
+               y_min=float(ratios.min()), y_max=float(ratios.max()))
+    return out
+
+
+def strong_exponent_template(groups: list[tuple[np.ndarray, float, float]], alpha: float,
+                             r: float = 0.5) -> dict:
+    """The slope :func:`strong_exponent` finds on the master curve at the same points.
+
+    groups: (u_P, u_P*, delta0) per delta0; v_S is replaced by the template's
+    M(u_P/u_P*) (c0 drops out with the intercepts). No noise, so no error.
+    """
+    tmpl = [(np.asarray(u, float),
+             theory.master_curve(np.asarray(u, float) / us, alpha=alpha, delta0=d0, R=r), us)
+            for u, us, d0 in groups]
+    out = strong_exponent(tmpl)
+    return {"exponent": out["exponent"], "n": out["n"]}
