@@ -1,192 +1,250 @@
-"""Across runs: power laws, the master-curve collapse, Hugoniot and Dyakov (Fig. 5, 8, 9).
+"""Across runs: the ``collapse.json`` content (Fig. 5, 8, 9) from the per-(delta0, u_P) table.
 
-* c0(delta0) ~ delta0^a (the paper: a = 1/4 for Hertz, (alpha - 2)/2 in general);
-* u_P*(delta0): for each delta0, the scale that puts M = v_S / c0 against
-  u_P / u_P* on the theory's master curve (least squares in log M over one
-  parameter, log u_P*); then u_P* ~ delta0^b (5/4, alpha/2);
-* the strong branch v_S ~ u_P^s (1/5, (alpha-2)/alpha) from the points with
-  u_P / u_P* >= ``strong_min``, one common slope with an intercept per delta0;
-* the collapse residual: rms of log(M / M_theory(u_P / u_P*)).
+* c0(delta0): pure power law, the delta0^(1/2)-corrected law, local slopes, and
+  each packing's weak-piston c0 against the sweep's slowest runs
+  (:mod:`~granshock_cli.analysis.c0`);
+* u_P*(delta0) by several estimators, ``ustar_exponent`` from the primary one,
+  the systematic error from their spread (:mod:`~granshock_cli.analysis.ustar`,
+  :mod:`~granshock_cli.analysis.ustar_estimators`);
+* the strong branch against the template's own slope on the same points
+  (:mod:`~granshock_cli.analysis.strong`);
+* the collapse residual: rms of log(M / M_theory(u_P / u_P*)) over all points;
+* the Hugoniot, and Dyakov's test judged on the data with its errors
+  (:mod:`~granshock_cli.analysis.dyakov`).
+
+What the errors of one delta0 are made of (the table averages seeds):
+the relative error of each M is the larger of v_S_err / v_S / sqrt(n_seeds)
+(the front fits) and the seed spread mach_sem / mach (v_S_sem / v_S if there
+is no mach column); c0 as the normalisation of M has c0_err / sqrt(n_seeds)
+(the weak-piston fits of the packings averaged; the packing-to-packing spread
+of c0 cancels in M, which divides each packing's v_S by its own c0); c0 in the
+c0 law has c0_sem over seeds (the spread between packings), else c0_err.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from granshock_cli import theory
-
-STRONG_MIN = 10.0  # u_P / u_P* above which a shock counts as strong
-
-
-def power_law(x, y, yerr=None) -> dict:
-    """Fit y = A x^b in log-log; returns exponent b, its standard error, A."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
-    x, y = np.log(x[ok]), np.log(y[ok])
-    if len(x) < 2:
-        return {"exponent": math.nan, "exponent_err": math.nan, "prefactor": math.nan, "n": len(x)}
-    w = np.ones_like(x)
-    if yerr is not None:
-        rel = np.asarray(yerr, float)[ok] / np.exp(y)
-        w = np.where(np.isfinite(rel) & (rel > 0), 1.0 / np.maximum(rel, 1e-12) ** 2, 1.0)
-    a_mat = np.column_stack([np.ones_like(x), x]) * np.sqrt(w)[:, None]
-    coef, *_ = np.linalg.lstsq(a_mat, y * np.sqrt(w), rcond=None)
-    res = y - (coef[0] + coef[1] * x)
-    dof = max(len(x) - 2, 1)
-    cov = np.linalg.pinv(a_mat.T @ a_mat) * (float(w @ res**2) / dof)
-    err = math.sqrt(cov[1, 1]) if len(x) > 2 else math.nan
-    return {"exponent": float(coef[1]), "exponent_err": err,
-            "prefactor": float(np.exp(coef[0])), "n": len(x)}
+from granshock_cli.analysis import ustar_estimators
+from granshock_cli.analysis.c0 import c0_fits, weak_limit
+from granshock_cli.analysis.dyakov import DYAKOV_SIGMA, dyakov_curve
+from granshock_cli.analysis.strong import strong_exponent, strong_exponent_template
+from granshock_cli.analysis.ustar import Curve
 
 
-def fit_ustar(u_p, mach, alpha: float, delta0: float, r: float = 0.5) -> dict:
-    """u_P* putting (u_P / u_P*, M) on the theory's master curve (1-parameter fit)."""
-    u_p = np.asarray(u_p, float)
-    mach = np.asarray(mach, float)
-    ok = (u_p > 0) & (mach > 0) & np.isfinite(mach)
-    u_p, mach = u_p[ok], mach[ok]
-    if len(u_p) < 2:
-        return {"u_star": math.nan, "u_star_err": math.nan, "residual": math.nan, "n": len(u_p)}
+@dataclass(frozen=True, eq=False)
+class Group:
+    """One delta0 of the table: points sorted by u_P, with the errors described above."""
 
-    def cost(log_us):
-        m_th = theory.master_curve(u_p / math.exp(log_us), alpha=alpha, delta0=delta0, R=r)
-        return float(np.sum(np.log(mach / m_th) ** 2))
+    key: str
+    delta0: float
+    delta0_target: float
+    n_seeds: int
+    u_p: np.ndarray
+    v_s: np.ndarray
+    v_rel_err: np.ndarray
+    c0: float
+    c0_err: float  # absolute, for the c0 law
+    c0_norm_rel: float  # relative, as the normalisation of M
+    c0_ens_rel: float  # relative spread over packings (nan for one packing)
+    rho0: float
+    p0: float
+    rho_s: np.ndarray
+    p_s: np.ndarray
 
-    centre = math.log(float(np.median(u_p)))
-    best = minimize_scalar(cost, bounds=(centre - 25.0, centre + 25.0), method="bounded",
-                           options={"xatol": 1e-10})
-    ls = float(best.x)
-    h = 1e-3
-    curv = (cost(ls + h) - 2 * cost(ls) + cost(ls - h)) / h**2
-    dof = max(len(u_p) - 1, 1)
-    var = (best.fun / dof) * 2.0 / curv if curv > 0 else math.nan
-    return {"u_star": math.exp(ls), "u_star_err": math.exp(ls) * math.sqrt(var)
-            if var == var else math.nan, "residual": math.sqrt(best.fun / len(u_p)),
-            "n": len(u_p)}
+    @property
+    def mach(self) -> np.ndarray:
+        return self.v_s / self.c0
 
-
-def strong_exponent(groups: list[tuple[np.ndarray, np.ndarray, float]]) -> dict:
-    """Common slope of log v_S vs log u_P over the strong points of every group.
-
-    groups: (u_P, v_S, u_P*) per delta0. Each group gets its own intercept.
-    """
-    xs, ys, gid = [], [], []
-    for g, (u_p, v_s, u_star) in enumerate(groups):
-        u_p = np.asarray(u_p, float)
-        v_s = np.asarray(v_s, float)
-        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
-        xs.append(np.log(u_p[ok]))
-        ys.append(np.log(v_s[ok]))
-        gid.append(np.full(ok.sum(), g))
-    x = np.concatenate(xs) if xs else np.array([])
-    y = np.concatenate(ys) if ys else np.array([])
-    gi = np.concatenate(gid) if gid else np.array([], int)
-    groups_used = np.unique(gi)
-    if len(x) < len(groups_used) + 2:
-        return {"exponent": math.nan, "exponent_err": math.nan, "n": len(x)}
-    cols = [x] + [(gi == g).astype(float) for g in groups_used]
-    a_mat = np.column_stack(cols)
-    coef, *_ = np.linalg.lstsq(a_mat, y, rcond=None)
-    res = y - a_mat @ coef
-    dof = max(len(x) - a_mat.shape[1], 1)
-    cov = np.linalg.pinv(a_mat.T @ a_mat) * float(res @ res) / dof
-    return {"exponent": float(coef[0]), "exponent_err": float(math.sqrt(cov[0, 0])),
-            "n": len(x), "min_ratio": STRONG_MIN}
+    def curve(self) -> Curve:
+        return Curve(self.key, self.delta0, self.u_p, self.mach, self.v_rel_err, self.c0,
+                     self.c0_norm_rel, self.c0_ens_rel, self.c0_err / self.c0)
 
 
-def dyakov_from_fit(u_p: np.ndarray, u_star: float, alpha: float, delta0: float,
-                    r: float = 0.5) -> np.ndarray:
-    """L = j^2 dV/dP = -(1 - k)/(1 + k), k = dlog v_S / dlog u_P, on the fitted master curve.
+def _col(grp, name: str) -> np.ndarray:
+    return grp[name].to_numpy(dtype=float) if name in grp else np.full(len(grp), np.nan)
 
-    The identity is that of :func:`granshock_cli.theory.dyakov_parameter`
-    (L = -(v - u s)/(v + u s), s = dv/du). Finite differences of the data (a few
-    per cent scatter) swing past the bounds at the ends of a curve; the slope of
-    the theory curve with the fitted u_P* is smooth and tends to the linear
-    limit L = -1 for weak shocks.
-    """
-    y = np.asarray(u_p, float) / u_star
-    h = 1e-4
-    m_hi = theory.master_curve(y * math.exp(h), alpha=alpha, delta0=delta0, R=r)
-    m_lo = theory.master_curve(y * math.exp(-h), alpha=alpha, delta0=delta0, R=r)
-    k = (np.log(m_hi) - np.log(m_lo)) / (2 * h)
-    return -(1.0 - k) / (1.0 + k)
+
+def _mean(values) -> float:
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if len(v) else math.nan
+
+
+def read_group(d0, grp) -> Group:
+    """A :class:`Group` from the table rows of one delta0 (finite positive v_S only)."""
+    grp = grp[np.isfinite(_col(grp, "v_S")) & (_col(grp, "v_S") > 0)]
+    grp = grp.sort_values("piston_speed")
+    v = _col(grp, "v_S")
+    n = np.where(np.isfinite(_col(grp, "n_seeds")), _col(grp, "n_seeds"), 1.0)
+    c0 = _mean(grp["c0"])
+    fit_rel = _col(grp, "v_S_err") / v / np.sqrt(n)
+    mach_sem = _col(grp, "mach_sem") / _col(grp, "mach")
+    seed_rel = np.where(np.isfinite(mach_sem), mach_sem, _col(grp, "v_S_sem") / v)
+    c0_sem, c0_fit = _mean(_col(grp, "c0_sem")), _mean(_col(grp, "c0_err"))
+    n_seeds = round(_mean(n))
+    return Group(
+        key=f"{d0:.6g}", delta0=_mean(grp["delta0"]), delta0_target=float(d0),
+        n_seeds=n_seeds, u_p=grp["piston_speed"].to_numpy(dtype=float), v_s=v,
+        v_rel_err=np.fmax(fit_rel, seed_rel), c0=c0,
+        c0_err=c0_sem if math.isfinite(c0_sem) else c0_fit,
+        c0_norm_rel=c0_fit / c0 / math.sqrt(n_seeds),
+        c0_ens_rel=c0_sem / c0 if n_seeds > 1 else math.nan,
+        rho0=_mean(_col(grp, "rho0")), p0=_mean(_col(grp, "P0")),
+        rho_s=_col(grp, "rho_S"), p_s=_col(grp, "P_S"))
+
+
+def _primary_u_star(est: dict, key: str) -> tuple[str, float, float]:
+    """(estimator, u_P*, error) for one delta0: the primary, else the all-points fit."""
+    for name in (ustar_estimators.PRIMARY, "template_all"):
+        us = est[name]["u_star"].get(key, math.nan)
+        if math.isfinite(us):
+            return name, us, est[name]["u_star_err"][key]
+    return "", math.nan, math.nan
+
+
+def _ratio_to_definition(g: Group, est: dict, name: str, us: float, r: float):
+    """u_P* over c0 delta0 / (2R) (1 for the chain), error without c0's common part."""
+    if not name:
+        return math.nan, math.nan
+    ratio = us * 2.0 * r / (g.c0 * g.delta0)
+    fit_rel = est[name]["fit_err_rel"][g.key]
+    sens = est[name]["sens_c0"][g.key]
+    norm = g.c0_norm_rel if math.isfinite(g.c0_norm_rel) else 0.0
+    return ratio, ratio * math.hypot(fit_rel, (sens - 1.0) * norm)
+
+
+def group_entry(g: Group, est: dict, alpha: float, r: float) -> dict:
+    """The per_delta0 entry of one delta0."""
+    name, us, us_err = _primary_u_star(est, g.key)
+    ratio, ratio_err = _ratio_to_definition(g, est, name, us, r)
+    shape = est["template_shape"]
+    mach = g.mach
+    resid = math.nan
+    if math.isfinite(us):
+        m_th = theory.master_curve(g.u_p / us, alpha=alpha, delta0=g.delta0, R=r)
+        resid = float(np.sqrt(np.mean(np.log(mach / m_th) ** 2)))
+    hug = theory.hugoniot(g.u_p, g.v_s, g.rho0, g.p0)
+    entry = {
+        "delta0": g.delta0, "delta0_target": g.delta0_target, "n_seeds": g.n_seeds,
+        "c0": g.c0, "c0_err": g.c0_err, "c0_norm_err": g.c0 * g.c0_norm_rel,
+        "u_star": us, "u_star_err": us_err, "u_star_estimator": name,
+        "u_star_theory": float(theory.crossover_speed(g.delta0, alpha=alpha, R=r)),
+        "ustar_over_c0_delta0": ratio, "ustar_over_c0_delta0_err": ratio_err,
+        "alpha_eff": shape["alpha_eff"].get(g.key, math.nan),
+        "alpha_eff_err": shape["alpha_eff_err"].get(g.key, math.nan),
+        "collapse_residual": resid,
+        "u_p": g.u_p.tolist(), "v_s": g.v_s.tolist(), "v_s_err": (g.v_rel_err * g.v_s).tolist(),
+        "mach": mach.tolist(),
+        "hugoniot": {"V_over_V0": hug.volume_ratio.tolist(), "P": hug.pressure.tolist(),
+                     "V_over_V0_measured": (g.rho0 / g.rho_s).tolist(),
+                     "P_measured": g.p_s.tolist()},
+        "c0_weak_limit": weak_limit(g.u_p, g.v_s, g.v_rel_err * g.v_s, c0=g.c0,
+                                    c0_rel_err=g.c0_norm_rel, u_star=us, alpha=alpha,
+                                    delta0=g.delta0, r=r),
+    }
+    if len(g.u_p) >= 3 and np.all(np.diff(g.u_p) > 0):
+        entry["dyakov"] = dyakov_curve(g.u_p, g.v_s, g.v_rel_err * g.v_s, c0=g.c0,
+                                       c0_rel_err=g.c0_norm_rel, alpha=alpha,
+                                       delta0=g.delta0, u_star=us, r=r)
+    return entry
+
+
+def _weighted_mean(values, errors) -> tuple[float, float]:
+    v, e = np.asarray(values, float), np.asarray(errors, float)
+    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+    if not ok.any():
+        return math.nan, math.nan
+    w = 1.0 / e[ok] ** 2
+    return float(np.sum(w * v[ok]) / w.sum()), float(1.0 / math.sqrt(w.sum()))
+
+
+def c0_keys(groups: list[Group], per: dict, alpha: float) -> dict:
+    """The c0 keys of collapse.json."""
+    fits = c0_fits([g.delta0 for g in groups], [g.c0 for g in groups],
+                   [g.c0_err for g in groups], alpha)
+    weak = [per[g.key]["c0_weak_limit"] for g in groups]
+    # the straight line's own bias on the template divided out
+    ratio, ratio_err = _weighted_mean([w["ratio"] / w["ratio_template"] for w in weak],
+                                      [w["ratio_err"] / w["ratio_template"] for w in weak])
+    pure = fits["power_law"]
+    return {
+        "c0_exponent": pure["exponent"], "c0_exponent_err": pure["exponent_err"],
+        "c0_exponent_theory": float(theory.sound_speed_exponent(alpha)),
+        "c0_prefactor": pure["prefactor"], "c0_prefactor_err": pure["prefactor_err"],
+        "c0_corrected": fits["corrected"], "c0_corrected_free": fits["corrected_free"],
+        "c0_local_slopes": fits["local_slopes"],
+        "c0_weak_ratio": ratio, "c0_weak_ratio_err": ratio_err,
+    }
+
+
+def ustar_keys(est: dict) -> dict:
+    """The u_P* keys of collapse.json."""
+    prim = est["estimators"][ustar_estimators.PRIMARY]
+    syst = est["systematic"]
+    return {
+        "ustar_exponent": prim["exponent"], "ustar_exponent_err": prim["exponent_err"],
+        "ustar_exponent_syst": syst["syst"], "ustar_syst_farthest": syst["farthest"],
+        "ustar_syst_rule": ustar_estimators.SYST_RULE,
+        "ustar_syst_deviations": syst["deviations"],
+        "ustar_method": ustar_estimators.PRIMARY,
+        "ustar_method_reason": ustar_estimators.PRIMARY_REASON,
+        "ustar_window": prim.get("window"),
+        "ustar_estimators": est["estimators"],
+    }
+
+
+def strong_keys(groups: list[Group], per: dict, alpha: float, r: float) -> dict:
+    """The strong-branch keys: measured slope, the template's on the same points, 1/5."""
+    used = [(g, per[g.key]["u_star"]) for g in groups if math.isfinite(per[g.key]["u_star"])]
+    meas = strong_exponent([(g.u_p, g.v_s, us) for g, us in used])
+    tmpl = strong_exponent_template([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
+    return {"strong_exponent": meas["exponent"], "strong_exponent_err": meas["exponent_err"],
+            "strong_exponent_template": tmpl["exponent"],
+            "strong_exponent_theory": float(theory.strong_shock_exponent(alpha)),
+            "strong_points": meas["n"], "strong_window": [meas["y_min"], meas["y_max"]]}
+
+
+def dyakov_keys(per: dict) -> dict:
+    """The overall Dyakov verdict from every delta0's points."""
+    dys = {k: g["dyakov"] for k, g in per.items() if "dyakov" in g}
+    margins = [d["margin_min"] for d in dys.values() if math.isfinite(d["margin_min"])]
+    bad = []
+    for k, d in dys.items():
+        for i, ok in enumerate(d["stable_points"]):
+            if not ok:
+                bad.append({"delta0": k, "u_p": per[k]["u_p"][i], "L": float(d["L_data"][i]),
+                            "L_err": float(d["L_data_err"][i]), "violation": d["violation"][i]})
+    theory_ok = [d["stable_theory"] for d in dys.values() if d["stable_theory"] is not None]
+    return {"dyakov_stable": all(d["stable"] for d in dys.values()),
+            "dyakov_margin": min(margins) if margins else math.nan,
+            "dyakov_sigma": DYAKOV_SIGMA, "dyakov_unstable_points": bad,
+            "dyakov_stable_theory": all(theory_ok)}
 
 
 def collapse(table, alpha: float, r: float = 0.5) -> dict:
     """The ``collapse.json`` content from the per-(delta0, u_P) table.
 
-    table columns: delta0, piston_speed, v_S, v_S_err, c0, c0_err (one row per
-    delta0 and u_P, seeds already averaged), rho0, P0, rho_S, P_S.
+    table columns: delta0_group, delta0, piston_speed, v_S, v_S_err, c0, c0_err,
+    rho0, P0, rho_S, P_S (one row per delta0 and u_P, seeds averaged); used
+    when present: n_seeds, v_S_sem, mach, mach_sem, c0_sem.
     """
-    by_d = {}
-    for d0, grp in table.groupby("delta0_group"):
-        grp = grp.sort_values("piston_speed")
-        c0 = float(np.nanmean(grp["c0"]))
-        # the error of c0: the spread over seeds when there are several (it holds the
-        # packing-to-packing scatter), else the error of the weak-piston fit
-        c0_err = math.nan
-        for err_col in ("c0_sem", "c0_err"):
-            errs = grp[err_col].to_numpy(dtype=float) if err_col in grp else np.array([])
-            if np.isfinite(errs).any():
-                c0_err = float(np.mean(errs[np.isfinite(errs)]))
-                break
-        d0_meas = float(np.nanmean(grp["delta0"]))
-        mach = grp["v_S"].to_numpy() / c0
-        fit = fit_ustar(grp["piston_speed"].to_numpy(), mach, alpha, d0_meas, r)
-        u_p = grp["piston_speed"].to_numpy()
-        v_s = grp["v_S"].to_numpy()
-        rho0 = float(np.nanmean(grp["rho0"]))
-        p0 = float(np.nanmean(grp["P0"]))
-        hug = theory.hugoniot(u_p, v_s, rho0, p0)
-        entry = {
-            "delta0": d0_meas, "delta0_target": float(d0), "c0": c0, "c0_err": c0_err,
-            "u_star": fit["u_star"], "u_star_err": fit["u_star_err"],
-            "u_star_theory": float(theory.crossover_speed(d0_meas, alpha=alpha, R=r)),
-            "collapse_residual": fit["residual"],
-            "u_p": u_p.tolist(), "v_s": v_s.tolist(), "mach": mach.tolist(),
-            "hugoniot": {"V_over_V0": hug.volume_ratio.tolist(), "P": hug.pressure.tolist(),
-                         "V_over_V0_measured": (rho0 / grp["rho_S"].to_numpy()).tolist(),
-                         "P_measured": grp["P_S"].to_numpy().tolist()},
-        }
-        finite = np.isfinite(v_s) & (u_p > 0)
-        if finite.sum() >= 3 and np.all(np.diff(u_p[finite]) > 0) and math.isfinite(fit["u_star"]):
-            dy = dyakov_from_fit(u_p[finite], fit["u_star"], alpha, d0_meas, r)
-            dy_data = theory.dyakov_parameter(u_p[finite], v_s[finite], rho0, p0)
-            # the sound speed behind the front: the measured c0 scaled by the theory's
-            # delta dependence (the 2D packing is softer than the chain by ~c0/c0_1D)
-            d_s = d0_meas + u_p[finite] * (1.0 - d0_meas) / v_s[finite]
-            scale = c0 / float(theory.sound_speed(d0_meas, alpha=alpha, R=r, exact_density=True))
-            c_s = scale * theory.sound_speed(d_s, alpha=alpha, R=r, exact_density=True)
-            m_s = theory.downstream_mach(u_p[finite], v_s[finite], c_s)
-            entry["dyakov"] = {
-                "L": dy.tolist(), "L_data": dy_data.tolist(), "upper": (1.0 + 2.0 * m_s).tolist(),
-                "mach_behind": m_s.tolist(),
-                # L = -1 is the linear limit itself: marginal, counted as stable
-                "stable": bool(np.all((dy >= -1.0 - 1e-9) & (dy < 1.0 + 2.0 * m_s))),
-            }
-        by_d[f"{d0:.6g}"] = entry
-    by_d = dict(sorted(by_d.items(), key=lambda kv: kv[1]["delta0"]))
-    groups = list(by_d.values())
-    d0s = np.array([g["delta0"] for g in groups])
-    c0_fit = power_law(d0s, [g["c0"] for g in groups], [g["c0_err"] for g in groups])
-    us_fit = power_law(d0s, [g["u_star"] for g in groups], [g["u_star_err"] for g in groups])
-    strong = strong_exponent([(np.array(g["u_p"]), np.array(g["v_s"]), g["u_star"])
-                              for g in groups if math.isfinite(g["u_star"])])
-    resid = [g["collapse_residual"] for g in groups if math.isfinite(g["collapse_residual"])]
+    groups = [read_group(d0, grp) for d0, grp in table.groupby("delta0_group")]
+    groups = sorted((g for g in groups if len(g.u_p) and g.c0 > 0), key=lambda g: g.delta0)
+    est = ustar_estimators.estimate([g.curve() for g in groups], alpha, r)
+    per = {g.key: group_entry(g, est["estimators"], alpha, r) for g in groups}
+    resid = [e["collapse_residual"] for e in per.values() if math.isfinite(e["collapse_residual"])]
     return {
         "alpha": alpha,
-        "c0_exponent": c0_fit["exponent"], "c0_exponent_err": c0_fit["exponent_err"],
-        "c0_exponent_theory": float(theory.sound_speed_exponent(alpha)),
-        "ustar_exponent": us_fit["exponent"], "ustar_exponent_err": us_fit["exponent_err"],
+        **c0_keys(groups, per, alpha),
+        **ustar_keys(est),
         "ustar_exponent_theory": float(theory.crossover_exponent(alpha)),
-        "strong_exponent": strong["exponent"], "strong_exponent_err": strong["exponent_err"],
-        "strong_exponent_theory": float(theory.strong_shock_exponent(alpha)),
-        "strong_points": strong["n"],
+        **strong_keys(groups, per, alpha, r),
         "collapse_residual": float(np.sqrt(np.mean(np.square(resid)))) if resid else math.nan,
-        "dyakov_stable": all(g.get("dyakov", {}).get("stable", True) for g in groups),
-        "per_delta0": by_d,
+        **dyakov_keys(per),
+        "per_delta0": per,
     }

@@ -1,7 +1,8 @@
-"""Exponent fits and the master-curve collapse on synthetic data with known answers."""
+"""collapse.json from a sweep table: the public keys, the error composition, the verdicts."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -9,109 +10,37 @@ import pandas as pd
 import pytest
 
 from granshock_cli import theory
-from granshock_cli.analysis.collapse import (
-    collapse,
-    dyakov_from_fit,
-    fit_ustar,
-    power_law,
-    strong_exponent,
-)
+from granshock_cli.analysis.collapse import collapse
+from granshock_cli.summary import plain
+
+# DESIGN.md section 3 and the first build: these keys keep their names and meaning
+OLD_KEYS = ("alpha", "c0_exponent", "c0_exponent_err", "c0_exponent_theory", "ustar_exponent",
+            "ustar_exponent_err", "ustar_exponent_theory", "strong_exponent",
+            "strong_exponent_err", "strong_exponent_theory", "strong_points",
+            "collapse_residual", "dyakov_stable", "per_delta0")
+OLD_GROUP_KEYS = ("delta0", "delta0_target", "c0", "c0_err", "u_star", "u_star_err",
+                  "u_star_theory", "collapse_residual", "u_p", "v_s", "mach", "hugoniot")
+NEW_KEYS = ("ustar_estimators", "ustar_exponent_syst", "ustar_method", "ustar_method_reason",
+            "ustar_syst_rule", "ustar_syst_deviations", "ustar_window",
+            "strong_exponent_template", "strong_window", "c0_prefactor", "c0_corrected",
+            "c0_corrected_free", "c0_local_slopes", "c0_weak_ratio", "c0_weak_ratio_err",
+            "dyakov_margin", "dyakov_sigma", "dyakov_unstable_points", "dyakov_stable_theory")
+NEW_GROUP_KEYS = ("ustar_over_c0_delta0", "ustar_over_c0_delta0_err", "alpha_eff",
+                  "alpha_eff_err", "u_star_estimator", "c0_weak_limit", "v_s_err", "n_seeds")
 
 
-def coverage(z):
-    """Fractions of |z| within 1, 2 and 3."""
-    z = np.abs(np.asarray(z))
-    return [float(np.mean(z <= k)) for k in (1, 2, 3)]
-
-
-def test_power_law_recovers_exponent_with_an_honest_error():
-    """y = 3 x^0.31 with 1 % noise on 8 points, 100 seeds. With 6 degrees of freedom
-    the 1- and 2-sigma intervals of an honest error hold 64 % and 91 % (Student t);
-    measured 61 % / 89 % over 200 seeds. Binomial spread over 100 seeds: 5 % / 3 %."""
-    x = np.geomspace(1e-5, 1e-2, 8)
-    z = []
-    for seed in range(100):
-        y = 3.0 * x**0.31 * (1 + 0.01 * np.random.default_rng(seed).normal(size=8))
-        fit = power_law(x, y)
-        z.append((fit["exponent"] - 0.31) / fit["exponent_err"])
-    within1, within2, _ = coverage(z)
-    assert 0.5 <= within1 <= 0.8
-    assert within2 >= 0.82
-
-
-def test_power_law_weights_by_the_errors():
-    """A point 10x off but with a 1e6 relative error has no weight: the exact power
-    law through the other points comes back."""
-    x = np.geomspace(1.0, 100.0, 6)
-    y = 2.0 * x**-0.5
-    y[2] *= 10.0
-    yerr = np.where(np.arange(6) == 2, 1e6 * y, 1e-3 * y)
-    fit = power_law(x, y, yerr)
-    assert fit["exponent"] == pytest.approx(-0.5, abs=1e-6)
-    assert fit["prefactor"] == pytest.approx(2.0, rel=1e-6)
-    assert abs(power_law(x, y)["exponent"] + 0.5) > 0.01  # unweighted, the outlier pulls
-
-
-def test_power_law_needs_two_positive_points():
-    fit = power_law([1.0, -2.0, 3.0], [1.0, 2.0, np.nan])
-    assert fit["n"] == 1 and math.isnan(fit["exponent"])
-
-
-def test_ustar_fit_recovers_the_scale_with_an_honest_error():
-    """M from theory.master_curve at a known u_P* = 3.3e-4 with 1 % noise, 40 seeds:
-    measured over 60 seeds u_P* within 1 / 2 / 3 sigma in 75 / 95 / 100 %; the residual
-    is the noise level (0.9 % rms)."""
-    u_star = 3.3e-4
-    u = u_star * np.geomspace(0.1, 300, 12)
-    mach = theory.master_curve(u / u_star, delta0=1e-3)
-    z, resid = [], []
-    for seed in range(40):
-        noisy = mach * (1 + 0.01 * np.random.default_rng(seed).normal(size=12))
-        fit = fit_ustar(u, noisy, 2.5, 1e-3)
-        z.append((fit["u_star"] - u_star) / fit["u_star_err"])
-        resid.append(fit["residual"])
-    _, within2, within3 = coverage(z)
-    assert within2 >= 0.85 and within3 >= 0.95
-    assert np.mean(resid) == pytest.approx(0.01, rel=0.2)  # 480 draws: 3 % spread
-
-
-def test_strong_exponent_with_separate_intercepts():
-    groups = []
-    for a, us in ((1.0, 1e-4), (2.0, 1e-3)):
-        u = us * np.geomspace(10, 1000, 6)
-        groups.append((u, a * u**0.2, us))
-    assert strong_exponent(groups)["exponent"] == pytest.approx(0.2, abs=1e-9)
-
-
-def test_strong_exponent_ignores_weak_points():
-    """Points below 10 u_P* follow another law; with only those there is no fit."""
-    u = 1e-4 * np.geomspace(0.1, 1000, 9)
-    v = np.where(u / 1e-4 >= 10, 0.7 * u**0.2, 5.0 * u**0.9)
-    assert strong_exponent([(u, v, 1e-4)])["exponent"] == pytest.approx(0.2, abs=1e-9)
-    weak = u[u < 1e-3]
-    assert math.isnan(strong_exponent([(weak, 0.7 * weak**0.2, 1e-4)])["exponent"])
-
-
-def test_dyakov_on_the_master_curve_tends_to_its_limits():
-    """L = -(1 - k)/(1 + k) with k = dlog M / dlog u_P: the weak limit is acoustic
-    (k -> 0, L -> -1); the strong branch M ~ u_P^(1/5) (Hertz) gives L -> -2/3.
-    At u_P / u_P* = 1e-4 and 1e6 the curve is within 1e-4 of both limits."""
-    dy = dyakov_from_fit(np.array([1e-4, 1e6]), 1.0, 2.5, 1e-3)
-    assert dy[0] == pytest.approx(-1.0, abs=1e-4)
-    assert dy[1] == pytest.approx(-2.0 / 3.0, abs=1e-4)
-
-
-def sweep_table(rows_of):
+def sweep_table(rows_of, **extra):
     rows = []
     for d0, c0, pairs in rows_of:
         for u_p, v_s in pairs:
             rows.append({"delta0_group": d0, "delta0": d0, "piston_speed": u_p, "v_S": v_s,
                          "v_S_err": 0.01 * v_s, "c0": c0, "c0_err": 0.01 * c0, "rho0": 0.84,
-                         "P0": d0**1.5, "rho_S": 0.86, "P_S": 2 * d0**1.5})
+                         "P0": d0**1.5, "rho_S": 0.86, "P_S": 2 * d0**1.5, **extra})
     return pd.DataFrame(rows)
 
 
-def test_collapse_of_synthetic_sweep_with_unusual_exponents():
+@pytest.fixture(scope="module")
+def unusual():
     """Data made from the master curve with c0 ~ delta0^0.3 and u* ~ delta0^1.1
     (not the paper's values, so the fit cannot just return its priors)."""
     rng = np.random.default_rng(2)
@@ -122,12 +51,17 @@ def test_collapse_of_synthetic_sweep_with_unusual_exponents():
         ratios = np.geomspace(0.2, 200, 10)
         m = theory.master_curve(ratios, delta0=d0) * (1 + 0.01 * rng.normal(size=10))
         groups.append((d0, c0, list(zip(ratios * us, m * c0, strict=True))))
-    out = collapse(sweep_table(groups), 2.5)
-    # four delta0 decades, 1 % noise: the exponents' errors are ~0.005 and ~0.01
+    return collapse(sweep_table(groups), 2.5)
+
+
+def test_collapse_of_synthetic_sweep_with_unusual_exponents(unusual):
+    out = unusual
+    # four delta0 decades, 1 % noise: c0's exponent error is ~0.005; u_P*'s ~0.02
+    # (c0's 1 % enters u_P* amplified 7-fold through the normalisation of M)
     assert out["c0_exponent"] == pytest.approx(0.3, abs=0.01)
-    assert out["ustar_exponent"] == pytest.approx(1.1, abs=0.03)
-    # the theory curve's local slope at u/u* in [10, 200] is 0.17-0.19, tending to 1/5
-    assert 0.15 < out["strong_exponent"] < 0.2
+    assert out["ustar_exponent"] == pytest.approx(1.1, abs=3 * out["ustar_exponent_err"])
+    assert out["ustar_exponent_err"] < 0.03
+    assert out["strong_exponent"] == pytest.approx(out["strong_exponent_template"], abs=0.015)
     assert out["collapse_residual"] < 0.02  # the 1 % noise
     assert out["dyakov_stable"]
     assert set(out["per_delta0"]) == {"1e-05", "0.0001", "0.001", "0.01"}
@@ -138,16 +72,65 @@ def test_collapse_of_synthetic_sweep_with_unusual_exponents():
                                1 - np.array(first["u_p"]) / np.array(first["v_s"]))
 
 
-@pytest.mark.xfail(strict=True, reason="dyakov_stable is judged on the fitted theory curve "
-                   "(L in [-1, 0] for any data), not on the data's Hugoniot: it cannot say no")
+def test_every_public_key_is_there_and_the_file_is_plain_json(unusual):
+    for key in OLD_KEYS + NEW_KEYS:
+        assert key in unusual, key
+    for g in unusual["per_delta0"].values():
+        for key in OLD_GROUP_KEYS + NEW_GROUP_KEYS:
+            assert key in g, key
+        for key in ("L", "L_data", "L_data_err", "upper", "mach_behind", "margin",
+                    "stable", "stable_theory", "stable_points"):
+            assert key in g["dyakov"], key
+    assert unusual["ustar_method"] in unusual["ustar_estimators"]
+    for e in unusual["ustar_estimators"].values():
+        assert {"exponent", "exponent_err", "u_star", "u_star_err"} <= set(e)
+    json.dumps(plain(unusual), allow_nan=False)
+
+
+def test_the_primary_u_star_collapses_the_data(unusual):
+    """u_P* / (c0 delta0 / 2R) is the estimator's u_P* over the definition's: with
+    u* = 0.5 d^1.1 and c0 = 2 d^0.3 it is 0.5 d^1.1 / (2 d^1.3) = d^-0.2 / 4."""
+    for g in unusual["per_delta0"].values():
+        assert g["u_star_estimator"] == "template_window"
+        expect = g["delta0"] ** -0.2 / 4.0
+        assert g["ustar_over_c0_delta0"] == pytest.approx(
+            expect, abs=3 * g["ustar_over_c0_delta0_err"])
+        assert g["alpha_eff"] == pytest.approx(2.5, abs=3 * g["alpha_eff_err"] + 1e-3)
+        assert g["c0_weak_limit"]["ratio"] == pytest.approx(
+            g["c0_weak_limit"]["ratio_template"], abs=3 * g["c0_weak_limit"]["ratio_err"])
+
+
 def test_dyakov_says_unstable_for_a_hugoniot_that_bends_back():
     """v_S ~ u_P^-1/2: along this Hugoniot L = -(1 - k)/(1 + k) = -3 < -1 (k = -1/2),
-    unstable at every point. The data's own L_data says so (np.gradient on 30 points
-    of ratio 1.17 gives -3.06 inside, -2.9 at the ends); the verdict does not."""
+    unstable at every point. The verdict is the data's, with the theory's beside it."""
     u = np.geomspace(1e-4, 1e-2, 30)
     v = 0.2 * (u / 1e-4) ** -0.5
     out = collapse(sweep_table([(1e-3, 0.2, list(zip(u, v, strict=True)))]), 2.5)
-    l_data = np.array(out["per_delta0"]["0.001"]["dyakov"]["L_data"])
-    np.testing.assert_allclose(l_data[1:-1], -3.0, rtol=0.03)
-    assert np.all(l_data < -1.0)
-    assert not out["dyakov_stable"]
+    dy = out["per_delta0"]["0.001"]["dyakov"]
+    np.testing.assert_allclose(dy["L_data"], -3.0, rtol=1e-9)
+    assert not dy["stable"] and dy["stable_theory"]
+    assert not out["dyakov_stable"] and out["dyakov_stable_theory"]
+    assert out["dyakov_margin"] < -out["dyakov_sigma"]
+    # inside, L = -3 +- 0.36 (dL/dk = 8 at k = -1/2): 5.6 sigma beyond -1; the two end
+    # points, one-sided differences with three times the error, stay within 3 sigma
+    assert len(out["dyakov_unstable_points"]) == 28
+    assert dy["L_data_err"][0] > 2.5 * dy["L_data_err"][1]
+    assert out["dyakov_unstable_points"][0]["violation"] == "splitting"
+
+
+def test_errors_with_seeds_come_from_the_seed_spread_and_the_fits():
+    """Three seeds per point: each M's error is the larger of v_S_err/v_S/sqrt(3) and
+    mach_sem/mach; c0 in the c0 law carries c0_sem (the packings' spread), c0 as the
+    normalisation of M carries c0_err/sqrt(3)."""
+    u = np.geomspace(1e-5, 1e-3, 6)
+    v = 0.1 * theory.master_curve(u / 1e-5, delta0=1e-3)
+    table = sweep_table([(1e-3, 0.1, list(zip(u, v, strict=True)))], n_seeds=3,
+                        mach_sem=0.002, c0_sem=0.003, v_S_sem=0.004)
+    table["mach"] = table["v_S"] / table["c0"]
+    g = collapse(table, 2.5)["per_delta0"]["0.001"]
+    rel = np.array(g["v_s_err"]) / np.array(g["v_s"])
+    expect = np.fmax(0.01 / math.sqrt(3), 0.002 / np.array(g["mach"]))
+    np.testing.assert_allclose(rel, expect)
+    assert g["c0_err"] == pytest.approx(0.003)
+    assert g["c0_norm_err"] == pytest.approx(0.001 / math.sqrt(3))
+    assert g["n_seeds"] == 3
