@@ -115,13 +115,14 @@ def chain_runs():
 
 def test_every_estimator_finds_five_quarters_on_the_chain_curve(chain_runs):
     """1 % noise on v_S and on c0, 16 seeds. What 1 % allows per seed (measured over
-    60 seeds, spread / mean quoted error): definition 0.0017 / 0.0020, template_all
-    0.016 / 0.017, template_window 0.022 / 0.024, crossing 0.028 / 0.024,
-    template_shape 0.12 / 0.13: c0's 1 % moves u_P* by 7-20 % through the
-    normalisation of M. So: the mean over seeds is 1.25 within 0.01 or three
-    standard errors of the mean, whichever is larger, and the quoted errors hold
-    the truth within 2 sigma in >= 75 % of the seeds (normal: 95 %; crossing's
-    first-order propagation is 15 % short)."""
+    60 seeds, 300 for crossing; spread / mean quoted error): definition 0.0017 /
+    0.0020, template_all 0.016 / 0.017, template_window 0.022 / 0.024, crossing
+    0.024 / 0.025, template_shape 0.12 / 0.13: c0's 1 % moves u_P* by 7-20 %
+    through the normalisation of M, so 1.25 +- 0.01 on every seed is more than 1 %
+    noise allows. What is asked: the mean over seeds is 1.25 within 0.01 or three
+    standard errors of the mean, whichever is larger (no bias), and the quoted
+    errors hold the truth within 2 sigma in >= 75 % of the seeds (normal: 95 %;
+    16 seeds leave room for the binomial spread)."""
     for name in ESTIMATORS:
         b = np.array([o["ustar_estimators"][name]["exponent"] for o in chain_runs])
         err = np.array([o["ustar_estimators"][name]["exponent_err"] for o in chain_runs])
