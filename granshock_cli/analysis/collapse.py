@@ -210,7 +210,7 @@ def strong_keys(groups: list[Group], per: dict, alpha: float, r: float) -> dict:
 
 
 def dyakov_keys(per: dict) -> dict:
-    """The overall Dyakov verdict from every delta0's points."""
+    """The overall Dyakov verdict from every delta0's points (None if none was judged)."""
     dys = {k: g["dyakov"] for k, g in per.items() if "dyakov" in g}
     margins = [d["margin_min"] for d in dys.values() if math.isfinite(d["margin_min"])]
     bad = []
@@ -220,10 +220,11 @@ def dyakov_keys(per: dict) -> dict:
                 bad.append({"delta0": k, "u_p": per[k]["u_p"][i], "L": float(d["L_data"][i]),
                             "L_err": float(d["L_data_err"][i]), "violation": d["violation"][i]})
     theory_ok = [d["stable_theory"] for d in dys.values() if d["stable_theory"] is not None]
-    return {"dyakov_stable": all(d["stable"] for d in dys.values()),
+    # with no delta0 of 3 points or more nothing was judged: say so (null), not "stable"
+    return {"dyakov_stable": all(d["stable"] for d in dys.values()) if dys else None,
             "dyakov_margin": min(margins) if margins else math.nan,
             "dyakov_sigma": DYAKOV_SIGMA, "dyakov_unstable_points": bad,
-            "dyakov_stable_theory": all(theory_ok)}
+            "dyakov_stable_theory": all(theory_ok) if theory_ok else None}
 
 
 def collapse(table, alpha: float, r: float = 0.5) -> dict:

@@ -134,3 +134,10 @@ def test_errors_with_seeds_come_from_the_seed_spread_and_the_fits():
     assert g["c0_err"] == pytest.approx(0.003)
     assert g["c0_norm_err"] == pytest.approx(0.001 / math.sqrt(3))
     assert g["n_seeds"] == 3
+
+
+def test_dyakov_is_not_judged_on_two_points():
+    """Two piston speeds give no second derivative: no verdict (null), not 'stable'."""
+    out = collapse(sweep_table([(1e-3, 0.2, [(1e-4, 0.21), (1e-3, 0.25)])]), 2.5)
+    assert out["dyakov_stable"] is None and math.isnan(out["dyakov_margin"])
+    assert "dyakov" not in out["per_delta0"]["0.001"]
