@@ -26,6 +26,8 @@ SWEEP_KEYS = ("output", "runs", "finished", "failed", "refused", "pending", "wal
 SWEEP_COLLAPSE_KEYS = (
     "c0_exponent", "c0_exponent_err", "ustar_exponent", "ustar_exponent_err",
     "strong_exponent", "strong_exponent_err", "collapse_residual", "dyakov_stable",
+    "ustar_exponent_syst", "ustar_method", "strong_exponent_template", "dyakov_margin",
+    "c0_weak_ratio",
 )
 
 
