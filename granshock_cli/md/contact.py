@@ -1,17 +1,12 @@
 """The contact law: U = eps_ij / alpha * delta^alpha for overlap delta > 0.
 
-Force magnitude ``eps_ij * delta^(alpha - 1)`` along the line of centres.
-Prefactors (E* = 1, lengths in mean diameters):
+Force magnitude ``eps_ij * delta^(alpha - 1)`` along the line of centres. The
+prefactor rule eps_ij lives in :mod:`granshock_cli.md.material` (plain Python);
+this module compiles it for the kernels and applies it to arrays.
 
-* ``hertz``    eps_ij = 4/3 sqrt(R_ij),  R_ij = R_i R_j / (R_i + R_j)
-* ``paper``    eps_ij = 4/3 R_ij          (as printed in Gomez et al. 2012)
-* ``constant`` eps_ij = eps
-
-A flat wall is a grain of infinite radius and mass, so R_ij -> R_i for a wall.
-
-The kernels take the law as two numbers: an integer ``law`` that selects a fast
-path for the common exponents (a ``pow`` call costs several times a ``sqrt``)
-and ``am1 = alpha - 1`` for the general case.
+The kernels take the exponent as two numbers: an integer ``law`` that selects a
+fast path for the common exponents (a ``pow`` call costs several times a
+``sqrt``) and ``am1 = alpha - 1`` for the general case.
 """
 
 from __future__ import annotations
@@ -21,12 +16,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granshock_cli.md.jit import inline
+from granshock_cli.md import material
+from granshock_cli.md.jit import inline, serial
+from granshock_cli.md.material import PREFACTOR_CODE, PREFACTORS
 
-PREFACTORS = ("hertz", "paper", "constant")
-PREFACTOR_CODE = {"hertz": 0, "paper": 1, "constant": 2}
+__all__ = ["PREFACTORS", "PREFACTOR_CODE", "ContactLaw", "force_magnitude", "pair_prefactor"]
 
 LAW_GENERAL, LAW_HERTZ, LAW_HARMONIC, LAW_CUBIC = 0, 1, 2, 3
+
+_prefactor = inline(material.prefactor)
+_reduced_radius = inline(material.reduced_radius)
+
+
+@inline
+def force_magnitude(delta, am1, law):
+    """delta^(alpha-1) for delta > 0 (the caller multiplies by eps)."""
+    if law == LAW_HERTZ:
+        return delta * math.sqrt(delta)
+    if law == LAW_HARMONIC:
+        return delta
+    if law == LAW_CUBIC:
+        return delta * delta
+    return delta**am1
+
+
+@inline
+def pair_prefactor(r_i, r_j, code, eps):
+    """eps_ij of two grains inside kernels; ``code`` from :data:`PREFACTOR_CODE`."""
+    return _prefactor(code, _reduced_radius(r_i, r_j), eps)
+
+
+@serial
+def _pair_eps(r_i, r_j, code, eps, out):
+    for k in range(out.shape[0]):
+        out[k] = pair_prefactor(r_i[k], r_j[k], code, eps)
+
+
+@serial
+def _wall_eps(radius, code, eps, out):
+    for k in range(out.shape[0]):
+        out[k] = _prefactor(code, radius[k], eps)  # a wall is a grain of infinite radius
 
 
 @dataclass(frozen=True)
@@ -43,8 +72,7 @@ class ContactLaw:
     eps: float = 1.0
 
     def __post_init__(self):
-        if self.prefactor not in PREFACTORS:
-            raise ValueError(f"unknown prefactor {self.prefactor!r}")
+        material.prefactor_code(self.prefactor)  # ValueError if unknown
         if not self.alpha >= 2.0:
             raise ValueError("alpha must be >= 2")
 
@@ -57,27 +85,24 @@ class ContactLaw:
 
     @property
     def prefactor_code(self) -> int:
-        return PREFACTOR_CODE[self.prefactor]
+        """The integer the kernels take for :attr:`prefactor`."""
+        return material.prefactor_code(self.prefactor)
 
-    def pair_eps(self, r_i, r_j):
-        """eps_ij for radii arrays (broadcast) [E* d^(2 - alpha)]."""
-        r_i = np.asarray(r_i, dtype=np.float64)
-        r_j = np.asarray(r_j, dtype=np.float64)
-        reff = r_i * r_j / (r_i + r_j)
-        if self.prefactor == "hertz":
-            return 4.0 / 3.0 * np.sqrt(reff)
-        if self.prefactor == "paper":
-            return 4.0 / 3.0 * reff
-        return np.full(np.broadcast(r_i, r_j).shape, float(self.eps))
+    def pair_eps(self, r_i, r_j) -> np.ndarray:
+        """eps_ij for radii (arrays or numbers, broadcast) [E* d^(2 - alpha)]."""
+        r_i, r_j = np.broadcast_arrays(np.asarray(r_i, dtype=np.float64),
+                                       np.asarray(r_j, dtype=np.float64))
+        out = np.empty(r_i.shape)
+        _pair_eps(np.ravel(r_i), np.ravel(r_j), self.prefactor_code, float(self.eps),
+                  out.reshape(-1))
+        return out
 
-    def wall_eps(self, radius):
-        """eps for a disk against a flat wall (infinite radius), per disk."""
+    def wall_eps(self, radius) -> np.ndarray:
+        """eps for disks of ``radius`` against a flat wall [E* d^(2 - alpha)]."""
         radius = np.asarray(radius, dtype=np.float64)
-        if self.prefactor == "hertz":
-            return 4.0 / 3.0 * np.sqrt(radius)
-        if self.prefactor == "paper":
-            return 4.0 / 3.0 * radius
-        return np.full(radius.shape, float(self.eps))
+        out = np.empty(radius.shape)
+        _wall_eps(np.ravel(radius), self.prefactor_code, float(self.eps), out.reshape(-1))
+        return out
 
     def force(self, eps, delta):
         """Force magnitude eps * delta^(alpha-1) for delta > 0, else 0."""
@@ -100,25 +125,3 @@ class ContactLaw:
             f"U = eps_ij/alpha delta^alpha, alpha = {self.alpha!r}, {pref}; "
             "walls: grain of infinite radius (R_ij -> R_i)"
         )
-
-
-@inline
-def force_magnitude(delta, am1, law):
-    """delta^(alpha-1) for delta > 0 (the caller multiplies by eps)."""
-    if law == LAW_HERTZ:
-        return delta * math.sqrt(delta)
-    if law == LAW_HARMONIC:
-        return delta
-    if law == LAW_CUBIC:
-        return delta * delta
-    return delta**am1
-
-
-@inline
-def pair_prefactor(r_i, r_j, code, eps):
-    """eps_ij inside kernels; ``code`` from :data:`PREFACTOR_CODE`."""
-    if code == 0:
-        return 4.0 / 3.0 * math.sqrt(r_i * r_j / (r_i + r_j))
-    if code == 1:
-        return 4.0 / 3.0 * (r_i * r_j / (r_i + r_j))
-    return eps

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.material import grain_mass
 from granshock_cli.md.system import Box, System
 
 # Frictionless disks need d + 1 = 3 contacts to be stable in 2D.
@@ -47,12 +48,8 @@ class Packing:
 
 
 def masses(radius: np.ndarray, model: str) -> np.ndarray:
-    """Mass at density 1: 'disk' pi R^2 or 'sphere' 4/3 pi R^3."""
-    if model == "disk":
-        return np.pi * radius**2
-    if model == "sphere":
-        return 4.0 / 3.0 * np.pi * radius**3
-    raise ValueError(f"unknown mass model {model!r}")
+    """Mass at density 1: 'disk' pi R^2 or 'sphere' 4/3 pi R^3 (see md.material)."""
+    return grain_mass(np.asarray(radius, dtype=np.float64), model)
 
 
 def contact_pairs(system: System):
