@@ -26,31 +26,77 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
+from granshock_cli.md.bundles import Law, Walls, law_terms
 from granshock_cli.md.forces import (
     A_FSUM,
     A_NCONTACT,
     A_WXX,
     A_WYY,
+    any_set,
     column_forces,
     n_chunks,
     row_chunk,
 )
-from granshock_cli.md.jit import CHUNK, inline, kernel
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.system import Box, System
 
 CONVERGED, REBUILD, MAX_ITER, STALLED = 0, 1, 2, 3
+_RUNNING = -1  # not a status the kernel returns: the iteration goes on
 
-# float state
-S_DT, S_ALPHA, S_EX, S_EY, S_VEX, S_VEY, S_P, S_F2, S_V2, S_FMAX2, S_WXX, S_WYY, S_FMEAN = range(13)
-# int state
-I_NPOS, I_NNEG, I_IT = range(3)
-# parameters
-(P_DTMAX, P_DTMIN, P_FINC, P_FDEC, P_ASTART, P_FA, P_NDELAY, P_NNEGMAX, P_DMAX, P_FTOL,
- P_PTOL, P_PT, P_BOX, P_CF, P_ITMAX, P_EMAX) = range(16)
+BOX_MODES = {"fixed": 0, "independent": 1, "isotropic": 2}
+_INDEPENDENT = BOX_MODES["independent"]
+
+STATE = np.dtype([
+    ("dt", np.float64),  # current FIRE time step [t]
+    ("alpha", np.float64),  # current mixing parameter
+    ("ex", np.float64), ("ey", np.float64),  # box coordinates c ln(L_a / L_a0)
+    ("vex", np.float64), ("vey", np.float64),  # their velocities
+    ("power", np.float64),  # P = F . v after the last force evaluation (box included)
+    ("f2", np.float64), ("v2", np.float64),  # |F|^2 and |v|^2 (box included)
+    ("fmax2", np.float64),  # largest grain |F_i|^2 [E*^2 d^4]
+    ("wxx", np.float64), ("wyy", np.float64),  # contact virial [E* d^3]
+    ("fmean", np.float64),  # mean contact force [E* d^2]
+    ("lx", np.float64), ("ly", np.float64),  # box lengths [d] (left wall at x = 0)
+    ("n_pos", np.int64), ("n_neg", np.int64),  # consecutive steps with P > 0, P <= 0
+    ("it", np.int64),  # iterations done
+], align=True)
+"""The mutable state of a minimisation: one record, kept between kernel calls."""
+
+REDUCTION = np.dtype([("power", np.float64), ("f2", np.float64), ("v2", np.float64),
+                      ("fmax2", np.float64)], align=True)
+"""Per-chunk sums of F . v, |F|^2, |v|^2 and the largest |F_i|^2 over the grains."""
+
+
+class Controls(NamedTuple):
+    """:class:`FireParams` as the kernel takes them, times already in [t].
+
+    box_mode: 0 fixed box, 1 independent box lengths, 2 isotropic (one scale).
+    cell: c = cell_factor * sqrt(N), the scale of the box coordinates.
+    p_target: target pressure P_t [E*]. max_iter: the kernel returns MAX_ITER
+    when the iteration count reaches it.
+    """
+
+    dt_max: float
+    dt_min: float
+    f_inc: float
+    f_dec: float
+    alpha_start: float
+    f_alpha: float
+    n_delay: int
+    n_neg_max: int
+    max_step: float
+    force_tol: float
+    pressure_tol: float
+    p_target: float
+    box_mode: int
+    cell: float
+    max_iter: int
+    max_strain: float
 
 
 @dataclass(frozen=True)
@@ -98,184 +144,256 @@ class FireResult:
 
 
 @inline
-def _box_step(fs, ie, iv, fe, dt, c1, c2, reset, lim):
-    """FIRE update of one box coordinate; returns its (capped) change."""
-    ve = fs[iv]
+def _adapt(st, prm):
+    """FIRE 2.0's control of dt and alpha from the power of the last step.
+
+    Returns (stalled, reset): ``stalled`` after n_neg_max uphill steps in a
+    row; ``reset`` when the last step went uphill (P <= 0), so the state is
+    moved back by half a step and the velocities are zeroed.
+    """
+    dt = st.dt
+    a = st.alpha
+    if st.power > 0.0:
+        st.n_pos += 1
+        st.n_neg = 0
+        if st.n_pos > prm.n_delay:
+            dt = min(dt * prm.f_inc, prm.dt_max)
+            a *= prm.f_alpha
+        reset = False
+    else:
+        st.n_pos = 0
+        st.n_neg += 1
+        if st.n_neg > prm.n_neg_max:
+            return True, True
+        if st.it >= prm.n_delay:
+            if dt * prm.f_dec >= prm.dt_min:
+                dt *= prm.f_dec
+            a = prm.alpha_start
+        reset = True
+    st.dt = dt
+    st.alpha = a
+    return False, reset
+
+
+@inline
+def _mixing(st, reset):
+    """(c1, c2) of the FIRE velocity mix v <- c1 (v + dt F) + c2 F.
+
+    c2 = alpha |v + dt F| / |F|, with |v + dt F|^2 formed from the reductions
+    of the last pass instead of another pass over the grains.
+    """
+    dt = st.dt
+    f2 = st.f2
+    v2 = dt * dt * f2 if reset else st.v2 + 2.0 * dt * st.power + dt * dt * f2
+    c1 = 1.0 - st.alpha
+    c2 = st.alpha * math.sqrt(max(v2, 0.0) / f2) if f2 > 0.0 else 0.0
+    return c1, c2
+
+
+@inline
+def _box_forces(wxx, wyy, area, prm):
+    """Generalised forces (W_aa - P_t A) / c on the two box coordinates."""
+    if prm.box_mode == _INDEPENDENT:
+        return (wxx - prm.p_target * area) / prm.cell, (wyy - prm.p_target * area) / prm.cell
+    fe = (0.5 * (wxx + wyy) - prm.p_target * area) / prm.cell
+    return fe, fe
+
+
+@inline
+def _box_step(ve, fe, dt, c1, c2, reset, lim):
+    """FIRE update of one box coordinate; returns (its velocity, its capped change)."""
     shift = 0.0
     if reset:
         shift = -0.5 * dt * ve
         ve = 0.0
     ve = c1 * (ve + dt * fe) + c2 * fe
-    step = min(max(shift + dt * ve, -lim), lim)
-    fs[iv] = ve
-    fs[ie] += step
-    return step
+    return ve, min(max(shift + dt * ve, -lim), lim)
 
 
-def _fire(pos, vel, force, radius, wall_eps, n, start, index, eps, tr_start, tr_slot, ref_pos,
-          skin, ref_ly, box, prm, fs, fi, start_mid, am1, law, pair_force, acc, red,
-          flags):
+@inline
+def _strain_box(st, prm, c1, c2, reset):
+    """Move the box coordinates; returns the scale factors (s_x, s_y) of the step."""
+    if prm.box_mode == 0:
+        return 1.0, 1.0
+    cf = prm.cell
+    fex, fey = _box_forces(st.wxx, st.wyy, st.lx * st.ly, prm)
+    lim = prm.max_strain * cf
+    st.vex, step_x = _box_step(st.vex, fex, st.dt, c1, c2, reset, lim)
+    st.ex += step_x
+    st.vey, step_y = _box_step(st.vey, fey, st.dt, c1, c2, reset, lim)
+    st.ey += step_y
+    return math.exp(step_x / cf), math.exp(step_y / cf)
+
+
+@loop_body
+def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
+    """The FIRE velocity and position update of grains [lo, hi), with the affine
+    box rescaling (sx, sy); a step is capped at ``dmax`` [d]. Returns 1 if a
+    grain moved by sqrt(thr) or more since the list build."""
+    flag = 0
+    for j in range(lo, hi):
+        vx = g.vel[j, 0]
+        vy = g.vel[j, 1]
+        x = g.pos[j, 0]
+        y = g.pos[j, 1]
+        if reset:
+            x -= 0.5 * dt * vx
+            y -= 0.5 * dt * vy
+            vx = 0.0
+            vy = 0.0
+        vx = c1 * (vx + dt * g.force[j, 0]) + c2 * g.force[j, 0]
+        vy = c1 * (vy + dt * g.force[j, 1]) + c2 * g.force[j, 1]
+        sp2 = dt * dt * (vx * vx + vy * vy)
+        if sp2 > dmax * dmax:
+            sp = math.sqrt(sp2)
+            vx *= dmax / sp
+            vy *= dmax / sp
+        x = (x + dt * vx) * sx
+        y = (y + dt * vy) * sy
+        g.vel[j, 0] = vx
+        g.vel[j, 1] = vy
+        g.pos[j, 0] = x
+        g.pos[j, 1] = y
+        ddx = x - ref_pos[j, 0]
+        ddy = y - ref_pos[j, 1]
+        if ddx * ddx + ddy * ddy >= thr:
+            flag = 1
+    return flag
+
+
+@loop_body
+def _rows(lo, hi, g, pl, lx, ly, law, acc):
+    """The row pass of grains [lo, hi) in the FIRE box, with contact statistics.
+
+    The walls and the (absent) dashpot are built here, as literals inside the
+    parallel loop's body, so that LLVM drops the dashpot and piston terms.
+    """
+    no_dashpot = Law(law.alpha, law.am1, law.exponent_code, 0.0)
+    row_chunk(lo, hi, g, pl, Walls(0.0, lx, 0.0, ly), no_dashpot, True, acc)
+
+
+@loop_body
+def _columns(lo, hi, g, pl, red):
+    """The column pass of grains [lo, hi) and the chunk's sums into ``red``.
+
+    Sums stay in registers with one store per chunk: rows of ``red`` share
+    cache lines between threads.
+    """
+    fv = 0.0
+    f2 = 0.0
+    v2 = 0.0
+    fm2 = 0.0
+    for j in range(lo, hi):
+        column_forces(j, pl, g.force)
+        fx = g.force[j, 0]
+        fy = g.force[j, 1]
+        fv += fx * g.vel[j, 0] + fy * g.vel[j, 1]
+        ff = fx * fx + fy * fy
+        f2 += ff
+        v2 += g.vel[j, 0] * g.vel[j, 0] + g.vel[j, 1] * g.vel[j, 1]
+        fm2 = max(fm2, ff)
+    red.power = fv
+    red.f2 = f2
+    red.v2 = v2
+    red.fmax2 = fm2
+
+
+@inline
+def _gather(st, acc, red, nch):
+    """Add the chunks' sums in chunk order into the state (grains only);
+    returns (contacts, sum of contact |f|)."""
+    p = 0.0
+    f2 = 0.0
+    v2 = 0.0
+    fmax2 = 0.0
+    wxx = 0.0
+    wyy = 0.0
+    ncont = 0.0
+    fsum = 0.0
+    for ch in range(nch):
+        p += red[ch].power
+        f2 += red[ch].f2
+        v2 += red[ch].v2
+        fmax2 = max(fmax2, red[ch].fmax2)
+        wxx += acc[ch, A_WXX]
+        wyy += acc[ch, A_WYY]
+        ncont += acc[ch, A_NCONTACT]
+        fsum += acc[ch, A_FSUM]
+    st.power = p
+    st.f2 = f2
+    st.v2 = v2
+    st.fmax2 = fmax2
+    st.wxx = wxx
+    st.wyy = wyy
+    return ncont, fsum
+
+
+@inline
+def _check(st, prm, ncont, fsum):
+    """Add the box degrees of freedom to the sums and test convergence.
+
+    Returns CONVERGED, MAX_ITER or _RUNNING.
+    """
+    area = st.lx * st.ly
+    box_ok = True
+    if prm.box_mode > 0:
+        wxx = st.wxx
+        wyy = st.wyy
+        fex, fey = _box_forces(wxx, wyy, area, prm)
+        st.power += fex * st.vex + fey * st.vey
+        st.f2 += fex * fex + fey * fey
+        st.v2 += st.vex ** 2 + st.vey ** 2
+        p_t = prm.p_target
+        tol = prm.pressure_tol * p_t
+        if prm.box_mode == _INDEPENDENT:
+            box_ok = abs(wxx / area - p_t) <= tol and abs(wyy / area - p_t) <= tol
+        else:
+            box_ok = abs(0.5 * (wxx + wyy) / area - p_t) <= tol
+    fmean = fsum / ncont if ncont > 0 else 0.0
+    st.fmean = fmean
+    if box_ok and fmean > 0.0 and math.sqrt(st.fmax2) <= prm.force_tol * fmean:
+        return CONVERGED
+    if st.it >= prm.max_iter:
+        return MAX_ITER
+    return _RUNNING
+
+
+def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags):
+    n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
-    box_mode = int(prm[P_BOX])
-    cf = prm[P_CF]
-    p_t = prm[P_PT]
+    st = state[0]
     mid = start_mid
     while True:
         if not mid:
-            dt = fs[S_DT]
-            a = fs[S_ALPHA]
-            it = fi[I_IT]
-            reset = False
-            if fs[S_P] > 0.0:
-                fi[I_NPOS] += 1
-                fi[I_NNEG] = 0
-                if fi[I_NPOS] > prm[P_NDELAY]:
-                    dt = min(dt * prm[P_FINC], prm[P_DTMAX])
-                    a *= prm[P_FA]
-            else:
-                fi[I_NPOS] = 0
-                fi[I_NNEG] += 1
-                if fi[I_NNEG] > prm[P_NNEGMAX]:
-                    return STALLED
-                if it >= prm[P_NDELAY]:
-                    if dt * prm[P_FDEC] >= prm[P_DTMIN]:
-                        dt *= prm[P_FDEC]
-                    a = prm[P_ASTART]
-                reset = True
-            fs[S_DT] = dt
-            fs[S_ALPHA] = a
-            f2 = fs[S_F2]
-            # |v + dt F|^2 from the reductions, without another pass over the grains
-            v2 = dt * dt * f2 if reset else fs[S_V2] + 2.0 * dt * fs[S_P] + dt * dt * f2
-            c1 = 1.0 - a
-            c2 = a * math.sqrt(max(v2, 0.0) / f2) if f2 > 0.0 else 0.0
-            sx = 1.0
-            sy = 1.0
-            if box_mode > 0:
-                area = box[0] * box[1]
-                if box_mode == 1:
-                    fex = (fs[S_WXX] - p_t * area) / cf
-                    fey = (fs[S_WYY] - p_t * area) / cf
-                else:
-                    fex = (0.5 * (fs[S_WXX] + fs[S_WYY]) - p_t * area) / cf
-                    fey = fex
-                lim = prm[P_EMAX] * cf
-                sx = math.exp(_box_step(fs, S_EX, S_VEX, fex, dt, c1, c2, reset, lim) / cf)
-                sy = math.exp(_box_step(fs, S_EY, S_VEY, fey, dt, c1, c2, reset, lim) / cf)
-            new_lx = box[0] * sx
-            new_ly = box[1] * sy
+            stalled, reset = _adapt(st, prm)
+            if stalled:
+                return STALLED
+            c1, c2 = _mixing(st, reset)
+            sx, sy = _strain_box(st, prm, c1, c2, reset)
+            dt = st.dt
+            new_ly = st.ly * sy
             room = skin - abs(new_ly - ref_ly)
             thr = 0.25 * room * room if room > 0.0 else -1.0
-            dmax = prm[P_DMAX]
             for ch in numba.prange(nch):
-                flags[ch] = 0
-                for j in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-                    vx = vel[j, 0]
-                    vy = vel[j, 1]
-                    x = pos[j, 0]
-                    y = pos[j, 1]
-                    if reset:
-                        x -= 0.5 * dt * vx
-                        y -= 0.5 * dt * vy
-                        vx = 0.0
-                        vy = 0.0
-                    vx = c1 * (vx + dt * force[j, 0]) + c2 * force[j, 0]
-                    vy = c1 * (vy + dt * force[j, 1]) + c2 * force[j, 1]
-                    sp2 = dt * dt * (vx * vx + vy * vy)
-                    if sp2 > dmax * dmax:
-                        sp = math.sqrt(sp2)
-                        vx *= dmax / sp
-                        vy *= dmax / sp
-                    x = (x + dt * vx) * sx
-                    y = (y + dt * vy) * sy
-                    vel[j, 0] = vx
-                    vel[j, 1] = vy
-                    pos[j, 0] = x
-                    pos[j, 1] = y
-                    ddx = x - ref_pos[j, 0]
-                    ddy = y - ref_pos[j, 1]
-                    if ddx * ddx + ddy * ddy >= thr:
-                        flags[ch] = 1
-            box[0] = new_lx
-            box[1] = new_ly
-            fi[I_IT] += 1
-            rebuild = False
-            for ch in range(nch):
-                if flags[ch] != 0:
-                    rebuild = True
-            if rebuild:
+                lo = ch * CHUNK
+                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, dt, c1, c2, reset, sx,
+                                  sy, prm.max_step, thr)
+            st.lx = st.lx * sx
+            st.ly = new_ly
+            st.it += 1
+            if any_set(flags, nch):
                 return REBUILD
         mid = False
-        ly = box[1]
+        lx = st.lx
+        ly = st.ly
         for ch in numba.prange(nch):
-            row_chunk(ch * CHUNK, min(n, (ch + 1) * CHUNK), pos, vel, radius, start, index, eps,
-                      wall_eps, ly, 0.0, box[0], 0.0, am1, law, 0.0, True, pair_force, force,
-                      acc[ch])
+            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, law, acc[ch])
         for ch in numba.prange(nch):
-            # sums in registers, one store per chunk: rows of red share cache lines
-            fv = 0.0
-            f2c = 0.0
-            v2c = 0.0
-            fm2 = 0.0
-            for j in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-                column_forces(j, tr_start, tr_slot, pair_force, force)
-                fx = force[j, 0]
-                fy = force[j, 1]
-                fv += fx * vel[j, 0] + fy * vel[j, 1]
-                ff = fx * fx + fy * fy
-                f2c += ff
-                v2c += vel[j, 0] * vel[j, 0] + vel[j, 1] * vel[j, 1]
-                fm2 = max(fm2, ff)
-            red[ch, 0] = fv
-            red[ch, 1] = f2c
-            red[ch, 2] = v2c
-            red[ch, 3] = fm2
-        p = 0.0
-        f2 = 0.0
-        v2 = 0.0
-        fmax2 = 0.0
-        wxx = 0.0
-        wyy = 0.0
-        ncont = 0.0
-        fsum = 0.0
-        for ch in range(nch):
-            p += red[ch, 0]
-            f2 += red[ch, 1]
-            v2 += red[ch, 2]
-            fmax2 = max(fmax2, red[ch, 3])
-            wxx += acc[ch, A_WXX]
-            wyy += acc[ch, A_WYY]
-            ncont += acc[ch, A_NCONTACT]
-            fsum += acc[ch, A_FSUM]
-        area = box[0] * box[1]
-        box_ok = True
-        if box_mode > 0:
-            if box_mode == 1:
-                fex = (wxx - p_t * area) / cf
-                fey = (wyy - p_t * area) / cf
-            else:
-                fex = (0.5 * (wxx + wyy) - p_t * area) / cf
-                fey = fex
-            p += fex * fs[S_VEX] + fey * fs[S_VEY]
-            f2 += fex * fex + fey * fey
-            v2 += fs[S_VEX] ** 2 + fs[S_VEY] ** 2
-            tol = prm[P_PTOL] * p_t
-            if box_mode == 1:
-                box_ok = abs(wxx / area - p_t) <= tol and abs(wyy / area - p_t) <= tol
-            else:
-                box_ok = abs(0.5 * (wxx + wyy) / area - p_t) <= tol
-        fmean = fsum / ncont if ncont > 0 else 0.0
-        fs[S_P] = p
-        fs[S_F2] = f2
-        fs[S_V2] = v2
-        fs[S_FMAX2] = fmax2
-        fs[S_WXX] = wxx
-        fs[S_WYY] = wyy
-        fs[S_FMEAN] = fmean
-        if box_ok and fmean > 0.0 and math.sqrt(fmax2) <= prm[P_FTOL] * fmean:
-            return CONVERGED
-        if fi[I_IT] >= prm[P_ITMAX]:
-            return MAX_ITER
+            _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch])
+        ncont, fsum = _gather(st, acc, red, nch)
+        status = _check(st, prm, ncont, fsum)
+        if status != _RUNNING:
+            return status
 
 
 fire_kernel = kernel(_fire)
@@ -300,66 +418,64 @@ def minimize(
     if system.box.x_lo != 0.0:
         raise ValueError("FIRE box relaxation needs the left wall at x = 0")
     n = system.n
-    modes = {"fixed": 0, "independent": 1, "isotropic": 2}
-    mode = modes[box_mode] if target_pressure is not None else 0
-    box = np.array([system.box.x_hi, system.box.ly])
-    prm = np.array([
-        params.dt_max * dt_unit, params.dt_min * dt_unit, params.f_inc, params.f_dec,
-        params.alpha_start, params.f_alpha, params.n_delay, params.n_neg_max, params.max_step,
-        params.force_tol, params.pressure_tol, target_pressure or 0.0, mode,
-        params.cell_factor * math.sqrt(n), 0, params.max_strain,
-    ])
-    fs = np.zeros(13)
-    fs[S_DT] = params.dt_start * dt_unit
-    fs[S_ALPHA] = params.alpha_start
-    fi = np.zeros(3, dtype=np.int64)
+    mode = BOX_MODES[box_mode] if target_pressure is not None else 0
+    prm = Controls(
+        params.dt_max * dt_unit, params.dt_min * dt_unit, float(params.f_inc),
+        float(params.f_dec), float(params.alpha_start), float(params.f_alpha),
+        int(params.n_delay), int(params.n_neg_max), float(params.max_step),
+        float(params.force_tol), float(params.pressure_tol), float(target_pressure or 0.0), mode,
+        params.cell_factor * math.sqrt(n), 0, float(params.max_strain),
+    )
+    state = np.zeros(1, dtype=STATE)
+    st = state[0]
+    st["dt"] = params.dt_start * dt_unit
+    st["alpha"] = params.alpha_start
+    st["lx"] = system.box.x_hi
+    st["ly"] = system.box.ly
     system.vel[:] = 0.0
-    red = np.zeros((n_chunks(n), 4))
+    red = np.zeros(n_chunks(n), dtype=REDUCTION)
     flags = np.zeros(n_chunks(n), dtype=np.int64)
     system.ensure_list()
     mid = True
     status = MAX_ITER
     next_report = report_every
     while True:
-        prm[P_ITMAX] = min(params.max_iter, next_report)
-        nl = system.nl
+        prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
-            system.pos, system.vel, system.force, system.radius, system.wall_eps, n,
-            nl.start, nl.index, nl.eps, nl.tr_start, nl.tr_slot, nl.ref_pos, nl.skin,
-            nl.ref_ly, box, prm, fs, fi, mid, system.law.alpha - 1.0, system.law.law,
-            system.pair_force, system.acc, red, flags,
+            system.grains(), system.pair_list(), system.nl.skin, system.nl.ref_ly, prm, state,
+            mid, law_terms(system.law), system.acc, red, flags,
         )
-        system.box = Box(0.0, float(box[0]), float(box[1]))
+        system.box = Box(0.0, float(st["lx"]), float(st["ly"]))
         if status == REBUILD:
             system.rebuild()
             mid = True
             continue
         mid = False
-        if status == MAX_ITER and fi[I_IT] < params.max_iter:
+        if status == MAX_ITER and st["it"] < params.max_iter:
             next_report += report_every
             if progress is not None:
-                progress(int(fi[I_IT]), _result(system, fs, fi, status, target_pressure))
+                progress(int(st["it"]), _result(system, st, status))
             continue
         break
     system.vel[:] = 0.0
-    return _result(system, fs, fi, status, target_pressure)
+    return _result(system, st, status)
 
 
-def _result(system, fs, fi, status, target_pressure) -> FireResult:
+def _result(system, st, status) -> FireResult:
     area = system.box.area
-    fmax = math.sqrt(fs[S_FMAX2])
-    fmean = fs[S_FMEAN]
-    sxx = fs[S_WXX] / area
-    syy = fs[S_WYY] / area
+    fmax = math.sqrt(st["fmax2"])
+    fmean = float(st["fmean"])
+    sxx = st["wxx"] / area
+    syy = st["wyy"] / area
     return FireResult(
         converged=status == CONVERGED,
         status={CONVERGED: "converged", MAX_ITER: "max_iter", STALLED: "stalled"}[status],
-        iterations=int(fi[I_IT]),
+        iterations=int(st["it"]),
         force_residual=fmax / fmean if fmean > 0 else math.inf,
         max_force=fmax,
         mean_contact_force=fmean,
-        pressure=0.5 * (sxx + syy),
-        sigma_xx=sxx,
-        sigma_yy=syy,
+        pressure=float(0.5 * (sxx + syy)),
+        sigma_xx=float(sxx),
+        sigma_yy=float(syy),
         n_builds=system.nl.n_builds,
     )

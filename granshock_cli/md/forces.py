@@ -26,30 +26,81 @@ import math
 import numba
 import numpy as np
 
+from granshock_cli.md.bundles import Grains, Law, PairList, Walls
 from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.geometry import separation
-from granshock_cli.md.jit import CHUNK, inline, kernel, serial
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
+
+__all__ = ["Grains", "Law", "PairList", "Walls"]
 
 # Columns of the per-chunk accumulator.
 A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA = range(8)
 ACC_WIDTH = 8
 
+# The two walls; the left one is the piston. Loops over ``side`` in range(2)
+# are unrolled by LLVM.
+LEFT, RIGHT = 0, 1
+
 
 @inline
-def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats, pair_force,
-               force):
+def pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly, law):
+    """The contact of grain i (centre xi, yi, radius ri) with grain j, list slot k.
+
+    Returns (touching, dx, dy, r2, r, delta, fm): the separation x_i - x_j with
+    the minimum image in y [d], its square and length, the overlap
+    R_i + R_j - r [d] and the force magnitude eps_k delta^(alpha-1) [E* d^2];
+    r, delta and fm are 0 for grains apart. The test is r^2 < (R_i + R_j)^2,
+    so no square root is taken for the listed pairs that do not touch.
+    """
+    dx, dy = separation(xi, yi, pos, j, half, ly)
+    sr = ri + radius[j]
+    r2 = dx * dx + dy * dy
+    if r2 < sr * sr:
+        r = math.sqrt(r2)
+        d = sr - r
+        return True, dx, dy, r2, r, d, eps[k] * force_magnitude(d, law.am1, law.exponent_code)
+    return False, dx, dy, r2, 0.0, 0.0, 0.0
+
+
+@inline
+def wall_plane(walls, side):
+    """(x of the plane, inward normal) of the wall on ``side`` (LEFT or RIGHT)."""
+    if side == LEFT:
+        return walls.x_lo, 1.0
+    return walls.x_hi, -1.0
+
+
+@inline
+def wall_contact(x, r, eps, plane, normal, law):
+    """The contact of a disk (centre x, radius r, wall prefactor eps) with the wall
+    x = plane whose inward normal is ``normal`` (+1 left, -1 right).
+
+    Returns (delta, fm): the overlap r - normal (x - plane) [d] and the force
+    magnitude [E* d^2], 0 unless delta > 0.
+    """
+    d = r - normal * (x - plane)
+    if d > 0.0:
+        return d, eps * force_magnitude(d, law.am1, law.exponent_code)
+    return d, 0.0
+
+
+@inline
+def row_forces(i, g, pl, ly, law, stats):
     """Pass 1 for the pairs of row i; returns the row's contributions.
 
     Returns (W_xx, W_yy, contacts, sum of |f|, dashpot power, largest overlap);
     the virial and force statistics only with ``stats``. With ``eta > 0`` a
-    normal dashpot acts on every overlapping pair (velocities ``vel``). Sums
-    stay in registers: accumulating into an array here would force a store
-    per contact (the arrays may alias).
+    normal dashpot acts on every overlapping pair. Sums stay in registers:
+    accumulating into an array here would force a store per contact (the
+    arrays may alias).
     """
     half = 0.5 * ly
+    pos = g.pos
+    vel = g.vel
     xi = pos[i, 0]
     yi = pos[i, 1]
-    ri = radius[i]
+    ri = g.radius[i]
+    eta = law.eta
     fx = 0.0
     fy = 0.0
     wxx = 0.0
@@ -58,15 +109,11 @@ def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
     fsum = 0.0
     diss = 0.0
     dmax = 0.0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
-        dx, dy = separation(xi, yi, pos, j, half, ly)
-        sr = ri + radius[j]
-        r2 = dx * dx + dy * dy
-        if r2 < sr * sr:
-            r = math.sqrt(r2)
-            d = sr - r
-            fm = eps[k] * force_magnitude(d, am1, law)
+    for k in range(pl.start[i], pl.start[i + 1]):
+        j = pl.index[k]
+        touch, dx, dy, r2, r, d, fm = pair_contact(xi, yi, ri, pos, g.radius, j, pl.eps, k,
+                                                   half, ly, law)
+        if touch:
             f = fm / r
             if eta > 0.0:
                 vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
@@ -80,21 +127,43 @@ def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
                 fsum += fm
             px = f * dx
             py = f * dy
-            pair_force[k, 0] = px
-            pair_force[k, 1] = py
+            pl.pair_force[k, 0] = px
+            pl.pair_force[k, 1] = py
             fx += px
             fy += py
         else:
-            pair_force[k, 0] = 0.0
-            pair_force[k, 1] = 0.0
-    force[i, 0] = fx
-    force[i, 1] = fy
+            pl.pair_force[k, 0] = 0.0
+            pl.pair_force[k, 1] = 0.0
+    g.force[i, 0] = fx
+    g.force[i, 1] = fy
     return wxx, wyy, ncont, fsum, diss, dmax
 
 
 @inline
-def wall_forces(lo, hi, pos, vel, radius, wall_eps, x_lo, x_hi, u_lo, am1, law, eta, stats,
-                force):
+def wall_force(i, g, plane, normal, u_wall, law, stats):
+    """Add the force of one wall (plane, inward normal, speed u_wall) to grain i.
+
+    Returns (x force, W_xx, contacts, |f|, dashpot power, overlap), all 0
+    without contact; W_xx, contacts and |f| only with ``stats``.
+    """
+    xi = g.pos[i, 0]
+    d, fm = wall_contact(xi, g.radius[i], g.wall_eps[i], plane, normal, law)
+    if d > 0.0:
+        fw = normal * fm
+        diss = 0.0
+        if law.eta > 0.0:
+            vr = g.vel[i, 0] - u_wall
+            fw -= law.eta * vr
+            diss = law.eta * vr * vr
+        g.force[i, 0] += fw
+        if stats:
+            return fw, fw * (xi - plane), 1.0, fm, diss, d
+        return fw, 0.0, 0.0, 0.0, diss, d
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@inline
+def wall_forces(lo, hi, g, walls, law, stats):
     """Add the wall forces on grains [lo, hi) to ``force``.
 
     A separate loop from the pairs: with the two wall tests inside the row
@@ -110,43 +179,24 @@ def wall_forces(lo, hi, pos, vel, radius, wall_eps, x_lo, x_hi, u_lo, am1, law, 
     diss = 0.0
     dmax = 0.0
     for i in range(lo, hi):
-        xi = pos[i, 0]
-        ri = radius[i]
-        d = ri - (xi - x_lo)
-        if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, law)
-            fw = fm
-            if eta > 0.0:
-                vr = vel[i, 0] - u_lo
-                fw -= eta * vr
-                diss += eta * vr * vr
-            force[i, 0] += fw
-            wlo += fw
-            dmax = max(dmax, d)
-            if stats:
-                wxx += fw * (xi - x_lo)
-                ncont += 1.0
-                fsum += fm
-        d = ri - (x_hi - xi)
-        if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, law)
-            fw = fm
-            if eta > 0.0:
-                fw += eta * vel[i, 0]
-                diss += eta * vel[i, 0] * vel[i, 0]
-            force[i, 0] -= fw
-            whi -= fw
-            dmax = max(dmax, d)
-            if stats:
-                wxx += fw * (x_hi - xi)
-                ncont += 1.0
-                fsum += fm
+        for side in range(2):
+            plane, normal = wall_plane(walls, side)
+            u_wall = walls.u_lo if side == LEFT else 0.0
+            w = wall_force(i, g, plane, normal, u_wall, law, stats)
+            if side == LEFT:
+                wlo += w[0]
+            else:
+                whi += w[0]
+            wxx += w[1]
+            ncont += w[2]
+            fsum += w[3]
+            diss += w[4]
+            dmax = max(dmax, w[5])
     return wlo, whi, wxx, ncont, fsum, diss, dmax
 
 
-@inline
-def row_chunk(lo, hi, pos, vel, radius, start, index, eps, wall_eps, ly, x_lo, x_hi, u_lo,
-              am1, law, eta, stats, pair_force, force, acc):
+@loop_body
+def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
     """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``."""
     wxx = 0.0
     wyy = 0.0
@@ -155,16 +205,14 @@ def row_chunk(lo, hi, pos, vel, radius, start, index, eps, wall_eps, ly, x_lo, x
     diss = 0.0
     dmax = 0.0
     for i in range(lo, hi):
-        r = row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
-                       pair_force, force)
+        r = row_forces(i, g, pl, walls.ly, law, stats)
         wxx += r[0]
         wyy += r[1]
         ncont += r[2]
         fsum += r[3]
         diss += r[4]
         dmax = max(dmax, r[5])
-    w = wall_forces(lo, hi, pos, vel, radius, wall_eps, x_lo, x_hi, u_lo, am1, law, eta,
-                    stats, force)
+    w = wall_forces(lo, hi, g, walls, law, stats)
     acc[A_WALL_LO] = w[0]
     acc[A_WALL_HI] = w[1]
     acc[A_WXX] = wxx + w[2]
@@ -176,52 +224,51 @@ def row_chunk(lo, hi, pos, vel, radius, start, index, eps, wall_eps, ly, x_lo, x
 
 
 @inline
-def column_forces(j, tr_start, tr_slot, pair_force, force):
+def column_forces(j, pl, force):
     """Pass 2 for column j: subtract the reactions stored in the slots naming j."""
     fx = force[j, 0]
     fy = force[j, 1]
-    for m in range(tr_start[j], tr_start[j + 1]):
-        k = tr_slot[m]
-        fx -= pair_force[k, 0]
-        fy -= pair_force[k, 1]
+    for m in range(pl.tr_start[j], pl.tr_start[j + 1]):
+        k = pl.tr_slot[m]
+        fx -= pl.pair_force[k, 0]
+        fy -= pl.pair_force[k, 1]
     force[j, 0] = fx
     force[j, 1] = fy
 
 
-def _compute_forces(pos, vel, radius, n_active, start, index, eps, tr_start, tr_slot,
-                    wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta, stats, pair_force, force,
-                    acc):
+@loop_body
+def column_chunk(lo, hi, pl, force):
+    """Pass 2 for the columns [lo, hi)."""
+    for j in range(lo, hi):
+        column_forces(j, pl, force)
+
+
+def _compute_forces(g, pl, n_active, walls, law, stats, acc):
     n_chunks = (n_active + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
-        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pos, vel, radius, start, index,
-                  eps, wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta, stats, pair_force, force,
+        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls, law, stats,
                   acc[ch])
     for ch in numba.prange(n_chunks):
-        for j in range(ch * CHUNK, min(n_active, (ch + 1) * CHUNK)):
-            column_forces(j, tr_start, tr_slot, pair_force, force)
+        column_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pl, g.force)
 
 
 compute_forces_kernel = kernel(_compute_forces)
 
 
 @inline
-def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, law, out):
+def _row_observables(i, pos, radius, pl, half, ly, law, out):
     """The pairs of row i into ``out``; returns (contacts, sum of |f|)."""
     xi = pos[i, 0]
     yi = pos[i, 1]
     ri = radius[i]
     n_contacts = 0
     f_sum = 0.0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
-        dx, dy = separation(xi, yi, pos, j, half, ly)
-        sr = ri + radius[j]
-        r2 = dx * dx + dy * dy
-        if r2 < sr * sr:
-            r = math.sqrt(r2)
-            d = sr - r
-            fm = eps[k] * force_magnitude(d, am1, law)
-            u = 0.5 * fm * d / alpha
+    for k in range(pl.start[i], pl.start[i + 1]):
+        j = pl.index[k]
+        touch, dx, dy, _, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, pl.eps, k, half,
+                                                  ly, law)
+        if touch:
+            u = 0.5 * fm * d / law.alpha
             f = 0.5 * fm / r
             for g in (i, j):
                 out[g, 0] += u
@@ -235,16 +282,29 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, la
     return n_contacts, f_sum
 
 
+@inline
+def _wall_observables(i, g, plane, normal, law, out):
+    """Grain i's contact with one wall into ``out``; returns (x force on i, |f|)."""
+    xi = g.pos[i, 0]
+    d, fm = wall_contact(xi, g.radius[i], g.wall_eps[i], plane, normal, law)
+    if d > 0.0:
+        fw = normal * fm
+        out[i, 0] += fm * d / law.alpha
+        out[i, 1] += fw * (xi - plane)
+        out[i, 5] += 1.0
+        return fw, fm
+    return 0.0, 0.0
+
+
 @serial
-def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, eps2,
-                      wall_eps, ly, x_lo, x_hi, alpha, law, out):
+def grain_observables(g, rows, tail, split, walls, law, out):
     """Per-grain contact observables (serial: called at recording times only).
 
-    Rows ``i < split`` come from the list (start, index, eps), rows ``i >= split``
-    from (start2, index2, eps2): a shock run passes its partial list and a list
-    of the untouched packing, whose grains beyond the active rows have not moved.
+    Rows ``i < split`` come from the list ``rows``, rows ``i >= split`` from
+    ``tail``: a shock run passes its partial list and a list of the untouched
+    packing, whose grains beyond the active rows have not moved.
 
-    out ((n, 7) float64), columns: elastic energy (half of each pair's plus all
+    out ((N, 7) float64), columns: elastic energy (half of each pair's plus all
     of its wall contacts') [E* d^3]; virial W_xx, W_yy, W_xy (half of each
     pair's r_ij (x) f_ij, plus the wall contacts with the branch from the wall
     plane to the centre) [E* d^3]; grain-grain contacts; wall contacts; sum of
@@ -252,8 +312,8 @@ def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, 
     of the right wall, number of grain-grain contacts, sum of their |f|, sum of
     wall contact |f|).
     """
-    am1 = alpha - 1.0
-    half = 0.5 * ly
+    n = g.radius.shape[0]
+    half = 0.5 * walls.ly
     for i in range(n):
         for c in range(7):
             out[i, c] = 0.0
@@ -263,33 +323,28 @@ def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, 
     f_sum = 0.0
     fw_sum = 0.0
     for i in range(n):
-        if i < split:
-            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha,
-                                      law, out)
-        else:
-            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, ly, am1,
-                                      alpha, law, out)
+        pl = rows if i < split else tail
+        nc, fs = _row_observables(i, g.pos, g.radius, pl, half, walls.ly, law, out)
         n_contacts += nc
         f_sum += fs
-        xi = pos[i, 0]
-        ri = radius[i]
-        d = ri - (xi - x_lo)
-        if d > 0.0:
-            fw = wall_eps[i] * force_magnitude(d, am1, law)
-            out[i, 0] += fw * d / alpha
-            out[i, 1] += fw * (xi - x_lo)
-            out[i, 5] += 1.0
-            f_left += fw
-            fw_sum += fw
-        d = ri - (x_hi - xi)
-        if d > 0.0:
-            fw = wall_eps[i] * force_magnitude(d, am1, law)
-            out[i, 0] += fw * d / alpha
-            out[i, 1] += fw * (x_hi - xi)
-            out[i, 5] += 1.0
-            f_right -= fw
-            fw_sum += fw
+        for side in range(2):
+            plane, normal = wall_plane(walls, side)
+            fw, fm = _wall_observables(i, g, plane, normal, law, out)
+            if side == LEFT:
+                f_left += fw
+            else:
+                f_right += fw
+            fw_sum += fm
     return f_left, f_right, n_contacts, f_sum, fw_sum
+
+
+@inline
+def any_set(flags, n):
+    """True if one of ``flags[:n]`` is non-zero (a chunk asks for a list rebuild)."""
+    for ch in range(n):  # noqa: SIM110 (any() of a generator does not compile in numba)
+        if flags[ch] != 0:
+            return True
+    return False
 
 
 def n_chunks(n: int) -> int:

@@ -33,124 +33,165 @@ kick), so stopping and restarting at any step gives bit-identical runs.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
+from granshock_cli.md.bundles import Walls, law_terms
 from granshock_cli.md.forces import (
     A_DISS,
     A_MAXDELTA,
     A_WALL_LO,
+    any_set,
     column_forces,
     n_chunks,
     row_chunk,
 )
-from granshock_cli.md.jit import CHUNK, inline, kernel
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.system import Box
 
 STATUS_DONE, STATUS_REBUILD, STATUS_DIVERGED = 0, 1, 2
 
-# Layout of the (in/out) running totals array of the kernel.
-T_WORK, T_DISS, T_FLO, T_PDISS, T_MAXDELTA = range(5)
-TOTALS_WIDTH = 5
+TOTALS = np.dtype([
+    ("work", np.float64),  # piston work since step 0 [E* d^3]
+    ("dissipated", np.float64),  # dashpot dissipation since step 0 [E* d^3]
+    ("f_lo", np.float64),  # x force of the piston on the grains at the last step [E* d^2]
+    ("p_diss", np.float64),  # dashpot power at the last step [E* d^3 / t]
+    ("max_overlap", np.float64),  # largest overlap since step 0 [d]
+])
+"""The running totals, one record; :attr:`VelocityVerlet.totals` is its (5,)
+float64 image, the form checkpoints store."""
+TOTALS_WIDTH = len(TOTALS.names)
+
+
+class Steps(NamedTuple):
+    """What one kernel call is asked to do.
+
+    step0 (int): global index of the step the state is at (times are step * dt).
+    dt (float): time step [t].
+    n_steps (int): steps to advance at most.
+    start_mid (bool): the state is mid-step (drifted, half-kicked, rows stale).
+    delta_limit (float): overlap above which the run has diverged [d].
+    rebuild_d2 (float): squared displacement since the list build that calls
+        for a rebuild, (skin / 2)^2 [d^2].
+    """
+
+    step0: int
+    dt: float
+    n_steps: int
+    start_mid: bool
+    delta_limit: float
+    rebuild_d2: float
 
 
 @inline
-def _columns_and_drift(lo, hi, tr_start, tr_slot, pair_force, force, vel, pos, inv_mass,
-                       ref_pos, rebuild_d2, h, dt, more):
+def _kick_drift(j, g, ax, ay, ref_pos, h, dt, rebuild_d2):
+    """Half kick and drift of grain j; True if it moved far enough for a rebuild."""
+    g.vel[j, 0] += h * ax
+    g.vel[j, 1] += h * ay
+    g.pos[j, 0] += dt * g.vel[j, 0]
+    g.pos[j, 1] += dt * g.vel[j, 1]
+    dx = g.pos[j, 0] - ref_pos[j, 0]
+    dy = g.pos[j, 1] - ref_pos[j, 1]
+    return dx * dx + dy * dy >= rebuild_d2
+
+
+@loop_body
+def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2):
+    """First half kick and drift of grains [lo, hi); returns 1 if one needs a rebuild."""
+    flag = 0
+    for j in range(lo, hi):
+        ax = g.force[j, 0] * g.inv_mass[j]  # same rounding as the fused kick
+        ay = g.force[j, 1] * g.inv_mass[j]
+        if _kick_drift(j, g, ax, ay, ref_pos, h, dt, rebuild_d2):
+            flag = 1
+    return flag
+
+
+@loop_body
+def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, more):
     """Complete the forces of grains [lo, hi), finish the step, start the next.
     Returns 1 if a grain moved far enough to need a new neighbour list."""
     flag = 0
     for j in range(lo, hi):
-        column_forces(j, tr_start, tr_slot, pair_force, force)
-        ax = force[j, 0] * inv_mass[j]
-        ay = force[j, 1] * inv_mass[j]
-        vel[j, 0] += h * ax
-        vel[j, 1] += h * ay
-        if more:
-            vel[j, 0] += h * ax
-            vel[j, 1] += h * ay
-            pos[j, 0] += dt * vel[j, 0]
-            pos[j, 1] += dt * vel[j, 1]
-            dx = pos[j, 0] - ref_pos[j, 0]
-            dy = pos[j, 1] - ref_pos[j, 1]
-            if dx * dx + dy * dy >= rebuild_d2:
-                flag = 1
+        column_forces(j, pl, g.force)
+        ax = g.force[j, 0] * g.inv_mass[j]
+        ay = g.force[j, 1] * g.inv_mass[j]
+        g.vel[j, 0] += h * ax
+        g.vel[j, 1] += h * ay
+        if more and _kick_drift(j, g, ax, ay, pl.ref_pos, h, dt, rebuild_d2):
+            flag = 1
     return flag
 
 
-def _verlet(pos, vel, force, inv_mass, radius, wall_eps, n_active, start, index, eps,
-            tr_start, tr_slot, ref_pos, rebuild_d2, ly, x_lo0, u_lo, x_hi, step0, dt,
-            n_steps, start_mid, am1, law, eta, delta_limit, pair_force, acc, flags,
-            totals, fused):
-    h = 0.5 * dt
+@inline
+def _close_step(acc, nch, tot, u_lo, h):
+    """Add the chunks' wall force, dashpot power and overlap (in chunk order: the
+    totals do not depend on the thread count) into the running totals; returns
+    the step's largest overlap."""
+    f_lo = 0.0
+    p_diss = 0.0
+    dmax = 0.0
+    for ch in range(nch):
+        f_lo += acc[ch, A_WALL_LO]
+        p_diss += acc[ch, A_DISS]
+        dmax = max(dmax, acc[ch, A_MAXDELTA])
+    tot.work += u_lo * h * (tot.f_lo + f_lo)
+    tot.dissipated += h * (tot.p_diss + p_diss)
+    tot.f_lo = f_lo
+    tot.p_diss = p_diss
+    tot.max_overlap = max(tot.max_overlap, dmax)
+    return dmax
+
+
+@inline
+def _walls_at(walls, steps, k):
+    """The walls at step step0 + k; ``walls.x_lo`` is the piston at step 0."""
+    x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + k) * steps.dt)
+    return Walls(x_lo, walls.x_hi, walls.u_lo, walls.ly)
+
+
+def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
+    h = 0.5 * steps.dt
+    dt = steps.dt
+    d2 = steps.rebuild_d2
     nch = (n_active + CHUNK - 1) // CHUNK
-    if not start_mid:
+    tot = totals[0]
+    if not steps.start_mid:
         for ch in numba.prange(nch):
-            flags[ch] = 0
-            for j in range(ch * CHUNK, min(n_active, (ch + 1) * CHUNK)):
-                ax = force[j, 0] * inv_mass[j]  # same rounding as the fused kick
-                ay = force[j, 1] * inv_mass[j]
-                vel[j, 0] += h * ax
-                vel[j, 1] += h * ay
-                pos[j, 0] += dt * vel[j, 0]
-                pos[j, 1] += dt * vel[j, 1]
-                dx = pos[j, 0] - ref_pos[j, 0]
-                dy = pos[j, 1] - ref_pos[j, 1]
-                if dx * dx + dy * dy >= rebuild_d2:
-                    flags[ch] = 1
-        for ch in range(nch):
-            if flags[ch] != 0:
-                return 0, STATUS_REBUILD
-    x_lo = x_lo0 + u_lo * ((step0 + 1) * dt)
+            lo = ch * CHUNK
+            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, h, dt, d2)
+        if any_set(flags, nch):
+            return 0, STATUS_REBUILD
+    w = _walls_at(walls, steps, 1)
     for ch in numba.prange(nch):
-        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pos, vel, radius, start, index,
-                  eps, wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta, False, pair_force, force,
-                  acc[ch])
-    for s in range(n_steps):
-        f_lo = 0.0
-        p_diss = 0.0
-        dmax = 0.0
-        for ch in range(nch):  # chunk order: independent of the thread count
-            f_lo += acc[ch, A_WALL_LO]
-            p_diss += acc[ch, A_DISS]
-            dmax = max(dmax, acc[ch, A_MAXDELTA])
-        totals[T_WORK] += u_lo * h * (totals[T_FLO] + f_lo)
-        totals[T_DISS] += h * (totals[T_PDISS] + p_diss)
-        totals[T_FLO] = f_lo
-        totals[T_PDISS] = p_diss
-        totals[T_MAXDELTA] = max(totals[T_MAXDELTA], dmax)
-        if dmax > delta_limit:
+        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False, acc[ch])
+    for s in range(steps.n_steps):
+        if _close_step(acc, nch, tot, walls.u_lo, h) > steps.delta_limit:
             return s, STATUS_DIVERGED
-        more = s < n_steps - 1
-        x_lo = x_lo0 + u_lo * ((step0 + s + 2) * dt)
+        more = s < steps.n_steps - 1
+        w = _walls_at(walls, steps, s + 2)
         if fused:
             for c in range(nch):
                 ch = nch - 1 - c
                 lo = ch * CHUNK
                 hi = min(n_active, lo + CHUNK)
-                flags[ch] = _columns_and_drift(lo, hi, tr_start, tr_slot, pair_force, force,
-                                               vel, pos, inv_mass, ref_pos, rebuild_d2, h, dt,
-                                               more)
+                flags[ch] = _columns_and_drift(lo, hi, g, pl, h, dt, d2, more)
                 if more:
-                    row_chunk(lo, hi, pos, vel, radius, start, index, eps, wall_eps, ly, x_lo,
-                              x_hi, u_lo, am1, law, eta, False, pair_force, force, acc[ch])
+                    row_chunk(lo, hi, g, pl, w, law, False, acc[ch])
         else:
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
-                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), tr_start,
-                                               tr_slot, pair_force, force, vel, pos,
-                                               inv_mass, ref_pos, rebuild_d2, h, dt, more)
+                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
+                                               more)
             if more:
                 for ch in numba.prange(nch):
-                    row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pos, vel, radius,
-                              start, index, eps, wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta,
-                              False, pair_force, force, acc[ch])
-        if more:
-            for ch in range(nch):
-                if flags[ch] != 0:
-                    return s + 1, STATUS_REBUILD
-    return n_steps, STATUS_DONE
+                    row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False,
+                              acc[ch])
+        if more and any_set(flags, nch):
+            return s + 1, STATUS_REBUILD
+    return steps.n_steps, STATUS_DONE
 
 
 verlet_kernel = kernel(_verlet)
@@ -184,7 +225,7 @@ class VelocityVerlet:
         self.eta = float(eta)
         self.delta_limit = float(delta_limit)
         self.step = int(step)
-        self.totals = np.zeros(TOTALS_WIDTH)
+        self.totals = np.zeros(TOTALS_WIDTH)  # (5,) float64 image of one TOTALS record
         self.flags = np.zeros(n_chunks(system.n), dtype=np.int64)
         self.n_active = system.n
         self.n_rows = system.n  # neighbour-list rows to build (>= n_active)
@@ -199,8 +240,9 @@ class VelocityVerlet:
         s = self.sys
         s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
         summ = s.compute_forces(self.eta, self.piston.speed, stats=False, n_active=s.n)
-        self.totals[T_FLO] = summ.wall_lo
-        self.totals[T_PDISS] = summ.dissipation
+        tot = self._totals()
+        tot["f_lo"] = summ.wall_lo
+        tot["p_diss"] = summ.dissipation
 
     def run(self, n_steps: int) -> None:
         """Advance ``n_steps`` steps; the state ends canonical (x, v, F at one time)."""
@@ -209,27 +251,30 @@ class VelocityVerlet:
         while remaining > 0:
             if s.nl.n_rows < self.n_active or s.nl.n_builds == 0:
                 self._rebuild()
-            nl = s.nl
             fn = verlet_kernel.for_size(self.n_active)
+            walls = Walls(float(self.piston.x0), float(s.box.x_hi), float(self.piston.speed),
+                          float(s.box.ly))
+            steps = Steps(self.step, self.dt, remaining, self.mid_step, self.delta_limit,
+                          (0.5 * s.nl.skin) ** 2)
             done, status = fn(
-                s.pos, s.vel, s.force, s.inv_mass, s.radius, s.wall_eps, self.n_active,
-                nl.start, nl.index, nl.eps, nl.tr_start, nl.tr_slot, nl.ref_pos,
-                (0.5 * nl.skin) ** 2, s.box.ly, self.piston.x0, self.piston.speed,
-                s.box.x_hi, self.step, self.dt, remaining, self.mid_step,
-                s.law.alpha - 1.0, s.law.law, self.eta, self.delta_limit, s.pair_force,
-                s.acc, self.flags, self.totals, fn is verlet_kernel.serial,
+                s.grains(), s.pair_list(), self.n_active, walls, law_terms(s.law, self.eta),
+                steps, s.acc, self.flags, self.totals.view(TOTALS), fn is verlet_kernel.serial,
             )
             self.step += done
             remaining -= done
             if status == STATUS_DIVERGED:
                 raise Diverged(
-                    f"overlap {self.totals[T_MAXDELTA]:.4g} d exceeded the limit "
+                    f"overlap {self.max_overlap:.4g} d exceeded the limit "
                     f"{self.delta_limit:.4g} d at step {self.step}"
                 )
-            self.mid_step = status == STATUS_REBUILD
+            self.mid_step = bool(status == STATUS_REBUILD)
             if self.mid_step:
                 self._rebuild()
         s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+
+    def _totals(self) -> np.void:
+        """The running totals as one TOTALS record (a view of :attr:`totals`)."""
+        return self.totals.view(TOTALS)[0]
 
     def _rebuild(self) -> None:
         self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
@@ -237,14 +282,14 @@ class VelocityVerlet:
     @property
     def work(self) -> float:
         """Work done by the piston on the grains since step 0 [E* d^3]."""
-        return float(self.totals[T_WORK])
+        return float(self._totals()["work"])
 
     @property
     def dissipated(self) -> float:
         """Energy removed by the dashpots since step 0 [E* d^3]."""
-        return float(self.totals[T_DISS])
+        return float(self._totals()["dissipated"])
 
     @property
     def max_overlap(self) -> float:
         """Largest overlap any contact has had since step 0 [d]."""
-        return float(self.totals[T_MAXDELTA])
+        return float(self._totals()["max_overlap"])

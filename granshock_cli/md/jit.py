@@ -33,6 +33,17 @@ inline = numba.njit(inline="always", **_FLAGS)
 serial = numba.njit(**_FLAGS)
 """Decorator for helper kernels that are never parallel (e.g. list builds)."""
 
+loop_body = numba.njit(**_FLAGS)
+"""Decorator for the per-chunk functions called inside ``prange`` loops.
+
+They take the named bundles of :mod:`granshock_cli.md.bundles` and are called,
+not inlined: inlined into a parallel loop, a write through an array that is a
+namedtuple field (``g.force[i, 0] = f``) is dropped by the parfor dead-code
+elimination, whose alias analysis does not follow attribute access (numba
+issue 5872, still so in numba 0.68: the parallel forces came out zero). One
+call per chunk of :data:`CHUNK` grains costs nothing measurable.
+"""
+
 
 # Below this many particles a parallel region costs more than it saves
 # (measured on 2 cores, see benchmarks/); the serial build is used instead.

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from granshock_cli.md import neighbors
+from granshock_cli.md.bundles import Grains, PairList, Walls, law_terms
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.forces import (
     A_DISS,
@@ -103,6 +104,21 @@ class System:
     def n(self) -> int:
         return len(self.radius)
 
+    def grains(self) -> Grains:
+        """The grain arrays as the kernels take them (views, not copies)."""
+        return Grains(self.pos, self.vel, self.force, self.radius, self.inv_mass, self.wall_eps)
+
+    def pair_list(self, nl: neighbors.NeighborList | None = None) -> PairList:
+        """The neighbour list ``nl`` (default: the system's) with the pair-force slots."""
+        nl = self.nl if nl is None else nl
+        return PairList(nl.start, nl.index, nl.eps, nl.tr_start, nl.tr_slot, self.pair_force,
+                        nl.ref_pos)
+
+    def walls(self, u_lo: float = 0.0) -> Walls:
+        """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
+        return Walls(float(self.box.x_lo), float(self.box.x_hi), float(u_lo),
+                     float(self.box.ly))
+
     def wrap(self) -> None:
         """Bring y into [0, ly): done only at list builds, so it is deterministic."""
         y = self.pos[:, 1]
@@ -135,12 +151,9 @@ class System:
         """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all)."""
         n_active = self.n if n_active is None else int(n_active)
         self.ensure_list(n_active)
-        nl = self.nl
         compute_forces_kernel.for_size(n_active)(
-            self.pos, self.vel, self.radius, n_active, nl.start, nl.index, nl.eps,
-            nl.tr_start, nl.tr_slot, self.wall_eps, self.box.ly, self.box.x_lo,
-            self.box.x_hi, float(u_lo), self.law.alpha - 1.0, self.law.law, float(eta),
-            bool(stats), self.pair_force, self.force, self.acc,
+            self.grains(), self.pair_list(), n_active, self.walls(u_lo),
+            law_terms(self.law, eta), bool(stats), self.acc,
         )
         return summarize(self.acc[: n_chunks(n_active)])
 
@@ -160,11 +173,9 @@ class System:
             self.ensure_list()
             tail = self.nl
         out = np.empty((self.n, 7))
-        nl = self.nl
         totals = grain_observables(
-            self.pos, self.radius, self.n, nl.start, nl.index, nl.eps, nl.n_rows, tail.start,
-            tail.index, tail.eps, self.wall_eps, self.box.ly, self.box.x_lo, self.box.x_hi,
-            self.law.alpha, self.law.law, out,
+            self.grains(), self.pair_list(), self.pair_list(tail), self.nl.n_rows, self.walls(),
+            law_terms(self.law), out,
         )
         return out, totals
 

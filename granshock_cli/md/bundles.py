@@ -1,0 +1,89 @@
+"""Named bundles of the arrays and scalars that the kernels take.
+
+The kernels of :mod:`granshock_cli.md` used to take 20-30 positional arrays and
+numbers; these namedtuples group them by what they describe. Numba passes a
+namedtuple by value and takes its fields apart at compile time, so a bundle
+costs nothing over the loose arguments (measured, see the commit that
+introduced them). The arrays are the caller's: kernels mutate them in place.
+
+Units: lengths [d], times [d sqrt(rho / E*)], forces [E* d^2].
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Grains(NamedTuple):
+    """The N grains.
+
+    pos ((N, 2) float64): positions [d].
+    vel ((N, 2) float64): velocities [d / t].
+    force ((N, 2) float64): force on each grain [E* d^2] (written by the force pass).
+    radius ((N,) float64): radii [d].
+    inv_mass ((N,) float64): 1 / mass [1 / (rho d^3)].
+    wall_eps ((N,) float64): prefactor of each grain against a flat wall.
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    force: np.ndarray
+    radius: np.ndarray
+    inv_mass: np.ndarray
+    wall_eps: np.ndarray
+
+
+class PairList(NamedTuple):
+    """The half neighbour list (see :mod:`granshock_cli.md.neighbors`) and its pair forces.
+
+    start ((n_rows + 1,) int64): row offsets, row i is ``index[start[i]:start[i+1]]``.
+    index ((capacity,) int64): the neighbour j > i of each slot.
+    eps ((capacity,) float64): the pair prefactor eps_ij of each slot.
+    tr_start ((N + 1,) int64), tr_slot ((capacity,) int64): the transposed index.
+    pair_force ((capacity, 2) float64): force of slot k's pair on its row grain
+        [E* d^2] (written by the row pass, read by the column pass).
+    ref_pos ((N, 2) float64): positions at the last list build [d].
+    """
+
+    start: np.ndarray
+    index: np.ndarray
+    eps: np.ndarray
+    tr_start: np.ndarray
+    tr_slot: np.ndarray
+    pair_force: np.ndarray
+    ref_pos: np.ndarray
+
+
+class Walls(NamedTuple):
+    """The box: walls at x = x_lo (the piston, moving at u_lo) and x = x_hi; period ly in y.
+
+    x_lo, x_hi, ly [d]; u_lo [d / t].
+    """
+
+    x_lo: float
+    x_hi: float
+    u_lo: float
+    ly: float
+
+
+class Law(NamedTuple):
+    """The contact law as the kernels evaluate it.
+
+    alpha (float): exponent of the potential U = eps / alpha delta^alpha.
+    am1 (float): alpha - 1, the exponent of the force (general path).
+    exponent_code (int): fast path for the common exponents, see
+        :func:`granshock_cli.md.contact.force_magnitude`.
+    eta (float): normal dashpot coefficient [E* d t] (0: no dashpot).
+    """
+
+    alpha: float
+    am1: float
+    exponent_code: int
+    eta: float
+
+
+def law_terms(law, eta: float = 0.0) -> Law:
+    """The :class:`Law` of a :class:`~granshock_cli.md.contact.ContactLaw`."""
+    return Law(float(law.alpha), law.alpha - 1.0, int(law.law), float(eta))
