@@ -1,10 +1,14 @@
 """Named bundles of the arrays and scalars that the kernels take.
 
 The kernels of :mod:`granshock_cli.md` used to take 20-30 positional arrays and
-numbers; these namedtuples group them by what they describe. Numba passes a
-namedtuple by value and takes its fields apart at compile time, so a bundle
-costs nothing over the loose arguments (measured, see the commit that
-introduced them). The arrays are the caller's: kernels mutate them in place.
+numbers; these namedtuples group them by what they describe. The arrays are
+the caller's: kernels mutate them in place.
+
+Two rules keep them free (measured at N = 10^4, see md/forces.py): a function
+takes its bundles apart once, before its loops (reading an array field inside
+a loop can cost an atomic reference-count update per read), and a function
+that writes through a bundle inside ``prange`` is called, not inlined (see
+:data:`granshock_cli.md.jit.loop_body`).
 
 Units: lengths [d], times [d sqrt(rho / E*)], forces [E* d^2].
 """

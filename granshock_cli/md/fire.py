@@ -230,19 +230,20 @@ def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
     """The FIRE velocity and position update of grains [lo, hi), with the affine
     box rescaling (sx, sy); a step is capped at ``dmax`` [d]. Returns 1 if a
     grain moved by sqrt(thr) or more since the list build."""
+    pos, vel, force = g.pos, g.vel, g.force  # once, outside the loop: see forces.row_chunk
     flag = 0
     for j in range(lo, hi):
-        vx = g.vel[j, 0]
-        vy = g.vel[j, 1]
-        x = g.pos[j, 0]
-        y = g.pos[j, 1]
+        vx = vel[j, 0]
+        vy = vel[j, 1]
+        x = pos[j, 0]
+        y = pos[j, 1]
         if reset:
             x -= 0.5 * dt * vx
             y -= 0.5 * dt * vy
             vx = 0.0
             vy = 0.0
-        vx = c1 * (vx + dt * g.force[j, 0]) + c2 * g.force[j, 0]
-        vy = c1 * (vy + dt * g.force[j, 1]) + c2 * g.force[j, 1]
+        vx = c1 * (vx + dt * force[j, 0]) + c2 * force[j, 0]
+        vy = c1 * (vy + dt * force[j, 1]) + c2 * force[j, 1]
         sp2 = dt * dt * (vx * vx + vy * vy)
         if sp2 > dmax * dmax:
             sp = math.sqrt(sp2)
@@ -250,10 +251,10 @@ def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
             vy *= dmax / sp
         x = (x + dt * vx) * sx
         y = (y + dt * vy) * sy
-        g.vel[j, 0] = vx
-        g.vel[j, 1] = vy
-        g.pos[j, 0] = x
-        g.pos[j, 1] = y
+        vel[j, 0] = vx
+        vel[j, 1] = vy
+        pos[j, 0] = x
+        pos[j, 1] = y
         ddx = x - ref_pos[j, 0]
         ddy = y - ref_pos[j, 1]
         if ddx * ddx + ddy * ddy >= thr:
@@ -279,18 +280,20 @@ def _columns(lo, hi, g, pl, red):
     Sums stay in registers with one store per chunk: rows of ``red`` share
     cache lines between threads.
     """
+    vel, force = g.vel, g.force  # once, outside the loop: see forces.row_chunk
+    tr_start, tr_slot, pair_force = pl.tr_start, pl.tr_slot, pl.pair_force
     fv = 0.0
     f2 = 0.0
     v2 = 0.0
     fm2 = 0.0
     for j in range(lo, hi):
-        column_forces(j, pl, g.force)
-        fx = g.force[j, 0]
-        fy = g.force[j, 1]
-        fv += fx * g.vel[j, 0] + fy * g.vel[j, 1]
+        column_forces(j, tr_start, tr_slot, pair_force, force)
+        fx = force[j, 0]
+        fy = force[j, 1]
+        fv += fx * vel[j, 0] + fy * vel[j, 1]
         ff = fx * fx + fy * fy
         f2 += ff
-        v2 += g.vel[j, 0] * g.vel[j, 0] + g.vel[j, 1] * g.vel[j, 1]
+        v2 += vel[j, 0] * vel[j, 0] + vel[j, 1] * vel[j, 1]
         fm2 = max(fm2, ff)
     red.power = fv
     red.f2 = f2

@@ -55,11 +55,13 @@ def pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly, law):
     dx, dy = separation(xi, yi, pos, j, half, ly)
     sr = ri + radius[j]
     r2 = dx * dx + dy * dy
-    if r2 < sr * sr:
+    touch = r2 < sr * sr
+    r = d = fm = 0.0
+    if touch:
         r = math.sqrt(r2)
         d = sr - r
-        return True, dx, dy, r2, r, d, eps[k] * force_magnitude(d, law.am1, law.exponent_code)
-    return False, dx, dy, r2, 0.0, 0.0, 0.0
+        fm = eps[k] * force_magnitude(d, law.am1, law.exponent_code)
+    return touch, dx, dy, r2, r, d, fm
 
 
 @inline
@@ -85,34 +87,34 @@ def wall_contact(x, r, eps, plane, normal, law):
 
 
 @inline
-def row_forces(i, g, pl, ly, law, stats):
+def add_terms(tot, r):
+    """Add the contact terms ``r`` to the running ``tot``: both are (W_xx, W_yy,
+    contacts, sum of |f|, dashpot power, largest overlap)."""
+    return (tot[0] + r[0], tot[1] + r[1], tot[2] + r[2], tot[3] + r[3], tot[4] + r[4],
+            max(tot[5], r[5]))
+
+
+@inline
+def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, law, stats):
     """Pass 1 for the pairs of row i; returns the row's contributions.
 
-    Returns (W_xx, W_yy, contacts, sum of |f|, dashpot power, largest overlap);
-    the virial and force statistics only with ``stats``. With ``eta > 0`` a
-    normal dashpot acts on every overlapping pair. Sums stay in registers:
-    accumulating into an array here would force a store per contact (the
-    arrays may alias).
+    Takes the arrays of the bundles, not the bundles: see :func:`row_chunk`.
+    Returns the terms of :func:`add_terms`; the virial and force statistics
+    only with ``stats``. With ``eta > 0`` a normal dashpot acts on every
+    overlapping pair. Sums stay in registers: accumulating into an array here
+    would force a store per contact (the arrays may alias).
     """
     half = 0.5 * ly
-    pos = g.pos
-    vel = g.vel
     xi = pos[i, 0]
     yi = pos[i, 1]
-    ri = g.radius[i]
+    ri = radius[i]
     eta = law.eta
-    fx = 0.0
-    fy = 0.0
-    wxx = 0.0
-    wyy = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
-    for k in range(pl.start[i], pl.start[i + 1]):
-        j = pl.index[k]
-        touch, dx, dy, r2, r, d, fm = pair_contact(xi, yi, ri, pos, g.radius, j, pl.eps, k,
-                                                   half, ly, law)
+    fx = fy = 0.0
+    wxx = wyy = ncont = fsum = diss = dmax = 0.0
+    for k in range(start[i], start[i + 1]):
+        j = index[k]
+        touch, dx, dy, r2, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
+                                                   law)
         if touch:
             f = fm / r
             if eta > 0.0:
@@ -127,111 +129,112 @@ def row_forces(i, g, pl, ly, law, stats):
                 fsum += fm
             px = f * dx
             py = f * dy
-            pl.pair_force[k, 0] = px
-            pl.pair_force[k, 1] = py
+            pair_force[k, 0] = px
+            pair_force[k, 1] = py
             fx += px
             fy += py
         else:
-            pl.pair_force[k, 0] = 0.0
-            pl.pair_force[k, 1] = 0.0
-    g.force[i, 0] = fx
-    g.force[i, 1] = fy
+            pair_force[k, 0] = 0.0
+            pair_force[k, 1] = 0.0
+    force[i, 0] = fx
+    force[i, 1] = fy
     return wxx, wyy, ncont, fsum, diss, dmax
 
 
 @inline
-def wall_force(i, g, plane, normal, u_wall, law, stats):
-    """Add the force of one wall (plane, inward normal, speed u_wall) to grain i.
+def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
+    """The force of one wall (plane, inward normal, speed u_wall) on a disk
+    (centre x, velocity v along x, radius r, wall prefactor eps).
 
-    Returns (x force, W_xx, contacts, |f|, dashpot power, overlap), all 0
-    without contact; W_xx, contacts and |f| only with ``stats``.
+    Returns (touching, x force, the terms of :func:`add_terms`), all 0 without
+    contact; W_xx, contacts and |f| only with ``stats``. Scalars in, scalars
+    out: an inlined helper that reads or writes an array only inside a branch
+    left an atomic incref/decref of that array per call, which Numba's
+    reference-count pruning does not pair (measured at N = 10^4: the serial
+    force pass took 765 us instead of 315).
     """
-    xi = g.pos[i, 0]
-    d, fm = wall_contact(xi, g.radius[i], g.wall_eps[i], plane, normal, law)
-    if d > 0.0:
+    d, fm = wall_contact(x, r, eps, plane, normal, law)
+    touch = d > 0.0
+    fw = wxx = ncont = diss = overlap = 0.0
+    if touch:
         fw = normal * fm
-        diss = 0.0
         if law.eta > 0.0:
-            vr = g.vel[i, 0] - u_wall
+            vr = v - u_wall
             fw -= law.eta * vr
             diss = law.eta * vr * vr
-        g.force[i, 0] += fw
+        overlap = d
         if stats:
-            return fw, fw * (xi - plane), 1.0, fm, diss, d
-        return fw, 0.0, 0.0, 0.0, diss, d
-    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            wxx = fw * (x - plane)
+            ncont = 1.0
+    if not (touch and stats):
+        fm = 0.0
+    return touch, fw, (wxx, 0.0, ncont, fm, diss, overlap)
 
 
 @inline
-def wall_forces(lo, hi, g, walls, law, stats):
+def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
     """Add the wall forces on grains [lo, hi) to ``force``.
 
     A separate loop from the pairs: with the two wall tests inside the row
     loop, LLVM generated a pair loop 1.5x slower (measured, N = 4096).
-    Returns (left wall x force, right wall x force, W_xx, contacts, sum |f|,
-    dashpot power, largest overlap).
+    Returns (left wall x force, right wall x force, the terms of
+    :func:`add_terms`).
     """
-    wlo = 0.0
-    whi = 0.0
-    wxx = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
+    wlo = whi = 0.0
+    tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
+        xi = pos[i, 0]
+        vi = vel[i, 0]
+        ri = radius[i]
+        ei = wall_eps[i]
         for side in range(2):
             plane, normal = wall_plane(walls, side)
             u_wall = walls.u_lo if side == LEFT else 0.0
-            w = wall_force(i, g, plane, normal, u_wall, law, stats)
-            if side == LEFT:
-                wlo += w[0]
-            else:
-                whi += w[0]
-            wxx += w[1]
-            ncont += w[2]
-            fsum += w[3]
-            diss += w[4]
-            dmax = max(dmax, w[5])
-    return wlo, whi, wxx, ncont, fsum, diss, dmax
+            touch, fw, terms = wall_force(xi, vi, ri, ei, plane, normal, u_wall, law, stats)
+            if touch:  # rare: sums off the path of the grains away from walls (~25 us at 10^4)
+                force[i, 0] += fw
+                if side == LEFT:
+                    wlo += fw
+                else:
+                    whi += fw
+                tot = add_terms(tot, terms)
+    return wlo, whi, tot
 
 
 @loop_body
 def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
-    """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``."""
-    wxx = 0.0
-    wyy = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
+    """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``.
+
+    The bundles are taken apart once, here: the loops and the helpers they
+    inline see arrays and numbers only.
+    """
+    pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
+    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
+    rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        r = row_forces(i, g, pl, walls.ly, law, stats)
-        wxx += r[0]
-        wyy += r[1]
-        ncont += r[2]
-        fsum += r[3]
-        diss += r[4]
-        dmax = max(dmax, r[5])
-    w = wall_forces(lo, hi, g, walls, law, stats)
-    acc[A_WALL_LO] = w[0]
-    acc[A_WALL_HI] = w[1]
-    acc[A_WXX] = wxx + w[2]
-    acc[A_WYY] = wyy
-    acc[A_NCONTACT] = ncont + w[3]
-    acc[A_FSUM] = fsum + w[4]
-    acc[A_DISS] = diss + w[5]
-    acc[A_MAXDELTA] = max(dmax, w[6])
+        terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, walls.ly,
+                           law, stats)
+        rows = add_terms(rows, terms)
+    wlo, whi, w = wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats)
+    acc[A_WALL_LO] = wlo
+    acc[A_WALL_HI] = whi
+    acc[A_WXX] = rows[0] + w[0]
+    acc[A_WYY] = rows[1]  # the walls are normal to x
+    acc[A_NCONTACT] = rows[2] + w[2]
+    acc[A_FSUM] = rows[3] + w[3]
+    acc[A_DISS] = rows[4] + w[4]
+    acc[A_MAXDELTA] = max(rows[5], w[5])
 
 
 @inline
-def column_forces(j, pl, force):
+def column_forces(j, tr_start, tr_slot, pair_force, force):
     """Pass 2 for column j: subtract the reactions stored in the slots naming j."""
     fx = force[j, 0]
     fy = force[j, 1]
-    for m in range(pl.tr_start[j], pl.tr_start[j + 1]):
-        k = pl.tr_slot[m]
-        fx -= pl.pair_force[k, 0]
-        fy -= pl.pair_force[k, 1]
+    for m in range(tr_start[j], tr_start[j + 1]):
+        k = tr_slot[m]
+        fx -= pair_force[k, 0]
+        fy -= pair_force[k, 1]
     force[j, 0] = fx
     force[j, 1] = fy
 
@@ -239,8 +242,9 @@ def column_forces(j, pl, force):
 @loop_body
 def column_chunk(lo, hi, pl, force):
     """Pass 2 for the columns [lo, hi)."""
+    tr_start, tr_slot, pair_force = pl.tr_start, pl.tr_slot, pl.pair_force
     for j in range(lo, hi):
-        column_forces(j, pl, force)
+        column_forces(j, tr_start, tr_slot, pair_force, force)
 
 
 def _compute_forces(g, pl, n_active, walls, law, stats, acc):
@@ -256,17 +260,17 @@ compute_forces_kernel = kernel(_compute_forces)
 
 
 @inline
-def _row_observables(i, pos, radius, pl, half, ly, law, out):
+def _row_observables(i, pos, radius, start, index, eps, half, ly, law, out):
     """The pairs of row i into ``out``; returns (contacts, sum of |f|)."""
     xi = pos[i, 0]
     yi = pos[i, 1]
     ri = radius[i]
     n_contacts = 0
     f_sum = 0.0
-    for k in range(pl.start[i], pl.start[i + 1]):
-        j = pl.index[k]
-        touch, dx, dy, _, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, pl.eps, k, half,
-                                                  ly, law)
+    for k in range(start[i], start[i + 1]):
+        j = index[k]
+        touch, dx, dy, _, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
+                                                  law)
         if touch:
             u = 0.5 * fm * d / law.alpha
             f = 0.5 * fm / r
@@ -283,17 +287,14 @@ def _row_observables(i, pos, radius, pl, half, ly, law, out):
 
 
 @inline
-def _wall_observables(i, g, plane, normal, law, out):
-    """Grain i's contact with one wall into ``out``; returns (x force on i, |f|)."""
-    xi = g.pos[i, 0]
-    d, fm = wall_contact(xi, g.radius[i], g.wall_eps[i], plane, normal, law)
-    if d > 0.0:
-        fw = normal * fm
-        out[i, 0] += fm * d / law.alpha
-        out[i, 1] += fw * (xi - plane)
-        out[i, 5] += 1.0
-        return fw, fm
-    return 0.0, 0.0
+def _wall_observables(x, r, eps, plane, normal, law):
+    """One wall contact of a disk (scalars in and out, see :func:`wall_force`).
+
+    Returns (touching, x force of the wall, |f|, energy, W_xx).
+    """
+    d, fm = wall_contact(x, r, eps, plane, normal, law)
+    fw = normal * fm
+    return d > 0.0, fw, fm, fm * d / law.alpha, fw * (x - plane)
 
 
 @serial
@@ -312,7 +313,8 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     of the right wall, number of grain-grain contacts, sum of their |f|, sum of
     wall contact |f|).
     """
-    n = g.radius.shape[0]
+    pos, radius, wall_eps = g.pos, g.radius, g.wall_eps  # once: see row_chunk
+    n = radius.shape[0]
     half = 0.5 * walls.ly
     for i in range(n):
         for c in range(7):
@@ -322,19 +324,29 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     n_contacts = 0
     f_sum = 0.0
     fw_sum = 0.0
+    start, index, eps = rows.start, rows.index, rows.eps
+    start2, index2, eps2 = tail.start, tail.index, tail.eps
     for i in range(n):
-        pl = rows if i < split else tail
-        nc, fs = _row_observables(i, g.pos, g.radius, pl, half, walls.ly, law, out)
+        if i < split:
+            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, walls.ly, law, out)
+        else:
+            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, walls.ly, law,
+                                      out)
         n_contacts += nc
         f_sum += fs
         for side in range(2):
             plane, normal = wall_plane(walls, side)
-            fw, fm = _wall_observables(i, g, plane, normal, law, out)
-            if side == LEFT:
-                f_left += fw
-            else:
-                f_right += fw
-            fw_sum += fm
+            touch, fw, fm, u, w = _wall_observables(pos[i, 0], radius[i], wall_eps[i], plane,
+                                                    normal, law)
+            if touch:
+                out[i, 0] += u
+                out[i, 1] += w
+                out[i, 5] += 1.0
+                if side == LEFT:
+                    f_left += fw
+                else:
+                    f_right += fw
+                fw_sum += fm
     return f_left, f_right, n_contacts, f_sum, fw_sum
 
 

@@ -86,25 +86,29 @@ class Steps(NamedTuple):
 
 
 @inline
-def _kick_drift(j, g, ax, ay, ref_pos, h, dt, rebuild_d2):
+def _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
     """Half kick and drift of grain j; True if it moved far enough for a rebuild."""
-    g.vel[j, 0] += h * ax
-    g.vel[j, 1] += h * ay
-    g.pos[j, 0] += dt * g.vel[j, 0]
-    g.pos[j, 1] += dt * g.vel[j, 1]
-    dx = g.pos[j, 0] - ref_pos[j, 0]
-    dy = g.pos[j, 1] - ref_pos[j, 1]
+    vel[j, 0] += h * ax
+    vel[j, 1] += h * ay
+    pos[j, 0] += dt * vel[j, 0]
+    pos[j, 1] += dt * vel[j, 1]
+    dx = pos[j, 0] - ref_pos[j, 0]
+    dy = pos[j, 1] - ref_pos[j, 1]
     return dx * dx + dy * dy >= rebuild_d2
 
 
 @loop_body
 def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2):
-    """First half kick and drift of grains [lo, hi); returns 1 if one needs a rebuild."""
+    """First half kick and drift of grains [lo, hi); returns 1 if one needs a rebuild.
+
+    Bundles are taken apart once, outside the loop (see forces.row_chunk).
+    """
+    pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
     flag = 0
     for j in range(lo, hi):
-        ax = g.force[j, 0] * g.inv_mass[j]  # same rounding as the fused kick
-        ay = g.force[j, 1] * g.inv_mass[j]
-        if _kick_drift(j, g, ax, ay, ref_pos, h, dt, rebuild_d2):
+        ax = force[j, 0] * inv_mass[j]  # same rounding as the fused kick
+        ay = force[j, 1] * inv_mass[j]
+        if _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
             flag = 1
     return flag
 
@@ -113,14 +117,16 @@ def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2):
 def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, more):
     """Complete the forces of grains [lo, hi), finish the step, start the next.
     Returns 1 if a grain moved far enough to need a new neighbour list."""
+    pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
+    tr_start, tr_slot, pair_force, ref_pos = pl.tr_start, pl.tr_slot, pl.pair_force, pl.ref_pos
     flag = 0
     for j in range(lo, hi):
-        column_forces(j, pl, g.force)
-        ax = g.force[j, 0] * g.inv_mass[j]
-        ay = g.force[j, 1] * g.inv_mass[j]
-        g.vel[j, 0] += h * ax
-        g.vel[j, 1] += h * ay
-        if more and _kick_drift(j, g, ax, ay, pl.ref_pos, h, dt, rebuild_d2):
+        column_forces(j, tr_start, tr_slot, pair_force, force)
+        ax = force[j, 0] * inv_mass[j]
+        ay = force[j, 1] * inv_mass[j]
+        vel[j, 0] += h * ax
+        vel[j, 1] += h * ay
+        if more and _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
             flag = 1
     return flag
 
