@@ -7,7 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.contact import (
+    LAW_CUBIC,
+    LAW_GENERAL,
+    LAW_HARMONIC,
+    LAW_HERTZ,
+    ContactLaw,
+    force_magnitude,
+)
 from granshock_cli.md.system import Box, System
 
 PREFACTORS = ["hertz", "paper", "constant"]
@@ -86,3 +93,40 @@ def test_general_alpha_matches_fast_paths():
         s.compute_forces()
         out.append(s.force.copy())
     np.testing.assert_allclose(out[0], out[1], rtol=1e-14)
+
+
+@pytest.mark.parametrize(("alpha", "code"), [(2.0, LAW_HARMONIC), (2.5, LAW_HERTZ),
+                                             (3.0, LAW_CUBIC), (2.7, LAW_GENERAL)])
+def test_force_magnitude_fast_paths(alpha, code):
+    """Each fast path is delta^(alpha - 1); a path taken for the wrong exponent
+    (e.g. delta for alpha = 2.5) misses by a factor sqrt(delta) ~ 0.1."""
+    law = ContactLaw(alpha)
+    assert law.law == code
+    for delta in (1e-6, 3e-3, 0.05):
+        # sqrt and one product against pow: an ulp or two
+        assert force_magnitude(delta, alpha - 1.0, code) == pytest.approx(
+            delta ** (alpha - 1.0), rel=1e-15)
+
+
+def test_array_force_and_energy():
+    """ContactLaw.force / energy on arrays: the closed forms for delta > 0, else 0."""
+    law = ContactLaw(2.5, "constant", 0.7)
+    delta = np.array([-0.01, 0.0, 0.004, 0.02])
+    eps = 0.7
+    want_f = [0.0, 0.0, eps * 0.004**1.5, eps * 0.02**1.5]
+    want_u = [0.0, 0.0, eps / 2.5 * 0.004**2.5, eps / 2.5 * 0.02**2.5]
+    np.testing.assert_allclose(law.force(eps, delta), want_f, rtol=1e-14)
+    np.testing.assert_allclose(law.energy(eps, delta), want_u, rtol=1e-14)
+
+
+def test_invalid_laws_are_refused():
+    with pytest.raises(ValueError, match="alpha must be >= 2"):
+        ContactLaw(1.5)
+    with pytest.raises(ValueError, match="unknown prefactor"):
+        ContactLaw(2.5, "Hertz")
+
+
+def test_describe_names_the_rule():
+    assert "sqrt(R_i R_j/(R_i+R_j))" in ContactLaw(2.5, "hertz").describe()
+    assert "eps_ij = 0.7" in ContactLaw(2.5, "constant", 0.7).describe()
+    assert "alpha = 3.0" in ContactLaw(3.0, "paper").describe()

@@ -8,6 +8,7 @@ import pytest
 from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.scenes.disordered import time_unit
 from tests.conftest import random_system
+from tests.naive import forces_energy_virial
 
 
 def test_fixed_box_reaches_force_tolerance():
@@ -45,3 +46,26 @@ def test_box_relaxation_hits_pressure(box_mode):
     else:  # one scale factor: the aspect ratio is kept
         assert s.box.x_hi / s.box.ly == pytest.approx(lx0 / ly0, rel=1e-12)
     assert s.box.x_lo == 0.0
+
+
+def test_reported_stress_is_the_naive_virial():
+    """sigma_aa of the result is the contact virial over the area (naive code)."""
+    s = random_system(n=200, seed=5, lx=15.0, ly=12.0, overlap_scale=1.1)
+    res = minimize(s, FireParams(force_tol=1e-8, pressure_tol=1e-4), time_unit(s.law, 5e-3),
+                   target_pressure=3e-4)
+    assert res.converged
+    _, _, w = forces_energy_virial(s.pos, s.radius, s.box.ly, 0.0, s.box.x_hi, 2.5, "hertz")
+    area = s.box.x_hi * s.box.ly
+    # the virial sums the same terms in another order: ulps
+    assert res.sigma_xx == pytest.approx(w[0, 0] / area, rel=1e-12)
+    assert res.sigma_yy == pytest.approx(w[1, 1] / area, rel=1e-12)
+    assert res.n_builds == s.nl.n_builds >= 1
+
+
+def test_progress_is_reported_every_k_iterations():
+    s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+    seen = []
+    res = minimize(s, FireParams(force_tol=1e-13, max_iter=350), time_unit(s.law, 1e-2),
+                   progress=lambda it, r: seen.append((it, r.iterations)), report_every=100)
+    assert seen == [(100, 100), (200, 200), (300, 300)]
+    assert res.iterations == 350 and res.status == "max_iter"

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from granshock_cli.md.integrate import Diverged, Piston, VelocityVerlet
+from tests.naive import pairs_within
 
 
 def total_energy(s):
@@ -84,3 +85,28 @@ def test_verlet_is_thread_independent(jammed):
     set_threads(1)
     for a, b in zip(out[0], out[1], strict=True):
         assert np.array_equal(a, b)
+
+
+def test_piston_work_balances_energy_and_dissipation(jammed):
+    """W_piston = dE + D: the running totals are the work and the dissipation (a
+    swap of the two, or a missing half of the trapezoid, breaks the balance)."""
+    s = jammed.system()
+    vv = VelocityVerlet(s, 0.02, piston=Piston(0.0, 5e-3), eta=0.05)
+    vv.prime()
+    e0 = total_energy(s)
+    vv.run(1500)
+    de = total_energy(s) - e0
+    assert vv.dissipated > 0.05 * vv.work > 0.0  # both terms matter
+    # velocity Verlet and the trapezoid rule: O(dt^2 omega^2) ~ 1e-4 relative
+    assert de + vv.dissipated == pytest.approx(vv.work, rel=2e-3)
+
+
+def test_max_overlap_is_tracked(jammed):
+    s = jammed.system()
+    vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 2e-2))
+    vv.prime()
+    vv.run(300)
+    pairs = pairs_within(s.pos, s.radius, s.box.ly, 0.0)
+    now = max(s.radius[i] + s.radius[j] - np.hypot(*(s.pos[i] - s.pos[j])) for i, j in pairs
+              if abs(s.pos[i, 1] - s.pos[j, 1]) < s.box.ly / 2)
+    assert vv.max_overlap >= now > 0.0

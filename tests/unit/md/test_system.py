@@ -1,0 +1,134 @@
+"""System: input checks, the kernel bundles, partial evaluations and observables."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granshock_cli.md import neighbors
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.system import Box, System
+from tests.conftest import random_system
+from tests.naive import forces_energy_virial, pairs_within
+
+
+def test_shapes_are_checked():
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        System(np.zeros((3, 3)), np.zeros((3, 2)), np.ones(3), np.ones(3), Box(0, 5, 5),
+               ContactLaw())
+
+
+def test_bundles_are_views_of_the_system():
+    """The kernels must write into the system's own arrays, not copies."""
+    s = random_system(n=20)
+    g = s.grains()
+    for name in ("pos", "vel", "force", "radius", "inv_mass", "wall_eps"):
+        assert getattr(g, name) is getattr(s, name)
+    s.rebuild()
+    pl = s.pair_list()
+    assert pl.index is s.nl.index and pl.pair_force is s.pair_force
+    w = s.walls(0.25)
+    assert (w.x_lo, w.x_hi, w.u_lo, w.ly) == (0.0, s.box.x_hi, 0.25, s.box.ly)
+
+
+def test_wall_prefactor_per_grain():
+    s = random_system(n=30, law=ContactLaw(2.5, "paper"))
+    np.testing.assert_allclose(s.wall_eps, 4.0 / 3.0 * s.radius, rtol=1e-15)
+
+
+def test_wrap_brings_y_into_the_period():
+    s = random_system(n=50)
+    s.pos[:10, 1] += 3.5 * s.box.ly
+    s.pos[10:20, 1] -= 2.2 * s.box.ly
+    s.wrap()
+    assert np.all((s.pos[:, 1] >= 0.0) & (s.pos[:, 1] < s.box.ly))
+
+
+def test_summary_counts_against_naive():
+    s = random_system(n=150, seed=11)
+    summ = s.compute_forces()
+    _, _, w = forces_energy_virial(s.pos, s.radius, s.box.ly, 0.0, s.box.x_hi, 2.5, "hertz")
+    obs, totals = s.grain_observables()
+    n_pairs = len(pairs_within(s.pos, s.radius, s.box.ly, 0.0))
+    x, r = s.pos[:, 0], s.radius
+    n_wall = int(np.sum(x - r < 0.0) + np.sum(x + r > s.box.x_hi))
+    assert summ.n_contacts == n_pairs + n_wall
+    assert totals[2] == n_pairs
+    assert obs[:, 4].sum() == 2 * n_pairs and obs[:, 5].sum() == n_wall
+    assert n_pairs > 50 and n_wall > 0
+    # wall forces: the naive wall terms of the grains touching each wall
+    near = s.pos[:, 0] < 0.5 * s.box.x_hi
+    assert summ.wall_lo == pytest.approx(totals[0], rel=1e-13)
+    assert summ.wall_hi == pytest.approx(totals[1], rel=1e-13)
+    fw = np.array([forces_energy_virial(s.pos[[i]], s.radius[[i]], s.box.ly, 0.0, s.box.x_hi,
+                                        2.5, "hertz")[0][0, 0] for i in range(s.n)])
+    assert summ.wall_lo == pytest.approx(fw[near].sum(), rel=1e-13)
+    assert summ.wall_hi == pytest.approx(fw[~near].sum(), rel=1e-13)
+    assert summ.virial_xx == pytest.approx(w[0, 0], rel=1e-13)
+
+
+def test_partial_evaluation_equals_the_full_one_on_its_grains():
+    """compute_forces(n_active=k) gives the first k grains the forces of a full
+    evaluation, to the bit (same terms, same order), and leaves the rest alone."""
+    s = random_system(n=300, seed=12)
+    order = np.argsort(s.pos[:, 0])
+    s.pos[:] = s.pos[order]
+    full = s.copy()
+    full.compute_forces()
+    k = 130
+    s.force[:] = 7.0
+    s.compute_forces(n_active=k)
+    assert np.array_equal(s.force[:k], full.force[:k])
+    assert np.all(s.force[k:] == 7.0)
+
+
+def test_observables_from_a_partial_list_and_a_static_one():
+    """A shock run with the activation front keeps a list of the first rows only;
+    its records take the rows beyond from a list of the starting configuration,
+    whose grains have not moved. Sorted by x, grains 0..k-1 are displaced; the
+    table must equal the one from a full list (sums in another order: ulps)."""
+    s = random_system(n=300, seed=3, skin=0.2)
+    order = np.argsort(s.pos[:, 0])
+    s.pos[:] = s.pos[order]
+    s.rebuild()
+    static = s.nl
+    s.nl = neighbors.empty_list(s.n, s.skin)
+    k = 120
+    rng = np.random.default_rng(4)
+    # beyond skin/2: the static list is wrong for these rows, so it must not be used
+    s.pos[:k] += rng.uniform(-0.3, 0.3, (k, 2))
+    s.wrap()
+    s.rebuild(k + 20)
+    assert s.nl.n_rows == k + 20
+    got, got_tot = s.grain_observables(static)
+    assert s.nl.n_rows == k + 20  # no full rebuild behind the caller's back
+    full = random_system(n=300, seed=3, skin=0.2)
+    full.pos[:] = s.pos
+    want, want_tot = full.grain_observables()
+    scale = np.abs(want).max(axis=0)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * scale.max())
+    np.testing.assert_allclose(got_tot, want_tot, rtol=1e-13)
+    assert got[:, 4].sum() > 0.5 * s.n  # the system has contacts to compare
+
+
+def test_rebuild_from_reference_reproduces_the_list():
+    s = random_system(n=200, seed=13)
+    s.rebuild(150)
+    before = (s.nl.start.copy(), s.nl.index[: s.nl.n_pairs].copy(), s.nl.eps[: s.nl.n_pairs].copy())
+    s.pos += np.random.default_rng(0).uniform(-0.04, 0.04, s.pos.shape)
+    drifted = s.copy()
+    drifted.rebuild(150)
+    assert not np.array_equal(drifted.nl.start, before[0])  # a list of the new positions differs
+    s.rebuild_from_reference()
+    assert np.array_equal(s.nl.start, before[0])
+    assert np.array_equal(s.nl.index[: s.nl.n_pairs], before[1])
+    assert np.array_equal(s.nl.eps[: s.nl.n_pairs], before[2])
+
+
+def test_copy_is_independent():
+    s = random_system(n=40)
+    c = s.copy()
+    c.pos += 1.0
+    c.vel += 1.0
+    assert not np.shares_memory(c.pos, s.pos) and not np.shares_memory(c.force, s.force)
+    assert c.nl is not s.nl
