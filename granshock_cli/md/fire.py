@@ -20,6 +20,11 @@ Pseudocode of one iteration (all vectors include the box)::
     v += dt F;  v = (1 - alpha) v + alpha |v| F / |F|;  x += dt v
     F = F(x);  converged if max|F_i| <= force_tol * <|f_contact|> and,
                with a box, |sigma_aa - P_t| <= pressure_tol * P_t
+
+In the kernel these are :func:`_adapt` (dt, alpha, the reset), :func:`_mixing`
+(the velocity mix), :func:`_strain_box` and :func:`_move` (the update of the
+box and the grains), :func:`_rows`, :func:`_columns` and :func:`_gather` (the
+forces and the reductions) and :func:`_check` (the convergence test).
 """
 
 from __future__ import annotations
@@ -362,6 +367,14 @@ def _check(st, prm, ncont, fsum):
 
 
 def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags):
+    """FIRE iterations (module docstring) until a status other than running.
+
+    g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
+    skin, ref_ly: of the neighbour list [d]; prm (Controls); state ((1,)
+    STATE): updated in place; start_mid: the forces are stale (after a list
+    rebuild), evaluate them before the next step; acc, red, flags: per-chunk
+    scratch ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64).
+    """
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
     st = state[0]

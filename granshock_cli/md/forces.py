@@ -14,6 +14,11 @@ accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.
 
+The contact test and force of a pair (:func:`pair_contact`) and of a wall
+(:func:`wall_contact`) are written once and used by the force kernel and by
+the per-grain observables kernel alike. Kernels take the named bundles of
+:mod:`granshock_cli.md.bundles`.
+
 Walls are the planes x = x_lo (the piston, moving at ``u_lo``) and x = x_hi;
 y is periodic with period ``ly``. Units: lengths [d], forces [E* d^2],
 energies [E* d^3].
@@ -26,12 +31,9 @@ import math
 import numba
 import numpy as np
 
-from granshock_cli.md.bundles import Grains, Law, PairList, Walls
 from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.geometry import separation
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
-
-__all__ = ["Grains", "Law", "PairList", "Walls"]
 
 # Columns of the per-chunk accumulator.
 A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA = range(8)
@@ -248,6 +250,8 @@ def column_chunk(lo, hi, pl, force):
 
 
 def _compute_forces(g, pl, n_active, walls, law, stats, acc):
+    """Forces on grains [0, n_active) into ``g.force``; per-chunk totals into
+    ``acc`` ((n_chunks, ACC_WIDTH) float64); statistics only with ``stats``."""
     n_chunks = (n_active + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
         row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls, law, stats,

@@ -159,6 +159,14 @@ def _walls_at(walls, steps, k):
 
 
 def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
+    """The loop of the module docstring for grains [0, n_active).
+
+    g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
+    walls (Walls): ``x_lo`` is the piston at step 0; steps (Steps); acc,
+    flags ((n_chunks, ACC_WIDTH) float64, (n_chunks,) int64): scratch;
+    totals ((1,) TOTALS): the running totals, updated in place; fused: the
+    serial one-sweep order. Returns (steps done, STATUS_*).
+    """
     h = 0.5 * steps.dt
     dt = steps.dt
     d2 = steps.rebuild_d2
