@@ -14,6 +14,11 @@ accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.
 
+The contact test and force of a pair (:func:`pair_contact`) and of a wall
+(:func:`wall_contact`) are written once and used by the force kernel and by
+the per-grain observables kernel alike. Kernels take the named bundles of
+:mod:`granshock_cli.md.bundles`.
+
 Walls are the planes x = x_lo (the piston, moving at ``u_lo``) and x = x_hi;
 y is periodic with period ``ly``. Units: lengths [d], forces [E* d^2],
 energies [E* d^3].
@@ -28,45 +33,91 @@ import numpy as np
 
 from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.geometry import separation
-from granshock_cli.md.jit import CHUNK, inline, kernel, serial
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
 
 # Columns of the per-chunk accumulator.
 A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA = range(8)
 ACC_WIDTH = 8
 
+# The two walls; the left one is the piston. Loops over ``side`` in range(2)
+# are unrolled by LLVM.
+LEFT, RIGHT = 0, 1
+
 
 @inline
-def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats, pair_force,
-               force):
+def pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly, law):
+    """The contact of grain i (centre xi, yi, radius ri) with grain j, list slot k.
+
+    Returns (touching, dx, dy, r2, r, delta, fm): the separation x_i - x_j with
+    the minimum image in y [d], its square and length, the overlap
+    R_i + R_j - r [d] and the force magnitude eps_k delta^(alpha-1) [E* d^2];
+    r, delta and fm are 0 for grains apart. The test is r^2 < (R_i + R_j)^2,
+    so no square root is taken for the listed pairs that do not touch.
+    """
+    dx, dy = separation(xi, yi, pos, j, half, ly)
+    sr = ri + radius[j]
+    r2 = dx * dx + dy * dy
+    touch = r2 < sr * sr
+    r = d = fm = 0.0
+    if touch:
+        r = math.sqrt(r2)
+        d = sr - r
+        fm = eps[k] * force_magnitude(d, law.am1, law.exponent_code)
+    return touch, dx, dy, r2, r, d, fm
+
+
+@inline
+def wall_plane(walls, side):
+    """(x of the plane, inward normal) of the wall on ``side`` (LEFT or RIGHT)."""
+    if side == LEFT:
+        return walls.x_lo, 1.0
+    return walls.x_hi, -1.0
+
+
+@inline
+def wall_contact(x, r, eps, plane, normal, law):
+    """The contact of a disk (centre x, radius r, wall prefactor eps) with the wall
+    x = plane whose inward normal is ``normal`` (+1 left, -1 right).
+
+    Returns (delta, fm): the overlap r - normal (x - plane) [d] and the force
+    magnitude [E* d^2], 0 unless delta > 0.
+    """
+    d = r - normal * (x - plane)
+    if d > 0.0:
+        return d, eps * force_magnitude(d, law.am1, law.exponent_code)
+    return d, 0.0
+
+
+@inline
+def add_terms(tot, r):
+    """Add the contact terms ``r`` to the running ``tot``: both are (W_xx, W_yy,
+    contacts, sum of |f|, dashpot power, largest overlap)."""
+    return (tot[0] + r[0], tot[1] + r[1], tot[2] + r[2], tot[3] + r[3], tot[4] + r[4],
+            max(tot[5], r[5]))
+
+
+@inline
+def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, law, stats):
     """Pass 1 for the pairs of row i; returns the row's contributions.
 
-    Returns (W_xx, W_yy, contacts, sum of |f|, dashpot power, largest overlap);
-    the virial and force statistics only with ``stats``. With ``eta > 0`` a
-    normal dashpot acts on every overlapping pair (velocities ``vel``). Sums
-    stay in registers: accumulating into an array here would force a store
-    per contact (the arrays may alias).
+    Takes the arrays of the bundles, not the bundles: see :func:`row_chunk`.
+    Returns the terms of :func:`add_terms`; the virial and force statistics
+    only with ``stats``. With ``eta > 0`` a normal dashpot acts on every
+    overlapping pair. Sums stay in registers: accumulating into an array here
+    would force a store per contact (the arrays may alias).
     """
     half = 0.5 * ly
     xi = pos[i, 0]
     yi = pos[i, 1]
     ri = radius[i]
-    fx = 0.0
-    fy = 0.0
-    wxx = 0.0
-    wyy = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
+    eta = law.eta
+    fx = fy = 0.0
+    wxx = wyy = ncont = fsum = diss = dmax = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        dx, dy = separation(xi, yi, pos, j, half, ly)
-        sr = ri + radius[j]
-        r2 = dx * dx + dy * dy
-        if r2 < sr * sr:
-            r = math.sqrt(r2)
-            d = sr - r
-            fm = eps[k] * force_magnitude(d, am1, law)
+        touch, dx, dy, r2, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
+                                                   law)
+        if touch:
             f = fm / r
             if eta > 0.0:
                 vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
@@ -93,86 +144,88 @@ def row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
 
 
 @inline
-def wall_forces(lo, hi, pos, vel, radius, wall_eps, x_lo, x_hi, u_lo, am1, law, eta, stats,
-                force):
+def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
+    """The force of one wall (plane, inward normal, speed u_wall) on a disk
+    (centre x, velocity v along x, radius r, wall prefactor eps).
+
+    Returns (touching, x force, the terms of :func:`add_terms`), all 0 without
+    contact; W_xx, contacts and |f| only with ``stats``. Scalars in, scalars
+    out: an inlined helper that reads or writes an array only inside a branch
+    left an atomic incref/decref of that array per call, which Numba's
+    reference-count pruning does not pair (measured at N = 10^4: the serial
+    force pass took 765 us instead of 315).
+    """
+    d, fm = wall_contact(x, r, eps, plane, normal, law)
+    touch = d > 0.0
+    fw = wxx = ncont = diss = overlap = 0.0
+    if touch:
+        fw = normal * fm
+        if law.eta > 0.0:
+            vr = v - u_wall
+            fw -= law.eta * vr
+            diss = law.eta * vr * vr
+        overlap = d
+        if stats:
+            wxx = fw * (x - plane)
+            ncont = 1.0
+    if not (touch and stats):
+        fm = 0.0
+    return touch, fw, (wxx, 0.0, ncont, fm, diss, overlap)
+
+
+@inline
+def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
     """Add the wall forces on grains [lo, hi) to ``force``.
 
     A separate loop from the pairs: with the two wall tests inside the row
     loop, LLVM generated a pair loop 1.5x slower (measured, N = 4096).
-    Returns (left wall x force, right wall x force, W_xx, contacts, sum |f|,
-    dashpot power, largest overlap).
+    Returns (left wall x force, right wall x force, the terms of
+    :func:`add_terms`).
     """
-    wlo = 0.0
-    whi = 0.0
-    wxx = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
+    wlo = whi = 0.0
+    tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
         xi = pos[i, 0]
+        vi = vel[i, 0]
         ri = radius[i]
-        d = ri - (xi - x_lo)
-        if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, law)
-            fw = fm
-            if eta > 0.0:
-                vr = vel[i, 0] - u_lo
-                fw -= eta * vr
-                diss += eta * vr * vr
-            force[i, 0] += fw
-            wlo += fw
-            dmax = max(dmax, d)
-            if stats:
-                wxx += fw * (xi - x_lo)
-                ncont += 1.0
-                fsum += fm
-        d = ri - (x_hi - xi)
-        if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, law)
-            fw = fm
-            if eta > 0.0:
-                fw += eta * vel[i, 0]
-                diss += eta * vel[i, 0] * vel[i, 0]
-            force[i, 0] -= fw
-            whi -= fw
-            dmax = max(dmax, d)
-            if stats:
-                wxx += fw * (x_hi - xi)
-                ncont += 1.0
-                fsum += fm
-    return wlo, whi, wxx, ncont, fsum, diss, dmax
+        ei = wall_eps[i]
+        for side in range(2):
+            plane, normal = wall_plane(walls, side)
+            u_wall = walls.u_lo if side == LEFT else 0.0
+            touch, fw, terms = wall_force(xi, vi, ri, ei, plane, normal, u_wall, law, stats)
+            if touch:  # rare: sums off the path of the grains away from walls (~25 us at 10^4)
+                force[i, 0] += fw
+                if side == LEFT:
+                    wlo += fw
+                else:
+                    whi += fw
+                tot = add_terms(tot, terms)
+    return wlo, whi, tot
 
 
-@inline
-def row_chunk(lo, hi, pos, vel, radius, start, index, eps, wall_eps, ly, x_lo, x_hi, u_lo,
-              am1, law, eta, stats, pair_force, force, acc):
-    """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``."""
-    wxx = 0.0
-    wyy = 0.0
-    ncont = 0.0
-    fsum = 0.0
-    diss = 0.0
-    dmax = 0.0
+@loop_body
+def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
+    """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``.
+
+    The bundles are taken apart once, here: the loops and the helpers they
+    inline see arrays and numbers only.
+    """
+    pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
+    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
+    rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        r = row_forces(i, pos, vel, radius, start, index, eps, ly, am1, law, eta, stats,
-                       pair_force, force)
-        wxx += r[0]
-        wyy += r[1]
-        ncont += r[2]
-        fsum += r[3]
-        diss += r[4]
-        dmax = max(dmax, r[5])
-    w = wall_forces(lo, hi, pos, vel, radius, wall_eps, x_lo, x_hi, u_lo, am1, law, eta,
-                    stats, force)
-    acc[A_WALL_LO] = w[0]
-    acc[A_WALL_HI] = w[1]
-    acc[A_WXX] = wxx + w[2]
-    acc[A_WYY] = wyy
-    acc[A_NCONTACT] = ncont + w[3]
-    acc[A_FSUM] = fsum + w[4]
-    acc[A_DISS] = diss + w[5]
-    acc[A_MAXDELTA] = max(dmax, w[6])
+        terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, walls.ly,
+                           law, stats)
+        rows = add_terms(rows, terms)
+    wlo, whi, w = wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats)
+    acc[A_WALL_LO] = wlo
+    acc[A_WALL_HI] = whi
+    acc[A_WXX] = rows[0] + w[0]
+    acc[A_WYY] = rows[1]  # the walls are normal to x
+    acc[A_NCONTACT] = rows[2] + w[2]
+    acc[A_FSUM] = rows[3] + w[3]
+    acc[A_DISS] = rows[4] + w[4]
+    acc[A_MAXDELTA] = max(rows[5], w[5])
 
 
 @inline
@@ -188,24 +241,30 @@ def column_forces(j, tr_start, tr_slot, pair_force, force):
     force[j, 1] = fy
 
 
-def _compute_forces(pos, vel, radius, n_active, start, index, eps, tr_start, tr_slot,
-                    wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta, stats, pair_force, force,
-                    acc):
+@loop_body
+def column_chunk(lo, hi, pl, force):
+    """Pass 2 for the columns [lo, hi)."""
+    tr_start, tr_slot, pair_force = pl.tr_start, pl.tr_slot, pl.pair_force
+    for j in range(lo, hi):
+        column_forces(j, tr_start, tr_slot, pair_force, force)
+
+
+def _compute_forces(g, pl, n_active, walls, law, stats, acc):
+    """Forces on grains [0, n_active) into ``g.force``; per-chunk totals into
+    ``acc`` ((n_chunks, ACC_WIDTH) float64); statistics only with ``stats``."""
     n_chunks = (n_active + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
-        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pos, vel, radius, start, index,
-                  eps, wall_eps, ly, x_lo, x_hi, u_lo, am1, law, eta, stats, pair_force, force,
+        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls, law, stats,
                   acc[ch])
     for ch in numba.prange(n_chunks):
-        for j in range(ch * CHUNK, min(n_active, (ch + 1) * CHUNK)):
-            column_forces(j, tr_start, tr_slot, pair_force, force)
+        column_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pl, g.force)
 
 
 compute_forces_kernel = kernel(_compute_forces)
 
 
 @inline
-def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, law, out):
+def _row_observables(i, pos, radius, start, index, eps, half, ly, law, out):
     """The pairs of row i into ``out``; returns (contacts, sum of |f|)."""
     xi = pos[i, 0]
     yi = pos[i, 1]
@@ -214,14 +273,10 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, la
     f_sum = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        dx, dy = separation(xi, yi, pos, j, half, ly)
-        sr = ri + radius[j]
-        r2 = dx * dx + dy * dy
-        if r2 < sr * sr:
-            r = math.sqrt(r2)
-            d = sr - r
-            fm = eps[k] * force_magnitude(d, am1, law)
-            u = 0.5 * fm * d / alpha
+        touch, dx, dy, _, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
+                                                  law)
+        if touch:
+            u = 0.5 * fm * d / law.alpha
             f = 0.5 * fm / r
             for g in (i, j):
                 out[g, 0] += u
@@ -235,16 +290,26 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha, la
     return n_contacts, f_sum
 
 
+@inline
+def _wall_observables(x, r, eps, plane, normal, law):
+    """One wall contact of a disk (scalars in and out, see :func:`wall_force`).
+
+    Returns (touching, x force of the wall, |f|, energy, W_xx).
+    """
+    d, fm = wall_contact(x, r, eps, plane, normal, law)
+    fw = normal * fm
+    return d > 0.0, fw, fm, fm * d / law.alpha, fw * (x - plane)
+
+
 @serial
-def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, eps2,
-                      wall_eps, ly, x_lo, x_hi, alpha, law, out):
+def grain_observables(g, rows, tail, split, walls, law, out):
     """Per-grain contact observables (serial: called at recording times only).
 
-    Rows ``i < split`` come from the list (start, index, eps), rows ``i >= split``
-    from (start2, index2, eps2): a shock run passes its partial list and a list
-    of the untouched packing, whose grains beyond the active rows have not moved.
+    Rows ``i < split`` come from the list ``rows``, rows ``i >= split`` from
+    ``tail``: a shock run passes its partial list and a list of the untouched
+    packing, whose grains beyond the active rows have not moved.
 
-    out ((n, 7) float64), columns: elastic energy (half of each pair's plus all
+    out ((N, 7) float64), columns: elastic energy (half of each pair's plus all
     of its wall contacts') [E* d^3]; virial W_xx, W_yy, W_xy (half of each
     pair's r_ij (x) f_ij, plus the wall contacts with the branch from the wall
     plane to the centre) [E* d^3]; grain-grain contacts; wall contacts; sum of
@@ -252,8 +317,9 @@ def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, 
     of the right wall, number of grain-grain contacts, sum of their |f|, sum of
     wall contact |f|).
     """
-    am1 = alpha - 1.0
-    half = 0.5 * ly
+    pos, radius, wall_eps = g.pos, g.radius, g.wall_eps  # once: see row_chunk
+    n = radius.shape[0]
+    half = 0.5 * walls.ly
     for i in range(n):
         for c in range(7):
             out[i, c] = 0.0
@@ -262,34 +328,39 @@ def grain_observables(pos, radius, n, start, index, eps, split, start2, index2, 
     n_contacts = 0
     f_sum = 0.0
     fw_sum = 0.0
+    start, index, eps = rows.start, rows.index, rows.eps
+    start2, index2, eps2 = tail.start, tail.index, tail.eps
     for i in range(n):
         if i < split:
-            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, ly, am1, alpha,
-                                      law, out)
+            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, walls.ly, law, out)
         else:
-            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, ly, am1,
-                                      alpha, law, out)
+            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, walls.ly, law,
+                                      out)
         n_contacts += nc
         f_sum += fs
-        xi = pos[i, 0]
-        ri = radius[i]
-        d = ri - (xi - x_lo)
-        if d > 0.0:
-            fw = wall_eps[i] * force_magnitude(d, am1, law)
-            out[i, 0] += fw * d / alpha
-            out[i, 1] += fw * (xi - x_lo)
-            out[i, 5] += 1.0
-            f_left += fw
-            fw_sum += fw
-        d = ri - (x_hi - xi)
-        if d > 0.0:
-            fw = wall_eps[i] * force_magnitude(d, am1, law)
-            out[i, 0] += fw * d / alpha
-            out[i, 1] += fw * (x_hi - xi)
-            out[i, 5] += 1.0
-            f_right -= fw
-            fw_sum += fw
+        for side in range(2):
+            plane, normal = wall_plane(walls, side)
+            touch, fw, fm, u, w = _wall_observables(pos[i, 0], radius[i], wall_eps[i], plane,
+                                                    normal, law)
+            if touch:
+                out[i, 0] += u
+                out[i, 1] += w
+                out[i, 5] += 1.0
+                if side == LEFT:
+                    f_left += fw
+                else:
+                    f_right += fw
+                fw_sum += fm
     return f_left, f_right, n_contacts, f_sum, fw_sum
+
+
+@inline
+def any_set(flags, n):
+    """True if one of ``flags[:n]`` is non-zero (a chunk asks for a list rebuild)."""
+    for ch in range(n):  # noqa: SIM110 (any() of a generator does not compile in numba)
+        if flags[ch] != 0:
+            return True
+    return False
 
 
 def n_chunks(n: int) -> int:
