@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numba
+
 from granshock_cli import config as cfgmod
 from granshock_cli import storage
 from granshock_cli.errors import InputError
@@ -40,15 +42,24 @@ def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
 
 
 def shock(config, output="run.h5", resume=False, *, overrides=None, cache_dir=None,
-          threads=None, log=None, progress=None) -> dict:
+          threads=None, log=None, progress=None, dry_run=False) -> dict:
     """Run one piston experiment into ``output`` and analyse it; the shock summary.
 
     ``resume`` continues from ``OUTPUT.ckpt`` if it is there. A config without
     ``packing:`` builds its packing into ``cache_dir`` (default ``$GRANSHOCK_CACHE``
     or ``~/.cache/granshock``) once, keyed by the pack config's hash.
+    ``dry_run``: build, run and write nothing; return the plan (dt, steps,
+    particle-steps, where the packing comes from) and its predicted wall time.
     """
     cfg, base_dir = cfgmod.coerce(cfgmod.ShockConfig, config, overrides)
     output = storage.check_writable(Path(output))
+    if dry_run:
+        from granshock_cli.experiment import calibration, dryrun
+
+        cal = calibration.load(cache_dir, log=log)
+        n_threads = threads or numba.config.NUMBA_NUM_THREADS
+        return plain(dryrun.shock_plan(cfg, cal, cache_dir=cache_dir, base_dir=base_dir,
+                                       threads=n_threads))
     return plain(pipeline.shock(cfg, output, resume=resume, log=log, progress=progress,
                                 cache_dir=cache_dir, base_dir=base_dir, threads=threads))
 
@@ -64,12 +75,14 @@ def analyze(run_path, overrides=None, *, c0=None, threads=None, log=None) -> dic
 
 
 def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=False,
-          overrides=None, log=None, progress=None) -> dict:
+          overrides=None, log=None, progress=None, dry_run=False) -> dict:
     """Run every point of a sweep into ``out_dir`` (default ``results/<name>``).
 
     ``workers`` local processes (default: the core count), or the Dask cluster at
     ``scheduler`` (``tcp://host:port``). Runs that fail are counted in
     ``failed`` (the summary's ``first_error`` quotes one), not raised.
+    ``dry_run``: run and write nothing; return every point's plan and status,
+    the packings and c0 runs to do, and the predicted CPU and wall time.
     """
     from granshock_cli.sweep import grid
     from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
@@ -85,6 +98,8 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
         sw, source, default_name = grid.from_data(data, overrides, "sweep"), "sweep", "sweep"
     grid.expand(sw, source)  # every point validated before anything starts
     out = Path(out_dir) if out_dir is not None else Path("results") / (sw.name or default_name)
+    if dry_run:
+        return plain(_sweep_dry_run(sw, out, workers, scheduler, retry_failed, source, log))
     executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
     try:
         result = run_sweep(sw, out, executor, retry_failed=retry_failed, log=log,
@@ -99,6 +114,24 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
     if failed:
         summary["first_error"] = result.errors.get(failed[0], "")
     return plain(summary)
+
+
+def _sweep_dry_run(sw, out: Path, workers, scheduler, retry_failed, source, log) -> dict:
+    import os
+
+    from granshock_cli.experiment import calibration
+    from granshock_cli.sweep.dryrun import sweep_plan
+    from granshock_cli.sweep.executor import DaskExecutor
+
+    if scheduler:
+        executor = DaskExecutor(scheduler)
+        try:
+            workers = executor.workers
+        finally:
+            executor.shutdown()
+    cal = calibration.load(log=log)
+    return sweep_plan(sw, out, workers or os.cpu_count() or 1, cal, retry_failed=retry_failed,
+                      source=source)
 
 
 def report(inputs, out_dir=None, *, log=None) -> dict:

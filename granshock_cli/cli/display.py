@@ -97,3 +97,25 @@ def sweep_bar(quiet: bool):
         yield show
     finally:
         bar.stop()
+
+
+def print_sweep_plan(plan: dict) -> None:
+    """A dry run's plan for a person: one line per point, then the totals."""
+    from rich.console import Console
+
+    out = Console(highlight=False)
+    out.print(f"[bold]plan of the sweep into {plan['output']} (dry run: nothing written)[/]")
+    for row in plan["points"]:
+        vals = ", ".join(f"{k}={_fmt(v)}" for k, v in row["values"].items())
+        if row["status"] == "pending":
+            out.print(f"  {vals}: {row['steps']} steps of dt {row['dt']:.3g}, "
+                      f"{row['particle_steps']:.3g} particle-steps, ~{row['seconds']:.1f} s")
+        else:
+            why = f": {row['reason']}" if row.get("reason") else ""
+            out.print(f"  {vals}: {row['status']}{why}")
+    for key in ("runs", "pending", "finished", "failed", "refused", "packings_to_build",
+                "c0_runs", "workers"):
+        out.print(f"  {key:<24} {plan[key]}")
+    out.print(f"  {'cpu_seconds':<24} {plan['cpu_seconds']:.0f}")
+    out.print(f"  {'predicted_wall_seconds':<24} {plan['predicted_wall_seconds']:.0f}")
+    out.print(f"  ({plan['prediction']})")

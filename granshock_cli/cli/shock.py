@@ -31,6 +31,9 @@ def shock(
     cache: Annotated[Optional[Path], typer.Option(  # noqa: UP045
         "--cache", help="Packing cache directory (default $GRANSHOCK_CACHE or "
         "~/.cache/granshock).")] = None,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Write nothing: print the plan (dt, steps, particle-steps, the "
+        "packing) and the predicted wall time.")] = False,
     as_json: JsonOption = False,
     threads: ThreadsOption = None,
     quiet: QuietOption = False,
@@ -41,6 +44,11 @@ def shock(
     (H5MD particles + observables). Exit codes: 0 success, 2 bad input, 1 the
     run failed (diverged).
     """
+    if dry_run:
+        plan = api.shock(config, output, overrides=overrides, cache_dir=cache, threads=threads,
+                         log=logger(quiet), dry_run=True)
+        emit_summary(plan, as_json, f"plan of {config} (dry run: nothing written)")
+        return
     with shock_bar(quiet) as progress:
         summary = api.shock(config, output, resume, overrides=overrides, cache_dir=cache,
                             threads=threads, log=logger(quiet), progress=progress)

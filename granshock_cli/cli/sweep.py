@@ -15,7 +15,7 @@ from granshock_cli.cli.common import (
     emit_summary,
     handle_errors,
 )
-from granshock_cli.cli.display import logger, sweep_bar
+from granshock_cli.cli.display import logger, print_sweep_plan, sweep_bar
 from granshock_cli.errors import RunFailure
 
 
@@ -31,6 +31,9 @@ def sweep(
     retry_failed: Annotated[bool, typer.Option(
         "--retry-failed", help="Rerun the runs that failed before.")] = False,
     overrides: SetOption = None,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Write nothing: print every point's plan and status, the packings "
+        "and c0 runs to do, and the predicted CPU and wall time.")] = False,
     as_json: JsonOption = False,
     quiet: QuietOption = False,
 ) -> None:
@@ -41,6 +44,14 @@ def sweep(
     Writes table.parquet/.csv (one row per run), table_mean.* (seed averages) and
     collapse.json. Exit 1 if any run failed (the others still run).
     """
+    if dry_run:
+        plan = api.sweep(config, output, workers, scheduler, retry_failed=retry_failed,
+                         overrides=overrides, log=logger(quiet), dry_run=True)
+        if as_json:
+            emit_summary(plan, True, "")
+        else:
+            print_sweep_plan(plan)
+        return
     with sweep_bar(quiet) as progress:
         summary = api.sweep(config, output, workers, scheduler, retry_failed=retry_failed,
                             overrides=overrides, log=logger(quiet), progress=progress)

@@ -26,6 +26,21 @@ def c0_key(options, cfg: cfgmod.ShockConfig) -> str:
     })
 
 
+def weak_config(cfg: cfgmod.ShockConfig, packing_path: str) -> cfgmod.ShockConfig:
+    """The weak-piston run that measures c0: the config's integration and records, the
+    piston at analysis.weak_ratio u_P*, no checkpoints, no frames, c0 from the theory
+    (only to normalise its own Mach number)."""
+    data = cfgmod.resolved(cfg)
+    data["piston"] = {"speed": None, "speed_ratio": cfg.analysis.weak_ratio}
+    data["analysis"] = {**data["analysis"], "c0": "theory"}
+    data["packing"] = packing_path
+    for sec in ("scene", "target", "contact"):
+        data[sec] = None
+    data["checkpoint"] = {"every": 0}
+    data["record"]["trajectory"] = False
+    return cfgmod.validate(cfgmod.ShockConfig, data, "weak-piston run")
+
+
 def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log=None) -> dict:
     """The packing's c0 (cached under ``observables/c0/<key>`` in the packing file)."""
     log = log or (lambda msg: None)
@@ -37,15 +52,7 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
     cached = storage.read_c0(packing_path, key)
     if cached is not None:
         return cached
-    data = cfgmod.resolved(cfg)
-    data["piston"] = {"speed": None, "speed_ratio": options.weak_ratio}
-    data["analysis"] = {**data["analysis"], "c0": "theory"}
-    data["packing"] = packing_path
-    for sec in ("scene", "target", "contact"):
-        data[sec] = None
-    data["checkpoint"] = {"every": 0}
-    data["record"]["trajectory"] = False
-    weak_cfg = cfgmod.validate(cfgmod.ShockConfig, data, "weak-piston run")
+    weak_cfg = weak_config(cfg, packing_path)
     log(f"measuring c0: weak-piston run at u_P = {options.weak_ratio} u_P*")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "weak.h5"

@@ -50,9 +50,11 @@ def point_refusal(p: Point, packings: dict[str, object] | None = None) -> str | 
     return refusal(cfg, delta0, chain, c.alpha)
 
 
-def classify(points: list[Point], out_dir: Path, retry_failed: bool = False) -> Classification:
+def classify(points: list[Point], out_dir: Path, retry_failed: bool = False,
+             dry: bool = False) -> Classification:
     """Sort the grid into refused, finished, failed (kept unless ``retry_failed``)
-    and pending points. A failed record of a point to be retried is removed."""
+    and pending points. A failed record of a point to be retried is removed
+    (unless ``dry``: a dry run writes and removes nothing)."""
     out = Classification()
     packings: dict[str, object] = {}
     for p in points:
@@ -67,7 +69,8 @@ def classify(points: list[Point], out_dir: Path, retry_failed: bool = False) -> 
             out.status[p.run_id] = "failed"
             out.errors[p.run_id] = folder.read_failure(out_dir, p)
         else:
-            failed.unlink(missing_ok=True)
+            if not dry:
+                failed.unlink(missing_ok=True)
             out.status[p.run_id] = "pending"
             out.todo.append(p)
     return out

@@ -1,0 +1,142 @@
+"""What a packing, a shock run or a c0 measurement will cost, before it runs.
+
+The model counts the work (FIRE particle-iterations; integrated particle-steps,
+with the activation front; particles recorded) and prices it with a throughput
+measured once on this machine (:mod:`granshock_cli.experiment.calibration`).
+The parts of the model that are not geometry are empirical and stated here:
+
+* a disordered packing not yet built is estimated from its config: packing
+  fraction :data:`PHI_JAMMED`, largest overlap :data:`OVERLAP_MAX_RATIO` x delta0,
+  FIRE iterations ``FIRE_ITERATIONS * (N/1000)^FIRE_N_EXPONENT *
+  (delta0/1e-3)^FIRE_DELTA_EXPONENT`` (measured at N = 10^3-10^5, delta0 =
+  1e-5-1e-2; one random start to the next scatters by up to 2x);
+* the 2D packing's sound speed is :data:`C0_RATIO_DISORDERED` of the 1D chain's
+  unless the packing file has a measured c0, and a shock's speed is the 1D
+  theory's v_S scaled by the same ratio;
+* disturbances run ahead of the front at the sound speed, so the activation
+  boundary sits ``reach`` ahead of max(v_S, c0) t.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from granshock_cli import config as cfgmod
+from granshock_cli.experiment.plan import Plan
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.material import grain_mass
+from granshock_cli.md.system import Box
+from granshock_cli.scenes.disordered import law_from, overlap_guess
+
+PHI_JAMMED = 0.843  # packing fraction of the protocol's packings at delta0 ~ 1e-4-2e-3
+OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
+FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
+FIRE_N_EXPONENT = 0.55
+FIRE_DELTA_EXPONENT = -0.42
+C0_RATIO_DISORDERED = 0.8  # c0 of the disordered packings / the 1D chain's (0.75-0.9)
+C0_RATIO_HEXAGONAL = math.sqrt(9.0 / 8.0)  # triangular lattice / chain, long waves
+
+
+@dataclass
+class PackingEstimate:
+    """The parts of a packing a plan needs, estimated from a pack config (nothing built).
+
+    radius, mass ((2,) float64): the smallest and the largest grain [d], [rho d^3].
+    """
+
+    kind: str
+    n: int
+    radius: np.ndarray
+    mass: np.ndarray
+    box: Box
+    law: ContactLaw
+    mass_model: str
+    diagnostics: dict
+
+
+def estimate_packing(cfg: cfgmod.PackConfig) -> PackingEstimate:
+    """A disordered packing's geometry from its config (for the cost of a plan)."""
+    sc = cfg.scene
+    law = law_from(cfg)
+    p = sc.polydispersity
+    radius = np.array([0.5 * (1.0 - p), 0.5 * (1.0 + p)])
+    mean_r2 = 0.25 * (1.0 + p * p / 3.0)  # <R^2> of radii uniform in [(1-p), (1+p)] / 2
+    area = sc.n_particles * math.pi * mean_r2 / PHI_JAMMED
+    lx = math.sqrt(area * sc.aspect_ratio)
+    t = cfg.target
+    delta0 = float(t.delta0) if t.delta0 is not None else overlap_guess(law, t.pressure)
+    return PackingEstimate(
+        sc.kind, sc.n_particles, radius, grain_mass(radius, cfg.contact.mass),
+        Box(0.0, lx, area / lx), law, cfg.contact.mass,
+        {"delta0": delta0, "overlap_max": OVERLAP_MAX_RATIO * delta0},
+    )
+
+
+def fire_iterations(n: int, delta0: float) -> float:
+    """Expected FIRE iterations of the disordered protocol (see the module docstring)."""
+    return (FIRE_ITERATIONS * (n / 1000.0) ** FIRE_N_EXPONENT
+            * (max(delta0, 1e-9) / 1e-3) ** FIRE_DELTA_EXPONENT)
+
+
+def c0_ratio(kind: str) -> float:
+    """The packing's sound speed over the 1D chain's, when not measured."""
+    return {"chain": 1.0, "hexagonal": C0_RATIO_HEXAGONAL}.get(kind, C0_RATIO_DISORDERED)
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """The predicted work and wall time of one shock run."""
+
+    steps: int
+    records: int
+    particle_steps: float
+    seconds: float
+    v_s: float  # the speed the prediction assumed [d/t]
+
+    def as_dict(self) -> dict:
+        return {"steps": self.steps, "records": self.records,
+                "particle_steps": self.particle_steps, "seconds": self.seconds,
+                "v_s_assumed": self.v_s}
+
+
+def active_fraction(reach: float, v_edge: float, t_end: float, length: float) -> float:
+    """Mean over [0, t_end] of min(1, (reach + v_edge t) / length): the share of the
+    grains the activation front integrates."""
+    if t_end <= 0.0 or v_edge <= 0.0:
+        return min(1.0, reach / length)
+    a = reach / length
+    b = v_edge * t_end / length
+    if a >= 1.0:
+        return 1.0
+    t_full = (1.0 - a) / b  # fraction of the run after which everything is active
+    if t_full >= 1.0:
+        return a + 0.5 * b
+    return t_full * (a + 0.5 * b * t_full) + (1.0 - t_full)
+
+
+def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, n: int, box: Box, c0: float,
+             step_ns: float, record_ns: float) -> RunCost:
+    """Steps, records, integrated particle-steps and seconds of a run under ``plan``.
+
+    c0: the packing's sound speed [d/t] (measured, or the 1D value times
+    :func:`c0_ratio`); step_ns, record_ns: the calibrated costs per particle.
+    """
+    ratio = c0 / plan.c0_theory if plan.c0_theory > 0 else 1.0
+    v_s = plan.v_s_theory * ratio
+    if plan.duration is not None:
+        t_end = plan.duration
+    else:
+        t_end = min((plan.stop_front - box.x_lo) / v_s, plan.max_duration)
+    steps = math.ceil(t_end / plan.dt)
+    records = steps // plan.record_every + 1
+    if cfg.activation.enabled:
+        reach = cfg.activation.margin + plan.v_signal * plan.record_every * plan.dt
+        frac = active_fraction(reach, max(v_s, c0), t_end, box.lx)
+    else:
+        frac = 1.0
+    particle_steps = n * steps * frac
+    seconds = 1e-9 * (particle_steps * step_ns + records * n * record_ns)
+    return RunCost(steps, records, particle_steps, seconds, v_s)
