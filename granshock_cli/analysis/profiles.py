@@ -1,10 +1,17 @@
 """Transverse-averaged profiles on x bins (DESIGN.md section 4).
 
-Grains are assigned to the bin of their centre. Per bin: packing fraction,
-mass density, mass-weighted mean velocity, granular temperature (kinetic
-energy of the velocity fluctuations per grain and per degree of freedom),
-contact stress from the per-grain virial, kinetic stress of the fluctuations,
-mean overlap over the grains' contacts, elastic energy density.
+Packing fraction and mass density split each disk's area exactly between the
+bins it overlaps (:func:`disk_area_below`, the circular-segment integral), so
+they are continuous in the grains' positions and resolve density changes far
+below one grain per bin. The other fields assign a grain to the bin of its
+centre. Per bin: packing fraction, mass density, mass-weighted mean velocity,
+granular temperature (kinetic energy of the velocity fluctuations per grain
+and per degree of freedom), contact stress from the per-grain virial, kinetic
+stress of the fluctuations, mean overlap over the grains' contacts, elastic
+energy density.
+
+Run files written before the area split hold centre-binned packing fraction
+and density under the same names (resolution ~ one grain per bin, ~1 %).
 """
 
 from __future__ import annotations
@@ -48,12 +55,51 @@ def binned(x, weights, edges, idx=None) -> np.ndarray:
     return np.bincount(idx, weights=weights, minlength=len(edges) - 1)
 
 
+def disk_area_below(s, radius):
+    """Area of the part of a disk of ``radius`` left of a line ``s`` from its centre.
+
+    The circular-segment integral: R^2 (pi/2 + asin(s/R)) + s sqrt(R^2 - s^2) for
+    |s| <= R, 0 below -R and pi R^2 above R (s may be +-inf). Broadcasts.
+    """
+    s = np.asarray(s, float)
+    r = np.asarray(radius, float)
+    c = np.clip(s, -r, r)
+    return r * r * (0.5 * np.pi + np.arcsin(c / r)) + c * np.sqrt(np.maximum(r * r - c * c, 0.0))
+
+
+def area_split(x, radius, edges) -> tuple[np.ndarray, np.ndarray]:
+    """Each disk's area on each bin it overlaps: (bin index, area), both (N, m).
+
+    x, radius ((N,)) [d]: centres and radii; m is the largest number of bins one
+    disk spans. The parts of a disk beyond the first or last edge count in the end
+    bin (as :func:`bin_index` clips centres), so each row sums to pi R^2 for any
+    edges. Unused slots have area 0 (and a valid index).
+    """
+    x = np.asarray(x, float)
+    r = np.asarray(radius, float)
+    n = len(edges) - 1
+    lo = bin_index(x - r, edges)
+    hi = bin_index(x + r, edges)
+    span = int((hi - lo).max()) + 1 if len(x) else 1
+    # the end bins reach to infinity, so no area is lost at the box ends
+    inner = np.concatenate([[-np.inf], np.asarray(edges[1:-1], float), [np.inf]])
+    idx = lo[:, None] + np.arange(span)[None, :]
+    used = idx <= hi[:, None]
+    idx = np.minimum(idx, n - 1)
+    left = disk_area_below(inner[idx] - x[:, None], r[:, None])
+    right = disk_area_below(inner[idx + 1] - x[:, None], r[:, None])
+    return idx, np.where(used, right - left, 0.0)
+
+
 def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     """All :data:`FIELDS` on the bins ``edges``.
 
     pos, vel ((N, 2)); radius, mass ((N,)); grain ((N, 7)): the per-grain table of
     :func:`granshock_cli.md.forces.grain_observables` (energy, W_xx, W_yy, W_xy,
     contacts, wall contacts, overlap sum); ly: the period in y [d].
+    ``packing_fraction`` and ``density`` split each disk between the bins it
+    overlaps (:func:`area_split`; mass in a bin = grain mass x area fraction);
+    the other fields bin grains by centre.
     """
     idx = bin_index(pos[:, 0], edges)
     n = len(edges) - 1
@@ -63,6 +109,8 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
 
     area = np.diff(edges) * ly
     count = np.bincount(idx, minlength=n).astype(float)
+    split_bin, split_area = area_split(pos[:, 0], radius, edges)
+    split_mass = split_area * (mass / (np.pi * radius**2))[:, None]
     m = total(mass)
     has = m > 0
     safe_m = np.where(has, m, 1.0)
@@ -79,8 +127,9 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     syy = total(grain[:, 2]) / area
     return {
         "count": count,
-        "packing_fraction": total(np.pi * radius**2) / area,
-        "density": m / area,
+        "packing_fraction": np.bincount(split_bin.ravel(), weights=split_area.ravel(),
+                                        minlength=n) / area,
+        "density": np.bincount(split_bin.ravel(), weights=split_mass.ravel(), minlength=n) / area,
         "u_x": ux,
         "u_y": uy,
         "temperature": temperature,

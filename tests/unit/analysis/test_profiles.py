@@ -2,10 +2,107 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
-from granshock_cli.analysis.profiles import bin_edges, bin_index, profiles, strip_velocity
+from granshock_cli.analysis.profiles import (
+    area_split,
+    bin_edges,
+    bin_index,
+    disk_area_below,
+    profiles,
+    strip_velocity,
+)
+
+
+def chord(x, r):
+    """Length of the chord of a disk of radius r at distance x from its centre."""
+    return 2.0 * math.sqrt(max(r * r - x * x, 0.0))
+
+
+def quad_area(a, b, x0, r):
+    """Area of a disk (centre x0, radius r) between the lines x = a and x = b, by quadrature."""
+    a, b = max(a, x0 - r), min(b, x0 + r)
+    if b <= a:
+        return 0.0
+    return quad(lambda x: chord(x - x0, r), a, b, epsabs=1e-14, epsrel=1e-13)[0]
+
+
+@pytest.mark.parametrize("r", [0.4, 0.5, 0.6])
+def test_disk_area_below_a_line_against_quadrature(r):
+    """The segment integral against quad of the chord 2 sqrt(R^2 - x^2), including
+    the limits 0, half and the whole disk and the lines beyond the disk."""
+    for s in (-2.0, -r, -0.37 * r, 0.0, 0.05, 0.9 * r, r, 3.0, -np.inf, np.inf):
+        expected = quad_area(-np.inf, s, 0.0, r) if math.isfinite(s) else (
+            0.0 if s < 0 else math.pi * r * r)
+        assert disk_area_below(s, r) == pytest.approx(expected, rel=1e-12, abs=1e-15), s
+    assert disk_area_below(0.0, r) == pytest.approx(0.5 * math.pi * r * r, rel=1e-15)
+
+
+def test_a_disk_straddling_a_bin_edge():
+    """A disk of R = 0.5 whose centre is 0.2 right of the edge at x = 2: the part left
+    of the edge is the circular segment of height R - 0.2, R^2 acos(d/R) - d sqrt(R^2 - d^2)
+    with d = 0.2 (the textbook form, not the module's asin form); the rest is in bin 2."""
+    r, d = 0.5, 0.2
+    segment = r * r * math.acos(d / r) - d * math.sqrt(r * r - d * d)
+    idx, area = area_split(np.array([2.0 + d]), np.array([r]), np.arange(0.0, 6.0))
+    per_bin = np.bincount(idx.ravel(), weights=area.ravel(), minlength=5)
+    np.testing.assert_allclose(per_bin, [0.0, segment, math.pi * r * r - segment, 0.0, 0.0],
+                               rtol=1e-13, atol=1e-16)
+
+
+def test_area_split_on_uneven_bins_matches_quadrature_and_conserves_area():
+    """300 disks, random centres and radii (some beyond the edges, the end bins take
+    those parts), uneven bins down to 0.05 d so one disk spans up to ~25 bins: each
+    bin's area against quad, each disk's total against pi R^2 to rounding."""
+    rng = np.random.default_rng(7)
+    edges = np.cumsum(np.r_[0.0, rng.uniform(0.05, 1.5, 30)])
+    x = rng.uniform(-0.5, edges[-1] + 0.5, 300)
+    r = rng.uniform(0.4, 0.6, 300)
+    idx, area = area_split(x, r, edges)
+    np.testing.assert_allclose(area.sum(axis=1), math.pi * r**2, rtol=1e-13)
+    inner = np.r_[-np.inf, edges[1:-1], np.inf]
+    for i in range(0, 300, 15):
+        per_bin = np.bincount(idx[i], weights=area[i], minlength=30)
+        expected = [quad_area(inner[j], inner[j + 1], x[i], r[i]) for j in range(30)]
+        np.testing.assert_allclose(per_bin, expected, rtol=1e-10, atol=1e-13)
+
+
+def test_packing_fraction_and_density_sum_to_the_grains_whatever_the_bins():
+    """sum_bins phi x bin area = sum pi R^2 and sum_bins rho x bin area = sum m, for
+    bins of 0.3 d (disks over 4 bins) and of 7 d."""
+    rng = np.random.default_rng(8)
+    n = 500
+    pos = np.column_stack([rng.uniform(0, 40, n), rng.uniform(0, 5, n)])
+    radius = rng.uniform(0.4, 0.6, n)
+    mass = 4.0 / 3.0 * np.pi * radius**3  # a mass model that is not the area
+    for width in (0.3, 7.0):
+        edges = bin_edges(0.0, 40.0, width)
+        prof = profiles(pos, np.zeros((n, 2)), radius, mass, np.zeros((n, 7)), edges, 5.0)
+        cell = np.diff(edges) * 5.0
+        assert (prof["packing_fraction"] * cell).sum() == pytest.approx(
+            np.sum(np.pi * radius**2), rel=1e-13)
+        assert (prof["density"] * cell).sum() == pytest.approx(mass.sum(), rel=1e-13)
+
+
+def test_density_moves_continuously_with_a_grain():
+    """The derivative of a bin's area in the centre position is the chord at its left
+    edge minus the chord at its right edge (the area flux through the edges): a
+    centred finite difference of the profile against it. Centre binning would jump."""
+    edges = np.array([0.0, 1.0, 2.0, 3.0])
+    r, x0, h = 0.45, 1.3, 1e-6
+
+    def phi(x):
+        pos = np.array([[x, 0.5]])
+        return profiles(pos, np.zeros((1, 2)), np.array([r]), np.ones(1), np.zeros((1, 7)),
+                        edges, 2.0)["packing_fraction"] * 2.0  # x bin area 2: the grain area
+
+    fd = (phi(x0 + h) - phi(x0 - h)) / (2 * h)
+    flux = [-chord(1.0 - x0, r), chord(1.0 - x0, r) - chord(2.0 - x0, r), chord(2.0 - x0, r)]
+    np.testing.assert_allclose(fd, flux, rtol=1e-6, atol=1e-9)
 
 
 def test_bin_edges_cover_the_interval_with_about_the_width():
@@ -78,7 +175,8 @@ def test_profiles_on_a_uniform_flow():
     np.testing.assert_allclose(prof["temperature"], 0.0, atol=1e-20)
     assert prof["count"].sum() == n
     np.testing.assert_allclose(prof["sigma_xx"] * 50.0, prof["count"] * 1e-3)
-    np.testing.assert_allclose(prof["density"], prof["count"] * mass[0] / 50.0)
+    # the density splits grains between bins: only the total is the count's
+    assert (prof["density"] * 50.0).sum() == pytest.approx(n * mass[0], rel=1e-12)
     np.testing.assert_allclose(strip_velocity(pos, vel, mass, edges, 10.0, 4), 2e-3)
 
 
