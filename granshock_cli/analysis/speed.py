@@ -23,7 +23,9 @@ class SpeedFit:
     n_points: int
     slope_first: float  # slopes of the two halves of the window
     slope_second: float
-    steady: bool
+    slope_first_err: float  # their errors from the late-half noise model
+    slope_second_err: float
+    steady: bool  # judged relative to v_S (see steadiness() for the run's verdict)
     residual_rms: float  # [d]
     autocorrelation: float  # lag-1 autocorrelation of the residuals
 
@@ -55,11 +57,40 @@ def corrected_error(se: float, res: np.ndarray) -> tuple[float, float]:
     return se * math.sqrt((1.0 + r) / (1.0 - r)), r
 
 
-def _halves(t, x):
+def noise_model(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """(sigma, inflation) of the trajectory's noise about a line, from its late half.
+
+    sigma: the residual standard deviation of a line through the second half of
+    the records [d]; inflation: sqrt((1 + r) / (1 - r)) for their lag-1
+    correlation r (:func:`corrected_error`). The late half because the transient
+    is at the start: its curvature would pass for correlated noise.
+    """
     h = len(t) // 2
-    b1, _, se1, _ = linear_fit(t[:h], x[:h])
-    b2, _, se2, _ = linear_fit(t[h:], x[h:])
-    return b1, b2, se1, se2
+    _, _, _, res = linear_fit(t[h:], x[h:])
+    sigma = math.sqrt(float(res @ res) / max(len(res) - 2, 1))
+    infl, _ = corrected_error(1.0, res)
+    return sigma, infl
+
+
+def _halves(t, x, noise):
+    """Slopes of the two halves of (t, x) and their errors under the ``noise`` model.
+
+    The errors must count the correlation of the noise: with naive errors the
+    transient rule takes the slow wander of a correlated trajectory for a
+    transient, the window start follows the noise, and v_S_err (which does not
+    count that choice) is 1.5x too small at the lag-1 correlation 0.87 of real
+    runs. They must not count the transient's own curvature either (that would
+    hide it), hence one noise model from the late records for every window.
+    """
+    sigma, infl = noise
+    h = len(t) // 2
+    out = []
+    for tt, xx in ((t[:h], x[:h]), (t[h:], x[h:])):
+        b, _, _, _ = linear_fit(tt, xx)
+        dt = tt - tt.mean()
+        out.append((b, sigma * infl / math.sqrt(float(dt @ dt))))
+    (b1, e1), (b2, e2) = out
+    return b1, b2, e1, e2
 
 
 def fit_front_speed(t: np.ndarray, x: np.ndarray, x_min: float, x_max: float,
@@ -72,12 +103,15 @@ def fit_front_speed(t: np.ndarray, x: np.ndarray, x_min: float, x_max: float,
        piston's neighbourhood and the approach to the far wall;
     2. the transient is over at the earliest record (among the first half of
        those kept) from which the slopes of the two halves of the remaining
-       window agree within three combined standard errors; if no start
+       window agree within three combined standard errors, the errors from the
+       noise of the late half of the records (:func:`noise_model`); if no start
        qualifies, the second half of the records is used;
     3. ``steady``: the two half-window slopes differ by at most ``steady_tol``
-       of v_S.
+       of v_S (:func:`steadiness` judges against M - 1 when c0 is known).
 
-    Returns None when fewer than :data:`MIN_POINTS` records are usable.
+    v_S_err is the slope error corrected for the lag-1 correlation of the
+    window's residuals. Returns None when fewer than :data:`MIN_POINTS` records
+    are usable.
     """
     t = np.asarray(t, float)
     x = np.asarray(x, float)
@@ -85,21 +119,69 @@ def fit_front_speed(t: np.ndarray, x: np.ndarray, x_min: float, x_max: float,
     t, x = t[keep], x[keep]
     if len(t) < MIN_POINTS:
         return None
+    noise = noise_model(t, x)
     start = len(t) // 2
     for i in range(0, len(t) // 2 + 1):
         if len(t) - i < MIN_POINTS:
             break
-        b1, b2, se1, se2 = _halves(t[i:], x[i:])
+        b1, b2, se1, se2 = _halves(t[i:], x[i:], noise)
         if abs(b1 - b2) <= 3.0 * math.hypot(se1, se2) + 1e-12 * abs(b1 + b2):
             start = i
             break
     tw, xw = t[start:], x[start:]
     b, a, se, res = linear_fit(tw, xw)
     err, rho = corrected_error(se, res)
-    b1, b2, _, _ = _halves(tw, xw)
+    b1, b2, e1, e2 = _halves(tw, xw, noise_model(tw, xw))
     steady = bool(b > 0 and abs(b1 - b2) <= steady_tol * b)
     return SpeedFit(
         v_s=b, v_s_err=err, x0=a, t_start=float(tw[0]), t_end=float(tw[-1]), n_points=len(tw),
-        slope_first=b1, slope_second=b2, steady=steady,
-        residual_rms=float(np.sqrt(np.mean(res**2))), autocorrelation=rho,
+        slope_first=b1, slope_second=b2, slope_first_err=e1, slope_second_err=e2,
+        steady=steady, residual_rms=float(np.sqrt(np.mean(res**2))), autocorrelation=rho,
     )
+
+
+def fit_trajectory(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """Slope of x(t) over the given records and its error corrected for correlated
+    residuals (NaN, NaN with fewer than :data:`MIN_POINTS` finite records)."""
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    ok = np.isfinite(t) & np.isfinite(x)
+    if ok.sum() < MIN_POINTS:
+        return math.nan, math.nan
+    b, _, se, res = linear_fit(t[ok], x[ok])
+    return b, corrected_error(se, res)[0]
+
+
+def steadiness(fit: SpeedFit, c0: float | None, tol: float) -> dict:
+    """Is the front speed constant, judged on the quantity the run measures?
+
+    The drift is the difference of the two half-window slopes, b2 - b1, with its
+    error from the late-half noise (:func:`noise_model`). It is compared with
+    ``tol`` times a scale:
+
+    * c0 known and > 0: |v_S - c0|, the excess over sound that the Mach number
+      M - 1 measures (basis ``"M - 1"``). For a weak shock at M = 1.01 a drift of
+      5 % of v_S is five times the whole excess, so a test relative to v_S would
+      pass a front whose M - 1 is meaningless. M <= 1 is judged the same way on
+      |M - 1| (the run then measures how far below c0 the front is, just as
+      sensitively), so the rule does not jump at M = 1;
+    * c0 = 0 (sonic vacuum): the excess is v_S itself (basis ``"v_S"``);
+    * c0 unknown (None or NaN): v_S (basis ``"v_S"``, as in :func:`fit_front_speed`).
+
+    ``steady`` iff v_S > 0 and |drift| <= tol x scale: a point test, so when the
+    drift's error exceeds the tolerance the verdict is mostly no (steadiness not
+    shown); ``steady_drift_err`` says when that is so.
+    """
+    v = fit.v_s
+    known = c0 is not None and math.isfinite(c0)
+    if known and c0 > 0:
+        scale, basis = abs(v - c0), "M - 1"
+    else:
+        scale, basis = abs(v), "v_S"
+    drift = fit.slope_second - fit.slope_first
+    return {
+        "steady": bool(v > 0 and abs(drift) <= tol * scale),
+        "steady_basis": basis, "steady_scale": scale, "steady_drift": drift,
+        "steady_drift_err": math.hypot(fit.slope_first_err, fit.slope_second_err),
+        "steady_tol": tol,
+    }

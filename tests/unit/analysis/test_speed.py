@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
-from granshock_cli.analysis.speed import corrected_error, fit_front_speed, linear_fit
+from granshock_cli.analysis.speed import (
+    corrected_error,
+    fit_front_speed,
+    fit_trajectory,
+    linear_fit,
+    steadiness,
+)
 
 from .synthetic import ar1
 
@@ -77,16 +85,23 @@ def test_correlated_error_is_honest_over_a_fixed_window():
     assert 0.8 <= v.std() / err.mean() <= 1.25
 
 
-@pytest.mark.xfail(strict=True, reason="v_S_err is ~1.5x smaller than the scatter of v_S at "
-                   "the autocorrelation of real runs: the transient rule compares the half "
-                   "slopes against naive (uncorrelated) errors, so the window start moves "
-                   "with the noise, and the error does not count that choice")
 def test_speed_error_is_honest_at_the_autocorrelation_of_real_runs():
-    """The same data as above through fit_front_speed: the ratio is 1.5 (1.03 without
-    the window choice); 1.25 is the bound above."""
+    """The same data as above through fit_front_speed, window rule included: the
+    ratio is 1.00 (1.17 with seed 6); with naive errors in the transient rule it was
+    1.5, the window start following the noise. 1.25 is the bound above."""
     fits = noisy_fits(0.87, 100, seed=5)
     v = np.array([f.v_s for f in fits])
     assert v.std() / np.mean([f.v_s_err for f in fits]) <= 1.25
+
+
+def test_transient_rule_does_not_follow_correlated_noise():
+    """On a steady front with correlated noise the window starts at the first record
+    in most trials (the rule finds no transient to drop), so v_S_err, which does not
+    count a window choice, has none to count. Measured (seed 5): at t = 0 in 98 of 100
+    trials; the rule with naive errors started there in 61 and at t = 44 on average."""
+    fits = noisy_fits(0.87, 100, seed=5)
+    starts = np.array([f.t_start for f in fits])
+    assert np.mean(starts == 0.0) >= 0.8
 
 
 def test_speed_fit_drops_the_transient():
@@ -134,3 +149,69 @@ def test_speed_fit_respects_exclusions_and_needs_points():
     fit = fit_front_speed(t, t, x_min=10, x_max=30)
     assert fit.t_start >= 10 and fit.t_end <= 30
     assert fit.v_s == pytest.approx(1.0, rel=1e-12)
+
+
+def quadratic_fit(a, v=0.2):
+    """The fit of x = v t + a t^2 over t = 0..199: half slopes v + 2 a m_i (see above)."""
+    t = np.arange(0.0, 200.0)
+    return fit_front_speed(t, v * t + a * t**2, x_min=-1e9, x_max=1e9)
+
+
+def test_steadiness_is_judged_on_the_excess_over_sound():
+    """A drift of 1.9 % of v_S (a = 3e-5; the window starts at t = 70, the half
+    mid-times 102 and 167 apart by 64): on the v_S basis (c0 unknown) inside 5 %;
+    for M = 1.01 it is twice the excess v_S - c0, so the same front is not steady;
+    at M = 2 it is 3.7 % of the excess v_S / 2."""
+    fit = quadratic_fit(3e-5)
+    drift = fit.slope_second - fit.slope_first
+    assert drift / fit.v_s == pytest.approx(0.019, rel=0.05)
+    unknown = steadiness(fit, None, 0.05)
+    assert unknown["steady"] and unknown["steady_basis"] == "v_S"
+    assert unknown["steady_scale"] == fit.v_s and unknown["steady_drift"] == drift
+    weak = steadiness(fit, fit.v_s / 1.01, 0.05)
+    assert not weak["steady"] and weak["steady_basis"] == "M - 1"
+    assert weak["steady_scale"] == pytest.approx(fit.v_s * (1 - 1 / 1.01), rel=1e-12)
+    assert steadiness(fit, fit.v_s / 2.0, 0.05)["steady"]
+    assert steadiness(fit, math.nan, 0.05)["steady_basis"] == "v_S"  # NaN: unknown
+
+
+def test_steadiness_below_sound_and_in_a_sonic_vacuum():
+    """M = 0.99 is judged on |M - 1| like M = 1.01 (no jump at M = 1); c0 = 0 (sonic
+    vacuum) on v_S, whose excess over c0 it is."""
+    fit = quadratic_fit(3e-5)
+    below = steadiness(fit, fit.v_s / 0.99, 0.05)
+    assert not below["steady"] and below["steady_basis"] == "M - 1"
+    assert below["steady_scale"] == pytest.approx(fit.v_s * (1 / 0.99 - 1), rel=1e-12)
+    vacuum = steadiness(fit, 0.0, 0.05)
+    assert vacuum["steady"] and vacuum["steady_basis"] == "v_S"
+
+
+def test_steadiness_says_no_to_a_receding_front():
+    fit = fit_front_speed(np.arange(100.0), 300.0 - 0.5 * np.arange(100.0), -1e9, 1e9)
+    assert not steadiness(fit, None, 0.05)["steady"]
+    assert not steadiness(fit, 0.2, 0.9)["steady"]
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.87])
+def test_drift_error_matches_the_scatter_of_the_drift(rho):
+    """The drift b2 - b1 of a steady front is noise: its scatter over 100 trials
+    against steady_drift_err. Measured over 200 trials: 0.95 (white) and 1.12
+    (rho = 0.87); 100 trials estimate the ratio to ~7 %, so [0.75, 1.4]."""
+    fits = noisy_fits(rho, 100, seed=9)
+    drift = np.array([f.slope_second - f.slope_first for f in fits])
+    err = np.array([steadiness(f, None, 0.05)["steady_drift_err"] for f in fits])
+    assert 0.75 <= drift.std() / err.mean() <= 1.4
+
+
+def test_fit_trajectory_slope_and_error():
+    """Exact on a line; on AR(1) noise (rho 0.87) the error matches the slope's scatter
+    (the fixed-window test above, through this function); NaN without enough records."""
+    t = np.arange(50.0)
+    assert fit_trajectory(t, 2.0 + 0.3 * t)[0] == pytest.approx(0.3, rel=1e-12)
+    rng = np.random.default_rng(5)
+    tt = np.linspace(0, 500, 300)
+    fits = np.array([fit_trajectory(tt, 3 + V_TRUE * tt + ar1(300, 0.5, 0.87, rng))
+                     for _ in range(100)])
+    assert 0.8 <= fits[:, 0].std() / fits[:, 1].mean() <= 1.25
+    x = np.where(t < 45, np.nan, t)
+    assert all(math.isnan(v) for v in fit_trajectory(t, x))
