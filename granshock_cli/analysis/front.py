@@ -27,3 +27,23 @@ def front_position(centres: np.ndarray, u: np.ndarray, u_p: float) -> float:
 def strip_fronts(centres: np.ndarray, u_strips: np.ndarray, u_p: float) -> np.ndarray:
     """:func:`front_position` of each row of ``u_strips`` ((n_strips, n_bins))."""
     return np.array([front_position(centres, row, u_p) for row in u_strips])
+
+
+def momentum_fronts(edges: np.ndarray, u_x: np.ndarray, piston: np.ndarray,
+                    u_p: float) -> np.ndarray:
+    """The equivalent-step front X = x_piston + int_{x_piston} u dx / u_P of each record.
+
+    edges ((n_bins + 1,)) [d]; u_x ((n_records, n_bins)) [d/t]: the binned
+    profiles, constant on each bin; piston ((n_records,)) [d]. The step of height
+    u_P from the piston to X carries the profile's integral of u, so X moves at
+    v_S whatever the front's shape once that shape is steady, and it does not
+    depend on where the profile crosses u_P / 2 (the half-height front does,
+    when a spreading front changes its shape). The bin holding the piston
+    counts from the piston on; bins behind it count nothing.
+    """
+    edges = np.asarray(edges, float)
+    u_x = np.atleast_2d(np.asarray(u_x, float))
+    piston = np.asarray(piston, float).reshape(-1)
+    lo = np.maximum(edges[None, :-1], piston[:, None])
+    length = np.clip(edges[None, 1:] - lo, 0.0, None)  # (n_records, n_bins)
+    return piston + (u_x * length).sum(axis=1) / u_p
