@@ -3,8 +3,16 @@
 Fit: u(X) = u_P / (1 + sum_i exp(p_i (X - X0))) with one and with three terms,
 p_i > 0 (the front moves towards +x). Width Delta = u_P / max(du/dX) and
 asymmetry Q = int_{x*}^inf u dX / int_{-inf}^{x*} (u_P - u) dX, u(x*) = u_P / 2,
-both evaluated on the three-term fit (the averaged data are noisy; the raw
-values from the data are reported beside them).
+both evaluated on the fits (the averaged data are noisy; the raw values from
+the data are reported beside them).
+
+A fit says when it fails (:attr:`ProfileFit.status`): ``converged`` (the only
+status whose width and asymmetry are results), ``at_bound`` (a parameter at
+its bound: the optimum is outside the model's range, so the value is the
+bound's, not the data's), ``at_start`` (the optimiser did not move from its
+starting guess), ``failed`` (the optimiser raised) and ``rejected`` (the
+profile has no front, or the fit does not describe it). Width and asymmetry
+are NaN unless the fit converged.
 """
 
 from __future__ import annotations
@@ -50,15 +58,53 @@ def front_model(x, u_p, x0, *p):
     return u_p / (1.0 + z)
 
 
+P_BOUNDS = (1e-4, 1e3)  # [1/d]: the rates p_i are searched in this range
+BOUND_TOL = 1e-6  # a parameter this close (relative to its range) to a bound is at it
+START_TOL = 1e-9  # parameters this close (relative) to the starting guess have not moved
+FRONT_LEVELS = (0.75, 0.25)  # a front: the behind end above 0.75 u_P, the ahead end below 0.25
+RESIDUAL_MAX = 0.1  # a fit whose rms residual exceeds this x u_P does not describe the profile
+
+
 @dataclass(frozen=True)
 class ProfileFit:
     terms: int
-    x0: float
+    x0: float  # NaN when the optimiser failed
     p: tuple
     residual_rms: float  # [same unit as u]
-    width: float  # Delta [d]
-    asymmetry: float  # Q
-    converged: bool
+    width: float  # Delta [d]; NaN unless converged
+    asymmetry: float  # Q; NaN unless converged
+    status: str  # converged | at_bound | at_start | failed | rejected
+    reason: str = ""  # why, when not converged
+
+    @property
+    def converged(self) -> bool:
+        """The fit's width and asymmetry are results (status ``converged``)."""
+        return self.status == "converged"
+
+
+def front_problem(x: np.ndarray, u: np.ndarray, u_p: float) -> str:
+    """Why the sampled profile has no front to fit ("" if it has one).
+
+    A front falls from u_P behind to 0 ahead: the mean of the first (behind)
+    and of the last (ahead) tenth of the points, at least 3 each, must be
+    above 0.75 u_P and below 0.25 u_P (:data:`FRONT_LEVELS`).
+    """
+    m = max(3, len(x) // 10)
+    behind, ahead = float(np.mean(u[:m])), float(np.mean(u[-m:]))
+    hi, lo = FRONT_LEVELS
+    if behind < hi * u_p or ahead > lo * u_p:
+        return (f"no front: u is {behind / u_p:.2f} u_P behind and {ahead / u_p:.2f} u_P "
+                f"ahead (a front needs > {hi} and < {lo})")
+    return ""
+
+
+def _bound_problem(popt, lo, hi, names) -> str:
+    for v, a, b, name in zip(popt, lo, hi, names, strict=True):
+        span = b - a
+        if v - a <= BOUND_TOL * span or b - v <= BOUND_TOL * span:
+            side = "lower" if v - a <= BOUND_TOL * span else "upper"
+            return f"{name} = {v:.6g} at its {side} bound {a if side == 'lower' else b:.6g}"
+    return ""
 
 
 def width_and_asymmetry(x: np.ndarray, u: np.ndarray, u_p: float) -> tuple[float, float]:
@@ -78,12 +124,38 @@ def width_and_asymmetry(x: np.ndarray, u: np.ndarray, u_p: float) -> tuple[float
     return width, float(q2 / q1) if q1 > 0 else math.nan
 
 
+def _judge(x, u, u_p, popt, p_start, lo, hi, model) -> tuple[str, str]:
+    """Status and reason of a fit the optimiser returned (see the module docstring);
+    the profile has a front (checked before the fit)."""
+    names = ["x0", *(f"p{i + 1}" for i in range(len(popt) - 1))]
+    if np.allclose(popt, p_start, rtol=START_TOL, atol=0.0):
+        return "at_start", "the optimiser did not move from its starting guess"
+    bound = _bound_problem(popt, lo, hi, names)
+    if bound:
+        return "at_bound", bound
+    rms = float(np.sqrt(np.mean((u - model(x, *popt)) ** 2)))
+    if rms > RESIDUAL_MAX * u_p:
+        return "rejected", f"rms residual {rms / u_p:.3f} u_P > {RESIDUAL_MAX} u_P"
+    return "converged", ""
+
+
 def fit_profile(x: np.ndarray, u: np.ndarray, u_p: float, terms: int) -> ProfileFit | None:
-    """Least-squares fit of the front model with ``terms`` exponentials."""
+    """Least-squares fit of the front model with ``terms`` exponentials, with its status.
+
+    None with fewer than 2 terms + 4 finite points. A profile without a front
+    (:func:`front_problem`) is rejected before any fit. The width and asymmetry
+    are those of the fitted curve (on a fine grid) when the status is
+    ``converged``, else NaN; a failed optimisation or a rejected profile reports
+    NaN parameters, not a guess.
+    """
     ok = np.isfinite(u)
     x, u = x[ok], u[ok]
     if len(x) < 2 * terms + 4:
         return None
+    nan = math.nan
+    no_front = front_problem(x, u, u_p)
+    if no_front:
+        return ProfileFit(terms, nan, (nan,) * terms, nan, nan, nan, "rejected", no_front)
     w0, _ = width_and_asymmetry(x, np.clip(u, 0, None), u_p)
     w0 = w0 if math.isfinite(w0) and w0 > 0 else 5.0
     half = np.nonzero(u >= 0.5 * u_p)[0]
@@ -93,18 +165,20 @@ def fit_profile(x: np.ndarray, u: np.ndarray, u_p: float, terms: int) -> Profile
     def model(xx, x0_, *p):
         return front_model(xx, u_p, x0_, *p)
 
-    lo = [x.min()] + [1e-4] * terms
-    hi = [x.max()] + [1e3] * terms
+    lo = [x.min()] + [P_BOUNDS[0]] * terms
+    hi = [x.max()] + [P_BOUNDS[1]] * terms
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OptimizeWarning)
             popt, _ = curve_fit(model, x, u, p0=[x0, *p0], bounds=(lo, hi), maxfev=20000)
-        converged = True
-    except (RuntimeError, ValueError):
-        popt = np.array([x0, *p0])
-        converged = False
+    except (RuntimeError, ValueError) as exc:
+        return ProfileFit(terms, nan, (nan,) * terms, nan, nan, nan, "failed",
+                          f"optimiser: {str(exc).splitlines()[0][:120]}")
+    status, reason = _judge(x, u, u_p, popt, [x0, *p0], lo, hi, model)
     res = u - model(x, *popt)
-    fine = np.linspace(x.min(), x.max(), 20001)
-    width, q = width_and_asymmetry(fine, model(fine, *popt), u_p)
+    width, q = nan, nan
+    if status == "converged":
+        fine = np.linspace(x.min(), x.max(), 20001)
+        width, q = width_and_asymmetry(fine, model(fine, *popt), u_p)
     return ProfileFit(terms, float(popt[0]), tuple(float(v) for v in popt[1:]),
-                      float(np.sqrt(np.mean(res**2))), width, q, converged)
+                      float(np.sqrt(np.mean(res**2))), width, q, status, reason)

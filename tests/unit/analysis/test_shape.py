@@ -9,10 +9,12 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from granshock_cli.analysis import shape
 from granshock_cli.analysis.shape import (
     comoving_profile,
     fit_profile,
     front_model,
+    front_problem,
     width_and_asymmetry,
 )
 
@@ -104,22 +106,70 @@ def test_profile_fit_needs_points():
 def test_profile_fit_reports_a_failed_fit():
     """A front much sharper than the grid of rates the fit starts from: the starting
     rates (0.3, 1, 3) x 4 / Delta_data exceed the bound 1e3 when Delta < 0.012 d, so the
-    optimiser refuses to start and the fit says it did not converge."""
+    optimiser refuses to start and the fit says it failed, with NaN, not its guess."""
     x = np.arange(-2.0, 2.0, 5e-4)
     sharp = front_model(x, U_P, 0.0, 400.0)  # Delta = 0.01 d
-    assert not fit_profile(x, sharp, U_P, 3).converged
+    fit = fit_profile(x, sharp, U_P, 3)
+    assert not fit.converged and fit.status == "failed" and "optimiser" in fit.reason
+    assert all(math.isnan(v) for v in (fit.x0, *fit.p, fit.width, fit.asymmetry))
     assert fit_profile(x, front_model(x, U_P, 0.0, 200.0), U_P, 3).converged  # Delta 0.02
 
 
-@pytest.mark.xfail(strict=True, reason="converged only means curve_fit did not raise: a "
-                   "profile with no front at all is fitted as converged with a finite width, "
-                   "which analyze then takes as the shock width")
 @pytest.mark.parametrize("profile", ["flat", "rising"])
 def test_profile_fit_says_no_without_a_front(profile):
+    """A profile at rest everywhere, or rising towards the undisturbed side, has no
+    front: the fit is rejected (before the optimiser, which used to call both
+    converged with a finite width that analyze took as the shock width)."""
     x = np.arange(-50.0, 50.0, 0.5)
     u = np.zeros_like(x) if profile == "flat" else front_model(-x, U_P, 0.0, 0.3)
+    for terms in (1, 3):
+        fit = fit_profile(x, u, U_P, terms)
+        assert not (fit.converged and math.isfinite(fit.width))
+        assert fit.status == "rejected" and "no front" in fit.reason
+        assert math.isnan(fit.width) and math.isnan(fit.asymmetry)
+
+
+def test_front_problem_levels():
+    """The behind tenth must average above 0.75 u_P, the ahead tenth below 0.25 u_P."""
+    x = np.arange(100.0)
+    step = np.where(x < 50, 1.0, 0.0)
+    assert front_problem(x, step, 1.0) == ""
+    assert front_problem(x, 0.7 * step, 1.0) != ""  # never reaches u_P behind
+    assert front_problem(x, step + 0.3, 1.0) != ""  # never comes to rest ahead
+
+
+def test_profile_fit_at_a_bound_is_not_a_result():
+    """Two exponential tails, a slow one behind (L1 = 20 d) and one far sharper than the
+    0.5 d grid ahead (L2 = 0.05 d): the three-term fit wants a rate beyond 1e3 / d for
+    the sharp side and ends at the bound, so its width and Q would be the bound's."""
+    x = np.arange(-60.0, 60.0, 0.5)
+    with np.errstate(over="ignore"):
+        u = U_P * np.where(x < 0, 1 - 0.5 * np.exp(x / 20.0), 0.5 * np.exp(-x / 0.05))
     fit = fit_profile(x, u, U_P, 3)
-    assert not (fit.converged and math.isfinite(fit.width))
+    assert fit.status == "at_bound" and "upper bound" in fit.reason
+    assert max(fit.p) == pytest.approx(1e3, rel=1e-5)
+    assert not fit.converged and math.isnan(fit.width) and math.isnan(fit.asymmetry)
+
+
+def test_profile_fit_that_never_moved_is_not_a_result(monkeypatch):
+    """An optimiser that returns its starting guess (the three-term guess has Q = 0.337
+    whatever the front, the value weak runs used to quote) is reported as such."""
+    def stuck(model, x, u, p0, **kwargs):
+        return np.asarray(p0, float), None
+
+    monkeypatch.setattr(shape, "curve_fit", stuck)
+    x = np.arange(-60.0, 60.0, 0.5)
+    fit = fit_profile(x, front_model(x, U_P, 0.0, 0.3), U_P, 3)
+    assert fit.status == "at_start" and math.isnan(fit.asymmetry)
+
+
+def test_profile_fit_that_does_not_describe_the_profile_is_rejected():
+    """A front with a 20 % dip behind it: the model (monotonic) misses the dip by more
+    than 0.1 u_P rms over the profile."""
+    x = np.arange(-60.0, 60.0, 0.5)
+    u = front_model(x, U_P, 0.0, 0.3) * np.where(np.abs(x + 30) < 20, 0.2, 1.0)
+    fit = fit_profile(x, u, U_P, 1)
+    assert fit.status == "rejected" and "residual" in fit.reason
 
 
 def test_comoving_average_recovers_a_travelling_profile():
