@@ -59,7 +59,10 @@ def front_model(x, u_p, x0, *p):
 
 
 P_BOUNDS = (1e-4, 1e3)  # [1/d]: the rates p_i are searched in this range
-BOUND_TOL = 1e-6  # a parameter this close (relative to its range) to a bound is at it
+# At a bound: a rate within 0.1 % of its bound (the optimiser stops short of a bound
+# where the cost has flattened: measured 0.002 % short for a front too sharp for the
+# grid), or the midpoint x0 within 1e-6 of the data's range from either end of it.
+BOUND_TOL = 1e-3
 START_TOL = 1e-9  # parameters this close (relative) to the starting guess have not moved
 FRONT_LEVELS = (0.75, 0.25)  # a front: the behind end above 0.75 u_P, the ahead end below 0.25
 RESIDUAL_MAX = 0.1  # a fit whose rms residual exceeds this x u_P does not describe the profile
@@ -99,11 +102,15 @@ def front_problem(x: np.ndarray, u: np.ndarray, u_p: float) -> str:
 
 
 def _bound_problem(popt, lo, hi, names) -> str:
-    for v, a, b, name in zip(popt, lo, hi, names, strict=True):
-        span = b - a
-        if v - a <= BOUND_TOL * span or b - v <= BOUND_TOL * span:
-            side = "lower" if v - a <= BOUND_TOL * span else "upper"
-            return f"{name} = {v:.6g} at its {side} bound {a if side == 'lower' else b:.6g}"
+    span = hi[0] - lo[0]
+    for i, (v, a, b, name) in enumerate(zip(popt, lo, hi, names, strict=True)):
+        if i == 0:
+            near_lo, near_hi = v - a <= 1e-6 * span, b - v <= 1e-6 * span
+        else:
+            near_lo, near_hi = v <= a * (1 + BOUND_TOL), v >= b * (1 - BOUND_TOL)
+        if near_lo or near_hi:
+            side, bound = ("lower", a) if near_lo else ("upper", b)
+            return f"{name} = {v:.6g} at its {side} bound {bound:.6g}"
     return ""
 
 
@@ -163,22 +170,27 @@ def fit_profile(x: np.ndarray, u: np.ndarray, u_p: float, terms: int) -> Profile
     p0 = [4.0 / w0 * f for f in ((1.0,) if terms == 1 else (0.3, 1.0, 3.0))[:terms]]
 
     def model(xx, x0_, *p):
-        return front_model(xx, u_p, x0_, *p)
+        return front_model(xx, 1.0, x0_, *p)
 
+    # fit u / u_P: the optimiser's tolerances (gtol in particular) are absolute, so
+    # on a profile of u_P ~ 1e-6 the gradient at the starting guess is already
+    # below them and the fit "converges" without moving (weak shocks at small
+    # delta0 all quoted the guess's Q = 0.337)
+    v = u / u_p
     lo = [x.min()] + [P_BOUNDS[0]] * terms
     hi = [x.max()] + [P_BOUNDS[1]] * terms
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OptimizeWarning)
-            popt, _ = curve_fit(model, x, u, p0=[x0, *p0], bounds=(lo, hi), maxfev=20000)
+            popt, _ = curve_fit(model, x, v, p0=[x0, *p0], bounds=(lo, hi), maxfev=20000)
     except (RuntimeError, ValueError) as exc:
         return ProfileFit(terms, nan, (nan,) * terms, nan, nan, nan, "failed",
                           f"optimiser: {str(exc).splitlines()[0][:120]}")
-    status, reason = _judge(x, u, u_p, popt, [x0, *p0], lo, hi, model)
-    res = u - model(x, *popt)
+    status, reason = _judge(x, v, 1.0, popt, [x0, *p0], lo, hi, model)
+    res = u - u_p * model(x, *popt)
     width, q = nan, nan
     if status == "converged":
         fine = np.linspace(x.min(), x.max(), 20001)
-        width, q = width_and_asymmetry(fine, model(fine, *popt), u_p)
+        width, q = width_and_asymmetry(fine, model(fine, *popt), 1.0)
     return ProfileFit(terms, float(popt[0]), tuple(float(v) for v in popt[1:]),
                       float(np.sqrt(np.mean(res**2))), width, q, status, reason)

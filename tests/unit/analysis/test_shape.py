@@ -139,16 +139,20 @@ def test_front_problem_levels():
 
 
 def test_profile_fit_at_a_bound_is_not_a_result():
-    """Two exponential tails, a slow one behind (L1 = 20 d) and one far sharper than the
-    0.5 d grid ahead (L2 = 0.05 d): the three-term fit wants a rate beyond 1e3 / d for
+    """Two exponential tails, a slow one behind (L1 = 30 d) and one far sharper than the
+    0.5 d grid ahead (L2 = 0.02 d): the three-term fit wants a rate beyond 1e3 / d for
     the sharp side and ends at the bound, so its width and Q would be the bound's."""
     x = np.arange(-60.0, 60.0, 0.5)
     with np.errstate(over="ignore"):
-        u = U_P * np.where(x < 0, 1 - 0.5 * np.exp(x / 20.0), 0.5 * np.exp(-x / 0.05))
+        u = U_P * np.where(x < 0, 1 - 0.5 * np.exp(x / 30.0), 0.5 * np.exp(-x / 0.02))
     fit = fit_profile(x, u, U_P, 3)
     assert fit.status == "at_bound" and "upper bound" in fit.reason
-    assert max(fit.p) == pytest.approx(1e3, rel=1e-5)
+    assert max(fit.p) == pytest.approx(1e3, rel=1e-3)
     assert not fit.converged and math.isnan(fit.width) and math.isnan(fit.asymmetry)
+    # a step sharper than its 0.01 d grid: the one-term rate runs to the bound too
+    xs = np.arange(-5.0, 5.0, 0.01) + 0.005
+    step = fit_profile(xs, np.where(xs < 0, U_P, 0.0), U_P, 1)
+    assert step.status == "at_bound" and "p1" in step.reason and math.isnan(step.width)
 
 
 def test_profile_fit_that_never_moved_is_not_a_result(monkeypatch):
@@ -196,3 +200,20 @@ def test_comoving_average_leaves_uncovered_points_empty():
     assert grid[0] == pytest.approx(-10.0)
     assert np.all(np.isnan(mean[grid < -7.5])) and np.all(cnt[grid < -7.5] == 0)
     assert np.all(mean[(grid > -7.5) & (grid < 78.5)] == 1.0)
+
+
+def test_profile_fit_does_not_depend_on_the_velocity_scale():
+    """The same noisy front at u_P = 1e-3 and at 1e-7 (a weak shock at delta0 = 1e-5)
+    is the same fit: the model is linear in u_P. Fitting u itself, the optimiser's
+    absolute tolerances stopped it near its guess at small u_P (Q -> 0.337, the
+    three-term guess's, and a one-term width of 8.7 d for this 13.3 d front)."""
+    rng = np.random.default_rng(0)
+    x = np.arange(-80.0, 80.0, 0.5)
+    shape_ = front_model(x, 1.0, 0.0, 0.3) + rng.normal(scale=0.03, size=x.size)
+    for terms in (1, 3):
+        big, small = (fit_profile(x, up * shape_, up, terms) for up in (1e-3, 1e-7))
+        assert big.converged and small.converged
+        assert small.width == pytest.approx(big.width, rel=1e-6)
+        assert small.asymmetry == pytest.approx(big.asymmetry, rel=1e-6)
+        assert small.residual_rms == pytest.approx(1e-4 * big.residual_rms, rel=1e-6)
+        assert big.width == pytest.approx(4.0 / 0.3, rel=0.03)
