@@ -170,7 +170,8 @@ def steadiness(fit: SpeedFit, c0: float | None, tol: float) -> dict:
 
     ``steady`` iff v_S > 0 and |drift| <= tol x scale: a point test, so when the
     drift's error exceeds the tolerance the verdict is mostly no (steadiness not
-    shown); ``steady_drift_err`` says when that is so.
+    shown) and a yes is luck; ``steady_resolved`` (2 x drift error <= tol x scale)
+    says whether the data could show a steady front steady.
     """
     v = fit.v_s
     known = c0 is not None and math.isfinite(c0)
@@ -179,9 +180,10 @@ def steadiness(fit: SpeedFit, c0: float | None, tol: float) -> dict:
     else:
         scale, basis = abs(v), "v_S"
     drift = fit.slope_second - fit.slope_first
+    drift_err = math.hypot(fit.slope_first_err, fit.slope_second_err)
     return {
         "steady": bool(v > 0 and abs(drift) <= tol * scale),
         "steady_basis": basis, "steady_scale": scale, "steady_drift": drift,
-        "steady_drift_err": math.hypot(fit.slope_first_err, fit.slope_second_err),
-        "steady_tol": tol,
+        "steady_drift_err": drift_err, "steady_tol": tol,
+        "steady_resolved": bool(2.0 * drift_err <= tol * scale),
     }

@@ -201,6 +201,10 @@ def test_drift_error_matches_the_scatter_of_the_drift(rho):
     drift = np.array([f.slope_second - f.slope_first for f in fits])
     err = np.array([steadiness(f, None, 0.05)["steady_drift_err"] for f in fits])
     assert 0.75 <= drift.std() / err.mean() <= 1.4
+    # resolved on v_S (drift error ~2 % of v_S against a 5 % tolerance), not on the
+    # excess of a shock at M = 1.01
+    assert all(steadiness(f, None, 0.05)["steady_resolved"] for f in fits)
+    assert not any(steadiness(f, V_TRUE / 1.01, 0.05)["steady_resolved"] for f in fits)
 
 
 def test_fit_trajectory_slope_and_error():
