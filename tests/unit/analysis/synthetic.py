@@ -39,8 +39,14 @@ STATE["sigma_xx_s"] = (STATE["sigma_xx0"] + STATE["rho0"] * STATE["v_s"] * STATE
 STATE["sigma_yy_s"] = 3.0e-5
 
 
+def logistic(x: np.ndarray, width: float) -> np.ndarray:
+    """1 / (1 + exp(4 x / width)): the one-term front model of width ``width``, Q = 1."""
+    return 1.0 / (1.0 + np.exp(np.clip(4.0 * x / width, -700.0, 700.0)))
+
+
 def synthetic_run(n_records: int = 120, record_dt: float = 5.0, front_of_t=None,
-                  strip_spread: float = 0.6, x_hi: float = 200.0, ly: float = 10.0) -> RunData:
+                  strip_spread: float = 0.6, x_hi: float = 200.0, ly: float = 10.0,
+                  shape=None, bin_width: float = 1.0) -> RunData:
     """A run whose every observable is known: a ramp front of half-width 2 d.
 
     The piston moves at u_P from x = 0; the front sits at ``front_of_t(t)``
@@ -48,15 +54,18 @@ def synthetic_run(n_records: int = 120, record_dt: float = 5.0, front_of_t=None,
     :data:`STATE` values, ahead of it the undisturbed ones. The three strip fronts
     are the front + (-1, 0, 1) ``strip_spread``, so Delta_x = strip_spread sqrt(2/3).
     The wall force never rises: the far-wall approach never starts.
+    ``shape(X, t)``: the shocked fraction at X = x - front and time t instead of
+    the ramp (1 behind, 0 ahead).
     """
     s = STATE
     front_of_t = front_of_t or (lambda tt: s["v_s"] * tt)
     t = record_dt * np.arange(n_records)
     front = np.asarray(front_of_t(t), float)
     piston = s["u_p"] * t
-    edges = np.arange(0.0, x_hi + 0.5, 1.0)
+    edges = np.arange(0.0, x_hi + 0.5 * bin_width, bin_width)
     centres = 0.5 * (edges[1:] + edges[:-1])
-    shocked = np.stack([ramp(centres - f, 2.0) for f in front])  # (n_records, n_bins)
+    shape = shape or (lambda xx, tt: ramp(xx, 2.0))
+    shocked = np.stack([shape(centres - f, tk) for f, tk in zip(front, t, strict=True)])
 
     def field(ahead, behind):
         return ahead + (behind - ahead) * shocked
