@@ -9,11 +9,13 @@ Windows (all from the data):
   :func:`front_speed`, :func:`steady_window`);
 * the shocked state is averaged over records of the steady window, on bins
   from ``piston_exclusion`` behind the piston to two shock widths behind the
-  front (falling back to one width when the shocked region is short;
-  :func:`behind_front`).
+  front (falling back to one width when the shocked region is short), each
+  record compared with the same bins at record 0
+  (:mod:`granshock_cli.analysis.state`).
 
-:func:`analyze` composes one pure function per section: front speed, steady
-profile and its shape, shocked state and jump conditions, thermal energy,
+:func:`analyze` composes one pure function per section: front speed and its
+steadiness, the momentum front, steady profile and its shape, the width
+against time, shocked state and the Hugoniot point, thermal energy,
 roughness, c0 and Mach number. Each returns the summary keys of its section.
 """
 
@@ -24,15 +26,19 @@ import math
 import numpy as np
 
 from granshock_cli import theory
+from granshock_cli.analysis.front import momentum_fronts
 from granshock_cli.analysis.roughness import plateau, roughness_series
-from granshock_cli.analysis.shape import comoving_profile, fit_profile, width_and_asymmetry
-from granshock_cli.analysis.speed import SpeedFit, fit_front_speed
+from granshock_cli.analysis.shape import (
+    comoving_profile,
+    fit_profile,
+    front_problem,
+    width_and_asymmetry,
+)
+from granshock_cli.analysis.speed import SpeedFit, fit_front_speed, fit_trajectory, steadiness
+from granshock_cli.analysis.state import shocked_state, shocked_summary, undisturbed_state
+from granshock_cli.analysis.width import subwindow_widths, width_evolution
 
 NAN = float("nan")
-
-# The shocked-state averages, in summary order (see :func:`bins_state`).
-STATE_NAMES = ("u", "rho", "phi", "sigma_xx", "sigma_yy", "pressure", "kinetic_xx", "overlap",
-               "temperature")
 
 # Bookkeeping of the run copied into the analysis unchanged.
 RUN_KEYS = ("energy_balance_error", "dt", "n_steps", "wall_seconds")
@@ -82,10 +88,39 @@ def steady_window(t: np.ndarray, end: int, fit: SpeedFit) -> list[int]:
     return [k for k in range(end) if fit.t_start <= t[k] <= fit.t_end]
 
 
-def speed_summary(fit: SpeedFit, window: list[int]) -> dict:
-    """The front speed keys: v_S [d/t], its error, the steadiness verdict, the fit."""
-    return {"v_S": fit.v_s, "v_S_err": fit.v_s_err, "steady": fit.steady,
-            "speed_fit": fit.as_dict(), "n_records_used": len(window)}
+def speed_summary(fit: SpeedFit, window: list[int], c0: float | None, steady_tol: float) -> dict:
+    """The front speed keys: v_S [d/t], its error, the fit, and the steadiness verdict
+    with what it was judged on (:func:`granshock_cli.analysis.speed.steadiness`)."""
+    out = {"v_S": fit.v_s, "v_S_err": fit.v_s_err, "speed_fit": fit.as_dict(),
+           "n_records_used": len(window), "window_start_time": fit.t_start,
+           "window_end_time": fit.t_end}
+    out.update(steadiness(fit, c0, steady_tol))
+    return out
+
+
+def momentum_front_speed(edges: np.ndarray, u_x: np.ndarray, piston: np.ndarray,
+                         t: np.ndarray, front: np.ndarray, window: list[int], u_p: float,
+                         v_s: float) -> dict:
+    """v_S of the momentum (equivalent-step) front beside the half-height one's.
+
+    The momentum front X = x_piston + int u dx / u_P of every record
+    (:func:`granshock_cli.analysis.front.momentum_fronts`, from the stored u_x
+    profiles) fitted over the same records as v_S: v_S_momentum and its error.
+    v_S_difference = v_S - v_S_momentum, from a fit of the gap between the two
+    fronts (their noise is shared, so this error is smaller than the two added);
+    front_offset_momentum: the mean gap [d]. For a front of steady shape both
+    fronts move at v_S; a spreading front moves its half-height point against
+    the momentum it carries.
+    """
+    x_mom = momentum_fronts(edges, u_x, piston, u_p)
+    tw = t[window]
+    v_m, v_m_err = fit_trajectory(tw, x_mom[window])
+    gap = front[window] - x_mom[window]
+    d, d_err = fit_trajectory(tw, gap)
+    return {"v_S_momentum": v_m, "v_S_momentum_err": v_m_err,
+            "v_S_difference": d if math.isfinite(d) else v_s - v_m,
+            "v_S_difference_err": d_err, "front_offset_momentum": float(np.mean(gap)),
+            "front_momentum": x_mom.tolist()}
 
 
 def steady_profile(edges: np.ndarray, u_x: np.ndarray, front: np.ndarray, piston: np.ndarray,
@@ -103,130 +138,51 @@ def steady_profile(edges: np.ndarray, u_x: np.ndarray, front: np.ndarray, piston
     return grid, mean_u
 
 
+def _fit_dict(fit) -> dict | None:
+    if fit is None:
+        return None
+    return {"x0": fit.x0, "p": list(fit.p), "residual_rms": fit.residual_rms,
+            "width": fit.width, "asymmetry": fit.asymmetry, "converged": fit.converged,
+            "status": fit.status, "reason": fit.reason}
+
+
 def profile_shape(grid: np.ndarray, mean_u: np.ndarray, u_p: float) -> dict:
     """Width and asymmetry of the steady profile: the 1- and 3-term fits and the raw data.
 
-    The width is the three-term fit's when that fit converged, else the data's;
-    the asymmetry is the three-term fit's (NaN without a fit).
+    ``width`` is the three-term fit's when that fit converged, else the data's
+    u_P / max(-du/dX) (``width_source``: fit3, data or none); ``asymmetry``
+    likewise the fit's Q or the data's direct integral (``asymmetry_source``).
+    A fit at a bound, at its starting guess, failed or rejected is never
+    quoted (``fit1_status``, ``fit3_status`` and their ``_reason``); a profile
+    without a front has no data values either. The profile is the average over
+    the steady window in the co-moving frame, so for a front that is still
+    spreading (``width_steady`` false) the width is a time average over the
+    window and depends on the box: see :mod:`granshock_cli.analysis.width`.
     """
     fit1 = fit_profile(grid, mean_u, u_p, 1)
     fit3 = fit_profile(grid, mean_u, u_p, 3)
     good = np.isfinite(mean_u)
-    w_data, q_data = width_and_asymmetry(grid[good], mean_u[good], u_p) if good.sum() > 3 else (
-        NAN, NAN)
-    width = fit3.width if fit3 is not None and fit3.converged else w_data
+    w_data, q_data = NAN, NAN
+    if good.sum() > 3 and not front_problem(grid[good], mean_u[good], u_p):
+        w_data, q_data = width_and_asymmetry(grid[good], mean_u[good], u_p)
+
+    def pick(fit_value, data_value):
+        if fit3 is not None and fit3.converged and math.isfinite(fit_value):
+            return fit_value, "fit3"
+        return (data_value, "data") if math.isfinite(data_value) else (NAN, "none")
+
+    width, width_source = pick(fit3.width if fit3 else NAN, w_data)
+    q, q_source = pick(fit3.asymmetry if fit3 else NAN, q_data)
     return {
-        "width": width, "asymmetry": fit3.asymmetry if fit3 is not None else NAN,
-        "width_data": w_data, "asymmetry_data": q_data,
-        "fit1": {"x0": fit1.x0, "p": list(fit1.p), "residual_rms": fit1.residual_rms,
-                 "width": fit1.width} if fit1 is not None else None,
-        "fit3": {"x0": fit3.x0, "p": list(fit3.p), "residual_rms": fit3.residual_rms,
-                 "width": fit3.width, "asymmetry": fit3.asymmetry,
-                 "converged": fit3.converged} if fit3 is not None else None,
+        "width": width, "width_source": width_source, "asymmetry": q,
+        "asymmetry_source": q_source, "width_data": w_data, "asymmetry_data": q_data,
+        "width_fit1": fit1.width if fit1 is not None else NAN,
+        "fit1_status": fit1.status if fit1 is not None else "too few points",
+        "fit1_reason": fit1.reason if fit1 is not None else "",
+        "fit3_status": fit3.status if fit3 is not None else "too few points",
+        "fit3_reason": fit3.reason if fit3 is not None else "",
+        "fit1": _fit_dict(fit1), "fit3": _fit_dict(fit3),
         "profile": {"X": grid.tolist(), "u": mean_u.tolist()},
-    }
-
-
-def behind_front(centres: np.ndarray, piston_x: float, front_x: float, exclusion: float,
-                 back: float) -> np.ndarray:
-    """Bins of the shocked region of one record (bool mask on ``centres``).
-
-    From ``exclusion`` ahead of the piston to ``back`` behind the front; when that
-    leaves less than 3 d, to ``back / 2`` behind the front.
-    """
-    lo = piston_x + exclusion
-    hi = front_x - back
-    if hi - lo < 3.0:
-        hi = front_x - 0.5 * back
-    return (centres > lo) & (centres < hi)
-
-
-def bins_state(pr: dict) -> dict:
-    """The :data:`STATE_NAMES` averages over some bins of one record.
-
-    pr: the profile fields on those bins. u is mass weighted; overlap and
-    temperature are weighted by the grain count (they are per-grain means);
-    the densities and stresses are plain bin means.
-    """
-    mass = pr["density"]
-    cnt = pr["count"]
-    return {
-        "u": (mass * pr["u_x"]).sum() / mass.sum(),
-        "rho": mass.mean(),
-        "phi": pr["packing_fraction"].mean(),
-        "sigma_xx": pr["sigma_xx"].mean(),
-        "sigma_yy": pr["sigma_yy"].mean(),
-        "pressure": pr["pressure"].mean(),
-        "kinetic_xx": pr["kinetic_xx"].mean(),
-        "overlap": (pr["overlap"] * cnt).sum() / max(cnt.sum(), 1),
-        "temperature": (pr["temperature"] * cnt).sum() / max(cnt.sum(), 1),
-    }
-
-
-def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front: np.ndarray,
-                  window: list[int], exclusion: float, width: float) -> tuple[dict, dict]:
-    """Mean and standard error over ``window`` of :func:`bins_state` behind the front.
-
-    profiles: field -> (n_records, n_bins); piston, front ((n_records,)) [d];
-    width: the shock width [d] (10 d of margin when it is not finite). Records
-    with fewer than two shocked bins are skipped; all NaN when none is left.
-    The error is std / sqrt(records) over the records used.
-    """
-    back = 2.0 * width if math.isfinite(width) else 10.0
-    rows = []
-    for k in window:
-        sel = behind_front(centres, piston[k], front[k], exclusion, back)
-        if sel.sum() < 2:
-            continue
-        rows.append(bins_state({name: profiles[name][k][sel] for name in profiles}))
-    if not rows:
-        mean = dict.fromkeys(STATE_NAMES, NAN)
-        return mean, dict.fromkeys(mean, NAN)
-    mean = {k: float(np.mean([r[k] for r in rows])) for k in STATE_NAMES}
-    err = {k: float(np.std([r[k] for r in rows]) / math.sqrt(len(rows))) for k in STATE_NAMES}
-    return mean, err
-
-
-def undisturbed_state(centres: np.ndarray, density0: np.ndarray, x_lo: float, x_hi: float,
-                      exclusion: float, diagnostics: dict) -> dict:
-    """rho0, P0 and sigma_xx0 of the packing ahead of the shock.
-
-    rho0 from the first record's bins ``exclusion`` away from both walls (the box
-    average would include the sparse layers at the walls); P0 and sigma_xx0 from
-    the packing diagnostics (sigma_xx0 = P0 when only P0 is known).
-    """
-    bulk = (centres > x_lo + exclusion) & (centres < x_hi - exclusion)
-    rho0 = float(density0[bulk].mean())
-    p0 = float(diagnostics.get("pressure", NAN))
-    return {"rho0": rho0, "P0": p0, "sigma_xx0": float(diagnostics.get("sigma_xx", p0))}
-
-
-def jump_residuals(mean: dict, v_s: float, rho0: float, sigma_xx0: float) -> dict:
-    """Relative residuals of the mass and momentum jump conditions across the front.
-
-    mass: rho_S (v_S - u) = rho0 v_S; momentum: sigma_S - sigma_0 = rho0 v_S u with
-    sigma_S the contact plus kinetic stress behind the front (mean: the
-    :func:`shocked_state` means).
-    """
-    s_tot = mean["sigma_xx"] + mean["kinetic_xx"]
-    mass_res = mean["rho"] * (v_s - mean["u"]) / (rho0 * v_s) - 1.0
-    mom_res = (s_tot - sigma_xx0) / (rho0 * v_s * mean["u"]) - 1.0 if mean["u"] else NAN
-    return {"sigma_xx_total_S": s_tot, "mass_residual": mass_res, "momentum_residual": mom_res}
-
-
-def shocked_summary(mean: dict, err: dict, undisturbed: dict, v_s: float) -> dict:
-    """The shocked-state keys: the state behind the front, ahead of it, and the residuals."""
-    jump = jump_residuals(mean, v_s, undisturbed["rho0"], undisturbed["sigma_xx0"])
-    return {
-        "u_behind": mean["u"], "u_behind_err": err["u"], "rho_S": mean["rho"],
-        "rho_S_err": err["rho"], "phi_S": mean["phi"], "P_S": mean["pressure"],
-        "P_S_err": err["pressure"], "sigma_xx_S": mean["sigma_xx"],
-        "sigma_yy_S": mean["sigma_yy"], "kinetic_xx_S": mean["kinetic_xx"],
-        "sigma_xx_total_S": jump["sigma_xx_total_S"], "delta_S": mean["overlap"],
-        "delta_S_err": err["overlap"], "temperature_S": mean["temperature"],
-        "rho0": undisturbed["rho0"], "P0": undisturbed["P0"],
-        "sigma_xx0": undisturbed["sigma_xx0"],
-        "mass_residual": jump["mass_residual"], "momentum_residual": jump["momentum_residual"],
     }
 
 
@@ -276,11 +232,13 @@ def analyze(run, c0: float | None, options, c0_source: str = "",
     t = np.asarray(run.series["time"], float)
     front = np.asarray(run.series["front"], float)
     piston = np.asarray(run.series["piston_position"], float)
+    u_x = np.asarray(run.profiles["u_x"], float)
     box, excl = run.box, options.piston_exclusion
     centres = 0.5 * (run.edges[1:] + run.edges[:-1])
     end = wall_approach_index(run.series, options.wall_fraction)
     fit = front_speed(t, front, end, box.x_lo, box.x_hi, excl, options.steady_tol)
-    out: dict = {"piston_speed": float(run.summary["piston_speed"]),
+    u_p = float(run.summary["piston_speed"])
+    out: dict = {"piston_speed": u_p,
                  "delta0": float(run.packing_diagnostics.get("delta0", NAN)),
                  "n_records_used": 0, "window_end_record": end, "c0_source": c0_source}
     if fit is None:
@@ -288,14 +246,17 @@ def analyze(run, c0: float | None, options, c0_source: str = "",
                     "warning": "too few records with the front away from piston and wall"})
         return _nan_to_none(out)
     window = steady_window(t, end, fit)
-    out.update(speed_summary(fit, window))
-    grid, mean_u = steady_profile(run.edges, run.profiles["u_x"], front, piston, window,
-                                  box.x_hi)
-    out.update(profile_shape(grid, mean_u, out["piston_speed"]))
+    out.update(speed_summary(fit, window, c0, options.steady_tol))
+    out.update(momentum_front_speed(run.edges, u_x, piston, t, front, window, u_p, fit.v_s))
+    grid, mean_u = steady_profile(run.edges, u_x, front, piston, window, box.x_hi)
+    out.update(profile_shape(grid, mean_u, u_p))
+    step = 0.5 * float(np.diff(run.edges).mean())
+    out.update(width_evolution(subwindow_widths(centres, u_x, front, piston, t, window,
+                                                box.x_hi, u_p, step)))
     mean, err = shocked_state(centres, run.profiles, piston, front, window, excl, out["width"])
-    ahead = undisturbed_state(centres, run.profiles["density"][0], box.x_lo, box.x_hi, excl,
-                              run.packing_diagnostics)
-    out.update(shocked_summary(mean, err, ahead, fit.v_s))
+    bulk = undisturbed_state(centres, run.profiles["density"][0], box.x_lo, box.x_hi, excl,
+                             run.packing_diagnostics)
+    out.update(shocked_summary(mean, err, bulk, u_p, fit.v_s, fit.v_s_err))
     out.update(thermal_comparison(mean["temperature"], mean["overlap"], out["delta0"],
                                   run.plan["chain"], run.alpha))
     out.update(front_roughness(run.strips, window))

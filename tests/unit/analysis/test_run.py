@@ -13,7 +13,7 @@ from granshock_cli.analysis import run as runmod
 from granshock_cli.analysis.shape import front_model
 from granshock_cli.analysis.speed import fit_front_speed
 
-from .synthetic import STATE, ar1, ramp, synthetic_run
+from .synthetic import STATE, ramp, synthetic_run
 
 OPTIONS = cfgmod.Analysis()  # piston_exclusion 5 d, wall_fraction 0.05, steady_tol 0.05
 
@@ -63,12 +63,16 @@ def test_steady_window_is_the_fit_window_before_the_wall():
     assert runmod.steady_window(t, 6, fit) == [2, 3, 4, 5]
 
 
-def test_speed_summary_carries_the_verdict():
+def test_speed_summary_carries_the_verdict_and_what_it_was_judged_on():
     t = np.linspace(1, 400, 400)
     fit = fit_front_speed(t, 1e-3 * t**2, x_min=0.0, x_max=1e9)
-    summary = runmod.speed_summary(fit, [1, 2, 3])
+    summary = runmod.speed_summary(fit, [1, 2, 3], 0.2, 0.05)
     assert summary["steady"] is False and summary["n_records_used"] == 3
     assert summary["speed_fit"]["slope_second"] > summary["speed_fit"]["slope_first"]
+    assert summary["steady_basis"] == "M - 1"
+    assert summary["steady_scale"] == pytest.approx(abs(fit.v_s - 0.2))
+    assert summary["window_start_time"] == fit.t_start
+    assert runmod.speed_summary(fit, [1], None, 0.05)["steady_basis"] == "v_S"
 
 
 # --- steady profile and shape ----------------------------------------------------------
@@ -119,16 +123,38 @@ def test_profile_shape_falls_back_to_the_data_without_a_converged_fit():
     shape = runmod.profile_shape(grid, u, 1e-3)
     assert shape["fit3"]["converged"] is False
     assert shape["width"] == shape["width_data"] == pytest.approx(0.01, rel=0.01)
+    assert shape["width_source"] == "data"
 
 
-@pytest.mark.xfail(strict=True, reason="the asymmetry is taken from the three-term fit even "
-                   "when it did not converge (its starting guess, Q = 0.34 here), while the "
-                   "width falls back to the data")
 def test_profile_shape_asymmetry_without_a_converged_fit():
+    """The asymmetry falls back to the data's direct integral, flagged, never to the
+    failed fit's starting guess (Q = 0.337 for the three-term guess)."""
     grid, u = sharp_front()
     shape = runmod.profile_shape(grid, u, 1e-3)
     assert shape["asymmetry_data"] == pytest.approx(1.0, rel=1e-6)
     assert shape["asymmetry"] == pytest.approx(1.0, rel=0.01)
+    assert shape["asymmetry_source"] == shape["width_source"] == "data"
+    assert shape["fit3_status"] == "failed" and shape["fit3_reason"]
+
+
+def test_profile_shape_flags_the_fits_and_their_sources():
+    grid = np.arange(-60.0, 60.0, 0.5)
+    shape = runmod.profile_shape(grid, front_model(grid, 1e-3, 0.0, 0.5), 1e-3)
+    assert shape["fit1_status"] == shape["fit3_status"] == "converged"
+    assert shape["fit1_reason"] == shape["fit3_reason"] == ""
+    assert shape["width_source"] == shape["asymmetry_source"] == "fit3"
+    assert shape["width_fit1"] == pytest.approx(8.0, rel=1e-4)
+
+
+def test_profile_shape_without_a_front_quotes_nothing():
+    """A profile at rest: both fits rejected, no data width or Q either."""
+    grid = np.arange(-60.0, 60.0, 0.5)
+    shape = runmod.profile_shape(grid, np.zeros_like(grid), 1e-3)
+    assert shape["fit1_status"] == shape["fit3_status"] == "rejected"
+    assert "no front" in shape["fit3_reason"]
+    assert shape["width_source"] == shape["asymmetry_source"] == "none"
+    assert all(math.isnan(shape[k]) for k in ("width", "asymmetry", "width_data",
+                                               "asymmetry_data"))
 
 
 def test_profile_shape_of_too_short_a_profile():
@@ -137,147 +163,6 @@ def test_profile_shape_of_too_short_a_profile():
     assert shape["fit1"] is None and shape["fit3"] is None
     assert math.isnan(shape["width"]) and math.isnan(shape["asymmetry"])
     assert math.isnan(shape["width_data"])  # 3 points: no data width either
-
-
-# --- shocked state ---------------------------------------------------------------------
-
-
-def test_behind_front_spans_piston_margin_to_the_front_margin():
-    centres = np.arange(0.5, 60.0)
-    sel = runmod.behind_front(centres, 10.0, 50.0, 5.0, 20.0)
-    np.testing.assert_array_equal(centres[sel], np.arange(15.5, 30.0))
-    # piston at 10, front at 30: 15 to 10 is empty, so the margin halves: 15 to 20
-    sel = runmod.behind_front(centres, 10.0, 30.0, 5.0, 20.0)
-    np.testing.assert_array_equal(centres[sel], [15.5, 16.5, 17.5, 18.5, 19.5])
-
-
-def test_bins_state_weights():
-    """Two bins: densities 1 and 3 at u 1 and 2 give u = (1 + 6) / 4 = 1.75; counts 1 and
-    3 weight the per-grain overlaps 0.01 and 0.02 to (0.01 + 0.06) / 4 = 0.0175."""
-    pr = {"density": np.array([1.0, 3.0]), "u_x": np.array([1.0, 2.0]),
-          "count": np.array([1.0, 3.0]), "packing_fraction": np.array([0.8, 0.9]),
-          "sigma_xx": np.array([1.0, 2.0]), "sigma_yy": np.array([3.0, 5.0]),
-          "pressure": np.array([2.0, 3.5]), "kinetic_xx": np.array([0.0, 1.0]),
-          "overlap": np.array([0.01, 0.02]), "temperature": np.array([4.0, 0.0])}
-    state = runmod.bins_state(pr)
-    assert tuple(state) == runmod.STATE_NAMES
-    expected = {"u": 1.75, "rho": 2.0, "phi": 0.85, "sigma_xx": 1.5, "sigma_yy": 4.0,
-                "pressure": 2.75, "kinetic_xx": 0.5, "overlap": 0.0175, "temperature": 1.0}
-    for name, value in expected.items():
-        assert state[name] == pytest.approx(value, rel=1e-12), name
-
-
-PROFILE_FIELDS = ("u_x", "density", "packing_fraction", "sigma_xx", "sigma_yy", "pressure",
-                  "kinetic_xx", "overlap", "temperature")
-
-
-def plateau_profiles(plateau, n_bins=100, front=60.0, piston=2.0):
-    """Profiles whose shocked bins hold ``plateau[field][k]`` at record k (0.5 for the
-    fields not given), 99 within 5 d of the piston, a ramp of half-width 4 d at the
-    front and 0.1 ahead of it. Every bin holds 10 grains."""
-    n = len(next(iter(plateau.values())))
-    centres = np.arange(0.5, n_bins)
-    s = ramp(centres - front, 4.0)
-    prof = {}
-    for field in PROFILE_FIELDS:
-        behind = np.asarray(plateau.get(field, np.full(n, 0.5)), float)[:, None]
-        values = 0.1 + (behind - 0.1) * s[None, :]
-        values[:, centres < piston + 5.0] = 99.0
-        prof[field] = values
-    prof["count"] = np.full((n, n_bins), 10.0)
-    return centres, prof, np.full(n, piston), np.full(n, front)
-
-
-def test_shocked_state_averages_the_plateau():
-    """Width 2 d: the average runs from 7 (piston + 5) to 56 (front - 2 x 2 d) and
-    sees neither the piston's bins nor the ramp (from 56 to 64). Records' plateaus of
-    rho = 1, 2, 3, 4: mean 2.5, standard error sqrt(1.25) / sqrt(4)."""
-    rho = np.array([1.0, 2.0, 3.0, 4.0])
-    centres, prof, piston, front = plateau_profiles({"density": rho, "u_x": np.full(4, 2e-3)})
-    mean, err = runmod.shocked_state(centres, prof, piston, front, [0, 1, 2, 3], 5.0, 2.0)
-    assert mean["rho"] == pytest.approx(2.5, rel=1e-12)
-    assert err["rho"] == pytest.approx(math.sqrt(1.25) / 2, rel=1e-12)
-    assert mean["u"] == pytest.approx(2e-3, rel=1e-12) and err["u"] == pytest.approx(0, abs=1e-18)
-    assert mean["overlap"] == pytest.approx(0.5, rel=1e-12)  # the plateau default
-    # only the records in the window count
-    mean, _ = runmod.shocked_state(centres, prof, piston, front, [3], 5.0, 2.0)
-    assert mean["rho"] == pytest.approx(4.0, rel=1e-12)
-
-
-def test_shocked_state_without_shocked_bins():
-    """A front 4 d from the piston leaves no shocked bin: NaN, not a guess."""
-    centres, prof, piston, front = plateau_profiles({"density": np.ones(3)}, front=6.0)
-    mean, err = runmod.shocked_state(centres, prof, piston, front, [0, 1, 2], 5.0, 2.0)
-    assert set(mean) == set(runmod.STATE_NAMES)
-    assert all(math.isnan(v) for v in (*mean.values(), *err.values()))
-
-
-def test_shocked_state_margin_without_a_width():
-    """A NaN width means a 10 d margin: a ramp of half-width 8 d is still left out."""
-    centres = np.arange(0.5, 100.0)
-    prof = {n: np.ones((1, 100)) for n in ("count", *PROFILE_FIELDS)}
-    prof["density"] = (1.0 + ramp(centres - 60.0, 8.0))[None, :]
-    mean, _ = runmod.shocked_state(centres, prof, np.zeros(1), np.full(1, 60.0), [0], 5.0,
-                                   math.nan)
-    assert mean["rho"] == pytest.approx(2.0, rel=1e-12)
-
-
-@pytest.mark.xfail(strict=True, reason="the shocked-state errors are std / sqrt(records), "
-                   "as if records were independent; on real runs the per-record values have "
-                   "lag-1 correlations of 0.6-0.98 and drift, so the errors are too small")
-def test_shocked_state_error_is_honest_for_correlated_records():
-    """200 records whose plateau density fluctuates as AR(1) (sigma 0.01, lag-1 0.9,
-    the range real runs show) about 1: an honest error covers 1 within 2 sigma in
-    ~95 % of 40 trials (the bound 80 % is 4 binomial spreads below); the naive error
-    is sqrt((1 + r) / (1 - r)) = 4.4x too small and covers ~35 %."""
-    rng = np.random.default_rng(11)
-    hits = 0
-    for _ in range(40):
-        rho = 1.0 + ar1(200, 0.01, 0.9, rng)
-        centres, prof, piston, front = plateau_profiles({"density": rho}, n_bins=70)
-        mean, err = runmod.shocked_state(centres, prof, piston, front, list(range(200)), 5.0,
-                                         2.0)
-        hits += abs(mean["rho"] - 1.0) <= 2 * err["rho"]
-    assert hits >= 32
-
-
-def test_undisturbed_state_leaves_out_the_wall_layers():
-    """Sparse layers (0.3) within 5 d of both walls, 0.84 in the bulk."""
-    centres = np.arange(0.5, 100.0)
-    density0 = np.where((centres < 5) | (centres > 95), 0.3, 0.84)
-    ref = runmod.undisturbed_state(centres, density0, 0.0, 100.0, 5.0,
-                                   {"pressure": 2e-5, "sigma_xx": 2.1e-5})
-    assert ref == {"rho0": pytest.approx(0.84, rel=1e-12), "P0": 2e-5, "sigma_xx0": 2.1e-5}
-    only_p = runmod.undisturbed_state(centres, density0, 0.0, 100.0, 5.0, {"pressure": 2e-5})
-    assert only_p["sigma_xx0"] == 2e-5  # an isotropic packing: sigma_xx = P
-    assert math.isnan(runmod.undisturbed_state(centres, density0, 0.0, 100.0, 5.0, {})["P0"])
-
-
-def jump_state(rho_factor=1.0, stress_factor=1.0):
-    """The synthetic STATE behind the front, optionally off the jump conditions."""
-    s = STATE
-    return {"u": s["u_p"], "rho": s["rho_s"] * rho_factor,
-            "sigma_xx": s["sigma_xx0"] + stress_factor * (s["sigma_xx_s"] - s["sigma_xx0"]
-                                                          + s["kinetic_xx"]) - s["kinetic_xx"],
-            "kinetic_xx": s["kinetic_xx"]}
-
-
-def test_jump_residuals_vanish_on_the_jump_conditions():
-    jump = runmod.jump_residuals(jump_state(), STATE["v_s"], STATE["rho0"], STATE["sigma_xx0"])
-    assert jump["mass_residual"] == pytest.approx(0.0, abs=1e-12)
-    assert jump["momentum_residual"] == pytest.approx(0.0, abs=1e-12)
-    assert jump["sigma_xx_total_S"] == pytest.approx(STATE["sigma_xx_s"] + STATE["kinetic_xx"])
-
-
-def test_jump_residuals_measure_the_violation():
-    """rho_S 1 % too high: the mass flux behind is 1 % too high; the stress jump 2 %
-    too large: the momentum residual is 0.02."""
-    off = runmod.jump_residuals(jump_state(1.01, 1.02), STATE["v_s"], STATE["rho0"],
-                                STATE["sigma_xx0"])
-    assert off["mass_residual"] == pytest.approx(0.01, rel=1e-9)
-    assert off["momentum_residual"] == pytest.approx(0.02, rel=1e-9)
-    at_rest = dict(jump_state(), u=0.0)
-    assert math.isnan(runmod.jump_residuals(at_rest, 0.2, 0.84, 2.5e-5)["momentum_residual"])
 
 
 # --- thermal energy, roughness, Mach number --------------------------------------------
@@ -356,12 +241,64 @@ def test_analyze_recovers_a_synthetic_shock():
     assert out["thermal_theory_per_grain"] == pytest.approx(
         paper_u_thermal(s["delta_s"], s["delta0"], 2.5, 2 / 3), rel=1e-9)
     assert out["n_steps"] == 1000 and out["dt"] == 0.03
+    # the Hugoniot point: measured against the same bins at record 0, and predicted
+    assert out["V_over_V0"] == pytest.approx(1 - s["u_p"] / s["v_s"], rel=1e-12)
+    assert out["V_over_V0_jump"] == pytest.approx(1 - s["u_p"] / s["v_s"], rel=1e-12)
+    # a plateau exactly the same at every record is what centre binning with no grain
+    # crossing an edge looks like: the error is then the rounding to whole grains
+    assert out["density_binning"] == "centre"
+    assert out["V_over_V0_err"] == pytest.approx(out["V_over_V0_resolution"], rel=1e-12)
+    assert out["sigma_jump"] == pytest.approx(out["sigma_jump_rh"], rel=1e-9)
+    assert out["sigma_xx0"] == pytest.approx(s["sigma_xx0"], rel=1e-12)
+    assert out["P0"] == pytest.approx(0.5 * (s["sigma_xx0"] + s["sigma_yy0"]), rel=1e-12)
+    assert out["rho0_bulk"] == pytest.approx(s["rho0"], rel=1e-12)
+    # the momentum front of a symmetric ramp is the half-height front
+    assert out["v_S_momentum"] == pytest.approx(s["v_s"], rel=1e-12)
+    assert out["v_S_difference"] == pytest.approx(0.0, abs=1e-12)
+    assert out["front_offset_momentum"] == pytest.approx(0.0, abs=1e-9)
+    # judged on |M - 1| = 0.2: exact, so steady; fits and widths say what they are
+    assert out["steady_basis"] == "M - 1" and out["steady_drift"] == pytest.approx(0, abs=1e-12)
+    assert out["fit1_status"] == "converged" and out["width_source"] == "fit3"
+    assert out["width_verdict"] == "steady" and out["width_steady"] is True
 
 
 def test_analyze_flags_an_accelerating_front():
     run = synthetic_run(front_of_t=lambda t: 10.0 + 0.1 * t + 2e-4 * t**2)
     out = runmod.analyze(run, 0.25, OPTIONS)
     assert out["steady"] is False and out["v_S"] > 0.1
+
+
+def test_analyze_sees_the_momentum_front_fall_behind_a_spreading_tail():
+    """Two exponential tails about the half-height point f = 0.2 t: behind, u_P (1 -
+    e^(X/L1) / 2) with L1 = 1 + 0.01 t growing, ahead u_P e^(-X/L2) / 2 with L2 = 1.
+    The momentum front sits at f + (L2 - L1) / 2, so it moves at v_S - 0.005: the
+    half-height v_S is 0.2 exactly, v_S_momentum 0.195, their difference 0.005
+    (1 d bins: the midpoint rule on the tails is exact to ~(1 / L)^2 / 24, a
+    slowly varying ~1e-3 d, so 1e-4 in the speeds)."""
+    def shape(x, t):
+        l1 = 1.0 + 0.01 * t
+        with np.errstate(over="ignore"):
+            return np.where(x < 0, 1 - 0.5 * np.exp(x / l1), 0.5 * np.exp(-x))
+
+    out = runmod.analyze(synthetic_run(shape=shape), 0.25, OPTIONS)
+    assert out["v_S"] == pytest.approx(0.2, rel=1e-12)
+    assert out["v_S_momentum"] == pytest.approx(0.195, abs=1e-4)
+    assert out["v_S_difference"] == pytest.approx(0.005, abs=1e-4)
+    assert out["v_S_difference_err"] < 1e-4
+    assert out["width_verdict"] == "growing"
+
+
+def test_analyze_judges_a_weak_shock_on_its_excess():
+    """The accelerating front of test_analyze_flags_an_accelerating_front at a tenth of
+    the acceleration: steady to 5 % of v_S, but not to 5 % of v_S - c0 for c0 just
+    below v_S; with c0 unknown it is judged on v_S."""
+    run = synthetic_run(front_of_t=lambda t: 10.0 + 0.2 * t + 1e-5 * t**2)
+    unknown = runmod.analyze(run, None, OPTIONS)
+    assert unknown["steady"] is True and unknown["steady_basis"] == "v_S"
+    v = unknown["v_S"]
+    weak = runmod.analyze(run, v / 1.01, OPTIONS)
+    assert weak["steady"] is False and weak["steady_basis"] == "M - 1"
+    assert abs(weak["steady_drift"]) > 0.05 * weak["steady_scale"]
 
 
 def test_analyze_without_enough_records():
