@@ -110,7 +110,9 @@ def momentum_front_speed(edges: np.ndarray, u_x: np.ndarray, piston: np.ndarray,
     fronts (their noise is shared, so this error is smaller than the two added);
     front_offset_momentum: the mean gap [d]. For a front of steady shape both
     fronts move at v_S; a spreading front moves its half-height point against
-    the momentum it carries.
+    the momentum it carries. V_over_V0_jump_momentum = 1 - u_P / v_S_momentum
+    (+ _err): the jump condition with the momentum front's speed, beside
+    V_over_V0_jump from the half-height one.
     """
     x_mom = momentum_fronts(edges, u_x, piston, u_p)
     tw = t[window]
@@ -118,6 +120,8 @@ def momentum_front_speed(edges: np.ndarray, u_x: np.ndarray, piston: np.ndarray,
     gap = front[window] - x_mom[window]
     d, d_err = fit_trajectory(tw, gap)
     return {"v_S_momentum": v_m, "v_S_momentum_err": v_m_err,
+            "V_over_V0_jump_momentum": 1.0 - u_p / v_m if v_m > 0 else NAN,
+            "V_over_V0_jump_momentum_err": u_p * v_m_err / v_m**2 if v_m > 0 else NAN,
             "v_S_difference": d if math.isfinite(d) else v_s - v_m,
             "v_S_difference_err": d_err, "front_offset_momentum": float(np.mean(gap)),
             "front_momentum": x_mom.tolist()}

@@ -112,8 +112,11 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
     profiles: field -> (n_records, n_bins), record 0 the undisturbed packing;
     piston, front ((n_records,)) [d]; width: the shock width [d] (10 d of margin
     when it is not finite). Records with fewer than two shocked bins are
-    skipped; all NaN when none is left. The errors count the records'
-    autocorrelation (:func:`granshock_cli.analysis.stats.mean_error`); the
+    skipped; all NaN when none is left. Each record is weighted by its number
+    of shocked bins (the region grows with the front: early records average a
+    few bins next to the piston, late ones the whole shocked region), and the
+    errors count the records' autocorrelation
+    (:func:`granshock_cli.analysis.stats.mean_error`); the
     mean dict also holds ``n_state_records``, ``tau_volume_ratio`` (the
     correlation time of V/V0 in records), ``density_binning`` (area or centre,
     see the module docstring) and ``grain_resolution`` (sqrt(1/6) / N, the
@@ -122,12 +125,13 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
     back = 2.0 * width if math.isfinite(width) else 10.0
     names = STATE_NAMES + PAIRED_NAMES
     density = profiles["density"]
-    rows, same, seen, rounding = [], 0, 0, []
+    rows, sizes, same, seen, rounding = [], [], 0, 0, []
     for k in window:
         sel = behind_front(centres, piston[k], front[k], exclusion, back)
         if sel.sum() < 2:
             continue
         rows.append(paired_state(profiles, k, sel))
+        sizes.append(float(sel.sum()))
         if k > 0:
             same += int(np.count_nonzero(density[k][sel] == density[k - 1][sel]))
             seen += int(sel.sum())
@@ -138,11 +142,11 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
         mean.update({"n_state_records": 0, "tau_volume_ratio": NAN, "density_binning": "",
                      "grain_resolution": NAN})
         return mean, err
-    stats = {name: mean_error([r[name] for r in rows]) for name in names}
+    stats = {name: mean_error([r[name] for r in rows], sizes) for name in names}
     mean = {name: s.mean for name, s in stats.items()}
     err = {name: s.err for name, s in stats.items()}
     centre = seen > 0 and same > QUANTIZED_FRACTION * seen
-    resolution = float(np.mean(rounding)) if centre else 0.0
+    resolution = float(np.average(rounding, weights=sizes)) if centre else 0.0
     err["volume_ratio"] = math.hypot(err["volume_ratio"], resolution)
     mean.update({"n_state_records": len(rows), "tau_volume_ratio": stats["volume_ratio"].tau,
                  "density_binning": "centre" if centre else "area",

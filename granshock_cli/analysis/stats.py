@@ -70,23 +70,43 @@ def blocking_error(x: np.ndarray) -> float:
     return best
 
 
-def mean_error(values) -> MeanError:
-    """Mean and standard error of a correlated series (module docstring). NaN values
-    are dropped; the error is NaN for fewer than two values, 0 for a constant series."""
-    x = np.asarray(values, float)
-    x = x[np.isfinite(x)]
+def correlation_time(x: np.ndarray) -> float:
+    """tau of a finite series of >= 2 values (module docstring), capped at n / 2."""
     n = len(x)
-    if n == 0:
-        return MeanError(math.nan, math.nan, math.nan, 0)
-    mean = float(x.mean())
-    if n < 2:
-        return MeanError(mean, math.nan, math.nan, n)
-    s2 = float(np.mean((x - mean) ** 2))
+    s2 = float(np.mean((x - x.mean()) ** 2))
     if s2 == 0.0:
-        return MeanError(mean, 0.0, 1.0, n)
+        return 1.0
     tau = min(ar1_tau(x), 0.5 * n)
     block = blocking_error(x)
     if block > 0.0:
         # the blocking error as a correlation time: err^2 = s2 tau / (n - tau)
         tau = max(tau, min(n * block**2 / (s2 + block**2), 0.5 * n))
-    return MeanError(mean, math.sqrt(s2 * tau / (n - tau)), tau, n)
+    return tau
+
+
+def mean_error(values, weights=None) -> MeanError:
+    """Mean and standard error of a correlated series (module docstring). NaN values
+    are dropped; the error is NaN for fewer than two values, 0 for a constant series.
+
+    weights (optional, >= 0, same length): a weighted mean sum(w x) / sum(w), e.g.
+    records weighted by the size of the region they average. Its error uses Kish's
+    effective number n_w = (sum w)^2 / sum w^2 in place of n, the weighted variance,
+    and the correlation time of the unweighted series (capped at n_w / 2); equal
+    weights give the unweighted error.
+    """
+    x = np.asarray(values, float)
+    w = np.ones_like(x) if weights is None else np.asarray(weights, float)
+    keep = np.isfinite(x) & np.isfinite(w) & (w > 0)
+    x, w = x[keep], w[keep]
+    n = len(x)
+    if n == 0:
+        return MeanError(math.nan, math.nan, math.nan, 0)
+    mean = float(np.sum(w * x) / np.sum(w))
+    if n < 2:
+        return MeanError(mean, math.nan, math.nan, n)
+    s2 = float(np.sum(w * (x - mean) ** 2) / np.sum(w))
+    if s2 == 0.0:
+        return MeanError(mean, 0.0, 1.0, n)
+    n_w = float(np.sum(w) ** 2 / np.sum(w * w))
+    tau = min(correlation_time(x), 0.5 * n_w)
+    return MeanError(mean, math.sqrt(s2 * tau / (n_w - tau)), tau, n)

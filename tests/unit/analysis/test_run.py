@@ -283,6 +283,7 @@ def test_analyze_sees_the_momentum_front_fall_behind_a_spreading_tail():
     out = runmod.analyze(synthetic_run(shape=shape), 0.25, OPTIONS)
     assert out["v_S"] == pytest.approx(0.2, rel=1e-12)
     assert out["v_S_momentum"] == pytest.approx(0.195, abs=1e-4)
+    assert out["V_over_V0_jump_momentum"] == pytest.approx(1 - 1e-3 / out["v_S_momentum"])
     assert out["v_S_difference"] == pytest.approx(0.005, abs=1e-4)
     assert out["v_S_difference_err"] < 1e-4
     assert out["width_verdict"] == "growing"

@@ -81,6 +81,19 @@ def test_shocked_state_averages_the_plateau():
     assert mean["rho"] == pytest.approx(4.0, rel=1e-12)
 
 
+def test_records_count_by_the_size_of_their_shocked_region():
+    """Record 1 has 4 shocked bins (front at 18: centres 5.5 .. 8.5, below 18 - 2 x 4.5)
+    at density 2, record 2 has 38 (front at 52) at density 1: the state is the
+    bin-weighted mean (4 x 2 + 38 x 1) / 42, not the records' 1.5."""
+    centres = np.arange(0.5, 100.0)
+    prof = {name: np.ones((3, 100)) for name in PROFILE_FIELDS}
+    prof["count"] = np.full((3, 100), 10.0)
+    prof["density"][1] = 2.0
+    mean, _ = st.shocked_state(centres, prof, np.zeros(3), np.array([0.0, 18.0, 52.0]),
+                               [1, 2], 5.0, 4.5)
+    assert mean["rho"] == pytest.approx(46.0 / 42.0, rel=1e-12)
+
+
 def test_shocked_state_without_shocked_bins():
     """A front 4 d from the piston leaves no shocked bin: NaN, not a guess."""
     centres, prof, piston, front = plateau_profiles({"density": np.ones(3)}, front=6.0)

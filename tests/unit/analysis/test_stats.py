@@ -61,3 +61,27 @@ def test_error_covers_the_true_mean(rho, n, min_2sigma):
         hits1 += abs(m.mean) <= m.err
     assert hits / 300 >= min_2sigma
     assert hits1 / 300 <= 0.8
+
+
+def test_weighted_mean_and_equal_weights():
+    x = np.array([1.0, 2.0, 4.0, 3.0, 5.0, 2.5])
+    w = np.array([1.0, 3.0, 0.0, 2.0, 2.0, 1.0])
+    m = mean_error(x, w)
+    assert m.mean == pytest.approx(np.sum(w * x) / w.sum(), rel=1e-15)
+    assert m.n == 5  # a zero weight drops the value
+    equal = mean_error(x, np.full(6, 7.0))
+    plain = mean_error(x)
+    assert (equal.mean, equal.err, equal.tau) == pytest.approx((plain.mean, plain.err, plain.tau))
+
+
+def test_weighted_error_covers_the_true_mean():
+    """Records weighted as the shocked region grows (weights 1 .. 100 linearly) over
+    AR(1) noise, r = 0.9, 200 records: the 2-sigma coverage over 300 trials (measured
+    0.94 over 2000)."""
+    rng = np.random.default_rng(12)
+    w = np.linspace(1.0, 100.0, 200)
+    hits = 0
+    for _ in range(300):
+        m = mean_error(ar1(200, 1.0, 0.9, rng), w)
+        hits += abs(m.mean) <= 2 * m.err
+    assert hits / 300 >= 0.88
