@@ -22,9 +22,11 @@ changes only when a grain's centre crosses its edge, so many shocked bins
 keep exactly the value of the record before (with the area split, every bin
 whose grains move changes). When more than :data:`QUANTIZED_FRACTION` of them
 do, ``density_binning`` is ``centre`` and the error of V/V0 includes the
-rounding of the region's mass to whole grains at its two ends,
-sqrt(1/6) / N for N grains in the region (uniform rounding of +-1/2 grain at
-each end): an offset that lasts as long as the ends hold the same grains,
+rounding of the region's mass to whole steps at its two ends,
+sqrt(1/6) s / N for N grains in the region (uniform rounding of +-s/2 at each
+end), s the grains that cross an edge together: the median nonzero change of
+a bin's grain count between records, 1 in a disordered packing, a column in a
+crystal. It is an offset that lasts as long as the ends hold the same grains,
 so averaging records does not remove it.
 """
 
@@ -119,13 +121,13 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
     (:func:`granshock_cli.analysis.stats.mean_error`); the
     mean dict also holds ``n_state_records``, ``tau_volume_ratio`` (the
     correlation time of V/V0 in records), ``density_binning`` (area or centre,
-    see the module docstring) and ``grain_resolution`` (sqrt(1/6) / N, the
+    see the module docstring) and ``grain_resolution`` (sqrt(1/6) s / N, the
     centre-binned rounding; 0 for the area split), which the V/V0 error includes.
     """
     back = 2.0 * width if math.isfinite(width) else 10.0
     names = STATE_NAMES + PAIRED_NAMES
     density = profiles["density"]
-    rows, sizes, same, seen, rounding = [], [], 0, 0, []
+    rows, sizes, same, seen, grains, steps = [], [], 0, 0, [], []
     for k in window:
         sel = behind_front(centres, piston[k], front[k], exclusion, back)
         if sel.sum() < 2:
@@ -135,7 +137,9 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
         if k > 0:
             same += int(np.count_nonzero(density[k][sel] == density[k - 1][sel]))
             seen += int(sel.sum())
-        rounding.append(math.sqrt(1.0 / 6.0) / max(float(profiles["count"][0][sel].sum()), 1.0))
+            moved = np.abs(profiles["count"][k][sel] - profiles["count"][k - 1][sel])
+            steps.extend(moved[moved > 0].tolist())
+        grains.append(max(float(profiles["count"][0][sel].sum()), 1.0))
     if not rows:
         mean = dict.fromkeys(names, NAN)
         err = dict.fromkeys(names, NAN)
@@ -146,7 +150,10 @@ def shocked_state(centres: np.ndarray, profiles: dict, piston: np.ndarray, front
     mean = {name: s.mean for name, s in stats.items()}
     err = {name: s.err for name, s in stats.items()}
     centre = seen > 0 and same > QUANTIZED_FRACTION * seen
-    resolution = float(np.average(rounding, weights=sizes)) if centre else 0.0
+    step = float(np.median(steps)) if steps else 1.0
+    resolution = (math.sqrt(1.0 / 6.0) * step * float(np.average(1.0 / np.asarray(grains),
+                                                                  weights=sizes))
+                  if centre else 0.0)
     err["volume_ratio"] = math.hypot(err["volume_ratio"], resolution)
     mean.update({"n_state_records": len(rows), "tau_volume_ratio": stats["volume_ratio"].tau,
                  "density_binning": "centre" if centre else "area",

@@ -251,6 +251,20 @@ def test_centre_binned_density_is_recognised_and_its_rounding_counted():
     assert mean["density_binning"] == "area" and mean["grain_resolution"] == 0.0
 
 
+def test_grains_crossing_together_round_in_bigger_steps():
+    """A crystal's column (here 4 grains) crosses an edge at once: the bin counts change
+    by 4, so the rounding is 4 times a single grain's."""
+    n_bins = 100
+    centres = np.arange(0.5, n_bins)
+    prof = {name: np.ones((3, n_bins)) for name in PROFILE_FIELDS}
+    prof["count"] = np.full((3, n_bins), 10.0)
+    prof["density"] = np.full((3, n_bins), 1.0)
+    prof["density"][2, 50], prof["count"][2, 50] = 0.6, 6.0
+    prof["density"][2, 51], prof["count"][2, 51] = 1.4, 14.0
+    mean, _ = st.shocked_state(centres, prof, np.zeros(3), np.full(3, 70.0), [1, 2], 5.0, 5.0)
+    assert mean["grain_resolution"] == pytest.approx(4 * math.sqrt(1 / 6) / 550, rel=1e-12)
+
+
 # --- the Hugoniot point ------------------------------------------------------------------
 
 
