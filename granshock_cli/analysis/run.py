@@ -109,10 +109,11 @@ def momentum_front_speed(edges: np.ndarray, u_x: np.ndarray, piston: np.ndarray,
     v_S_difference = v_S - v_S_momentum, from a fit of the gap between the two
     fronts (their noise is shared, so this error is smaller than the two added);
     front_offset_momentum: the mean gap [d]. For a front of steady shape both
-    fronts move at v_S; a spreading front moves its half-height point against
-    the momentum it carries. V_over_V0_jump_momentum = 1 - u_P / v_S_momentum
-    (+ _err): the jump condition with the momentum front's speed, beside
-    V_over_V0_jump from the half-height one.
+    fronts move at v_S; when the shape changes (a spreading or steepening front)
+    the half-height point moves relative to the momentum front, so v_S from the
+    half-height front alone mixes the speed of the shock with that of its shape.
+    V_over_V0_jump_momentum = 1 - u_P / v_S_momentum (+ _err): the jump condition
+    with the momentum front's speed, beside V_over_V0_jump from the half-height one.
     """
     x_mom = momentum_fronts(edges, u_x, piston, u_p)
     tw = t[window]
