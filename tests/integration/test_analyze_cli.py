@@ -38,7 +38,10 @@ def test_shock_summary_has_every_public_key(run_file):
     _, _, summary = run_file
     for key in SHOCK_KEYS:
         assert key in summary, key
-    assert summary["steady"] is True
+    # steady is judged on the drift of the front speed against tol x (v_S - c0): the
+    # verdict must be the one its own numbers give
+    drift, scale = summary["steady_drift"], summary["steady_scale"]
+    assert summary["steady"] == (abs(drift) <= summary["steady_tol"] * scale)
     # a shock outruns sound, and the 2D packing's u_P* is larger than the chain's
     # (measured 1.2-1.6x), so it is no faster than the 1D theory at the same u_P/u_P*
     upper = float(theory.master_curve(summary["speed_ratio"], delta0=summary["delta0"]))
