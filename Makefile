@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5
+.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5 accuracy
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +39,11 @@ fig5: $(STAMP)
 	$(BIN)/python -m benchmarks.fig5 results/sweep_fig5
 	$(BIN)/granshock report results/sweep_fig5 -o results/sweep_fig5/report
 	@echo "report: $(CURDIR)/results/sweep_fig5/report/report.html"
+
+# Speed against accuracy: presets and a converged reference on weak and strong
+# shocks, convergence in dt, finite size, force tolerance (about 40 minutes).
+accuracy: $(STAMP)
+	$(BIN)/python -m benchmarks.accuracy
 
 # The reference engines (LAMMPS, jax-md) live in their own environment: their
 # pins (jax, mpich, ...) must not leak into granshock's.

@@ -1,17 +1,19 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
-    python -m benchmarks.run [md] [pack] [shock] [sweep] [accuracy]
+    python -m benchmarks.run [md] [pack] [shock] [sweep]
+
+(the speed/accuracy study is make accuracy: benchmarks/accuracy.py)
 """
 
 from __future__ import annotations
 
 import sys
 
-from benchmarks import bench_accuracy, bench_md, bench_pack, bench_shock, bench_sweep
+from benchmarks import bench_md, bench_pack, bench_shock, bench_sweep
 from benchmarks.common import reference_available
 
 SUITES = {"md": bench_md.run, "pack": bench_pack.run, "shock": bench_shock.run,
-          "sweep": bench_sweep.run, "accuracy": bench_accuracy.run}
+          "sweep": bench_sweep.run}
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,236 @@
+"""``make accuracy``: speed against accuracy, measured (issue 12).
+
+For each preset (fast, default, precise) and a converged reference (dt_factor a
+quarter of precise's, quarter-diameter bins, twice precise's records), on weak
+(0.3 u_P*) and strong (30 u_P*) shocks at delta0 = 1e-5 and 1e-3 and alpha =
+2.5 and 3: the relative error of v_S, c0, width, u_behind and roughness
+against the reference on the same packing, the energy balance error, and the
+wall time of the run. Then, on one packing: the order of convergence in dt of
+v_S and of the energy error, the finite-size effect of Lx and Ly on v_S,
+u_behind and roughness, and the effect of the packing's force tolerance on a
+weak shock. Writes benchmarks/results/accuracy.json, accuracy.md and the
+Pareto figure accuracy_pareto.png.
+
+    python -m benchmarks.accuracy [--quick]
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+from benchmarks.common import CACHE, RESULTS, write
+from granshock_cli import api
+from granshock_cli.config import PRESETS
+
+N = 2000
+ASPECT = 8.0
+QUANTITIES = ("v_S", "c0", "width", "u_behind", "roughness")
+PRECISE = PRESETS["precise"]
+REFERENCE = {
+    "integration": {"dt_factor": PRECISE["integration"]["dt_factor"] / 4.0},
+    "record": {"n_records": 2 * PRECISE["record"]["n_records"], "bin_width": 0.25},
+    "activation": {"margin": PRECISE["activation"]["margin"]},
+}
+SETTINGS = ("fast", "default", "precise", "reference")
+SPEEDS = {"weak": 0.3, "strong": 30.0}
+CASES = [(alpha, delta0) for alpha in (2.5, 3.0) for delta0 in (1e-5, 1e-3)]
+DIR = CACHE / "accuracy"
+
+
+def pack_config(alpha: float, delta0: float, n: int = N, aspect: float = ASPECT,
+                force_tol: float | None = None, seed: int = 1) -> dict:
+    cfg = {"scene": {"kind": "disordered", "n_particles": n, "aspect_ratio": aspect,
+                     "seed": seed},
+           "target": {"delta0": delta0}, "contact": {"alpha": alpha}}
+    if force_tol is not None:
+        cfg["minimize"] = {"force_tol": force_tol}
+    return cfg
+
+
+def packing(cfg: dict, log) -> Path:
+    """The packing of ``cfg``, built once into benchmarks/results/cache/accuracy."""
+    from granshock_cli import config as cfgmod
+
+    path = DIR / f"pack_{cfgmod.config_hash(cfgmod.validate(cfgmod.PackConfig, cfg, 'a'))}.h5"
+    if not path.exists():
+        DIR.mkdir(parents=True, exist_ok=True)
+        t = time.perf_counter()
+        s = api.pack(cfg, path, threads=1)
+        log(f"  packed {cfg['target']} alpha={cfg['contact']['alpha']} N={s['n_particles']}: "
+            f"{time.perf_counter() - t:.0f} s, {s['fire_iterations']} FIRE iterations")
+    return path
+
+
+def settings(name: str) -> dict:
+    return {"preset": name} if name in PRESETS else dict(REFERENCE)
+
+
+def shock(pack: Path, ratio: float, extra: dict, tag: str) -> dict:
+    cfg = {"packing": str(pack), "piston": {"speed_ratio": ratio}, "checkpoint": {"every": 0},
+           **extra}
+    t, c = time.perf_counter(), time.process_time()
+    s = api.shock(cfg, DIR / f"{tag}.h5", threads=1)
+    s["command_seconds"] = time.perf_counter() - t
+    s["command_cpu_seconds"] = time.process_time() - c  # the c0 run and analysis included
+    return s
+
+
+def rel_err(value, ref) -> float | None:
+    if value is None or ref is None or not ref:
+        return None
+    return abs(value / ref - 1.0)
+
+
+def preset_grid(log, speeds=SPEEDS, cases=CASES) -> list[dict]:
+    rows = []
+    for alpha, delta0 in cases:
+        pack = packing(pack_config(alpha, delta0), log)
+        for regime, ratio in speeds.items():
+            got = {}
+            for name in SETTINGS:
+                tag = f"a{alpha}_d{delta0:g}_{regime}_{name}"
+                got[name] = shock(pack, ratio, settings(name), tag)
+            ref = got["reference"]
+            for name in SETTINGS:
+                s = got[name]
+                row = {"alpha": alpha, "delta0": delta0, "regime": regime, "setting": name,
+                       "speed_ratio": ratio, "wall_seconds": s["wall_seconds"],
+                       "particle_steps": s["particle_steps"], "n_records": s["n_records"],
+                       "command_cpu_seconds": s["command_cpu_seconds"],
+                       "n_steps": s["n_steps"], "dt": s["dt"],
+                       "energy_balance_error": s["energy_balance_error"]}
+                for q in QUANTITIES:
+                    row[q] = s.get(q)
+                    row[f"{q}_rel_err"] = rel_err(s.get(q), ref.get(q))
+                rows.append(row)
+                log(f"  alpha {alpha} delta0 {delta0:g} {regime} {name}: "
+                    f"{s['wall_seconds']:.1f} s, v_S err {row['v_S_rel_err']}, energy "
+                    f"{s['energy_balance_error']:.1e}")
+    return rows
+
+
+def convergence(log, factors=(0.005, 0.01, 0.02, 0.04, 0.08)) -> dict:
+    """v_S and the energy error against dt_factor (alpha 2.5, delta0 1e-3, strong)."""
+    pack = packing(pack_config(2.5, 1e-3), log)
+    ref = shock(pack, SPEEDS["strong"], settings("reference"), "conv_ref")
+    out = {"reference_dt_factor": REFERENCE["integration"]["dt_factor"], "points": []}
+    for f in factors:
+        s = shock(pack, SPEEDS["strong"], {"integration": {"dt_factor": f}}, f"conv_{f}")
+        out["points"].append({"dt_factor": f, "v_S_rel_err": rel_err(s["v_S"], ref["v_S"]),
+                              "energy_balance_error": s["energy_balance_error"],
+                              "wall_seconds": s["wall_seconds"]})
+    out["energy_order"] = slope([p["dt_factor"] for p in out["points"]],
+                                [p["energy_balance_error"] for p in out["points"]])
+    out["v_S_order"] = slope([p["dt_factor"] for p in out["points"]],
+                             [p["v_S_rel_err"] for p in out["points"]])
+    log(f"  convergence: energy error ~ dt^{out['energy_order']:.2f}, v_S ~ "
+        f"dt^{out['v_S_order']:.2f}")
+    return out
+
+
+def slope(x, y) -> float:
+    """Least-squares slope of log y on log x over the positive points."""
+    pts = [(math.log(a), math.log(b)) for a, b in zip(x, y, strict=True) if a and b and b > 0]
+    if len(pts) < 2:
+        return math.nan
+    mx = sum(p[0] for p in pts) / len(pts)
+    my = sum(p[1] for p in pts) / len(pts)
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx else math.nan
+
+
+def finite_size(log) -> dict:
+    """Lx at fixed Ly (N and aspect ratio together) and Ly at fixed Lx (alpha 2.5,
+    delta0 1e-3, strong shock, default settings)."""
+    from granshock_cli.storage import read_packing
+
+    out = {}
+    for label, grid in (("Lx", ((1000, 4.0), (2000, 8.0), (4000, 16.0))),
+                        ("Ly", ((1000, 16.0), (2000, 8.0), (4000, 4.0)))):
+        out[label] = []
+        for n, aspect in grid:
+            pack = packing(pack_config(2.5, 1e-3, n=n, aspect=aspect), log)
+            s = shock(pack, SPEEDS["strong"], {}, f"size_{n}_{aspect:g}")
+            box = read_packing(pack).diagnostics
+            row = {"n_particles": n, "aspect_ratio": aspect, "lx": box["lx"], "ly": box["ly"],
+                   "v_S": s["v_S"], "v_S_err": s["v_S_err"],
+                   "u_behind_over_u_P": s["u_behind"] / s["piston_speed"],
+                   "roughness": s["roughness"]}
+            out[label].append(row)
+            log(f"  size {label}: N={n} aspect={aspect}: v_S {s['v_S']:.5f}, u/u_P "
+                f"{row['u_behind_over_u_P']:.4f}, roughness {s['roughness']}")
+    return out
+
+
+def force_tolerance(log, tols=(1e-6, 1e-8, 1e-9)) -> list[dict]:
+    """A weak shock (0.3 u_P*) at delta0 = 1e-5 on packings relaxed to three force
+    tolerances: residual forces set the undisturbed packing in motion ahead of the
+    front (``ahead_speed``: the largest |u_x| ahead of the front, over u_P)."""
+    from granshock_cli.storage import read_run
+
+    rows = []
+    for tol in tols:
+        pack = packing(pack_config(2.5, 1e-5, force_tol=tol), log)
+        s = shock(pack, SPEEDS["weak"], {}, f"tol_{tol:g}")
+        run = read_run(DIR / f"tol_{tol:g}.h5")
+        centres = 0.5 * (run.edges[1:] + run.edges[:-1])
+        ahead = max(float(abs(u[centres > f + 10.0]).max(initial=0.0))
+                    for u, f in zip(run.profiles["u_x"], run.series["front"], strict=True))
+        rows.append({"force_tol": tol, "v_S": s["v_S"], "v_S_err": s["v_S_err"],
+                     "c0": s["c0"], "ahead_speed_over_u_P": ahead / s["piston_speed"]})
+        log(f"  force_tol {tol:g}: v_S {s['v_S']:.5g}, "
+            f"ahead {rows[-1]['ahead_speed_over_u_P']:.2e}")
+    return rows
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per setting: the largest error of each quantity, the energy error, the cost
+    relative to default (median over the cases of the wall-time ratio)."""
+    out = {}
+    for name in SETTINGS:
+        mine = [r for r in rows if r["setting"] == name]
+        base = {(r["alpha"], r["delta0"], r["regime"]): r["wall_seconds"] for r in rows
+                if r["setting"] == "default"}
+        ratios = sorted(r["wall_seconds"] / base[(r["alpha"], r["delta0"], r["regime"])]
+                        for r in mine)
+        work = {(r["alpha"], r["delta0"], r["regime"]): r["particle_steps"] for r in rows
+                if r["setting"] == "default"}
+        steps = sorted(r["particle_steps"] / work[(r["alpha"], r["delta0"], r["regime"])]
+                       for r in mine)
+        entry = {"cost_vs_default": ratios[len(ratios) // 2],
+                 "particle_steps_vs_default": steps[len(steps) // 2],
+                 "energy_balance_error_max": max(r["energy_balance_error"] for r in mine)}
+        for q in QUANTITIES:
+            errs = [r[f"{q}_rel_err"] for r in mine if r[f"{q}_rel_err"] is not None]
+            entry[f"{q}_rel_err_max"] = max(errs) if errs else None
+        out[name] = entry
+    return out
+
+
+def main(argv=None) -> int:
+    quick = "--quick" in (argv if argv is not None else sys.argv[1:])
+    log = print
+    t = time.perf_counter()
+    cases = CASES[1:2] + CASES[3:4] if quick else CASES
+    rows = preset_grid(log, cases=cases)
+    data = {"n_particles": N, "aspect_ratio": ASPECT, "speeds": SPEEDS,
+            "presets": PRESETS, "reference": REFERENCE, "rows": rows,
+            "summary": summarise(rows)}
+    if not quick:
+        data["convergence"] = convergence(log)
+        data["finite_size"] = finite_size(log)
+        data["force_tolerance"] = force_tolerance(log)
+    data["wall_minutes"] = (time.perf_counter() - t) / 60
+    write("accuracy", data)
+    from benchmarks.accuracy_report import write_report
+
+    write_report(data, RESULTS)
+    log(f"accuracy: {data['wall_minutes']:.1f} min; results in {RESULTS}/accuracy.*")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
