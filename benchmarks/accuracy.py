@@ -1,14 +1,23 @@
 """``make accuracy``: speed against accuracy, measured (issue 12).
 
-For each preset (fast, default, precise) and a converged reference (dt_factor a
-quarter of precise's, quarter-diameter bins, twice precise's records), on weak
-(0.3 u_P*) and strong (30 u_P*) shocks at delta0 = 1e-5 and 1e-3 and alpha =
-2.5 and 3: the relative error of v_S, c0, width, u_behind and roughness
-against the reference on the same packing, the energy balance error, and the
-wall time of the run. Then, on one packing: the order of convergence in dt of
-v_S and of the energy error, the finite-size effect of Lx and Ly on v_S,
-u_behind and roughness, and the effect of the packing's force tolerance on a
-weak shock. Writes benchmarks/results/accuracy.json, accuracy.md and the
+For each preset (fast, default, precise) on weak (0.3 u_P*) and strong (30 u_P*)
+shocks at delta0 = 1e-5 and 1e-3 and alpha = 2.5 and 3: the relative error of
+v_S, c0, width, u_behind and roughness, the energy balance error and the wall
+time of the run. Two references, because a number measured from a run has two
+kinds of error:
+
+* the *integration* error: against a run with the preset's own records, bins
+  and a converged step (dt_factor a quarter of precise's, the widest
+  activation margin), so both runs measure with the same estimator;
+* the *estimator* systematic of the preset's records and bins: that
+  converged run against one with finer bins (0.25 d) and twice precise's
+  records ("fine").
+
+The statistical error of v_S (its fit error) is quoted beside them: at N =
+2000 it is larger than either. Then, on one packing: the order of convergence
+in dt of v_S and of the energy error, the finite-size effect of Lx and Ly on
+v_S, u_behind and roughness, and the effect of the packing's force tolerance
+on a weak shock. Writes benchmarks/results/accuracy.json, accuracy.md and the
 Pareto figure accuracy_pareto.png.
 
     python -m benchmarks.accuracy [--quick]
@@ -29,12 +38,11 @@ N = 2000
 ASPECT = 8.0
 QUANTITIES = ("v_S", "c0", "width", "u_behind", "roughness")
 PRECISE = PRESETS["precise"]
-REFERENCE = {
-    "integration": {"dt_factor": PRECISE["integration"]["dt_factor"] / 4.0},
-    "record": {"n_records": 2 * PRECISE["record"]["n_records"], "bin_width": 0.25},
-    "activation": {"margin": PRECISE["activation"]["margin"]},
-}
-SETTINGS = ("fast", "default", "precise", "reference")
+CONVERGED = {"integration": {"dt_factor": PRECISE["integration"]["dt_factor"] / 4.0},
+             "activation": {"margin": PRECISE["activation"]["margin"]}}
+FINE_RECORDS = {"n_records": 2 * PRECISE["record"]["n_records"], "bin_width": 0.25}
+PRESET_NAMES = ("fast", "default", "precise")
+SETTINGS = (*PRESET_NAMES, "fine")
 SPEEDS = {"weak": 0.3, "strong": 30.0}
 CASES = [(alpha, delta0) for alpha in (2.5, 3.0) for delta0 in (1e-5, 1e-3)]
 DIR = CACHE / "accuracy"
@@ -65,7 +73,14 @@ def packing(cfg: dict, log) -> Path:
 
 
 def settings(name: str) -> dict:
-    return {"preset": name} if name in PRESETS else dict(REFERENCE)
+    """The config of a setting: a preset; ``NAME@converged`` the converged step with
+    the preset's records and bins; ``fine`` the converged step with finer records."""
+    if name == "fine":
+        return {**CONVERGED, "record": dict(FINE_RECORDS)}
+    if name.endswith("@converged"):
+        preset = name.split("@")[0]
+        return {"preset": preset, **CONVERGED}
+    return {"preset": name}
 
 
 def shock(pack: Path, ratio: float, extra: dict, tag: str) -> dict:
@@ -84,39 +99,52 @@ def rel_err(value, ref) -> float | None:
     return abs(value / ref - 1.0)
 
 
+def case_rows(alpha, delta0, regime, got: dict) -> list[dict]:
+    """One row per preset: its errors against its converged twin (integration) and
+    the twin's against the fine reference (estimator)."""
+    rows = []
+    fine = got["fine"]
+    for name in PRESET_NAMES:
+        s, twin = got[name], got[f"{name}@converged"]
+        row = {"alpha": alpha, "delta0": delta0, "regime": regime, "setting": name,
+               "speed_ratio": SPEEDS[regime], "wall_seconds": s["wall_seconds"],
+               "particle_steps": s["particle_steps"], "n_records": s["n_records"],
+               "command_cpu_seconds": s["command_cpu_seconds"], "n_steps": s["n_steps"],
+               "dt": s["dt"], "energy_balance_error": s["energy_balance_error"],
+               "v_S_err_stat": s["v_S_err"] / s["v_S"] if s.get("v_S") else None}
+        for q in QUANTITIES:
+            row[q] = s.get(q)
+            row[f"{q}_rel_err"] = rel_err(s.get(q), twin.get(q))
+            row[f"{q}_estimator"] = rel_err(twin.get(q), fine.get(q))
+            row[f"{q}_total"] = rel_err(s.get(q), fine.get(q))
+        rows.append(row)
+    return rows
+
+
 def preset_grid(log, speeds=SPEEDS, cases=CASES) -> list[dict]:
     rows = []
+    names = (*PRESET_NAMES, *(f"{p}@converged" for p in PRESET_NAMES), "fine")
     for alpha, delta0 in cases:
         pack = packing(pack_config(alpha, delta0), log)
         for regime, ratio in speeds.items():
             got = {}
-            for name in SETTINGS:
-                tag = f"a{alpha}_d{delta0:g}_{regime}_{name}"
+            for name in names:
+                tag = f"a{alpha}_d{delta0:g}_{regime}_{name.replace('@', '_')}"
                 got[name] = shock(pack, ratio, settings(name), tag)
-            ref = got["reference"]
-            for name in SETTINGS:
-                s = got[name]
-                row = {"alpha": alpha, "delta0": delta0, "regime": regime, "setting": name,
-                       "speed_ratio": ratio, "wall_seconds": s["wall_seconds"],
-                       "particle_steps": s["particle_steps"], "n_records": s["n_records"],
-                       "command_cpu_seconds": s["command_cpu_seconds"],
-                       "n_steps": s["n_steps"], "dt": s["dt"],
-                       "energy_balance_error": s["energy_balance_error"]}
-                for q in QUANTITIES:
-                    row[q] = s.get(q)
-                    row[f"{q}_rel_err"] = rel_err(s.get(q), ref.get(q))
+            for row in case_rows(alpha, delta0, regime, got):
                 rows.append(row)
-                log(f"  alpha {alpha} delta0 {delta0:g} {regime} {name}: "
-                    f"{s['wall_seconds']:.1f} s, v_S err {row['v_S_rel_err']}, energy "
-                    f"{s['energy_balance_error']:.1e}")
+                log(f"  alpha {alpha} delta0 {delta0:g} {regime} {row['setting']}: "
+                    f"{row['wall_seconds']:.1f} s, v_S integration {row['v_S_rel_err']:.1e}, "
+                    f"estimator {row['v_S_estimator']:.1e}, stat {row['v_S_err_stat']:.1e}, "
+                    f"energy {row['energy_balance_error']:.1e}")
     return rows
 
 
 def convergence(log, factors=(0.005, 0.01, 0.02, 0.04, 0.08)) -> dict:
     """v_S and the energy error against dt_factor (alpha 2.5, delta0 1e-3, strong)."""
     pack = packing(pack_config(2.5, 1e-3), log)
-    ref = shock(pack, SPEEDS["strong"], settings("reference"), "conv_ref")
-    out = {"reference_dt_factor": REFERENCE["integration"]["dt_factor"], "points": []}
+    ref = shock(pack, SPEEDS["strong"], settings("default@converged"), "conv_ref")
+    out = {"reference_dt_factor": CONVERGED["integration"]["dt_factor"], "points": []}
     for f in factors:
         s = shock(pack, SPEEDS["strong"], {"integration": {"dt_factor": f}}, f"conv_{f}")
         out["points"].append({"dt_factor": f, "v_S_rel_err": rel_err(s["v_S"], ref["v_S"]),
@@ -186,26 +214,33 @@ def force_tolerance(log, tols=(1e-6, 1e-8, 1e-9)) -> list[dict]:
     return rows
 
 
+def _median(values):
+    values = sorted(values)
+    return values[len(values) // 2] if values else None
+
+
 def summarise(rows: list[dict]) -> dict:
-    """Per setting: the largest error of each quantity, the energy error, the cost
-    relative to default (median over the cases of the wall-time ratio)."""
+    """Per preset: the largest error of each quantity (integration, estimator, total),
+    the largest energy error and v_S statistical error, and the cost relative to
+    default (median over the cases of the wall-time and particle-step ratios)."""
     out = {}
-    for name in SETTINGS:
+    key = ("alpha", "delta0", "regime")
+    base = {tuple(r[k] for k in key): r for r in rows if r["setting"] == "default"}
+    for name in PRESET_NAMES:
         mine = [r for r in rows if r["setting"] == name]
-        base = {(r["alpha"], r["delta0"], r["regime"]): r["wall_seconds"] for r in rows
-                if r["setting"] == "default"}
-        ratios = sorted(r["wall_seconds"] / base[(r["alpha"], r["delta0"], r["regime"])]
-                        for r in mine)
-        work = {(r["alpha"], r["delta0"], r["regime"]): r["particle_steps"] for r in rows
-                if r["setting"] == "default"}
-        steps = sorted(r["particle_steps"] / work[(r["alpha"], r["delta0"], r["regime"])]
-                       for r in mine)
-        entry = {"cost_vs_default": ratios[len(ratios) // 2],
-                 "particle_steps_vs_default": steps[len(steps) // 2],
-                 "energy_balance_error_max": max(r["energy_balance_error"] for r in mine)}
+        ref = [base[tuple(r[k] for k in key)] for r in mine]
+        entry = {
+            "cost_vs_default": _median([r["wall_seconds"] / b["wall_seconds"]
+                                        for r, b in zip(mine, ref, strict=True)]),
+            "particle_steps_vs_default": _median([r["particle_steps"] / b["particle_steps"]
+                                                  for r, b in zip(mine, ref, strict=True)]),
+            "energy_balance_error_max": max(r["energy_balance_error"] for r in mine),
+            "v_S_err_stat_max": max(r["v_S_err_stat"] or 0.0 for r in mine),
+        }
         for q in QUANTITIES:
-            errs = [r[f"{q}_rel_err"] for r in mine if r[f"{q}_rel_err"] is not None]
-            entry[f"{q}_rel_err_max"] = max(errs) if errs else None
+            for part in ("rel_err", "estimator", "total"):
+                errs = [r[f"{q}_{part}"] for r in mine if r[f"{q}_{part}"] is not None]
+                entry[f"{q}_{part}_max"] = max(errs) if errs else None
         out[name] = entry
     return out
 
@@ -217,7 +252,8 @@ def main(argv=None) -> int:
     cases = CASES[1:2] + CASES[3:4] if quick else CASES
     rows = preset_grid(log, cases=cases)
     data = {"n_particles": N, "aspect_ratio": ASPECT, "speeds": SPEEDS,
-            "presets": PRESETS, "reference": REFERENCE, "rows": rows,
+            "presets": PRESETS, "converged": CONVERGED, "fine_records": FINE_RECORDS,
+            "rows": rows,
             "summary": summarise(rows)}
     if not quick:
         data["convergence"] = convergence(log)

@@ -24,17 +24,25 @@ def write_report(data: dict, out: Path) -> Path:
     env = data.get("environment", {})
     lines = ["# Speed against accuracy", "",
              f"N = {data['n_particles']}, aspect ratio {data['aspect_ratio']}, one thread; "
-             f"CPU {env.get('cpu', '?')}, {env.get('date', '')}. Errors are relative to the "
-             "reference (dt_factor a quarter of precise's, 0.25 d bins) on the same packing "
-             "and piston; the largest over alpha in {2.5, 3}, delta0 in {1e-5, 1e-3}, "
-             "weak (0.3 u_P*) and strong (30 u_P*) shocks.", "",
-             "| setting | cost vs default | v_S | c0 | width | u_behind | roughness "
-             "| energy error |", "|---|---|---|---|---|---|---|---|"]
+             f"CPU {env.get('cpu', '?')}, {env.get('date', '')}. The largest relative "
+             "error over alpha in {2.5, 3}, delta0 in {1e-5, 1e-3}, weak (0.3 u_P*) and "
+             "strong (30 u_P*) shocks. *integration*: against the same records and bins "
+             "with a converged step (dt_factor a quarter of precise's); *estimator*: that "
+             "converged run against finer bins (0.25 d) and more records; *stat*: the "
+             "largest fit error of v_S.", "",
+             "| preset | cost vs default (wall / particle-steps) | v_S integration | "
+             "v_S estimator | v_S stat | c0 | width | u_behind | roughness | energy error |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, e in data["summary"].items():
-        lines.append(f"| {name} | {_f(e['cost_vs_default'])} | "
-                     + " | ".join(_f(e[f'{q}_rel_err_max']) for q in
-                                  ("v_S", "c0", "width", "u_behind", "roughness"))
-                     + f" | {_f(e['energy_balance_error_max'])} |")
+        lines.append(
+            f"| {name} | {_f(e['cost_vs_default'])} / {_f(e['particle_steps_vs_default'])} | "
+            f"{_f(e['v_S_rel_err_max'])} | {_f(e['v_S_estimator_max'])} | "
+            f"{_f(e['v_S_err_stat_max'])} | "
+            + " | ".join(f"{_f(e[f'{q}_rel_err_max'])} ({_f(e[f'{q}_estimator_max'])})"
+                         for q in ("c0", "width", "u_behind", "roughness"))
+            + f" | {_f(e['energy_balance_error_max'])} |")
+    lines += ["", "(c0, width, u_behind, roughness: integration error, estimator systematic "
+              "in brackets)"]
     lines += ["", "![error against cost](accuracy_pareto.png)", ""]
     conv = data.get("convergence")
     if conv:

@@ -56,6 +56,31 @@ def check_writable(path: Path) -> Path:
     return path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+
+
+def temporary_sibling(path: Path) -> Path:
+    """A new empty file beside ``path`` with a unique name (``.NAME.XXXX.tmp``), for a
+    write that :func:`publish` completes; unique, so concurrent writers never collide."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    return Path(tmp)
+
+
+def publish(tmp: Path, path: Path) -> None:
+    """Rename a finished temporary file to ``path`` (atomic on one filesystem), with
+    the permissions a file created normally would have (mkstemp makes it private)."""
+    os.chmod(tmp, 0o666 & ~_UMASK)
+    os.replace(tmp, path)
+
+
 @contextlib.contextmanager
 def atomic_h5(path: str | Path):
     """Open a new HDF5 file for writing at a temporary name; rename on success.
@@ -64,13 +89,12 @@ def atomic_h5(path: str | Path):
     removed, so a failed command leaves nothing at ``path``.
     """
     path = check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    tmp = temporary_sibling(path)
     try:
         with h5py.File(tmp, "w") as f:
             yield f
             f.attrs["complete"] = True
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
@@ -377,13 +401,12 @@ def _rewrite(path, edit) -> None:
     import shutil
 
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    tmp = temporary_sibling(path)
     try:
         shutil.copyfile(path, tmp)
         with h5py.File(tmp, "a") as f:
             edit(f)
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

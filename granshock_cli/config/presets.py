@@ -8,18 +8,17 @@ it is the behaviour of a config without a preset, bit for bit.
 The values are measured (``make accuracy``, benchmarks/results/accuracy.json;
 the README's accuracy table quotes the errors and costs):
 
-* ``fast``: the step and the records a third of the work of ``default``
-  (dt_factor 0.06, half the records, coarser activation margin); v_S within
-  0.5 % of a converged reference for weak and strong shocks;
-* ``precise``: dt_factor 0.005, half-width bins, twice the records, a wider
-  activation margin and a ten times tighter packing; v_S within 0.05 %.
+* ``fast``: a quarter of default's steps (dt_factor 0.08), half the records and a
+  narrower activation margin;
+* ``precise``: a quarter of default's dt (0.005), half-width bins, twice the
+  records, a wider activation margin and a ten times tighter packing.
 """
 
 from __future__ import annotations
 
 PRESETS: dict[str, dict[str, dict]] = {
     "fast": {
-        "integration": {"dt_factor": 0.06},
+        "integration": {"dt_factor": 0.08},
         "record": {"n_records": 100},
         "activation": {"margin": 5.0},
     },

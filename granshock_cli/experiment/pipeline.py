@@ -42,16 +42,30 @@ def pack(cfg: cfgmod.PackConfig, output: Path, *, log=None, progress=None,
 def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
           progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
           threads: int | None = None) -> dict:
-    """Run one shock to ``output`` and analyse it there; the shock summary.
+    """Run one shock to ``output`` and analyse it; the shock summary.
 
+    The run file appears at ``output`` only once it holds its analysis: it is
+    written and analysed under a temporary name and renamed, and the checkpoint
+    is removed after that, so a run killed at any moment either has no file (and
+    resumes from its checkpoint) or a complete one.
     ``threads``: the Numba thread count for this run (None: leave it as it is).
     """
-    res = shock_mod.run(cfg, output, resume=resume, log=log, progress=progress,
-                        cache_dir=cache_dir, base_dir=base_dir, threads=threads)
-    c0, c0_err, c0_src = sound.resolve_c0(cfg.analysis, res.packing, res.packing_source, cfg,
-                                          res.summary, log=log)
-    summary = dict(res.summary)
-    summary.update(analyze_file(output, c0, c0_err, c0_src, cfg.analysis))
+    output = Path(output)
+    tmp = storage.temporary_sibling(output)
+    ckpt = shock_mod.checkpoint_path(output)
+    try:
+        res = shock_mod.run(cfg, tmp, resume=resume, log=log, progress=progress,
+                            cache_dir=cache_dir, base_dir=base_dir, threads=threads,
+                            checkpoint=ckpt)
+        c0, c0_err, c0_src = sound.resolve_c0(cfg.analysis, res.packing, res.packing_source,
+                                              cfg, res.summary, log=log)
+        summary = dict(res.summary)
+        summary.update(analyze_file(tmp, c0, c0_err, c0_src, cfg.analysis))
+        storage.publish(tmp, output)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    ckpt.unlink(missing_ok=True)
     summary["output"] = str(output)
     return ordered(summary, SHOCK_KEYS)
 

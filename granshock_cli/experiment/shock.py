@@ -37,9 +37,13 @@ def checkpoint_path(output: Path) -> Path:
 
 def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
         progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
-        threads: int | None = None) -> ShockResult:
-    """Run one shock config and write ``output`` (atomically); the checkpoint
-    ``OUTPUT.ckpt`` is continued with ``resume`` and removed at the end."""
+        threads: int | None = None, checkpoint: Path | None = None) -> ShockResult:
+    """Run one shock config and write ``output`` (atomically).
+
+    ``checkpoint`` (default ``OUTPUT.ckpt``) is written every checkpoint.every
+    seconds and continued with ``resume``; it is left in place: the caller
+    removes it once the run's final file is where it belongs.
+    """
     output = Path(output)
     log = log or (lambda msg: None)
     n_threads = set_threads(threads) if threads is not None else None
@@ -51,7 +55,7 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     log(f"u_P = {plan.u_p:.4g} (u_P/u_P* = {ratio:.3g}), dt = {plan.dt:.4g}, 1D theory: "
         f"v_S = {plan.v_s_theory:.4g}, delta_S = {plan.delta_s_theory:.3g}")
     shock_run = ShockRun(cfg, packing, plan, chash)
-    ckpt = checkpoint_path(output)
+    ckpt = Path(checkpoint) if checkpoint is not None else checkpoint_path(output)
     if resume and ckpt.exists():
         shock_run.restore_checkpoint(ckpt)
         log(f"resumed from {ckpt} at step {shock_run.vv.step}")
@@ -74,7 +78,6 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
         provenance=provenance.record(n_threads), plan_attrs=plan.as_attrs(), summary=summary,
         packing_source=packing_src, final_pos=out.vv.sys.pos, final_vel=out.vv.sys.vel,
     )
-    ckpt.unlink(missing_ok=True)
     return ShockResult(summary, packing, packing_src)
 
 

@@ -6,22 +6,26 @@ import numpy as np
 
 from granshock_cli.report import style
 
-MARKERS = {"fast": "v", "default": "o", "precise": "^", "reference": "s"}
+MARKERS = {"fast": "v", "default": "o", "precise": "^"}
 
 
 def plot_pareto(summary: dict, convergence: dict | None = None, ax=None):
-    """The largest relative error of v_S over the study's shocks against the run's
-    cost relative to ``default``, one point per setting; with ``convergence`` the
-    dt_factor scan of one shock as a line (error against steps, normalised the same
-    way at dt_factor 0.02)."""
+    """The largest integration error of v_S over the study's shocks (filled) and its
+    total against the fine reference (open) against the run's cost relative to
+    ``default``, one pair per preset; with ``convergence`` the dt_factor scan of one
+    shock as a line (error against steps, normalised to dt_factor 0.02)."""
     _, ax = style.new_axes(ax)
     floor = 1e-6  # an error of zero (the reference itself) is drawn at the axis floor
     for name, entry in summary.items():
         err = entry.get("v_S_rel_err_max")
         if err is None:
             continue
-        ax.plot(entry["cost_vs_default"], max(err, floor), MARKERS.get(name, "o"), ms=8,
-                label=name, color="k" if name == "reference" else None)
+        (line,) = ax.plot(entry["cost_vs_default"], max(err, floor), MARKERS.get(name, "o"),
+                          ms=8, label=f"{name}: integration")
+        total = entry.get("v_S_total_max")
+        if total is not None:
+            ax.plot(entry["cost_vs_default"], max(total, floor), MARKERS.get(name, "o"), ms=8,
+                    mfc="none", color=line.get_color(), label=f"{name}: against fine bins")
     if convergence and convergence.get("points"):
         pts = [p for p in convergence["points"] if p["v_S_rel_err"]]
         f = np.array([p["dt_factor"] for p in pts])

@@ -12,8 +12,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 from granshock_cli import storage
@@ -47,14 +45,14 @@ def is_finished(path: Path) -> bool:
 
 def write_json(path: Path, data) -> None:
     """``data`` as JSON at ``path``, written under a temporary name and renamed."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    tmp = storage.temporary_sibling(path)
     try:
-        with os.fdopen(fd, "w") as f:
+        with open(tmp, "w") as f:
             json.dump(data, f, indent=1, sort_keys=True, allow_nan=False,
                       default=lambda o: None)
-        os.replace(tmp, path)
+        storage.publish(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from granshock_cli import storage
 
 ID_COLUMNS = ("run_id", "pack_id", "status", "error", "seed", "group")
 
@@ -56,11 +56,10 @@ def write(frame: pd.DataFrame, stem: Path) -> None:
     for suffix, writer in ((".parquet", lambda f, p: f.to_parquet(p, index=False)),
                            (".csv", lambda f, p: f.to_csv(p, index=False))):
         target = stem.with_suffix(suffix)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-        os.close(fd)
+        tmp = storage.temporary_sibling(target)
         try:
             writer(frame, tmp)
-            os.replace(tmp, target)
+            storage.publish(tmp, target)
         except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+            tmp.unlink(missing_ok=True)
             raise

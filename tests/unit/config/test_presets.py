@@ -67,4 +67,5 @@ def test_sweeps_pass_the_preset_to_every_point():
     sw = from_data({"base": BASE, "axes": {"piston.speed": [1e-3, 2e-3]}}, ["preset=fast"])
     points = expand(sw)
     assert all(p.config.preset == "fast" for p in points)
-    assert all(p.config.integration.dt_factor == 0.06 for p in points)
+    assert all(p.config.integration.dt_factor == cfgmod.PRESETS["fast"]["integration"]["dt_factor"]
+               for p in points)
