@@ -24,7 +24,7 @@ from pathlib import Path
 import numba
 
 from granshock_cli import config as cfgmod
-from granshock_cli import storage
+from granshock_cli import interrupts, storage
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
@@ -86,6 +86,7 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
     """
     from granshock_cli.sweep import grid
     from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
+    from granshock_cli.sweep.lock import SweepLock
     from granshock_cli.sweep.runner import run_sweep
 
     if isinstance(config, (str, Path)):
@@ -100,12 +101,16 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
     out = Path(out_dir) if out_dir is not None else Path("results") / (sw.name or default_name)
     if dry_run:
         return plain(_sweep_dry_run(sw, out, workers, scheduler, retry_failed, source, log))
-    executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
-    try:
-        result = run_sweep(sw, out, executor, retry_failed=retry_failed, log=log,
-                           progress=progress, source=source)
-    finally:
-        executor.shutdown()
+    with SweepLock(out, log):  # before the pool starts: a refused sweep costs nothing
+        executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
+        try:
+            result = run_sweep(sw, out, executor, retry_failed=retry_failed, log=log,
+                               progress=progress, source=source)
+        except interrupts.Interrupted as exc:
+            executor.interrupt(exc.signum)  # the running runs checkpoint and stop
+            raise
+        finally:
+            executor.shutdown()
     summary = {"output": str(out), "runs": len(result.points), **result.counts,
                "wall_seconds": result.wall_seconds}
     if result.collapse:

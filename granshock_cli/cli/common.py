@@ -10,6 +10,7 @@ from typing import Annotated, Optional
 import typer
 from rich.console import Console
 
+from granshock_cli import interrupts
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.summary import plain
 
@@ -37,20 +38,25 @@ QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress on
 
 
 def handle_errors(fn):
-    """Map :class:`InputError` to exit 2 and :class:`RunFailure` to exit 1."""
+    """Map :class:`InputError` to exit 2, :class:`RunFailure` to exit 1 and SIGINT /
+    SIGTERM to 130 / 143, each with one message and no traceback."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
-            return fn(*args, **kwargs)
+            with interrupts.handled():
+                return fn(*args, **kwargs)
         except InputError as exc:
             err_console.print(f"[bold red]error:[/] {exc}", markup=True, soft_wrap=True)
             raise typer.Exit(code=2) from None
         except RunFailure as exc:
             err_console.print(f"[bold red]run failed:[/] {exc}", markup=True, soft_wrap=True)
             raise typer.Exit(code=1) from None
+        except interrupts.Interrupted as exc:
+            err_console.print(f"{exc}; no output file was left half-written", soft_wrap=True)
+            raise typer.Exit(code=exc.exit_code) from None
         except KeyboardInterrupt:
-            err_console.print("interrupted; nothing was written")
+            err_console.print("interrupted; no output file was left half-written")
             raise typer.Exit(code=130) from None
 
     return wrapper

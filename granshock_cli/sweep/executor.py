@@ -7,6 +7,7 @@ sweep has no code path of its own for either beyond that.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 
@@ -42,6 +43,12 @@ class LocalExecutor:
     def restart(self):
         self.pool.shutdown(wait=False, cancel_futures=True)
         self._start()
+
+    def interrupt(self, signum: int) -> None:
+        """Pass a SIGINT / SIGTERM on to the workers: each run checkpoints and stops."""
+        for proc in list(getattr(self.pool, "_processes", {}).values()):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(proc.pid, signum)
 
     def shutdown(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -87,6 +94,10 @@ class DaskExecutor:
 
     def restart(self):
         pass  # the scheduler reschedules tasks of lost workers itself
+
+    def interrupt(self, signum: int) -> None:
+        """Cancel what was submitted: the cluster's runs keep their last checkpoints."""
+        self.client.cancel(list(self.client.futures.values()))
 
     def shutdown(self):
         self.client.close()

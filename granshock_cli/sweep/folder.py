@@ -43,6 +43,17 @@ def is_finished(path: Path) -> bool:
         return False
 
 
+def write_text(path: Path, text: str) -> None:
+    """``text`` at ``path``, written under a temporary name and renamed."""
+    tmp = storage.temporary_sibling(path)
+    try:
+        tmp.write_text(text)
+        storage.publish(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_json(path: Path, data) -> None:
     """``data`` as JSON at ``path``, written under a temporary name and renamed."""
     tmp = storage.temporary_sibling(path)

@@ -42,6 +42,9 @@ def run_sweep(sweep: SweepConfig, out_dir: Path, executor, *, retry_failed: bool
               log=None, progress=None, source: str = "sweep") -> SweepResult:
     """Run every unfinished point of ``sweep`` into ``out_dir`` on ``executor``.
 
+    The caller holds the folder's :class:`~granshock_cli.sweep.lock.SweepLock`
+    (``granshock_cli.api.sweep`` does), so that no second sweep writes beside it.
+
     ``progress`` hears of every run that ends (:class:`~granshock_cli.progress.Progress`
     with task "sweep"; for a finished run, ``values`` holds its point and summary).
     """
@@ -52,7 +55,7 @@ def run_sweep(sweep: SweepConfig, out_dir: Path, executor, *, retry_failed: bool
     out_dir = Path(out_dir)
     for sub in ("runs", "packings"):
         (out_dir / sub).mkdir(parents=True, exist_ok=True)
-    (out_dir / "sweep.yaml").write_text(cfgmod.to_yaml(sweep.model_dump(mode="json")))
+    folder.write_text(out_dir / "sweep.yaml", cfgmod.to_yaml(sweep.model_dump(mode="json")))
     plan = classify(points, out_dir, retry_failed)
     n_total = len(points)
     log(f"{n_total} runs: {n_total - len(plan.todo) - plan.count('refused')} already done or "

@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 from granshock_cli import config as cfgmod
-from granshock_cli import storage
+from granshock_cli import interrupts, storage
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import pipeline, sound, source
 from granshock_cli.md.jit import set_threads
@@ -24,6 +24,8 @@ def _one_thread() -> None:
 
 def worker_init() -> None:
     _one_thread()
+    # a SIGTERM or SIGINT passed on by the sweep makes a run checkpoint and stop
+    interrupts.install()
 
 
 def pack_task(pack_cfg: dict, path: str) -> dict:
