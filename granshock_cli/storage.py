@@ -24,8 +24,8 @@ import h5py
 import numpy as np
 
 from granshock_cli import __version__
-from granshock_cli.config import to_yaml
-from granshock_cli.errors import InputError
+from granshock_cli.config import config_hash, to_yaml
+from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.system import Box
 from granshock_cli.scenes.packing import Packing
@@ -46,14 +46,28 @@ UNITS = {
 
 
 def check_writable(path: Path) -> Path:
-    """Fail early (InputError) if ``path`` cannot be an output file, before any work."""
+    """Fail early (InputError) if ``path`` cannot be an output file, before any work:
+    not a directory, in a directory that exists and takes a new file."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"{path}: is a directory, not an output file")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"{path}: the directory {parent} does not exist")
+    try:
+        probe = temporary_sibling(path)
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write in {parent} ({exc.strerror})") from None
     return path
+
+
+def write_failure(path: Path, exc: OSError) -> RunFailure:
+    """A write that failed part-way (a full disk, a quota): exit 1, what to change."""
+    return RunFailure(f"{path}: could not write ({exc.strerror or exc}); nothing was left "
+                      "half-written and earlier files are intact",
+                      hint="free disk space (or quota), or write elsewhere with -o; a shock "
+                      "run resumes from its checkpoint with --resume")
 
 
 def _umask() -> int:
@@ -95,6 +109,10 @@ def atomic_h5(path: str | Path):
             yield f
             f.attrs["complete"] = True
         publish(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise write_failure(path, exc) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
@@ -191,14 +209,34 @@ def _open(path) -> h5py.File:
         raise InputError(f"{p}: not a readable HDF5 file ({exc})") from None
 
 
+def _check_file(f: h5py.File, path, kind: str) -> None:
+    """A complete granshock file of ``kind`` that this version can read, whose stored
+    config still has the hash recorded with it; InputError naming the file if not."""
+    found = f.attrs.get("granshock_file")
+    if found != kind:
+        hint = {"run": "; give it to a command that takes a run file (shock -o, analyze)",
+                "packing": "; give it to a command that takes a packing (packing: in a "
+                "shock config)"}.get(str(found), "")
+        raise InputError(f"{path}: not a granshock {kind} file (it is a {found or 'foreign'} "
+                         f"file{hint})")
+    if not f.attrs.get("complete", False):
+        raise InputError(f"{path}: incomplete {kind} file (the run that wrote it failed)")
+    version = int(f.attrs.get("format_version", 0))
+    if version > FORMAT_VERSION:
+        raise InputError(f"{path}: written by a newer granshock (file format {version}; this "
+                         f"version {__version__} reads up to {FORMAT_VERSION}): upgrade granshock")
+    par = f["parameters"].attrs if "parameters" in f else {}
+    if "config_json" in par and "config_hash" in par:
+        stored = str(par["config_hash"])
+        if config_hash(json.loads(par["config_json"])) != stored:
+            raise InputError(f"{path}: the config stored in the file does not match its hash "
+                             f"{stored} (the file was edited or damaged)")
+
+
 def read_packing(path) -> Packing:
     """Read a packing file; :class:`InputError` naming the file if it is not one."""
     with _open(path) as f:
-        kind = f.attrs.get("granshock_file")
-        if kind != "packing":
-            raise InputError(f"{path}: not a granshock packing file (granshock_file = {kind!r})")
-        if not f.attrs.get("complete", False):
-            raise InputError(f"{path}: incomplete packing file (the run that wrote it failed)")
+        _check_file(f, path, "packing")
         try:
             grp = f["particles/all"]
             pos = grp["position/value"][-1]
@@ -353,11 +391,7 @@ class RunData:
 def read_run(path, frames: bool = False) -> RunData:
     """Read a finished run file; :class:`InputError` naming the file otherwise."""
     with _open(path) as f:
-        kind = f.attrs.get("granshock_file")
-        if kind != "run":
-            raise InputError(f"{path}: not a granshock run file (granshock_file = {kind!r})")
-        if not f.attrs.get("complete", False):
-            raise InputError(f"{path}: incomplete run file (the run that wrote it failed)")
+        _check_file(f, path, "run")
         try:
             par = f["parameters"].attrs
             obs = f["observables"]
@@ -407,6 +441,10 @@ def _rewrite(path, edit) -> None:
         with h5py.File(tmp, "a") as f:
             edit(f)
         publish(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise write_failure(path, exc) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from granshock_cli import __version__
+from granshock_cli.cli import common
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.report import report
@@ -33,8 +34,12 @@ def _main(
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
+    debug: bool = typer.Option(
+        False, "--debug", help="On an error, also print the Python traceback."
+    ),
 ) -> None:
     """granshock: piston-driven shocks in jammed packings."""
+    common.STATE["debug"] = debug
 
 
 app.command("pack")(pack)

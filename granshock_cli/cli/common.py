@@ -9,12 +9,14 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from granshock_cli import interrupts
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.summary import plain
 
 err_console = Console(stderr=True, highlight=False)
+STATE = {"debug": False}  # granshock --debug: show tracebacks
 
 SetOption = Annotated[
     Optional[list[str]],  # noqa: UP045 - typer needs Optional here
@@ -39,27 +41,33 @@ QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress on
 
 def handle_errors(fn):
     """Map :class:`InputError` to exit 2, :class:`RunFailure` to exit 1 and SIGINT /
-    SIGTERM to 130 / 143, each with one message and no traceback."""
+    SIGTERM to 130 / 143, each with one message and no traceback (``--debug``
+    prints it too)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
             with interrupts.handled():
                 return fn(*args, **kwargs)
-        except InputError as exc:
-            err_console.print(f"[bold red]error:[/] {exc}", markup=True, soft_wrap=True)
-            raise typer.Exit(code=2) from None
-        except RunFailure as exc:
-            err_console.print(f"[bold red]run failed:[/] {exc}", markup=True, soft_wrap=True)
-            raise typer.Exit(code=1) from None
-        except interrupts.Interrupted as exc:
-            err_console.print(f"{exc}; no output file was left half-written", soft_wrap=True)
-            raise typer.Exit(code=exc.exit_code) from None
-        except KeyboardInterrupt:
-            err_console.print("interrupted; no output file was left half-written")
-            raise typer.Exit(code=130) from None
+        except (InputError, RunFailure, interrupts.Interrupted, KeyboardInterrupt) as exc:
+            if STATE["debug"]:
+                err_console.print_exception()
+            code, text = exit_of(exc)
+            err_console.print(text, markup=True, soft_wrap=True)
+            raise typer.Exit(code=code) from None
 
     return wrapper
+
+
+def exit_of(exc: BaseException) -> tuple[int, str]:
+    """(exit code, message with rich markup) for an error the commands report."""
+    if isinstance(exc, InputError):
+        return 2, f"[bold red]error:[/] {escape(str(exc))}"
+    if isinstance(exc, RunFailure):
+        return 1, f"[bold red]run failed:[/] {escape(str(exc))}"
+    if isinstance(exc, interrupts.Interrupted):
+        return exc.exit_code, f"{escape(str(exc))}; no output file was left half-written"
+    return 130, "interrupted; no output file was left half-written"
 
 
 def emit_summary(summary: dict, as_json: bool, title: str) -> None:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from granshock_cli import config as cfgmod
 from granshock_cli import storage, theory
+from granshock_cli.errors import RunFailure
 from granshock_cli.experiment import shock
 from granshock_cli.experiment.plan import chain_of
 from granshock_cli.experiment.reading import analyze_file
@@ -76,7 +77,7 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
     if result["c0"] is not None:
         try:
             storage.write_c0(packing_path, key, result)
-        except OSError as exc:
+        except (OSError, RunFailure) as exc:  # a read-only packing: measured, not cached
             log(f"could not cache c0 in {packing_path}: {exc}")
     return result
 

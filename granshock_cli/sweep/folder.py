@@ -49,6 +49,9 @@ def write_text(path: Path, text: str) -> None:
     try:
         tmp.write_text(text)
         storage.publish(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise storage.write_failure(path, exc) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -56,15 +59,8 @@ def write_text(path: Path, text: str) -> None:
 
 def write_json(path: Path, data) -> None:
     """``data`` as JSON at ``path``, written under a temporary name and renamed."""
-    tmp = storage.temporary_sibling(path)
-    try:
-        with open(tmp, "w") as f:
-            json.dump(data, f, indent=1, sort_keys=True, allow_nan=False,
-                      default=lambda o: None)
-        storage.publish(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_text(path, json.dumps(data, indent=1, sort_keys=True, allow_nan=False,
+                                default=lambda o: None))
 
 
 def record_failure(out_dir: Path, p: Point, msg: str, tb: str = "") -> None:

@@ -60,6 +60,9 @@ def write(frame: pd.DataFrame, stem: Path) -> None:
         try:
             writer(frame, tmp)
             storage.publish(tmp, target)
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            raise storage.write_failure(target, exc) from None
         except BaseException:
             tmp.unlink(missing_ok=True)
             raise

@@ -8,6 +8,7 @@ import pytest
 
 from granshock_cli import provenance, storage
 from granshock_cli.analysis.profiles import FIELDS
+from granshock_cli.config import config_hash
 from granshock_cli.errors import InputError
 from granshock_cli.experiment.recorder import SERIES
 
@@ -47,7 +48,8 @@ def test_run_round_trip(jammed, tmp_path):
     path = tmp_path / "r.h5"
     storage.write_run(path, packing=jammed, records=rec, series_units=SERIES,
                       profile_units=FIELDS, edges=edges, frames=None, config={"a": 1},
-                      config_yaml="a: 1\n", config_hash="h", provenance=provenance.record(1),
+                      config_yaml="a: 1\n", config_hash=config_hash({"a": 1}),
+                      provenance=provenance.record(1),
                       plan_attrs={"dt": 0.01}, summary=summary, packing_source="p.h5",
                       final_pos=final, final_vel=np.ones_like(final))
     run = storage.read_run(path, frames=True)
@@ -110,3 +112,18 @@ def test_check_writable_refuses_directories_and_missing_parents(tmp_path):
     with pytest.raises(InputError, match="does not exist"):
         storage.check_writable(tmp_path / "no" / "such.h5")
     assert storage.check_writable(tmp_path / "ok.h5") == tmp_path / "ok.h5"
+
+
+def test_newer_and_edited_files_are_refused(jammed, tmp_path):
+    path = tmp_path / "p.h5"
+    storage.write_packing(path, jammed, provenance.record(1))
+    with h5py.File(path, "a") as f:
+        f.attrs["format_version"] = storage.FORMAT_VERSION + 1
+    with pytest.raises(InputError, match="written by a newer granshock"):
+        storage.read_packing(path)
+    storage.write_packing(path, jammed, provenance.record(1))
+    with h5py.File(path, "a") as f:  # someone edits the stored config by hand
+        f["parameters"].attrs["config_json"] = f["parameters"].attrs["config_json"].replace(
+            '"seed": 3', '"seed": 4')
+    with pytest.raises(InputError, match="does not match its hash"):
+        storage.read_packing(path)
