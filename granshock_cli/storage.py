@@ -42,6 +42,17 @@ UNITS = {
     "piston_speed": "d/t", "v_S": "d/t", "v_S_err": "d/t", "c0": "d/t", "u_behind": "d/t",
     "rho_S": "rho", "P_S": "E*", "delta_S": "d", "width": "d", "roughness": "d", "dt": "t",
     "rho0": "rho", "P0": "E*", "sigma_xx_S": "E*", "sigma_yy_S": "E*", "duration": "t",
+    # elastic moduli of a packing (scenes.moduli): 2D stresses per unit strain, in the
+    # pressure unit; on a chain the longitudinal modulus is a force, like its pressure
+    "bulk_modulus": "E*", "shear_modulus": "E*", "longitudinal_modulus": "E*",
+    "bulk_modulus_affine": "E*", "shear_modulus_affine": "E*", "bulk_modulus_box": "E*",
+    "shear_modulus_box": "E*", "longitudinal_modulus_box": "E*", "c_longitudinal": "d/t",
+    "c_longitudinal_xx": "d/t", "c_longitudinal_all_mass": "d/t", "density_bulk": "rho",
+    "density_bulk_all": "rho", "excess_contacts": "1", "isostatic_contacts": "1",
+    "excess_contact_number": "1", "isotropy_error": "1", "moduli_strain": "1",
+    "moduli_solve_residual": "1", "moduli_contact_changes": "1", "moduli_shear_coupling": "1",
+    "moduli_nonaffine_rms": "d", "moduli_bulk_area_ratio": "1", "moduli_bulk_grains": "1",
+    "moduli_bulk_margin": "d", "hessian_negative_modes": "1", "moduli_measured": "1",
 }
 
 

@@ -11,7 +11,7 @@ import math
 PACK_KEYS = (
     "n_particles", "delta0", "pressure", "packing_fraction", "contact_number",
     "contact_number_no_rattlers", "rattler_fraction", "force_residual", "stress_anisotropy",
-    "wall_seconds",
+    "wall_seconds", "bulk_modulus", "shear_modulus", "c_longitudinal", "excess_contacts",
 )
 
 SHOCK_KEYS = (

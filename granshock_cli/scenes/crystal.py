@@ -16,6 +16,7 @@ import numpy as np
 
 from granshock_cli.config import PackConfig
 from granshock_cli.md.system import Box, System
+from granshock_cli.scenes import moduli
 from granshock_cli.scenes.disordered import law_from
 from granshock_cli.scenes.packing import Packing, diagnose, masses
 
@@ -102,6 +103,9 @@ def _finish(kind, cfg, pos, radius, box, law, t0, delta0, one_d) -> Packing:
     system = System(pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), box, law,
                     skin=cfg.neighbors.skin)
     diag = diagnose(system, one_dimensional=one_d)
+    # both box lengths are set with the lattice (a chain has only its length)
+    diag.update(moduli.measure(system, float(delta0), box_dof=1 if one_d else 2,
+                               one_dimensional=one_d))
     diag["delta0_lattice"] = float(delta0)
     diag["wall_seconds"] = time.perf_counter() - t0
     return Packing(kind, system.pos, system.radius, system.mass, box, law, cfg.neighbors.skin,

@@ -29,6 +29,7 @@ from granshock_cli.errors import RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.system import Box, System
+from granshock_cli.scenes import moduli
 from granshock_cli.scenes.packing import (
     Packing,
     contact_pairs,
@@ -218,6 +219,12 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
         system.box, law, skin=cfg.neighbors.skin,
     )
     diag = diagnose(packed)
+    # the protocol balances the packing against both box lengths (independent) or
+    # one scale factor (isotropic): that sets the isostatic count
+    box_dof = 2 if cfg.minimize.box == "independent" else 1
+    t_moduli = time.perf_counter()
+    diag.update(moduli.measure(packed, diag["delta0"], box_dof=box_dof, log=log))
+    log(f"moduli: {time.perf_counter() - t_moduli:.3g} s")
     diag.update(
         fire_iterations=relax.iterations,
         force_tol_effective=force_tol,
