@@ -81,7 +81,7 @@ def build_hexagonal(cfg: PackConfig, log=None, progress=None) -> Packing:
     pos = np.column_stack([xs, ys])
     radius = np.full(nx * ny, RADIUS)
     box = Box(0.0, x0 + (nx - 1) * col + RADIUS - dw, ny * a)
-    return _finish("hexagonal", cfg, pos, radius, box, law, t0, delta0, False)
+    return _finish("hexagonal", cfg, pos, radius, box, law, t0, delta0, False, log)
 
 
 def build_chain(cfg: PackConfig, log=None, progress=None) -> Packing:
@@ -96,16 +96,16 @@ def build_chain(cfg: PackConfig, log=None, progress=None) -> Packing:
     pos = np.column_stack([x0 + a * np.arange(n), np.full(n, CHAIN_PERIOD / 2)])
     radius = np.full(n, RADIUS)
     box = Box(0.0, x0 + (n - 1) * a + RADIUS - dw, CHAIN_PERIOD)
-    return _finish("chain", cfg, pos, radius, box, law, t0, delta0, True)
+    return _finish("chain", cfg, pos, radius, box, law, t0, delta0, True, log)
 
 
-def _finish(kind, cfg, pos, radius, box, law, t0, delta0, one_d) -> Packing:
+def _finish(kind, cfg, pos, radius, box, law, t0, delta0, one_d, log=None) -> Packing:
     system = System(pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), box, law,
                     skin=cfg.neighbors.skin)
     diag = diagnose(system, one_dimensional=one_d)
     # both box lengths are set with the lattice (a chain has only its length)
     diag.update(moduli.measure(system, float(delta0), box_dof=1 if one_d else 2,
-                               one_dimensional=one_d))
+                               one_dimensional=one_d, log=log))
     diag["delta0_lattice"] = float(delta0)
     diag["wall_seconds"] = time.perf_counter() - t0
     return Packing(kind, system.pos, system.radius, system.mass, box, law, cfg.neighbors.skin,
