@@ -55,6 +55,21 @@ to its own force tolerance. The bulk estimators themselves scatter: a bulk
 margin of 2 to 10 d changes C11 of an N = 2000 packing by up to 1 % (2 % at
 delta0 = 1e-4): that, not the solve, is the precision of the disordered moduli.
 
+Diagnostics (units in storage.UNITS): ``bulk_modulus``, ``shear_modulus``,
+``longitudinal_modulus`` (bulk, relaxed); ``*_affine`` (bulk, unrelaxed: the
+non-affine relaxation's effect); ``*_box`` (whole-box virial against the
+applied strain: the wall layers' effect); ``isotropy_error`` = C11/(B+G) - 1;
+``density_bulk`` (network) and ``density_bulk_all`` (with rattlers);
+``moduli_strain`` (the amplitude); ``moduli_solve_residual``;
+``hessian_negative_modes``; ``moduli_contact_changes``;
+``moduli_shear_coupling`` (largest bulk shear strain 2 e_xy per unit applied
+strain: the layers slide along the frictionless walls when the packing is not
+quite isotropic); ``moduli_nonaffine_rms`` (rms non-affine displacement of
+the bulk grains per unit strain [d]); ``moduli_bulk_area_ratio`` (calibrated
+bulk area over the geometric strip); ``moduli_bulk_grains``,
+``moduli_bulk_margin``; ``moduli_measured`` (False: not measured or not
+trustworthy, the moduli are None and the log says why).
+
 Isostatic count (frictionless disks, walls in x, periodic y):
 N_iso = 2 N_nr - 1 + max(n_box, 1). 2 N_nr degrees of freedom of the
 non-rattlers, less the one global zero mode (y translation); a state with
