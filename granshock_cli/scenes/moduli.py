@@ -95,11 +95,11 @@ from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattl
 STRAIN_PER_OVERLAP = 2e-3  # applied strain / delta0: overlaps change by 0.2 %
 BULK_MARGIN = 5.0  # [d] grains closer than this to a wall are not "bulk" (wall layering)
 SOLVE_TOL = 1e-8  # relative residual |H u - F| / |F| the linear solve must reach
-# The sparse LU dominates the cost, which grows about linearly with N here
-# (measured, one core, delta0 = 1e-3: N = 10^4 0.4 s; 10^5 4.3 s and 0.8 GB peak
-# memory; 4 x 10^5 20 s and 2.8 GB, against packing times of minutes to hours).
-# Beyond this many grains the moduli are skipped, with a note, rather than risk
-# the memory of a shared machine.
+# The sparse LU dominates the cost (measured, one core, delta0 = 1e-3, aspect 4:
+# N = 10^3 0.03 s against 0.9 s of packing; 10^4 0.34 s against 38 s; 10^5 6.5 s
+# and 0.8 GB peak memory against 56 min; a 4 x 10^5 packing tiled from 10^4
+# took 20 s and 2.8 GB). Beyond this many grains the moduli are skipped, with a
+# note, rather than risk the memory of a shared machine.
 MAX_GRAINS = 400_000
 
 
