@@ -16,9 +16,9 @@ from granshock_cli.sweep import lock
 
 
 def test_a_second_sweep_is_refused_naming_the_first(tmp_path):
-    with lock.SweepLock(tmp_path):
-        with pytest.raises(InputError, match=rf"pid {os.getpid()} on {socket.gethostname()}"):
-            lock.SweepLock(tmp_path).acquire()
+    first = rf"pid {os.getpid()} on {socket.gethostname()}"
+    with lock.SweepLock(tmp_path), pytest.raises(InputError, match=first):
+        lock.SweepLock(tmp_path).acquire()
     assert not (tmp_path / lock.NAME).exists()  # released
     with lock.SweepLock(tmp_path):  # and free again
         pass
