@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from html import escape
 
-from granshock_cli.report.content import (
+from granshock_cli.report.document import (
     HTML,
     MD,
     Block,
