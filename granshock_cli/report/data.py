@@ -130,9 +130,45 @@ def by_delta0(runs: list[Run]) -> dict[float, list[Run]]:
     return {d: sorted(v, key=lambda r: r.get("piston_speed")) for d, v in sorted(groups.items())}
 
 
+# How reliable a run's front speed is, best first: the runs a figure of single
+# runs prefers (see :func:`reliable`).
+TIERS = {
+    "steady": "steady on its own scale",
+    "speed": "too few runs steady on the M - 1 scale: chosen among the runs whose front "
+             "speed drifts by at most steady_tol of v_S (v_S well defined, M - 1 less so)",
+    "all": "too few runs with a front speed constant even to steady_tol of v_S: chosen "
+           "among all analysed runs",
+}
+
+
+def speed_defined(run: Run) -> bool:
+    """The front speed is constant to steady_tol of v_S itself (the first build's steady).
+
+    The drift of the two half-window slopes against tol x v_S, where ``steady``
+    now takes tol x |v_S - c0|: a weak front can fail that and still have a
+    well-defined v_S. False for summaries without the drift (older run files).
+    """
+    drift, tol, v = run.get("steady_drift"), run.get("steady_tol"), run.get("v_S")
+    if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in (drift, tol, v)):
+        return False
+    return abs(drift) <= tol * abs(v)
+
+
+def reliable(runs: list[Run], n_min: int = 1) -> tuple[list[Run], str]:
+    """The runs of the best tier of :data:`TIERS` that holds at least ``n_min`` runs."""
+    steady = [r for r in runs if r.summary.get("steady")]
+    if len(steady) >= n_min:
+        return steady, "steady"
+    speed = [r for r in runs if speed_defined(r)]
+    if len(speed) >= n_min:
+        return speed, "speed"
+    return list(runs), "all"
+
+
 def pick_typical(runs: list[Run], mach: float = 1.5) -> Run | None:
-    """A steady run near a given Mach number at the middle delta0 (Fig. 2 and snapshot)."""
-    groups = by_delta0([r for r in runs if r.summary.get("steady")] or runs)
+    """A reliable run (:func:`reliable`) near a given Mach number at the middle delta0
+    (Fig. 2 and snapshot)."""
+    groups = by_delta0(reliable(runs)[0])
     if not groups:
         return None
     keys = list(groups)

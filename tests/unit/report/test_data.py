@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from granshock_cli.report.data import by_delta0, pick_typical
+from granshock_cli.report.data import by_delta0, pick_typical, reliable, speed_defined
 
 
 def names(runs):
@@ -50,3 +50,22 @@ def test_pick_typical_of_unsteady_runs_uses_them_all(make_run):
     assert pick_typical(runs).path.stem == "u1.2"
     assert pick_typical(runs, mach=3.5).path.stem == "u4.0"
     assert pick_typical([]) is None
+
+
+def test_speed_defined_is_the_drift_against_v_s_itself(make_run):
+    # steady_tol of v_S = 0.005: a drift of 0.004 passes, 0.006 does not
+    base = {"v_S": 0.1, "steady_tol": 0.05}
+    assert speed_defined(make_run(steady_drift=-0.004, **base))
+    assert not speed_defined(make_run(steady_drift=0.006, **base))
+    assert not speed_defined(make_run(v_S=0.1))  # an older run file has no drift
+
+
+def test_reliable_prefers_steady_then_well_defined_speeds_then_all(make_run):
+    def run(name, steady, drift):
+        return make_run(name, steady=steady, v_S=0.1, steady_tol=0.05, steady_drift=drift)
+
+    runs = [run("s", True, 0.0), run("d", False, 0.001), run("x", False, 0.1)]
+    assert (names(reliable(runs)[0]), reliable(runs)[1]) == (["s"], "steady")
+    # two needed: the steady one alone is not enough, the well-defined speeds are
+    assert (names(reliable(runs, 2)[0]), reliable(runs, 2)[1]) == (["s", "d"], "speed")
+    assert reliable(runs, 3) == (runs, "all")
