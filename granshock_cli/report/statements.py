@@ -1,0 +1,67 @@
+"""The section "The paper, line by line": analysis.paper's statements on this report's data.
+
+This module only gathers the inputs (run summaries, the roughness series'
+errors, the crystal runs' co-moving profiles and chains) from ``ReportData``;
+the verdicts are :func:`granshock_cli.analysis.paper.claims`'.
+"""
+
+from __future__ import annotations
+
+import math
+
+from granshock_cli.analysis import paper
+from granshock_cli.report.data import ReportData, Run
+from granshock_cli.report.document import Para, Section, Table
+
+INTRO = (
+    "Each quantitative statement of Sec. III and IV beside what these runs measure. A value "
+    f"agrees when it is within {paper.AGREE_SIGMA:g} combined errors of the paper's "
+    f"(stat and syst added in quadrature), an approximate one (\"~\") with +-"
+    f"{paper.APPROX_REL:.0%} allowed for the paper's own looseness; a bound is broken only "
+    f"beyond {paper.AGREE_SIGMA:g} errors. Weak shocks are those with u_P/u_P* <= "
+    f"{paper.WEAK_MAX:g}, strong ones u_P/u_P* >= {paper.STRONG_MIN:g}, with each delta0's "
+    "measured u_P*. \"not measured\" says why the data cannot decide.")
+
+
+def _analysed(data: ReportData) -> list[Run]:
+    return [r for r in data.disordered if math.isfinite(r.get("v_S"))]
+
+
+def run_input(run: Run) -> dict:
+    """A disordered run's summary, with the error of its roughness plateau when its file
+    has the series (:func:`granshock_cli.analysis.paper.plateau_error`)."""
+    s = dict(run.summary)
+    a = run.data.analysis or {}
+    t0, t1 = run.get("window_start_time"), run.get("window_end_time")
+    if a.get("roughness_series") and math.isfinite(t0) and math.isfinite(t1):
+        s["roughness_err"] = paper.plateau_error(a["roughness_series"], run.data.series["time"],
+                                                 t0, t1)
+    return s
+
+
+def crystal_input(run: Run) -> dict:
+    """A crystal run's summary with its co-moving profile and its chain (R, m, eps)."""
+    a = run.data.analysis or {}
+    prof = a.get("profile") or {}
+    u = [math.nan if v is None else v for v in prof.get("u", [])]
+    return {**run.summary, "X": prof.get("X"), "u": u if u else None,
+            "chain": run.data.plan["chain"], "alpha": run.data.alpha, "name": run.path.name}
+
+
+def rows(data: ReportData) -> list[paper.Claim]:
+    alpha = (data.collapse or {}).get("alpha", 2.5)
+    return paper.claims(data.collapse, [run_input(r) for r in _analysed(data)],
+                        [crystal_input(r) for r in data.crystal], alpha)
+
+
+def section(data: ReportData) -> list[Section]:
+    """The paper's statements table ([] without any run to judge them on)."""
+    if not (_analysed(data) or data.crystal):
+        return []
+    claims = rows(data)
+    counts = {k: sum(1 for c in claims if c.verdict.agrees is v)
+              for k, v in (("agree", True), ("differ", False), ("not measured", None))}
+    tally = ", ".join(f"{n} {k}" for k, n in counts.items())
+    return [Section("The paper, line by line", [
+        Para([INTRO]), Para([f"{len(claims)} statements: {tally}."]),
+        Table(paper.HEAD, [c.row() for c in claims])])]
