@@ -1,123 +1,46 @@
-"""What the report says, as data: sections of blocks, computed once from
-``ReportData`` and the figures, and rendered to HTML and Markdown by
-``report.render``.
+"""What the report says, as data: sections of blocks (:mod:`report.document`),
+computed once from ``ReportData`` and the figures, and rendered to HTML and
+Markdown by ``report.render``.
 
-To add a section, write a function here that returns it and list it in
+To add a section, write a function that returns it (here, or in a module of
+its own like ``report.exponents`` and ``report.statements``) and list it in
 ``sections``; both renderers draw it without change.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from granshock_cli import theory
-from granshock_cli.report.data import ReportData, by_delta0
+import numpy as np
+
+from granshock_cli.analysis.paper import fmt_pm
+from granshock_cli.report import exponents, statements
+from granshock_cli.report.data import ReportData, Run, by_delta0, speed_defined
+from granshock_cli.report.document import (  # noqa: F401 (the model, re-exported)
+    HTML,
+    MD,
+    Block,
+    Bullets,
+    Code,
+    Em,
+    Image,
+    Inline,
+    Note,
+    Para,
+    Pre,
+    Section,
+    Table,
+    shown,
+)
 
 if TYPE_CHECKING:
     from granshock_cli.report.figures import Figure
 
-PAPER = {"c0_exponent": ("c0 ~ delta0^a", theory.sound_speed_exponent(2.5)),
-         "ustar_exponent": ("u_P* ~ delta0^b", theory.crossover_exponent(2.5)),
-         "strong_exponent": ("v_S ~ u_P^s (strong shocks)", theory.strong_shock_exponent(2.5))}
-
-RUN_COLUMNS = (("delta0", "delta0 [d]"), ("piston_speed", "u_P"), ("speed_ratio", "u_P/u_P*"),
-               ("v_S", "v_S"), ("v_S_err", "err"), ("mach", "M"), ("width", "width [d]"),
-               ("asymmetry", "Q"), ("roughness", "rough. [d]"), ("u_behind", "u behind"),
-               ("mass_residual", "mass res."), ("momentum_residual", "mom. res."),
-               ("energy_balance_error", "energy err."), ("steady", "steady"),
-               ("wall_seconds", "s"))
-
-FIT_HEAD = ("fit", "granshock", "paper", "(granshock - paper)/err")
-DELTA_HEAD = ("delta0", "c0", "err", "u_P* (fit)", "u_P* (theory)", "collapse rms",
-              "Dyakov stable")
-
-HTML, MD = "html", "md"  # values of a block's ``only``
-
-
-# ---- the document model ----
-
-@dataclass(frozen=True)
-class Code:
-    """Inline literal text (a path, a version)."""
-
-    text: str
-
-
-@dataclass(frozen=True)
-class Em:
-    """Inline emphasis (a title of a paper)."""
-
-    text: str
-
-
-Inline = str | Code | Em
-
-
-@dataclass(frozen=True)
-class Para:
-    text: Sequence[Inline]
-    only: str = ""  # HTML or MD: the block is left out of the other rendering
-
-
-@dataclass(frozen=True)
-class Bullets:
-    items: Sequence[Sequence[Inline]]
-    kind: str = ""  # "warn" for warnings
-    only: str = ""
-
-
-@dataclass(frozen=True)
-class Table:
-    head: Sequence[str]
-    rows: Sequence[Sequence[str]]
-    only: str = ""
-
-
-@dataclass(frozen=True)
-class Pre:
-    """Preformatted text, kept as it is (a config file)."""
-
-    text: str
-    only: str = ""
-
-
-@dataclass(frozen=True)
-class Note:
-    """A remark set apart from the text (a figure that was skipped)."""
-
-    text: str
-    only: str = ""
-
-
-@dataclass(frozen=True)
-class Image:
-    """A figure: its PNG shown, its PDF linked, file names relative to the report."""
-
-    name: str
-    title: str
-    caption: str
-    png: str
-    pdf: str
-    only: str = ""
-
-
-Block = Para | Bullets | Table | Pre | Note | Image
-
-
-@dataclass(frozen=True)
-class Section:
-    title: str
-    blocks: Sequence[Block]
-    level: int = 2  # 1 for the document's title
-
-
-def shown(section: Section, fmt: str) -> list[Block]:
-    """The blocks of a section that appear in format ``fmt`` (HTML or MD)."""
-    return [b for b in section.blocks if b.only in ("", fmt)]
+DELTA_HEAD = ("delta0", "c0", "u_P* (fit)", "estimator", "u_P* (theory)",
+              "u_P*/(c0 delta0/2R)", "alpha_eff", "collapse rms", "Dyakov (min margin)")
 
 
 # ---- numbers as text ----
@@ -134,46 +57,146 @@ def _f(v, digits=4):
     return str(v)
 
 
-def fit_rows(data: ReportData) -> list[list[str]]:
-    c = data.collapse or {}
-    rows = []
-    for key, (what, paper) in PAPER.items():
-        if c.get(key) is None:
-            continue
-        err = _f(c.get(key + "_err"), 2) or "n/a"
-        rows.append([what, f"{c[key]:.3f} +- {err}", f"{paper:.3f}",
-                     f"{(c[key] - paper) / c[key + '_err']:+.1f}" if c.get(key + "_err") else ""])
-    return rows
+def _pm(value, err) -> str:
+    """value +- err for a table cell, empty when there is no value."""
+    ok = isinstance(value, (int, float)) and math.isfinite(value)
+    return fmt_pm(value, err) if ok else ""
+
+
+def _dyakov_cell(g: dict) -> str:
+    dy = g.get("dyakov") or {}
+    if "stable" not in dy:
+        return ""
+    margin = dy.get("margin_min")
+    tail = f" ({margin:+.2f} sigma)" if isinstance(margin, float) and math.isfinite(margin) \
+        else ""
+    return _f(dy["stable"]) + tail
 
 
 def delta_rows(data: ReportData) -> list[list[str]]:
     out = []
     per = (data.collapse or {}).get("per_delta0", {}).values()
     for g in sorted(per, key=lambda g: g["delta0"]):
-        out.append([_f(g["delta0"], 3), _f(g["c0"]), _f(g.get("c0_err"), 2), _f(g["u_star"]),
-                    _f(g.get("u_star_theory")), _f(g.get("collapse_residual"), 2),
-                    _f(g.get("dyakov", {}).get("stable"))])
+        out.append([_f(g["delta0"], 3), _pm(g.get("c0"), g.get("c0_err")),
+                    _pm(g.get("u_star"), g.get("u_star_err")),
+                    g.get("u_star_estimator") or "", _f(g.get("u_star_theory")),
+                    _pm(g.get("ustar_over_c0_delta0"), g.get("ustar_over_c0_delta0_err")),
+                    _pm(g.get("alpha_eff"), g.get("alpha_eff_err")),
+                    _f(g.get("collapse_residual"), 2), _dyakov_cell(g)])
     return out
+
+
+# ---- the runs table ----
+
+def _compression(run: Run, key: str) -> str:
+    """1 - V/V0 with its error: V/V0 itself is 0.9999... for weak shocks."""
+    v = run.summary.get(key)
+    if not isinstance(v, (int, float)) or not math.isfinite(v):
+        return ""
+    return _pm(1.0 - v, run.summary.get(key + "_err"))
+
+
+def _steady_cell(run: Run) -> str:
+    s = run.summary.get("steady")
+    if s is None:
+        return ""
+    basis = run.summary.get("steady_basis")
+    return _f(bool(s)) + (f" ({basis})" if basis else "")
+
+
+def _width_cell(run: Run) -> str:
+    verdict = run.summary.get("width_verdict")
+    if not verdict:
+        return ""
+    g = run.summary.get("width_growth_exponent")
+    if verdict in ("growing", "shrinking") and isinstance(g, float) and math.isfinite(g):
+        return f"{verdict} t^{g:.2f}"
+    return verdict
+
+
+RUN_COLUMNS: tuple[tuple[str, Callable[[Run], str]], ...] = (
+    ("delta0 [d]", lambda r: _f(r.summary.get("delta0"), 3)),
+    ("u_P", lambda r: _f(r.summary.get("piston_speed"), 3)),
+    ("u_P/u_P*", lambda r: _f(r.summary.get("speed_ratio"), 3)),
+    ("v_S", lambda r: _pm(r.summary.get("v_S"), r.summary.get("v_S_err"))),
+    ("M", lambda r: _f(r.summary.get("mach"))),
+    ("steady (basis)", _steady_cell),
+    ("width [d]", lambda r: _f(r.summary.get("width"), 3)),
+    ("width in time", _width_cell),
+    ("Q", lambda r: _f(r.summary.get("asymmetry"), 3)),
+    ("3-term fit", lambda r: _f(r.summary.get("fit3_status"))),
+    ("1 - V/V0 measured", lambda r: _compression(r, "V_over_V0")),
+    ("1 - V/V0 jump", lambda r: _compression(r, "V_over_V0_jump")),
+    ("mass res.", lambda r: _f(r.summary.get("mass_residual"), 2)),
+    ("mom. res.", lambda r: _f(r.summary.get("momentum_residual"), 2)),
+    ("rough. [d]", lambda r: _f(r.summary.get("roughness"), 3)),
+    ("s", lambda r: _f(r.summary.get("wall_seconds"), 3)),
+)
 
 
 def run_rows(data: ReportData) -> list[list[str]]:
     rows = []
     for _, runs in by_delta0(data.runs).items():
         for r in runs:
-            rows.append([_f(r.summary.get(k)) for k, _ in RUN_COLUMNS])
+            rows.append([cell(r) for _, cell in RUN_COLUMNS])
     return rows
 
 
+# ---- warnings, grouped ----
+
+def _per_delta0(runs: list[Run]) -> str:
+    return "; ".join(f"delta0 = {_f(d, 3)}: {len(rs)}" for d, rs in by_delta0(runs).items())
+
+
+def unsteady_warnings(data: ReportData) -> list[str]:
+    """What "not steady" means now, once, with the runs it concerns counted."""
+    judged = [r for r in data.runs if r.summary.get("steady") is not None]
+    not_steady = [r for r in judged if r.summary.get("steady") is False]
+    if not not_steady:
+        return []
+    on_scale = [r for r in not_steady if r.summary.get("steady_basis")]
+    speed_ok = [r for r in on_scale if speed_defined(r)]
+    unresolved = [r for r in on_scale if r.summary.get("steady_resolved") is False]
+    ratio = [abs(r.get("steady_drift")) / r.get("steady_scale") for r in on_scale
+             if r.get("steady_scale", 0.0) > 0]
+    out = [f"{len(not_steady)} of {len(judged)} runs not steady ({_per_delta0(not_steady)}). "
+           "Steady now means the front speed's drift between the two halves of the fit "
+           "window is at most steady_tol of |v_S - c0|, the excess over sound that M - 1 "
+           "measures (of v_S where c0 is 0 or unknown), not of v_S itself: the fronts still "
+           "accelerate or slow slightly, which leaves v_S well defined and M - 1 less so."
+           + (f" Median |drift| / |v_S - c0| = {np.median(ratio):.2g};" if ratio else "")
+           + f" {len(speed_ok)} of them have a front speed constant to steady_tol of v_S; "
+           f"in {len(unresolved)} the drift's own error exceeds the tolerance, so the test "
+           "could not have shown them steady (steady_resolved: no)."]
+    if on_scale and len(speed_ok) < len(on_scale):
+        drifting = [r for r in on_scale if not speed_defined(r)]
+        out.append(f"{len(drifting)} runs drift by more than steady_tol of v_S itself (their "
+                   "v_S is a mean over a changing speed): "
+                   + ", ".join(r.path.name for r in drifting))
+    legacy = [r for r in not_steady if not r.summary.get("steady_basis")]
+    if legacy:
+        out.append("not steady (judged relative to v_S, an older run file): "
+                   + ", ".join(r.path.name for r in legacy))
+    return out
+
+
+def width_warnings(data: ReportData) -> list[str]:
+    growing = [r for r in data.disordered if r.summary.get("width_verdict") == "growing"]
+    if not growing:
+        return []
+    g = [r.get("width_growth_exponent") for r in growing]
+    g = [x for x in g if math.isfinite(x)]
+    return [f"the width still grows in {len(growing)} of {len(data.disordered)} disordered runs"
+            + (f" (as t^g, g = {min(g):.2f} to {max(g):.2f})" if g else "")
+            + ": their width is a mean over the fit window and depends on the box length"]
+
+
 def warnings(data: ReportData) -> list[str]:
-    out = []
-    for r in data.runs:
-        if r.summary.get("steady") is False:
-            out.append(f"not steady: {r.path.name} (delta0 = {_f(r.get('delta0'), 3)}, u_P = "
-                       f"{_f(r.get('piston_speed'), 3)}): the two halves of the fit window "
-                       "disagree; its v_S is less reliable")
-        e = r.summary.get("energy_balance_error")
-        if e is not None and e > 1e-3:
-            out.append(f"energy balance error {e:.2g} in {r.path.name}")
+    out = unsteady_warnings(data) + width_warnings(data)
+    energy = [r for r in data.runs if (r.summary.get("energy_balance_error") or 0.0) > 1e-3]
+    if energy:
+        out.append(f"energy balance error above 1e-3 in {len(energy)} runs: " + ", ".join(
+            f"{r.path.name} ({r.summary['energy_balance_error']:.2g})" for r in energy))
     refused = [f for f in data.failed if f["status"] == "refused"]
     for f in data.failed:
         if f["status"] == "refused":
@@ -211,11 +234,6 @@ def provenance(data: ReportData) -> Section:
     return Section("Provenance", [Bullets(items)])
 
 
-def exponents(data: ReportData) -> list[Section]:
-    rows = fit_rows(data)
-    return [Section("Exponents", [Table(FIT_HEAD, rows)])] if rows else []
-
-
 def per_overlap(data: ReportData) -> list[Section]:
     rows = delta_rows(data)
     return [Section("Per overlap", [Table(DELTA_HEAD, rows)])] if rows else []
@@ -243,7 +261,7 @@ def figures_section(figs: Sequence[Figure]) -> Section:
 
 
 def runs_section(data: ReportData) -> Section:
-    return Section("Runs", [Table([h for _, h in RUN_COLUMNS], run_rows(data))])
+    return Section("Runs", [Table([h for h, _ in RUN_COLUMNS], run_rows(data))])
 
 
 def sweep_configs(data: ReportData) -> list[Section]:
@@ -254,6 +272,7 @@ def sweep_configs(data: ReportData) -> list[Section]:
 
 def sections(data: ReportData, figs: Sequence[Figure]) -> list[Section]:
     """The whole report, in order; ``figs`` as figures.build_all returns them."""
-    return [title(), provenance(data), *exponents(data), *per_overlap(data),
+    return [title(), provenance(data), *exponents.section(data), *statements.section(data),
+            *per_overlap(data),
             warnings_section(data), figures_section(figs), runs_section(data),
             *sweep_configs(data)]

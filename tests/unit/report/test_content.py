@@ -22,20 +22,26 @@ def test_sections_of_a_report_without_a_sweep(make_data):
     assert [b.text for b in shown(warn, MD)] == [["None."]]
     assert [b.text for b in shown(warn, HTML)] == [["None: every run finished, steady."]]
     (runs,) = secs[4].blocks
-    assert isinstance(runs, Table) and len(runs.head) == 15 and list(runs.rows) == []
+    assert isinstance(runs, Table) and len(runs.head) == 16 and list(runs.rows) == []
 
 
 def test_a_collapse_adds_exponents_and_per_overlap_after_provenance(make_data):
     collapse = {"c0_exponent": 0.30, "c0_exponent_err": 0.02,
                 "per_delta0": {"b": {"delta0": 2e-3, "c0": 0.2, "u_star": 3e-3},
-                               "a": {"delta0": 1e-4, "c0": 0.1, "u_star": 1e-4,
-                                     "dyakov": {"stable": True}}}}
+                               "a": {"delta0": 1e-4, "c0": 0.1, "c0_err": 0.001,
+                                     "u_star": 1e-4, "u_star_err": 2e-5,
+                                     "u_star_estimator": "template_window",
+                                     "ustar_over_c0_delta0": 2.0,
+                                     "ustar_over_c0_delta0_err": 0.25,
+                                     "dyakov": {"stable": True, "margin_min": 1.234}}}}
     secs = sections(make_data(collapse=collapse), [])
     assert titles(secs)[1:4] == ["Provenance", "Exponents", "Per overlap"]
     # Hertz: c0 ~ delta0^(1/4); (0.30 - 0.25) / 0.02 = +2.5
-    assert secs[2].blocks[0].rows == [["c0 ~ delta0^a", "0.300 +- 0.02", "0.250", "+2.5"]]
-    assert secs[3].blocks[0].rows == [["0.0001", "0.1", "", "0.0001", "", "", "yes"],
-                                      ["0.002", "0.2", "", "0.003", "", "", ""]]
+    assert secs[2].blocks[0].rows == [["c0 ~ delta0^a", "0.300 +- 0.020", "0.250", "+2.5"]]
+    assert secs[3].blocks[0].rows == [
+        ["0.0001", "0.1000 +- 0.0010", "(1.00 +- 0.20)e-04", "template_window", "",
+         "2.00 +- 0.25", "", "", "yes (+1.23 sigma)"],
+        ["0.002", "0.2", "0.003", "", "", "", "", "", ""]]
 
 
 def test_sweep_configs_close_the_page_and_stay_out_of_markdown(make_data):
@@ -52,22 +58,68 @@ def test_figures_are_images_by_file_name_or_notes_of_the_reason():
     assert content.figure_block(skipped) == Note("Fig. 3: skipped (no crystal).")
 
 
-def test_warnings_name_each_problem_and_group_the_refused_points(make_run, make_data):
-    runs = [make_run("calm", delta0=1e-3, piston_speed=0.01, steady=True,
-                     energy_balance_error=1e-3),
-            make_run("wobbly", delta0=1e-3, piston_speed=0.02, steady=False,
-                     energy_balance_error=2.5e-3)]
+def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, make_data):
+    def run(name, u_p, steady, drift, **kw):
+        return make_run(name, delta0=1e-3, piston_speed=u_p, v_S=0.1, steady=steady,
+                        steady_basis="M - 1", steady_drift=drift, steady_tol=0.05,
+                        steady_scale=0.01, steady_resolved=False, **kw)
+
+    runs = [run("calm", 0.01, True, 1e-5, energy_balance_error=1e-3),
+            run("slow", 0.02, False, 0.002, width_verdict="growing",
+                width_growth_exponent=0.5),
+            run("wobbly", 0.03, False, 0.02, energy_balance_error=2.5e-3)]
     failed = [{"run_id": "x", "status": "refused", "target.delta0": 1e-3, "error": ""},
               {"run_id": "y", "status": "failed", "target.delta0": 2e-3, "error": "boom"},
               {"run_id": "z", "status": "refused", "target.delta0": 4e-3, "error": ""}]
-    assert content.warnings(make_data(runs, failed=failed)) == [
-        "not steady: wobbly.h5 (delta0 = 0.001, u_P = 0.02): the two halves of the fit window "
-        "disagree; its v_S is less reliable",
-        "energy balance error 0.0025 in wobbly.h5",
+    warns = content.warnings(make_data(runs, failed=failed))
+    assert warns[0].startswith("2 of 3 runs not steady (delta0 = 0.001: 2). Steady now means "
+                               "the front speed's drift")
+    # |drift| / |v_S - c0| of the two: 0.2 and 2, median 1.1; slow drifts 2 % of v_S
+    assert "Median |drift| / |v_S - c0| = 1.1; 1 of them have a front speed constant" in warns[0]
+    assert "in 2 the drift's own error exceeds the tolerance" in warns[0]
+    assert warns[1:] == [
+        "1 runs drift by more than steady_tol of v_S itself (their v_S is a mean over a "
+        "changing speed): wobbly.h5",
+        "the width still grows in 1 of 3 disordered runs (as t^g, g = 0.50 to 0.50): their "
+        "width is a mean over the fit window and depends on the box length",
+        "energy balance error above 1e-3 in 1 runs: wobbly.h5 (0.0025)",
         "failed: target.delta0 = 0.002: boom",
         "2 grid points refused before running: the 1D theory predicts a shocked overlap above "
         "integration.max_overlap (Hertz contacts need overlaps small against the radius): "
         "target.delta0 = 0.001; target.delta0 = 0.004"]
+
+
+def test_an_older_run_file_is_judged_as_it_was(make_run, make_data):
+    old = make_run("old", delta0=1e-3, piston_speed=0.01, steady=False)
+    assert content.warnings(make_data([old])) == [
+        "1 of 1 runs not steady (delta0 = 0.001: 1). Steady now means the front speed's drift "
+        "between the two halves of the fit window is at most steady_tol of |v_S - c0|, the "
+        "excess over sound that M - 1 measures (of v_S where c0 is 0 or unknown), not of v_S "
+        "itself: the fronts still accelerate or slow slightly, which leaves v_S well defined "
+        "and M - 1 less so. 0 of them have a front speed constant to steady_tol of v_S; in 0 "
+        "the drift's own error exceeds the tolerance, so the test could not have shown them "
+        "steady (steady_resolved: no).",
+        "not steady (judged relative to v_S, an older run file): old.h5"]
+
+
+def test_the_runs_table_shows_compression_steadiness_and_width_in_time(make_run, make_data):
+    r = make_run("r", delta0=1e-4, piston_speed=3.39e-6, speed_ratio=0.3, v_S=0.0709,
+                 v_S_err=0.00104, mach=1.027, steady=False, steady_basis="M - 1", width=14.96,
+                 width_verdict="growing", width_growth_exponent=0.6115, asymmetry=0.99991,
+                 fit3_status="converged", V_over_V0=0.9999569, V_over_V0_err=1.33e-6,
+                 V_over_V0_jump=0.99995226, V_over_V0_jump_err=6.97e-7, mass_residual=-3e-6,
+                 momentum_residual=-0.00328, roughness=0.602, wall_seconds=1.4)
+    (row,) = content.run_rows(make_data([r]))
+    cells = dict(zip([h for h, _ in content.RUN_COLUMNS], row, strict=True))
+    assert cells["v_S"] == "0.0709 +- 0.0010"
+    assert cells["steady (basis)"] == "no (M - 1)"
+    assert cells["width in time"] == "growing t^0.61"
+    assert cells["1 - V/V0 measured"] == "(4.31 +- 0.13)e-05"
+    assert cells["1 - V/V0 jump"] == "(4.774 +- 0.070)e-05"
+    assert cells["3-term fit"] == "converged"
+    # a run file without the new keys leaves their cells empty
+    (row,) = content.run_rows(make_data([make_run("old", delta0=1e-4, piston_speed=1.0)]))
+    assert row[5:12] == ["", "", "", "", "", "", ""]
 
 
 @pytest.mark.parametrize(("value", "text"), [
