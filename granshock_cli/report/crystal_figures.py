@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from granshock_cli import theory
+from granshock_cli.analysis.paper import critical_dashpot
 from granshock_cli.report import style
 
 
 def critical_eta(run) -> float:
-    """The dashpot coefficient at the critical viscosity of App. B for this run."""
-    r, m, eps = (float(v) for v in run.data.plan["chain"])
-    v_s = theory.shock_speed(run.get("piston_speed"), run.get("delta0", 0.0), R=r, m=m, eps=eps)
-    return m * float(theory.critical_viscosity(v_s, run.get("delta0", 0.0), R=r, m=m, eps=eps))
+    """The dashpot coefficient at the critical viscosity of App. B for this run (the one
+    the paper table judges the crystal runs against)."""
+    return critical_dashpot(run.get("piston_speed"), run.get("delta0", 0.0),
+                            run.data.plan["chain"], run.data.alpha)
 
 
 def plot_crystal_undamped(run, ax=None):

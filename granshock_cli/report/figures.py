@@ -18,11 +18,13 @@ import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
 
 from granshock_cli.report import crystal_figures as cf
+from granshock_cli.report import exponent_figures as ef
 from granshock_cli.report import run_figures as rf
 from granshock_cli.report import style
 from granshock_cli.report import sweep_figures as sf
 from granshock_cli.report import theory_figures as tf
-from granshock_cli.report.data import ReportData, Run, by_delta0, pick_typical
+from granshock_cli.report.data import TIERS, ReportData, Run, by_delta0, pick_typical, reliable
+from granshock_cli.report.exponents import c_longitudinal
 
 NO_RUN = "no analysed disordered run"
 SEVERAL = "needs several runs"
@@ -75,6 +77,24 @@ def analysed(data: ReportData) -> list[Run]:
     return [r for r in data.disordered if not math.isnan(r.get("v_S"))]
 
 
+@dataclass(frozen=True)
+class Pick:
+    """Runs a figure of single runs was drawn from, and the tier of :data:`TIERS`
+    they came from (said in the caption when it is not "steady")."""
+
+    runs: tuple[Run, ...]
+    tier: str
+
+    @property
+    def run(self) -> Run:
+        return self.runs[0]
+
+
+def tier_note(tier: str) -> str:
+    """The caption's sentence on how the runs were chosen ("" for steady runs)."""
+    return "" if tier == "steady" else f" ({TIERS[tier]}.)"
+
+
 def typical(data: ReportData) -> Run | None:
     return pick_typical(analysed(data))
 
@@ -92,9 +112,9 @@ def spread(runs: list, n: int = 5) -> list:
     return [runs[i] for i in sorted({round(j * (len(runs) - 1) / (n - 1)) for j in range(n)})]
 
 
-def select_typical(data: ReportData) -> Run | Skip:
+def select_typical(data: ReportData) -> Pick | Skip:
     run = typical(data)
-    return Skip(NO_RUN) if run is None else run
+    return Skip(NO_RUN) if run is None else Pick((run,), reliable(analysed(data))[1])
 
 
 def select_crystal(data: ReportData) -> tuple[Run | None, list[Run]] | Skip:
@@ -111,17 +131,36 @@ def select_sweep(data: ReportData) -> tuple[list[Run], dict] | Skip:
     return dis, data.collapse
 
 
-def select_weak_strong(data: ReportData) -> tuple[Run, Run] | Skip:
-    """The weakest and the strongest steady shock at the middle delta0."""
-    steady = [r for r in middle_group(data) if r.summary.get("steady")]
-    if len(steady) < 2:
-        return Skip("needs two steady runs at one delta0")
-    return (min(steady, key=lambda r: r.get("mach")), max(steady, key=lambda r: r.get("mach")))
+def select_weak_strong(data: ReportData) -> Pick | Skip:
+    """The weakest and the strongest shock at the middle delta0, of the best tier
+    (:func:`~granshock_cli.report.data.reliable`) with two runs there."""
+    group = middle_group(data)
+    runs, tier = reliable(group, n_min=2)
+    if len(runs) < 2:
+        return Skip("needs two runs at one delta0")
+    return Pick((min(runs, key=lambda r: r.get("mach")), max(runs, key=lambda r: r.get("mach"))),
+                tier)
 
 
 def select_several(data: ReportData) -> list[Run] | Skip:
     dis = analysed(data)
     return dis if len(dis) >= 2 else Skip(SEVERAL)
+
+
+def select_c0(data: ReportData) -> tuple[dict, dict] | Skip:
+    """collapse.json with c0 at two delta0 or more, and the packings' c_longitudinal."""
+    per = (data.collapse or {}).get("per_delta0", {})
+    if sum(1 for g in per.values() if g.get("c0")) < 2:
+        return Skip("needs c0 at two delta0 or more (collapse.json)")
+    return data.collapse, c_longitudinal(data)
+
+
+def select_ustar(data: ReportData) -> dict | Skip:
+    per = (data.collapse or {}).get("per_delta0", {})
+    if not any(g.get("ustar_over_c0_delta0") is not None or g.get("alpha_eff") is not None
+               for g in per.values()):
+        return Skip("needs u_P* per delta0 from the estimators (collapse.json)")
+    return data.collapse
 
 
 def select_dyakov(data: ReportData) -> dict | Skip:
@@ -146,7 +185,8 @@ def theory_only(data: ReportData) -> None:
 
 # ---- how they are drawn ----
 
-def draw_fig2(run: Run, ax: Sequence[Axes]) -> None:
+def draw_fig2(pick: Pick, ax: Sequence[Axes]) -> None:
+    run = pick.run
     rf.plot_profiles(run, "pressure", ax[0])
     rf.plot_profiles(run, "u_x", ax[1], normalise=True)
     rf.plot_front(run, ax[2])
@@ -170,9 +210,25 @@ def draw_fig5(chosen: tuple[list[Run], dict], ax: Sequence[Axes]) -> None:
     sf.plot_collapse(dis, collapse, ax[1])
 
 
-def draw_fig6(chosen: tuple[Run, Run], ax: Sequence[Axes]) -> None:
-    rf.plot_shape(chosen[0], ax[0])
-    rf.plot_shape(chosen[1], ax[1])
+def draw_fig6(pick: Pick, ax: Sequence[Axes]) -> None:
+    rf.plot_shape(pick.runs[0], ax[0])
+    rf.plot_shape(pick.runs[1], ax[1])
+
+
+def draw_c0(chosen: tuple[dict, dict], ax: Sequence[Axes]) -> None:
+    collapse, c_long = chosen
+    ef.plot_c0(collapse, c_long, ax[0])
+    ef.plot_c0_slopes(collapse, ax[1])
+
+
+def draw_ustar(collapse: dict, ax: Sequence[Axes]) -> None:
+    ef.plot_ustar_ratio(collapse, ax[0])
+    ef.plot_alpha_eff(collapse, ax[1])
+
+
+def draw_fig8(dis: list[Run], ax: Sequence[Axes]) -> None:
+    sf.plot_hugoniot(dis, ax[0])
+    sf.plot_hugoniot(dis, ax[1], compression=True)
 
 
 def draw_fig7(dis: list[Run], ax: Sequence[Axes]) -> None:
@@ -180,16 +236,38 @@ def draw_fig7(dis: list[Run], ax: Sequence[Axes]) -> None:
     sf.plot_shape_vs_mach(dis, "asymmetry", ax[1])
 
 
-def fig2_caption(run: Run) -> str:
+def fig2_caption(pick: Pick) -> str:
+    run = pick.run
     return (f"A run at M = {run.get('mach'):.2f} (delta0 = {run.get('delta0'):.3g}, u_P = "
             f"{run.get('piston_speed'):.3g}): (a) contact pressure and (b) u/u_P on x bins at "
-            "five times of the steady window; (c) front position and its linear fit.")
+            "five times of the fit window; (c) front position and its linear fit."
+            + tier_note(pick.tier))
+
+
+def fig6_caption(pick: Pick) -> str:
+    if len(pick.runs) == 1:
+        return "Co-moving mean profile of one run with the 1- and 3-term fits." + \
+            tier_note(pick.tier)
+    return ("Co-moving mean profiles of (a) the weakest and (b) the strongest shock at one "
+            "delta0, with the fits u_P/(1 + sum exp(p_i (X - X0))) with one and three terms."
+            + tier_note(pick.tier))
+
+
+def fig9_caption(collapse: dict) -> str:
+    stable = collapse.get("dyakov_stable")
+    margin = collapse.get("dyakov_margin")
+    verdict = {True: "every point stable", False: "unstable points circled",
+               None: "not judged"}[stable]
+    tail = f", smallest margin {margin:+.2f} sigma" if isinstance(margin, float) else ""
+    return ("L = j^2 dV/dP along each delta0's Hugoniot (o: the fitted master curve; x: "
+            "finite differences of the measured v_S(u_P), with propagated errors) against the "
+            "Mach number behind the front; stable between -1 and 1 + 2 M_S. The data's "
+            f"verdict by the {collapse.get('dyakov_sigma', 3):g}-sigma rule: {verdict}{tail}.")
 
 
 FIG6_ONE = FigureSpec(
     "fig6", "Fig. 6: a shock profile", select_typical,
-    lambda run, ax: rf.plot_shape(run, ax[0]),
-    "Co-moving mean profile of one run with the 1- and 3-term fits.")
+    lambda pick, ax: rf.plot_shape(pick.run, ax[0]), fig6_caption)
 
 SPECS: tuple[FigureSpec, ...] = (
     FigureSpec(
@@ -197,9 +275,9 @@ SPECS: tuple[FigureSpec, ...] = (
         size=(13.0, 3.8), ncols=3, letters="abc"),
     FigureSpec(
         "snapshot", "Snapshot of the shocked packing", select_typical,
-        lambda run, ax: rf.plot_snapshot(run, ax[0]),
+        lambda pick, ax: rf.plot_snapshot(pick.run, ax[0]),
         "The last frame of the Fig. 2 run: grains coloured by u_x/u_P, the piston and the "
-        "front (dashed).", size=rf.snapshot_size),
+        "front (dashed).", size=lambda pick: rf.snapshot_size(pick.run)),
     FigureSpec(
         "fig3", "Fig. 3: shocks in a granular crystal", select_crystal, draw_fig3,
         "Hexagonal crystal at delta0 = 0: (b) u/u_P without dissipation, ringing behind the "
@@ -212,27 +290,45 @@ SPECS: tuple[FigureSpec, ...] = (
         "master curve, and u_P^(1/5); inset u_P*(delta0) and delta0^(5/4).",
         size=(12.0, 4.8), ncols=2, letters="ab"),
     FigureSpec(
+        "c0", "The sound speed c0 across delta0", select_c0, draw_c0,
+        "(a) The weak-piston c0 per delta0 with the pure power law and the corrected law "
+        "B delta0^(1/4)(1 + C delta0^(1/2)); triangles: the sweep's slowest runs extrapolated "
+        "to u_P -> 0 (the weak-piston cross-check); squares, where the packings have them: "
+        "c_longitudinal = sqrt((B + G)/rho) from their elastic moduli. (b) Local slopes "
+        "dln c0/dln delta0 between neighbouring delta0 against the leading 1/4.",
+        size=(11.0, 4.2), ncols=2, letters="ab"),
+    FigureSpec(
+        "ustar", "The crossover u_P* across delta0", select_ustar, draw_ustar,
+        "(a) u_P* over the chain's c0 delta0/(2R) with the measured c0: the primary "
+        "estimator with its errors (filled), the other estimators open (their exponents and "
+        "errors are in the Exponents section); a constant ratio would mean u_P* ~ "
+        "delta0^(1 + c0's exponent), as for the chain. (b) "
+        "The effective contact exponent alpha_eff when the master curve's shape is fitted "
+        "per delta0 (template_shape), against the contact law's alpha.",
+        size=(11.0, 4.2), ncols=2, letters="ab"),
+    FigureSpec(
         "fig6", "Fig. 6: weak and strong shock profiles", select_weak_strong, draw_fig6,
-        "Co-moving mean profiles of (a) the weakest and (b) the strongest steady shock at one "
-        "delta0, with the fits u_P/(1 + sum exp(p_i (X - X0))) with one and three terms.",
-        size=(11.0, 4.0), ncols=2, letters="ab", fallback=FIG6_ONE),
+        fig6_caption, size=(11.0, 4.0), ncols=2, letters="ab", fallback=FIG6_ONE),
     FigureSpec(
         "fig7", "Fig. 7: width and asymmetry against Mach number", select_several, draw_fig7,
-        "(a) Shock width Delta = u_P / max(du/dx) in diameters and (b) asymmetry Q, from the "
-        "three-term fits, coloured by delta0.", size=(11.0, 4.0), ncols=2, letters="bc"),
+        "(a) Shock width Delta = u_P / max(du/dx) in diameters and (b) asymmetry Q, coloured "
+        "by delta0. Circles: from the three-term fit, squares: from the data directly (the "
+        "fit was not usable). Filled: a steady width (the plateau of the sub-window widths, "
+        "with its error); open: a width still changing over the run, shown as the mean over "
+        "the fit window, which depends on the box. Q's bars: the fitted Q against the data's "
+        "own integral.", size=(11.0, 4.0), ncols=2, letters="bc"),
     FigureSpec(
-        "fig8", "Fig. 8: the Hugoniot", select_several,
-        lambda dis, ax: sf.plot_hugoniot(dis, ax[0]),
-        "P-V states behind the front from the jump conditions V/V0 = 1 - u_P/v_S, P - P0 = "
-        "rho0 u_P v_S (filled) and measured sigma_xx and density (open), with Rayleigh lines "
-        "from the initial state. Binning grains by centre resolves measured V/V0 to about 1 % "
-        "in narrow boxes, so the open symbols of the weakest shocks scatter around V/V0 = 1."),
+        "fig8", "Fig. 8: the Hugoniot", select_several, draw_fig8,
+        "States behind the front from the jump conditions V/V0 = 1 - u_P/v_S, P - P0 = "
+        "rho0 u_P v_S (filled) and measured (open): V/V0 from the density of the shocked bins "
+        "against the same bins at record 0, P = sigma_xx0 + the measured normal-stress jump "
+        "(contact + kinetic), with error bars. (a) The P-V plane with Rayleigh lines from "
+        "the initial state; (b) P - P0 against 1 - V/V0 on log axes, where the weak shocks' "
+        "compressions of 1e-5 and their errors can be seen.",
+        size=(12.0, 4.4), ncols=2, letters="ab"),
     FigureSpec(
         "fig9", "Fig. 9: Dyakov stability", select_dyakov,
-        lambda collapse, ax: sf.plot_dyakov(collapse, ax[0]),
-        "L = j^2 dV/dP along each delta0's Hugoniot (o: from the fitted master curve, x: "
-        "finite differences of the data) against the Mach number behind the front; stable "
-        "between -1 and 1 + 2 M_S."),
+        lambda collapse, ax: sf.plot_dyakov(collapse, ax[0]), fig9_caption),
     FigureSpec(
         "fig10", "Fig. 10: front roughness", select_roughness,
         lambda runs, ax: rf.plot_roughness(runs, ax[0]),

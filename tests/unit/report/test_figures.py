@@ -12,15 +12,18 @@ from types import SimpleNamespace
 import pytest
 
 from granshock_cli.report import figures
+from granshock_cli.report.data import TIERS
 from granshock_cli.report.figures import SPECS, Skip, resolve, spread
 
-ORDER = ["fig2", "snapshot", "fig3", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
-         "fig12"]
+ORDER = ["fig2", "snapshot", "fig3", "fig5", "c0", "ustar", "fig6", "fig7", "fig8", "fig9",
+         "fig10", "fig11", "fig12"]
 NO_DATA = {
     "fig2": "no analysed disordered run",
     "snapshot": "no analysed disordered run",
     "fig3": "no hexagonal-crystal runs among the inputs (run configs/sweep_crystal.yaml)",
     "fig5": "needs a sweep over delta0 and u_P (collapse.json)",
+    "c0": "needs c0 at two delta0 or more (collapse.json)",
+    "ustar": "needs u_P* per delta0 from the estimators (collapse.json)",
     "fig6": "no analysed disordered run",
     "fig7": "needs several runs",
     "fig8": "needs several runs",
@@ -34,6 +37,8 @@ SKIPPED_TITLES = {
     "snapshot": "Snapshot of the shocked packing",
     "fig3": "Fig. 3: shocks in a granular crystal",
     "fig5": "Fig. 5: shock speed and the master curve",
+    "c0": "The sound speed c0 across delta0",
+    "ustar": "The crossover u_P* across delta0",
     "fig6": "Fig. 6: weak and strong shock profiles",
     "fig7": "Fig. 7: width and asymmetry against Mach number",
     "fig8": "Fig. 8: the Hugoniot",
@@ -92,10 +97,14 @@ def test_build_all_without_data_draws_only_the_theory(make_data, tmp_path):
     assert {f.name: f.title for f in figs if f.skipped} == SKIPPED_TITLES
 
 
-def test_fig2_caption_names_the_chosen_run(make_run):
+def test_fig2_caption_names_the_chosen_run_and_how_it_was_chosen(make_run):
     run = make_run(mach=1.4996, delta0=1.2345e-3, piston_speed=0.0123456)
-    assert figures.fig2_caption(run).startswith(
-        "A run at M = 1.50 (delta0 = 0.00123, u_P = 0.0123): (a) contact pressure")
+    text = figures.fig2_caption(figures.Pick((run,), "steady"))
+    assert text.startswith("A run at M = 1.50 (delta0 = 0.00123, u_P = 0.0123): (a) contact "
+                           "pressure")
+    assert text.endswith("its linear fit.")
+    text = figures.fig2_caption(figures.Pick((run,), "speed"))
+    assert text.endswith("its linear fit. (" + TIERS["speed"] + ".)")
 
 
 def test_runs_without_a_shock_speed_count_as_no_data(make_run, make_data):
@@ -107,9 +116,15 @@ def test_runs_without_a_shock_speed_count_as_no_data(make_run, make_data):
         assert resolve(spec(name), data)[1] == Skip(NO_DATA[name])
 
 
+def drifting(make_run, name, d, m, u_p=1.0, steady=True, drift=0.0):
+    """A run whose front speed drifts by ``drift`` x v_S between the window's halves."""
+    return make_run(name, delta0=d, piston_speed=u_p, mach=m, v_S=m, steady=steady,
+                    steady_drift=drift * m, steady_tol=0.05)
+
+
 def test_fig6_weak_and_strong_steady_shocks_at_the_middle_delta0(make_run, make_data):
     def run(name, d, m, u_p=1.0, steady=True):
-        return make_run(name, delta0=d, piston_speed=u_p, mach=m, v_S=m, steady=steady)
+        return drifting(make_run, name, d, m, u_p, steady)
 
     # the Mach numbers run against u_P here, so picking the ends of the u_P
     # order instead of the extremes of M would swap weak and strong
@@ -117,17 +132,32 @@ def test_fig6_weak_and_strong_steady_shocks_at_the_middle_delta0(make_run, make_
             run("weak", 1e-3, 1.2, u_p=3.0), run("mid", 1e-3, 2.0, u_p=2.0),
             run("strong", 1e-3, 3.0, u_p=1.0), run("unsteady", 1e-3, 5.0, steady=False),
             run("high", 1e-2, 9.5)]
-    drawn, (weak, strong) = resolve(spec("fig6"), make_data(runs))
+    drawn, pick = resolve(spec("fig6"), make_data(runs))
     assert drawn is spec("fig6") and drawn.ncols == 2
-    assert (weak.path.stem, strong.path.stem) == ("weak", "strong")
+    assert [r.path.stem for r in pick.runs] == ["weak", "strong"] and pick.tier == "steady"
+    assert not figures.fig6_caption(pick).endswith(".)")
 
 
-def test_fig6_one_steady_run_falls_back_to_one_profile(make_run, make_data):
-    runs = [make_run("only", delta0=1e-3, piston_speed=1.0, mach=1.6, v_S=1.0, steady=True),
-            make_run("not", delta0=1e-3, piston_speed=2.0, mach=2.0, v_S=2.0, steady=False)]
+def test_fig6_without_two_steady_runs_takes_the_well_defined_speeds(make_run, make_data):
+    # one steady run: the tier below holds the runs whose speed drifts < 5 % of v_S
+    runs = [drifting(make_run, "only", 1e-3, 1.6, 1.0, True, 0.001),
+            drifting(make_run, "ok", 1e-3, 2.0, 2.0, False, 0.03),
+            drifting(make_run, "drifts", 1e-3, 3.0, 3.0, False, 0.2)]
+    drawn, pick = resolve(spec("fig6"), make_data(runs))
+    assert drawn is spec("fig6")
+    assert [r.path.stem for r in pick.runs] == ["only", "ok"] and pick.tier == "speed"
+    assert TIERS["speed"] in figures.fig6_caption(pick)
+    # none constant even on v_S's scale: every analysed run
+    runs = [drifting(make_run, n, 1e-3, m, m, False, 0.2) for n, m in (("a", 1.2), ("b", 2.5))]
+    assert resolve(spec("fig6"), make_data(runs))[1].tier == "all"
+
+
+def test_fig6_one_run_falls_back_to_one_profile(make_run, make_data):
+    runs = [make_run("only", delta0=1e-3, piston_speed=1.0, mach=1.6, v_S=1.0, steady=True)]
     drawn, chosen = resolve(spec("fig6"), make_data(runs))
     assert drawn.title == "Fig. 6: a shock profile" and drawn.ncols == 1
-    assert chosen.path.stem == "only"
+    assert chosen.run.path.stem == "only"
+    assert figures.fig6_caption(chosen).startswith("Co-moving mean profile of one run")
 
 
 def test_fig3_draws_with_either_crystal_run(make_run, make_data):
