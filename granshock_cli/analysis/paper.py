@@ -644,10 +644,12 @@ def crystal_claim(run: dict, alpha: float = 2.5) -> Claim:
     monotonic above (Fig. 3b, c; App. B).
 
     run: eta (dashpot), piston_speed, delta0, u_behind, chain (R, m, eps), and the
-    co-moving profile X, u (arrays); name (optional) for the text.
+    co-moving profile X, u (arrays); alpha (the run's contact exponent, else the
+    argument) and name (optional) for the text.
     """
     eta, u_p, d0 = _num(run, "eta"), _num(run, "piston_speed"), _num(run, "delta0")
     eta = eta if _finite(eta) else 0.0
+    alpha = _num(run, "alpha") if _finite(run.get("alpha")) else alpha
     eta_c = critical_dashpot(u_p, d0 if _finite(d0) else 0.0, run["chain"], alpha)
     expected = "oscillatory" if eta < eta_c else "monotonic"
     if eta == 0:
