@@ -595,7 +595,8 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
     v, e = pool([r["thermal_ratio"] for r in sel], [thermal_ratio_error(r, alpha) for r in sel])
     note = (f"{len(sel)} runs with {REGIME_TEXT['strong']}: fluctuation kinetic energy per "
             "grain over the paper's U_thermal per grain at the measured delta_S (1/2 under "
-            "equipartition, 1 if all kinetic)")
+            "equipartition, 1 if all kinetic); U_thermal is the chain's, one contact per "
+            "grain, where a grain of a 2D packing has about z/2 = 2")
     if any(_finite(w) for w in weak):
         note += f"; weak shocks ({REGIME_TEXT['weak']}): {_range(weak, '{:.3g}')}"
     return Claim("thermal", what, where, "0.5 to 1", fmt_pm(v, e), interval(v, e, 0.5, 1.0),

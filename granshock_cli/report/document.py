@@ -44,6 +44,7 @@ class Table:
     head: Sequence[str]
     rows: Sequence[Sequence[str]]
     only: str = ""
+    kind: str = ""  # "text": cells of words, set flush left on the page (numbers: right)
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from granshock_cli.report import style
 
@@ -20,6 +21,24 @@ def _groups(collapse):
 
 def _arr(values):
     return np.array([math.nan if v is None else v for v in values], float)
+
+
+def _log_delta0(ax, d) -> None:
+    """A log delta0 axis over the sweep's delta0, set explicitly: with every value of a
+    panel missing matplotlib could not choose log limits from the data."""
+    d = d[np.isfinite(d) & (d > 0)]
+    ax.set_xscale("log")
+    if len(d):
+        ax.set_xlim(d.min() / 1.5, d.max() * 1.5)
+    ax.xaxis.set_minor_formatter(NullFormatter())  # within a decade they run into each other
+    ax.set_xlabel(style.DELTA0)
+
+
+def _missing(ax, values, why: str) -> None:
+    """Say on the panel that it has no point, and why."""
+    if not np.isfinite(values).any():
+        ax.text(0.5, 0.75, why, transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                wrap=True, bbox={"facecolor": "white", "edgecolor": "0.7"})
 
 
 def plot_c0(collapse, c_long=None, ax=None):
@@ -51,8 +70,7 @@ def plot_c0(collapse, c_long=None, ax=None):
     if corr.get("B") is not None and corr.get("C") is not None:
         ax.plot(dd, corr["B"] * (1 + corr["C"] * dd ** corr.get("correction_exponent", 0.5)),
                 "--", color="0.3", lw=1, label=r"$B\,\delta_0^{1/4}(1 + C\,\delta_0^{1/2})$")
-    ax.set_xscale("log")
-    ax.set_xlabel(style.DELTA0)
+    _log_delta0(ax, d)
     ax.set_ylabel(rf"$c_0 / \delta_0^{{{lead:g}}}$")
     ax.legend(fontsize=7, loc="upper left")
     return ax
@@ -81,8 +99,7 @@ def plot_c0_slopes(collapse, ax=None):
     a = collapse.get("c0_exponent")
     if a is not None:
         ax.axhline(a, color="C0", lw=1, ls=":", label=rf"pure power law {a:.3f}")
-    ax.set_xscale("log")
-    ax.set_xlabel(style.DELTA0)
+    _log_delta0(ax, d)
     ax.set_ylabel(r"$d\ln c_0 / d\ln \delta_0$")
     ax.legend(fontsize=7)
     return ax
@@ -103,6 +120,8 @@ def plot_ustar_ratio(collapse, ax=None):
     others = [n for n in est if n not in (primary, "definition")]
     for i, name in enumerate(others):
         ratio = [_ratio(est[name].get("u_star", {}).get(k), definition.get(k)) for k in keys]
+        if not np.isfinite(ratio).any():
+            continue  # it measured no delta0: the Exponents section says why
         shift = 1.0 + 0.06 * (i - (len(others) - 1) / 2)  # side by side, not on top
         ax.plot(d * shift, ratio, MARKERS.get(name, "x"), mfc="none", ms=6, alpha=0.8,
                 label=name)
@@ -110,8 +129,9 @@ def plot_ustar_ratio(collapse, ax=None):
                 yerr=_arr([g.get("ustar_over_c0_delta0_err") for g in gs]), fmt="o",
                 color="k", ms=6, label=f"{primary} (primary)", zorder=3)
     ax.axhline(1.0, color="0.5", lw=1, ls="--", label=r"chain: $u_P^* = c_0\delta_0/2R$")
-    ax.set_xscale("log")
-    ax.set_xlabel(style.DELTA0)
+    _missing(ax, _arr([g.get("ustar_over_c0_delta0") for g in gs]),
+             f"no u_P* from {primary}: see the Exponents section")
+    _log_delta0(ax, d)
     ax.set_ylabel(r"$u_P^* / (c_0\,\delta_0 / 2R)$")
     ax.legend(fontsize=7)
     return ax
@@ -126,13 +146,16 @@ def plot_alpha_eff(collapse, ax=None):
     """The effective contact exponent of the master curve fitted per delta0, with errors."""
     _, ax = style.new_axes(ax)
     gs = _groups(collapse)
-    ax.errorbar(_arr([g["delta0"] for g in gs]), _arr([g.get("alpha_eff") for g in gs]),
-                yerr=_arr([g.get("alpha_eff_err") for g in gs]), fmt="s", color="k", ms=5,
-                label=r"$\alpha_{\rm eff}$ (template_shape)")
+    d, a = _arr([g["delta0"] for g in gs]), _arr([g.get("alpha_eff") for g in gs])
+    ok = np.isfinite(a)
+    ax.errorbar(d[ok], a[ok], yerr=_arr([g.get("alpha_eff_err") for g in gs])[ok], fmt="s",
+                color="k", ms=5, label=r"$\alpha_{\rm eff}$ (template_shape)")
     alpha = float(collapse.get("alpha") or 2.5)
     ax.axhline(alpha, color="C3", lw=1, label=rf"contact law $\alpha = {alpha:g}$")
-    ax.set_xscale("log")
-    ax.set_xlabel(style.DELTA0)
+    reasons = ((collapse.get("ustar_estimators") or {}).get("template_shape") or {}).get(
+        "reasons") or {}
+    _missing(ax, a, "no alpha_eff: " + (next(iter(reasons.values()), "not fitted")))
+    _log_delta0(ax, d)
     ax.set_ylabel(r"$\alpha_{\rm eff}$")
     ax.legend(fontsize=7)
     return ax

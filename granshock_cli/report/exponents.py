@@ -212,7 +212,7 @@ def section(data: ReportData) -> list[Section]:
         blocks.append(Para(["Why this method: " + c["ustar_method_reason"] + "."]))
     est = estimator_rows(c)
     if est:
-        blocks.append(Table(ESTIMATOR_HEAD, est))
+        blocks.append(Table(ESTIMATOR_HEAD, est, kind="text"))
     blocks += [p for p in (strong_line(c), c0_line(c)) if p is not None]
     c0 = c0_rows(c, c_longitudinal(data))
     if c0:

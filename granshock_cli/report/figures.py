@@ -253,6 +253,25 @@ def fig6_caption(pick: Pick) -> str:
             + tier_note(pick.tier))
 
 
+def fig8_caption(dis: list[Run]) -> str:
+    text = ("States behind the front from the jump conditions V/V0 = 1 - u_P/v_S, P - P0 = "
+            "rho0 u_P v_S (filled) and measured (open): V/V0 from the density of the shocked "
+            "bins against the same bins at record 0, P = sigma_xx0 + the measured normal-stress "
+            "jump (contact + kinetic), with error bars. (a) The P-V plane with Rayleigh lines "
+            "from the initial state; (b) P - P0 against 1 - V/V0 on log axes, where the weak "
+            "shocks' compressions of 1e-5 and their errors can be seen.")
+    centre = [r for r in dis if r.summary.get("density_binning") == "centre"]
+    old = [r for r in dis if "V_over_V0" not in r.summary]
+    if centre:
+        text += (f" {len(centre)} runs have a centre-binned density (older run files): their "
+                 "measured V/V0 is resolved to whole grains crossing the region's ends, which "
+                 "their error bars include.")
+    if old:
+        text += (f" {len(old)} runs predate the paired V/V0: their open symbols are rho0/rho_S "
+                 "and sigma_xx_S without errors.")
+    return text
+
+
 def fig9_caption(collapse: dict) -> str:
     stable = collapse.get("dyakov_stable")
     margin = collapse.get("dyakov_margin")
@@ -318,13 +337,7 @@ SPECS: tuple[FigureSpec, ...] = (
         "the fit window, which depends on the box. Q's bars: the fitted Q against the data's "
         "own integral.", size=(11.0, 4.0), ncols=2, letters="bc"),
     FigureSpec(
-        "fig8", "Fig. 8: the Hugoniot", select_several, draw_fig8,
-        "States behind the front from the jump conditions V/V0 = 1 - u_P/v_S, P - P0 = "
-        "rho0 u_P v_S (filled) and measured (open): V/V0 from the density of the shocked bins "
-        "against the same bins at record 0, P = sigma_xx0 + the measured normal-stress jump "
-        "(contact + kinetic), with error bars. (a) The P-V plane with Rayleigh lines from "
-        "the initial state; (b) P - P0 against 1 - V/V0 on log axes, where the weak shocks' "
-        "compressions of 1e-5 and their errors can be seen.",
+        "fig8", "Fig. 8: the Hugoniot", select_several, draw_fig8, fig8_caption,
         size=(12.0, 4.4), ncols=2, letters="ab"),
     FigureSpec(
         "fig9", "Fig. 9: Dyakov stability", select_dyakov,

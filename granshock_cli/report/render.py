@@ -30,7 +30,8 @@ h1{font-size:1.6em} h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bot
 margin-top:1.8em} figure{margin:1.2em 0} figure img{max-width:100%;height:auto;
 border:1px solid #eee} figcaption{font-size:.9em;color:#444} table{border-collapse:collapse;
 font-size:.82em;margin:.6em 0} td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
-th{background:#f3f3f3} .warn{color:#8a4b00} .skip{color:#777;font-style:italic}
+th{background:#f3f3f3} table.text td{text-align:left;vertical-align:top}
+.warn{color:#8a4b00} .skip{color:#777;font-style:italic}
 pre{background:#f7f7f7;padding:.6em;overflow-x:auto;font-size:.8em}
 """
 
@@ -49,11 +50,12 @@ def html_inline(text: Sequence[Inline]) -> str:
     return "".join(out)
 
 
-def html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+def html_table(head: Sequence[str], rows: Sequence[Sequence[str]], kind: str = "") -> str:
     h = "".join(f"<th>{escape(c)}</th>" for c in head)
     body = "".join("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in row) + "</tr>"
                    for row in rows)
-    return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
+    cls = f" class=\"{escape(kind)}\"" if kind else ""
+    return f"<table{cls}><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def html_block(b: Block) -> str:
@@ -67,7 +69,7 @@ def html_block(b: Block) -> str:
             items = "".join(f"\n<li{cls}>{html_inline(i)}</li>" for i in b.items)
             return f"<ul>{items}\n</ul>"
         case Table():
-            return html_table(b.head, b.rows)
+            return html_table(b.head, b.rows, b.kind)
         case Pre():
             return f"<pre>{escape(b.text)}</pre>"
         case Image():

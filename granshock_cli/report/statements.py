@@ -64,4 +64,4 @@ def section(data: ReportData) -> list[Section]:
     tally = ", ".join(f"{n} {k}" for k, n in counts.items())
     return [Section("The paper, line by line", [
         Para([INTRO]), Para([f"{len(claims)} statements: {tally}."]),
-        Table(paper.HEAD, [c.row() for c in claims])])]
+        Table(paper.HEAD, [c.row() for c in claims], kind="text")])]

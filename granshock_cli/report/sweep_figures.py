@@ -207,7 +207,12 @@ def plot_hugoniot(runs, ax=None, compression=False):
                     color=col, ms=7, elinewidth=0.8)
     ax.set_yscale("log")
     if compression:
-        ax.set_xscale("log")
+        # a weak shock's measured V/V0 can come out above 1 within its error: such points
+        # fall off the log axis, and with none left matplotlib could not place one
+        if any(np.nanmax(1 - hugoniot_points(rs)["v_meas"], initial=-1.0) > 0
+               or np.nanmax(1 - hugoniot_points(rs)["v_jump"], initial=-1.0) > 0
+               for rs in groups.values()):
+            ax.set_xscale("log")
         ax.set_xlabel(r"$1 - V / V_0$")
         ax.set_ylabel(r"$P - P_0\ [E^*]$ (normal stress)")
     else:

@@ -18,8 +18,8 @@ from granshock_cli.cli import app
 
 ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()
-ALL = {"fig2", "snapshot", "fig3", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
-       "fig12"}
+ALL = {"fig2", "snapshot", "fig3", "fig5", "c0", "ustar", "fig6", "fig7", "fig8", "fig9",
+       "fig10", "fig11", "fig12"}
 
 
 def tiny_sweeps(tmp: Path) -> tuple[Path, Path]:
@@ -100,7 +100,9 @@ def test_html_is_well_formed_and_self_contained(report_dir):
     for ref in p.refs:
         assert "://" not in ref and not ref.startswith("/"), ref  # nothing outside the dir
         assert (out / ref).exists(), ref
-    for needle in ("Exponents", "c0 ~ delta0^a", "Provenance", "git_revision", "Runs"):
+    for needle in ("Exponents", "c0 ~ delta0^a", "Provenance", "git_revision", "Runs",
+                   "The paper, line by line", "u_P* ~ delta0^b: b = ", " (stat) +- ",
+                   "The crystal without dissipation rings behind the front"):
         assert needle in page
     md = (out / "report.md").read_text()
     for ref in re.findall(r"\]\(([^)]+)\)", md):
@@ -115,9 +117,12 @@ def test_figures_from_a_single_run(report_dir, tmp_path):
     s = json.loads(res.stdout)
     assert {"fig2", "snapshot", "fig6", "fig10", "fig11", "fig12"} <= set(s["figures"])
     # the ones that need a sweep or a crystal say so instead
-    assert {"fig3", "fig5", "fig9"} <= set(s["skipped"])
+    assert {"fig3", "fig5", "c0", "ustar", "fig9"} <= set(s["skipped"])
     assert all(s["skipped"].values())
-    assert "skipped" in (tmp_path / "one" / "report.html").read_text()
+    page = (tmp_path / "one" / "report.html").read_text()
+    assert "skipped" in page
+    # the paper's statements that need a sweep say so rather than vanish
+    assert "not measured: needs a sweep over delta0 and u_P (collapse.json)" in page
 
 
 def test_report_of_nothing_is_an_input_error(tmp_path):

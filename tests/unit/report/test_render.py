@@ -86,6 +86,14 @@ def cells(line: str) -> int:
     return n - 1
 
 
+def test_a_text_table_is_marked_for_the_page_only():
+    page = Page(to_html([Section("S", [Table(["a"], [["words"]], kind="text")])]))
+    assert page.attrs["table"] == {"class": "text"}
+    assert "class" not in Page(to_html([Section("S", [Table(["a"], [["1"]])])])).attrs["table"]
+    assert to_markdown([Section("S", [Table(["a"], [["words"]], kind="text")])]) == \
+        "## S\n\n| a |\n|---|\n| words |\n"
+
+
 def test_markdown_table_keeps_its_columns_when_a_cell_has_a_bar_or_a_newline():
     table = md_table(["a|b", "c"], [["x | y", "z"], ["1\n2", "||"]])
     lines = table.split("\n")

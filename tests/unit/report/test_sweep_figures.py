@@ -81,6 +81,14 @@ def test_fig8_measured_points_from_v_over_v0_and_the_stress_jump(make_run):
     assert h["dp_jump"][0] == 8.5e-5 and h["dp_jump_err"][0] == 5e-7
 
 
+def test_fig8_caption_says_which_runs_are_older(make_run):
+    new = hugoniot_run(make_run, V_over_V0=0.99, density_binning="area")
+    centre = hugoniot_run(make_run, V_over_V0=0.99, density_binning="centre")
+    assert "centre-binned" not in figures.fig8_caption([new])
+    assert "1 runs have a centre-binned density" in figures.fig8_caption([new, centre])
+    assert "1 runs predate the paired V/V0" in figures.fig8_caption([hugoniot_run(make_run)])
+
+
 def test_fig8_an_older_run_file_falls_back_to_its_densities(make_run, ax):
     h = sf.hugoniot_points([hugoniot_run(make_run)])
     assert h["v_meas"][0] == pytest.approx(0.85 / 0.86)
@@ -107,6 +115,20 @@ def test_c0_and_ustar_figures_draw_what_they_have(ax):
         fig, other = plt.subplots()
         assert plot(COLLAPSE, ax=other) is other
         plt.close(fig)
+
+
+def test_exponent_figures_without_any_alpha_eff_say_why(ax):
+    # a small sweep: template_shape needs 3 points in the common window at every delta0
+    bare = {**COLLAPSE, "per_delta0": {k: {**g, "alpha_eff": None, "ustar_over_c0_delta0": None}
+                                       for k, g in PER.items()},
+            "ustar_estimators": {"template_shape": {"reasons": {"0.0001": "too few points"}}}}
+    ef.plot_alpha_eff(bare, ax)
+    assert [t.get_text() for t in ax.texts] == ["no alpha_eff: too few points"]
+    ax.figure.canvas.draw()  # the log axis has limits without data
+    fig, other = plt.subplots()
+    ef.plot_ustar_ratio(bare, other)
+    fig.canvas.draw()
+    plt.close(fig)
 
 
 def test_ustar_ratio_of_an_estimator_is_its_u_star_over_the_definitions(ax):
