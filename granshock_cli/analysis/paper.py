@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats
 
 from granshock_cli import theory
 from granshock_cli.analysis.stats import mean_error
@@ -449,9 +450,59 @@ def _worst(runs, values, errs, expected) -> str:
     return f"; farthest run {k[i]:.1f} sigma ({_label(runs[i])})"
 
 
+def consistency(values, errs, expected: float) -> tuple[float, int, float]:
+    """chi2 of every run against ``expected`` in its own errors, and its p-value as sigma.
+
+    Returns (chi2, n, k): k is the two-sided normal deviation with the same
+    p-value as chi2 with n degrees of freedom (no parameter is fitted), so that
+    a statement about every run is judged on the same k-sigma scale as a single
+    number. Runs without an error are left out; (nan, 0, nan) when none has one.
+    """
+    v, e = np.asarray(values, float), np.asarray(errs, float)
+    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+    n = int(ok.sum())
+    if not n:
+        return math.nan, 0, math.nan
+    chi2 = float(np.sum(((v[ok] - expected) / e[ok]) ** 2))
+    return chi2, n, sigma_from_log_p(chi2_log_sf(chi2, n))
+
+
+def chi2_log_sf(chi2: float, n: int) -> float:
+    """log P(chi2_n > chi2), also where scipy's own underflows to -inf.
+
+    There (chi2 of thousands) the upper incomplete gamma's asymptotic series,
+    Gamma(a, x) = x^(a-1) e^-x (1 + (a-1)/x + (a-1)(a-2)/x^2 + ...), a = n/2,
+    x = chi2/2, to its third term.
+    """
+    log_p = float(stats.chi2.logsf(chi2, n))
+    if math.isfinite(log_p):
+        return log_p
+    a, x = 0.5 * n, 0.5 * chi2
+    series = 1.0 + (a - 1.0) / x + (a - 1.0) * (a - 2.0) / x**2
+    return (a - 1.0) * math.log(x) - x - math.lgamma(a) + math.log(series)
+
+
+def sigma_from_log_p(log_p: float) -> float:
+    """The two-sided normal deviation k with P(|z| > k) = exp(log_p).
+
+    From the logarithm, so that a far-off statement (p below the smallest float)
+    still has a k: there the Gaussian tail p/2 = phi(k)/k (Mills' ratio, exact to
+    1/k^2) is solved for k by fixed-point iteration.
+    """
+    tail = log_p - math.log(2.0)
+    if tail > -700.0:
+        return float(stats.norm.isf(math.exp(tail)))
+    k = math.sqrt(-2.0 * tail)
+    for _ in range(8):
+        k = math.sqrt(-2.0 * (tail + math.log(k * math.sqrt(2.0 * math.pi))))
+    return k
+
+
 def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], values, errs,
                  expected: float, expected_text: str, note: str) -> Claim:
-    """A statement about every run: the runs' pooled value (:func:`pool`) against it."""
+    """A statement about every run: the runs' pooled value (:func:`pool`) as the
+    measurement, judged by :func:`consistency`, so that runs scattered to both
+    sides of the statement cannot average into agreement."""
     values, errs = list(values), list(errs)
     ok = [i for i, v in enumerate(values) if _finite(v)]
     if not ok:
@@ -459,10 +510,16 @@ def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], val
     runs = [runs[i] for i in ok]
     values, errs = [values[i] for i in ok], [errs[i] for i in ok]
     v, e = pool(values, errs)
-    return Claim(key, statement, where, expected_text, fmt_pm(v, e),
-                 two_sided(v, e, expected),
+    chi2, n, k = consistency(values, errs, expected)
+    if n:
+        verdict = Verdict(True, "agrees", k) if k <= AGREE_SIGMA else \
+            Verdict(False, f"differs by {k:.1f} sigma", k)
+        test = f"chi2 = {chi2:.3g} for {n} runs against {expected:g}, the verdict its p-value"
+    else:
+        verdict, test = two_sided(v, e, expected), "no run has an error: the mean is judged"
+    return Claim(key, statement, where, expected_text, fmt_pm(v, e), verdict,
                  f"{len(values)} runs, weighted mean (error scaled by sqrt(chi2/dof) when they "
-                 f"scatter); {note}" + _worst(runs, values, errs, expected))
+                 f"scatter); {test}; {note}" + _worst(runs, values, errs, expected))
 
 
 def behind_claim(runs: Sequence[dict]) -> Claim:

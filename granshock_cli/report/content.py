@@ -170,9 +170,14 @@ def unsteady_warnings(data: ReportData) -> list[str]:
            "could not have shown them steady (steady_resolved: no)."]
     if on_scale and len(speed_ok) < len(on_scale):
         drifting = [r for r in on_scale if not speed_defined(r)]
+        # the tolerance is a point test; a drift beyond two of its errors is one the data show
+        shown_ = [r for r in drifting
+                  if abs(r.get("steady_drift")) > 2.0 * r.get("steady_drift_err", math.inf)]
         out.append(f"{len(drifting)} runs drift by more than steady_tol of v_S itself (their "
                    "v_S is a mean over a changing speed): "
-                   + ", ".join(r.path.name for r in drifting))
+                   + ", ".join(r.path.name for r in drifting)
+                   + f"; {len(shown_)} of them by more than two errors of the drift"
+                   + (" (" + ", ".join(r.path.name for r in shown_) + ")" if shown_ else ""))
     legacy = [r for r in not_steady if not r.summary.get("steady_basis")]
     if legacy:
         out.append("not steady (judged relative to v_S, an older run file): "

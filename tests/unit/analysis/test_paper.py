@@ -73,6 +73,38 @@ def test_pool_weights_by_errors_and_scales_for_scatter():
     assert all(math.isnan(x) for x in pool([]))
 
 
+def test_consistency_of_every_run_on_the_k_sigma_scale():
+    # one run: chi2 = k^2 exactly
+    assert paper.consistency([1.3], [0.1], 1.0)[2] == pytest.approx(3.0)
+    # runs scattered to both sides average to the expected value but are not consistent
+    # with it: chi2 = 4 x 9 = 36 for 4 runs, p = 2.9e-7, 5.1 sigma
+    chi2, n, k = paper.consistency([1.3, 0.7, 1.3, 0.7], [0.1] * 4, 1.0)
+    assert (chi2, n) == (pytest.approx(36.0), 4) and k == pytest.approx(5.13, abs=0.01)
+    assert paper.consistency([1.0], [math.nan], 1.0)[1] == 0
+
+
+def test_chi2_tail_beyond_scipys_floats():
+    # one degree of freedom: P(chi2_1 > k^2) = P(|z| > k), so the chain must give k back
+    for k in (3.0, 50.0, 200.0):
+        assert paper.sigma_from_log_p(paper.chi2_log_sf(k * k, 1)) == pytest.approx(k, rel=1e-3)
+
+
+@pytest.mark.parametrize("k", [1.0, 3.0, 10.0, 37.0, 40.0, 100.0])
+def test_sigma_from_log_p_inverts_the_normal_tail_far_beyond_floats(k):
+    from scipy import stats
+
+    log_p = math.log(2.0) + float(stats.norm.logsf(k))
+    assert paper.sigma_from_log_p(log_p) == pytest.approx(k, rel=1e-3)
+
+
+def test_scattered_runs_cannot_average_into_agreement():
+    runs = [run(1e-3, u_behind=u, u_behind_err=1e-5) for u in (0.97e-3, 1.03e-3)]
+    c = paper.behind_claim(runs)
+    assert c.measured == "1.000 +- 0.030"  # the mean is right on u_P ...
+    # ... but chi2 = 18 for 2 runs is not: p = exp(-9) = 1.2e-4, 3.8 sigma
+    assert c.verdict.text == "differs by 3.8 sigma"
+
+
 # ---- the exponents ----
 
 def collapse(**kw):

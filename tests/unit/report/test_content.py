@@ -67,7 +67,8 @@ def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, m
     runs = [run("calm", 0.01, True, 1e-5, energy_balance_error=1e-3),
             run("slow", 0.02, False, 0.002, width_verdict="growing",
                 width_growth_exponent=0.5),
-            run("wobbly", 0.03, False, 0.02, energy_balance_error=2.5e-3)]
+            run("wobbly", 0.03, False, 0.02, energy_balance_error=2.5e-3,
+                steady_drift_err=0.005)]
     failed = [{"run_id": "x", "status": "refused", "target.delta0": 1e-3, "error": ""},
               {"run_id": "y", "status": "failed", "target.delta0": 2e-3, "error": "boom"},
               {"run_id": "z", "status": "refused", "target.delta0": 4e-3, "error": ""}]
@@ -79,7 +80,8 @@ def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, m
     assert "in 2 the drift's own error exceeds the tolerance" in warns[0]
     assert warns[1:] == [
         "1 runs drift by more than steady_tol of v_S itself (their v_S is a mean over a "
-        "changing speed): wobbly.h5",
+        "changing speed): wobbly.h5; 1 of them by more than two errors of the drift "
+        "(wobbly.h5)",
         "the width still grows in 1 of 3 disordered runs (as t^g, g = 0.50 to 0.50): their "
         "width is a mean over the fit window and depends on the box length",
         "energy balance error above 1e-3 in 1 runs: wobbly.h5 (0.0025)",
