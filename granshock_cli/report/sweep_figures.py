@@ -191,8 +191,8 @@ def plot_hugoniot(runs, ax=None, compression=False):
     _, ax = style.new_axes(ax)
     groups = _groups(runs)
     colours = style.Delta0Colours(list(groups))
-    for d0, rs in groups.items():
-        h = hugoniot_points(rs)
+    points = {d0: hugoniot_points(rs) for d0, rs in groups.items()}
+    for d0, h in points.items():
         col = colours(d0)
         if compression:
             x_j, x_m, y_j, y_m = 1 - h["v_jump"], 1 - h["v_meas"], h["dp_jump"], h["dp_meas"]
@@ -209,9 +209,8 @@ def plot_hugoniot(runs, ax=None, compression=False):
     if compression:
         # a weak shock's measured V/V0 can come out above 1 within its error: such points
         # fall off the log axis, and with none left matplotlib could not place one
-        if any(np.nanmax(1 - hugoniot_points(rs)["v_meas"], initial=-1.0) > 0
-               or np.nanmax(1 - hugoniot_points(rs)["v_jump"], initial=-1.0) > 0
-               for rs in groups.values()):
+        if any(np.nanmax(1 - h[k], initial=-1.0) > 0 for h in points.values()
+               for k in ("v_meas", "v_jump")):
             ax.set_xscale("log")
         ax.set_xlabel(r"$1 - V / V_0$")
         ax.set_ylabel(r"$P - P_0\ [E^*]$ (normal stress)")
