@@ -27,17 +27,34 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from granshock_cli import theory
 from granshock_cli.analysis.stats import mean_error
 from granshock_cli.analysis.strong import STRONG_MIN
+from granshock_cli.analysis.verdicts import (  # the verdicts, re-exported for the report
+    AGREE_SIGMA,
+    APPROX_REL,
+    HEAD,
+    NOT,
+    Claim,
+    Verdict,
+    bound,
+    consistency,
+    finite,
+    fmt_pm,
+    interval,
+    not_measured,
+    number,
+    pool,
+    present_errors,
+    two_sided,
+)
 
-AGREE_SIGMA = 2.0  # two-sided 95 %: a measurement this close to the paper agrees
-APPROX_REL = 0.2  # the paper's "~": its value read as +- 20 %
+__all__ = ["AGREE_SIGMA", "APPROX_REL", "HEAD", "NOT", "Claim", "Verdict", "bound", "claims",
+           "consistency", "fmt_pm", "interval", "not_measured", "pool", "two_sided"]
+
 WEAK_MAX = 1.0  # u_P / u_P* at most this: a weak shock (below the crossover)
 # A crossing of the shocked level counts when the profile leaves a band of this
 # fraction of u_P around it: the damped crystal runs sit 0.1-0.2 % below u_P
@@ -45,207 +62,59 @@ WEAK_MAX = 1.0  # u_P / u_P* at most this: a weak shock (below the crossover)
 # the residual oscillations below eta_c (first overshoot ~8 % at eta = 0.27
 # eta_c) stay outside it for two periods and more.
 OVERSHOOT_TOL = 0.01
-NOT = "not measured"
-
-
-# ---- numbers as text ----
-
-def _finite(x) -> bool:
-    return x is not None and isinstance(x, (int, float, np.floating)) and math.isfinite(x)
-
-
-def _errs(*errs) -> list[float]:
-    return [float(e) for e in errs if _finite(e) and e > 0]
-
-
-def fmt_pm(value, stat=None, syst=None, *, labels: bool = False, sig: int = 2) -> str:
-    """value +- stat +- syst, the errors to ``sig`` digits and the value to match.
-
-    Values below 1e-3 or from 1e4 share a power of ten: (3.27 +- 0.17)e-06.
-    ``labels`` names the errors (stat), (syst). "n/a" for a missing value;
-    an error that is missing is left out.
-    """
-    if not _finite(value):
-        return "n/a"
-    value = float(value)
-    errs = _errs(stat, syst)
-    power = math.floor(math.log10(abs(value))) if value else 0
-    scale = 10.0**power if (power < -3 or power >= 4) else 1.0
-    if not errs:
-        body = f"{value / scale:.4g}"
-        return body if scale == 1.0 else f"{body}e{power:+03d}"
-    dec = max(0, sig - 1 - math.floor(math.log10(min(errs) / scale)))
-    parts = [f"{value / scale:.{dec}f}"]
-    for name, e in (("stat", stat), ("syst", syst)):
-        if _finite(e) and e > 0:
-            parts.append(f"{e / scale:.{dec}f}" + (f" ({name})" if labels else ""))
-    body = " +- ".join(parts)
-    return body if scale == 1.0 else f"({body})e{power:+03d}"
-
-
-# ---- verdicts ----
-
-@dataclass(frozen=True)
-class Verdict:
-    """agrees: True, False, or None (not measured); sigma: the distance in errors."""
-
-    agrees: bool | None
-    text: str
-    sigma: float = math.nan
-
-
-def not_measured(why: str) -> Verdict:
-    return Verdict(None, f"{NOT}: {why}")
-
-
-def _from_distance(distance: float, err: float, n_sigma: float) -> Verdict:
-    """distance > 0 counts against the statement (beyond a bound, or off a value)."""
-    if _finite(err) and err > 0:
-        k = distance / err
-        if k <= n_sigma:
-            return Verdict(True, "agrees", k)
-        return Verdict(False, f"differs by {k:.1f} sigma", k)
-    # no error to judge with: only an exact match or a bound kept can agree
-    if distance <= 0:
-        return Verdict(True, "agrees (no error estimate)")
-    return Verdict(False, "differs (no error estimate)")
-
-
-def two_sided(value, err, expected, expected_err=0.0, n_sigma=AGREE_SIGMA) -> Verdict:
-    """The value against the paper's, errors (both) combined in quadrature."""
-    if not _finite(value):
-        return not_measured("no value")
-    sig = math.hypot(*([*_errs(err, expected_err)] or [0.0]))
-    return _from_distance(abs(value - expected), sig, n_sigma)
-
-
-def bound(value, err, limit, side: str, n_sigma=AGREE_SIGMA) -> Verdict:
-    """The statement value < limit (side "upper") or > limit ("lower")."""
-    if not _finite(value):
-        return not_measured("no value")
-    beyond = value - limit if side == "upper" else limit - value
-    e = err if _finite(err) else math.nan
-    if beyond <= 0:
-        return Verdict(True, "agrees", beyond / e if _finite(e) and e > 0 else math.nan)
-    return _from_distance(beyond, e, n_sigma)
-
-
-def interval(value, err, lo, hi, n_sigma=AGREE_SIGMA) -> Verdict:
-    """The statement lo <= value <= hi."""
-    if not _finite(value):
-        return not_measured("no value")
-    return bound(value, err, hi, "upper", n_sigma) if value > hi else \
-        bound(value, err, lo, "lower", n_sigma)
-
-
-# ---- one row ----
-
-@dataclass(frozen=True)
-class Claim:
-    """One statement of the paper beside the data.
-
-    key: a short name; statement: the paper's words; where: its place in the
-    paper; expected: the paper's value as text; measured: the data's, with
-    errors; verdict; note: how it was measured, what it rests on.
-    """
-
-    key: str
-    statement: str
-    where: str
-    expected: str
-    measured: str
-    verdict: Verdict
-    note: str = ""
-
-    def row(self) -> list[str]:
-        return [self.statement, self.where, self.expected, self.measured, self.verdict.text,
-                self.note]
-
-
-HEAD = ("statement", "where", "paper", "measured", "verdict", "how / why")
-
-
-def _num(d: dict | None, key: str) -> float:
-    v = (d or {}).get(key)
-    return float(v) if _finite(v) else math.nan
-
-
-def pool(values, errs=None) -> tuple[float, float]:
-    """Mean of several runs' values and its error.
-
-    With an error for every value: the weighted mean, its error scaled up by
-    sqrt(chi2/dof) when the values scatter more than their errors say (the
-    PDG rule). Otherwise the plain mean and the standard error of the scatter
-    (nan for one value).
-    """
-    v = np.asarray(values, float)
-    e = np.asarray(errs if errs is not None else np.full(len(v), np.nan), float)
-    ok = np.isfinite(v)
-    v, e = v[ok], e[ok]
-    if not len(v):
-        return math.nan, math.nan
-    if np.all(np.isfinite(e) & (e > 0)):
-        w = 1.0 / e**2
-        mean = float(np.sum(w * v) / w.sum())
-        err = 1.0 / math.sqrt(float(w.sum()))
-        if len(v) > 1:
-            chi2 = float(np.sum(w * (v - mean) ** 2)) / (len(v) - 1)
-            err *= math.sqrt(max(chi2, 1.0))
-        return mean, err
-    if len(v) < 2:
-        return float(v[0]), math.nan
-    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v)))
 
 
 # ---- the exponents (Fig. 5) ----
 
 def c0_claim(collapse: dict) -> Claim:
     """c0 ~ delta0^(1/4) (Fig. 5a inset): the pure power law's exponent."""
-    b, err, lead = (_num(collapse, k) for k in ("c0_exponent", "c0_exponent_err",
+    b, err, lead = (number(collapse, k) for k in ("c0_exponent", "c0_exponent_err",
                                                 "c0_exponent_theory"))
     corr = collapse.get("c0_corrected") or {}
-    slopes = [s["slope"] for s in collapse.get("c0_local_slopes") or [] if _finite(s.get("slope"))]
+    slopes = [s["slope"] for s in collapse.get("c0_local_slopes") or [] if finite(s.get("slope"))]
     note = "pure power law over the sweep's delta0, statistical error only"
-    if _finite(corr.get("B")):
+    if finite(corr.get("B")):
         b_txt, c_txt = fmt_pm(corr["B"], corr.get("B_err")), fmt_pm(corr["C"], corr.get("C_err"))
         note += f"; with the delta0^(1/2) correction (leading 1/4 fixed) B = {b_txt}, C = {c_txt}"
     if slopes:
         note += "; local slopes " + ", ".join(f"{s:.3f}" for s in slopes)
-    verdict = two_sided(b, err, lead) if _finite(b) else not_measured("c0 at fewer than 2 delta0")
+    verdict = two_sided(b, err, lead) if finite(b) else not_measured("c0 at fewer than 2 delta0")
     return Claim("c0_exponent", "c0 ~ delta0^(1/4)", "Sec. III.C, Fig. 5a inset",
-                 f"{lead:.3g}" if _finite(lead) else "1/4", fmt_pm(b, err), verdict, note)
+                 f"{lead:.3g}" if finite(lead) else "1/4", fmt_pm(b, err), verdict, note)
 
 
 def ustar_claim(collapse: dict) -> Claim:
     """u_P* ~ delta0^(5/4) (Fig. 5b inset), judged on stat and syst in quadrature."""
-    b, stat, syst, lead = (_num(collapse, k) for k in (
+    b, stat, syst, lead = (number(collapse, k) for k in (
         "ustar_exponent", "ustar_exponent_err", "ustar_exponent_syst", "ustar_exponent_theory"))
     method = collapse.get("ustar_method") or "?"
     note = (f"method {method}; stat and syst combined in quadrature for the verdict; syst: "
             "the largest spread of the other estimators beyond their own errors")
-    if not _finite(syst):
+    if not finite(syst):
         note = f"method {method}; no systematic error (fewer than two estimators measured it)"
-    verdict = two_sided(b, math.hypot(*_errs(stat, syst)) if _errs(stat, syst) else math.nan,
-                        lead) if _finite(b) else not_measured("u_P* at fewer than 2 delta0")
+    errs = present_errors(stat, syst)
+    err = math.hypot(*errs) if errs else math.nan
+    verdict = (two_sided(b, err, lead) if finite(b)
+               else not_measured("u_P* at fewer than 2 delta0"))
     return Claim("ustar_exponent", "u_P* ~ delta0^(5/4)", "Sec. III.C, Fig. 5b inset",
-                 f"{lead:.3g}" if _finite(lead) else "5/4",
+                 f"{lead:.3g}" if finite(lead) else "5/4",
                  fmt_pm(b, stat, syst, labels=True), verdict, note)
 
 
 def strong_claims(collapse: dict) -> list[Claim]:
     """v_S ~ u_P^(1/5) for strong shocks: against the template on the same window, and 1/5."""
-    s, err = _num(collapse, "strong_exponent"), _num(collapse, "strong_exponent_err")
-    tmpl = _num(collapse, "strong_exponent_template")
-    asym = _num(collapse, "strong_exponent_theory")
+    s, err = number(collapse, "strong_exponent"), number(collapse, "strong_exponent_err")
+    tmpl = number(collapse, "strong_exponent_template")
+    asym = number(collapse, "strong_exponent_theory")
     win = collapse.get("strong_window") or [math.nan, math.nan]
     n = collapse.get("strong_points") or 0
     where = "Sec. III.C, Fig. 5b"
-    if not _finite(s):
+    if not finite(s):
         why = f"{n} points with u_P/u_P* >= {STRONG_MIN:g} (needs the groups + 2)"
         return [Claim("strong_exponent", "v_S ~ u_P^(1/5) for strong shocks", where, "1/5",
                       "n/a", not_measured(why))]
     span = (f"{n} points, u_P/u_P* {win[0]:.3g} to {win[1]:.3g}"
-            if all(_finite(w) for w in win) else f"{n} points")
+            if all(finite(w) for w in win) else f"{n} points")
     return [
         Claim("strong_exponent_template", "v_S ~ u_P^(1/5) for strong shocks: the chain's "
               "master curve on the same points", where, f"{tmpl:.3f} (template slope)",
@@ -261,8 +130,8 @@ def strong_claims(collapse: dict) -> list[Claim]:
 def dyakov_claim(collapse: dict) -> Claim:
     """All shocks stable (Fig. 9), on the data's L with the 3-sigma rule."""
     stable = collapse.get("dyakov_stable")
-    margin = _num(collapse, "dyakov_margin")
-    n_sig = _num(collapse, "dyakov_sigma")
+    margin = number(collapse, "dyakov_margin")
+    n_sig = number(collapse, "dyakov_sigma")
     bad = collapse.get("dyakov_unstable_points") or []
     where, what = "Sec. III.E, Fig. 9", "Shocks are stable (Dyakov: -1 < j^2 dV/dP < 1 + 2 M_S)"
     note = (f"L from finite differences of the measured v_S(u_P) with propagated errors; a "
@@ -287,20 +156,20 @@ def dyakov_claim(collapse: dict) -> Claim:
 
 def u_star_of(run: dict, per_delta0: dict | None) -> float:
     """The measured u_P* of the run's delta0 (collapse.json), else the run's theory value."""
-    d0 = _num(run, "delta0")
+    d0 = number(run, "delta0")
     for g in (per_delta0 or {}).values():
-        if _finite(g.get("delta0")) and _finite(d0) and d0 > 0 \
-                and abs(g["delta0"] / d0 - 1.0) < 0.02 and _finite(g.get("u_star")):
+        if finite(g.get("delta0")) and finite(d0) and d0 > 0 \
+                and abs(g["delta0"] / d0 - 1.0) < 0.02 and finite(g.get("u_star")):
             return float(g["u_star"])
-    return _num(run, "u_star")
+    return number(run, "u_star")
 
 
 def regime(runs: Sequence[dict], per_delta0: dict | None, which: str) -> list[dict]:
     """The weak (u_P/u_P* <= WEAK_MAX) or strong (>= STRONG_MIN) runs."""
     out = []
     for r in runs:
-        y = _num(r, "piston_speed") / u_star_of(r, per_delta0)
-        if _finite(y) and ((which == "weak" and y <= WEAK_MAX)
+        y = number(r, "piston_speed") / u_star_of(r, per_delta0)
+        if finite(y) and ((which == "weak" and y <= WEAK_MAX)
                            or (which == "strong" and y >= STRONG_MIN)):
             out.append(r)
     return out
@@ -310,7 +179,7 @@ REGIME_TEXT = {"weak": f"u_P/u_P* <= {WEAK_MAX:g}", "strong": f"u_P/u_P* >= {STR
 
 
 def _range(values, fmt="{:.2f}") -> str:
-    v = [x for x in values if _finite(x)]
+    v = [x for x in values if finite(x)]
     if not v:
         return "n/a"
     lo, hi = min(v), max(v)
@@ -321,9 +190,9 @@ def _range(values, fmt="{:.2f}") -> str:
 
 def _steady_widths(sel):
     """The runs with a steady width and their pooled plateau (value, error)."""
-    steady = [r for r in sel if r.get("width_steady") and _finite(r.get("width_plateau"))]
+    steady = [r for r in sel if r.get("width_steady") and finite(r.get("width_plateau"))]
     v, e = pool([r["width_plateau"] for r in steady],
-                [_num(r, "width_plateau_err") for r in steady])
+                [number(r, "width_plateau_err") for r in steady])
     return steady, v, e
 
 
@@ -335,7 +204,7 @@ def _bounded_width(sel, direction: str, expected: float, allowance: float):
     value wrong (differs), never confirm it (not measured).
     """
     runs = [r for r in sel if r.get("width_verdict") == direction
-            and _finite(r.get("width_late"))]
+            and finite(r.get("width_late"))]
     if not runs:
         return None
     late, late_err = pool([r["width_late"] for r in runs])
@@ -376,7 +245,7 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
                      f"{len(steady)} of {len(sel)} runs with {REGIME_TEXT[which]} have a "
                      f"steady width; the paper's ~ read as +-{APPROX_REL:.0%}")
     open_ = [r for r in sel if r.get("width_verdict") in ("unresolved", "unmeasured")
-             and _finite(r.get("width"))]
+             and finite(r.get("width"))]
     bounded = [b for b in (_bounded_width(sel, d, expected, allowance)
                            for d in ("growing", "shrinking")) if b is not None]
     if bounded:
@@ -386,8 +255,8 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
     if open_:
         v, stat = pool([r["width"] for r in open_])
         syst = float(np.mean([abs(r["width"] - r["width_data"]) for r in open_
-                              if _finite(r.get("width_data"))] or [math.nan]))
-        sig = math.hypot(*(_errs(stat, syst) or [math.nan]))
+                              if finite(r.get("width_data"))] or [math.nan]))
+        sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
         return claim(fmt_pm(v, stat, syst) + " d", two_sided(v, sig, expected, allowance),
                      f"{len(open_)} of {len(sel)} runs whose width growth is not resolved: "
                      "the window average (syst: fit against data definition)")
@@ -402,10 +271,10 @@ def _asymmetries(sel) -> tuple[float, float, float]:
     The fitted Q and the data's direct integral are two definitions of one
     number; their difference is how far the profile fit can be trusted on Q.
     """
-    q = [_num(r, "asymmetry") for r in sel]
+    q = [number(r, "asymmetry") for r in sel]
     v, stat = pool(q)
-    diff = [abs(_num(r, "asymmetry") - _num(r, "asymmetry_data")) for r in sel
-            if r.get("asymmetry_source") == "fit3" and _finite(r.get("asymmetry_data"))]
+    diff = [abs(number(r, "asymmetry") - number(r, "asymmetry_data")) for r in sel
+            if r.get("asymmetry_source") == "fit3" and finite(r.get("asymmetry_data"))]
     syst = float(np.mean(diff)) if diff else math.nan
     return v, stat, syst
 
@@ -416,16 +285,16 @@ def asymmetry_claims(runs: Sequence[dict], per_delta0: dict | None) -> list[Clai
     where = "Sec. III.D, Fig. 7c"
     for which, what, exp_text in (("weak", "Weak shocks are symmetric, Q ~ 1", "~1"),
                                   ("strong", "Strong shocks are asymmetric, Q < 1", "< 1")):
-        sel = [r for r in regime(runs, per_delta0, which) if _finite(r.get("asymmetry"))]
+        sel = [r for r in regime(runs, per_delta0, which) if finite(r.get("asymmetry"))]
         if not sel:
             out.append(Claim(f"asymmetry_{which}", what, where, exp_text, "n/a",
                              not_measured(f"no run with {REGIME_TEXT[which]} and a Q")))
             continue
         v, stat, syst = _asymmetries(sel)
-        sig = math.hypot(*(_errs(stat, syst) or [math.nan]))
+        sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
         verdict = (two_sided(v, sig, 1.0, APPROX_REL) if which == "weak"
                    else bound(v, sig, 1.0, "upper"))
-        q_range = _range([_num(r, "asymmetry") for r in sel])
+        q_range = _range([number(r, "asymmetry") for r in sel])
         out.append(Claim(
             f"asymmetry_{which}", what, where, exp_text, fmt_pm(v, stat, syst), verdict,
             f"{len(sel)} runs with {REGIME_TEXT[which]}, Q = {q_range}; "
@@ -437,65 +306,17 @@ def asymmetry_claims(runs: Sequence[dict], per_delta0: dict | None) -> list[Clai
 # ---- pooled per-run statements ----
 
 def _label(run: dict) -> str:
-    return f"delta0 = {_num(run, 'delta0'):.3g}, u_P = {_num(run, 'piston_speed'):.3g}"
+    return f"delta0 = {number(run, 'delta0'):.3g}, u_P = {number(run, 'piston_speed'):.3g}"
 
 
 def _worst(runs, values, errs, expected) -> str:
     """The run farthest from ``expected`` in its own errors, as text."""
-    k = [abs(v - expected) / e if _finite(v) and _finite(e) and e > 0 else -1.0
+    k = [abs(v - expected) / e if finite(v) and finite(e) and e > 0 else -1.0
          for v, e in zip(values, errs, strict=True)]
     if not k or max(k) < 0:
         return ""
     i = int(np.argmax(k))
     return f"; farthest run {k[i]:.1f} sigma ({_label(runs[i])})"
-
-
-def consistency(values, errs, expected: float) -> tuple[float, int, float]:
-    """chi2 of every run against ``expected`` in its own errors, and its p-value as sigma.
-
-    Returns (chi2, n, k): k is the two-sided normal deviation with the same
-    p-value as chi2 with n degrees of freedom (no parameter is fitted), so that
-    a statement about every run is judged on the same k-sigma scale as a single
-    number. Runs without an error are left out; (nan, 0, nan) when none has one.
-    """
-    v, e = np.asarray(values, float), np.asarray(errs, float)
-    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
-    n = int(ok.sum())
-    if not n:
-        return math.nan, 0, math.nan
-    chi2 = float(np.sum(((v[ok] - expected) / e[ok]) ** 2))
-    return chi2, n, sigma_from_log_p(chi2_log_sf(chi2, n))
-
-
-def chi2_log_sf(chi2: float, n: int) -> float:
-    """log P(chi2_n > chi2), also where scipy's own underflows to -inf.
-
-    There (chi2 of thousands) the upper incomplete gamma's asymptotic series,
-    Gamma(a, x) = x^(a-1) e^-x (1 + (a-1)/x + (a-1)(a-2)/x^2 + ...), a = n/2,
-    x = chi2/2, to its third term.
-    """
-    log_p = float(stats.chi2.logsf(chi2, n))
-    if math.isfinite(log_p):
-        return log_p
-    a, x = 0.5 * n, 0.5 * chi2
-    series = 1.0 + (a - 1.0) / x + (a - 1.0) * (a - 2.0) / x**2
-    return (a - 1.0) * math.log(x) - x - math.lgamma(a) + math.log(series)
-
-
-def sigma_from_log_p(log_p: float) -> float:
-    """The two-sided normal deviation k with P(|z| > k) = exp(log_p).
-
-    From the logarithm, so that a far-off statement (p below the smallest float)
-    still has a k: there the Gaussian tail p/2 = phi(k)/k (Mills' ratio, exact to
-    1/k^2) is solved for k by fixed-point iteration.
-    """
-    tail = log_p - math.log(2.0)
-    if tail > -700.0:
-        return float(stats.norm.isf(math.exp(tail)))
-    k = math.sqrt(-2.0 * tail)
-    for _ in range(8):
-        k = math.sqrt(-2.0 * (tail + math.log(k * math.sqrt(2.0 * math.pi))))
-    return k
 
 
 def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], values, errs,
@@ -504,7 +325,7 @@ def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], val
     measurement, judged by :func:`consistency`, so that runs scattered to both
     sides of the statement cannot average into agreement."""
     values, errs = list(values), list(errs)
-    ok = [i for i, v in enumerate(values) if _finite(v)]
+    ok = [i for i, v in enumerate(values) if finite(v)]
     if not ok:
         return Claim(key, statement, where, expected_text, "n/a", not_measured("no run has it"))
     runs = [runs[i] for i in ok]
@@ -524,11 +345,11 @@ def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], val
 
 def behind_claim(runs: Sequence[dict]) -> Claim:
     """Behind the front the grains move at u_P (Fig. 2b)."""
-    u_p = [_num(r, "piston_speed") for r in runs]
+    u_p = [number(r, "piston_speed") for r in runs]
     return pooled_claim(
         "u_behind", "Behind the front the grains move at u_P", "Sec. III.A, Fig. 2b", runs,
-        [_num(r, "u_behind") / u for r, u in zip(runs, u_p, strict=True)],
-        [_num(r, "u_behind_err") / u for r, u in zip(runs, u_p, strict=True)], 1.0,
+        [number(r, "u_behind") / u for r, u in zip(runs, u_p, strict=True)],
+        [number(r, "u_behind_err") / u for r, u in zip(runs, u_p, strict=True)], 1.0,
         "u_behind/u_P = 1", "mass-weighted u of the shocked bins over u_P")
 
 
@@ -537,14 +358,14 @@ def jump_claims(runs: Sequence[dict]) -> list[Claim]:
     where = "Sec. III.B, Eq. (3)"
     return [
         pooled_claim("mass_jump", "Mass is conserved across the front: rho_S (v_S - u) = "
-                     "rho0 v_S", where, runs, [_num(r, "mass_residual") for r in runs],
-                     [_num(r, "mass_residual_err") for r in runs], 0.0, "residual 0",
+                     "rho0 v_S", where, runs, [number(r, "mass_residual") for r in runs],
+                     [number(r, "mass_residual_err") for r in runs], 0.0, "residual 0",
                      "residual (1 - u/v_S)/(V/V0) - 1 with V/V0 measured against the same "
                      "bins at record 0"),
         pooled_claim("momentum_jump", "Momentum is conserved across the front: sigma_S - "
                      "sigma_0 = rho0 v_S u", where, runs,
-                     [_num(r, "momentum_residual") for r in runs],
-                     [_num(r, "momentum_residual_err") for r in runs], 0.0, "residual 0",
+                     [number(r, "momentum_residual") for r in runs],
+                     [number(r, "momentum_residual_err") for r in runs], 0.0, "residual 0",
                      "residual of the measured normal-stress jump (contact + kinetic) over "
                      "rho0 v_S u"),
     ]
@@ -552,13 +373,13 @@ def jump_claims(runs: Sequence[dict]) -> list[Claim]:
 
 def steady_claim(runs: Sequence[dict]) -> Claim:
     """After the transient the front moves linearly in time (Fig. 2c)."""
-    v = [_num(r, "v_S") for r in runs]
+    v = [number(r, "v_S") for r in runs]
     n_steady = sum(1 for r in runs if r.get("steady"))
     return pooled_claim(
         "steady_front", "After the transient the front moves at constant speed v_S",
         "Sec. III.A, Fig. 2c", runs,
-        [_num(r, "steady_drift") / s for r, s in zip(runs, v, strict=True)],
-        [_num(r, "steady_drift_err") / s for r, s in zip(runs, v, strict=True)], 0.0,
+        [number(r, "steady_drift") / s for r, s in zip(runs, v, strict=True)],
+        [number(r, "steady_drift_err") / s for r, s in zip(runs, v, strict=True)], 0.0,
         "drift 0",
         "drift = (slope of the second half of the fit window - the first's)/v_S; "
         f"{n_steady} of {len(runs)} runs steady on their own scale (drift <= tol x |v_S - c0|)")
@@ -583,8 +404,8 @@ def _less_rough_when_stronger(runs: Sequence[dict]) -> str:
     """At how many delta0 the strongest shock's front is less rough than the weakest's."""
     groups: dict[str, list[dict]] = {}
     for r in runs:
-        if _finite(r.get("roughness")) and _finite(r.get("mach")):
-            groups.setdefault(f"{_num(r, 'delta0'):.3g}", []).append(r)
+        if finite(r.get("roughness")) and finite(r.get("mach")):
+            groups.setdefault(f"{number(r, 'delta0'):.3g}", []).append(r)
     pairs = [(min(g, key=lambda r: r["mach"]), max(g, key=lambda r: r["mach"]))
              for g in groups.values() if len(g) >= 2]
     if not pairs:
@@ -597,12 +418,12 @@ def _less_rough_when_stronger(runs: Sequence[dict]) -> str:
 def roughness_claim(runs: Sequence[dict], limit: float = 6.0) -> Claim:
     """The roughness plateau stays below 5-6 grains (Fig. 10): the roughest run against 6."""
     what, where = "The front roughness plateaus below 5-6 grains", "Sec. III.E, Fig. 10"
-    sel = [r for r in runs if _finite(r.get("roughness"))]
+    sel = [r for r in runs if finite(r.get("roughness"))]
     if not sel:
         return Claim("roughness", what, where, f"< {limit:g} d", "n/a",
                      not_measured("no run with a roughness"))
     top = max(sel, key=lambda r: r["roughness"])
-    err = _num(top, "roughness_err")
+    err = number(top, "roughness_err")
     return Claim("roughness", what, where, f"< {limit:g} d",
                  fmt_pm(top["roughness"], err) + " d (largest)",
                  bound(top["roughness"], err, limit, "upper"),
@@ -619,18 +440,18 @@ def thermal_ratio_error(run: dict, alpha: float) -> float:
     thermal_ratio = 2 T / U_thermal(delta_S, delta0); U_thermal's relative error
     from delta_S_err by a central difference (eps and R cancel in the ratio).
     """
-    ratio, t, t_err = (_num(run, k) for k in ("thermal_ratio", "temperature_S",
+    ratio, t, t_err = (number(run, k) for k in ("thermal_ratio", "temperature_S",
                                               "temperature_S_err"))
-    d_s, d_err, d0 = (_num(run, k) for k in ("delta_S", "delta_S_err", "delta0"))
-    if not (_finite(ratio) and t > 0):
+    d_s, d_err, d0 = (number(run, k) for k in ("delta_S", "delta_S_err", "delta0"))
+    if not (finite(ratio) and t > 0):
         return math.nan
-    rel_t = t_err / t if _finite(t_err) else 0.0
+    rel_t = t_err / t if finite(t_err) else 0.0
     rel_u = 0.0
-    if _finite(d_err) and d_err > 0 and d_s - d_err > d0 >= 0:
+    if finite(d_err) and d_err > 0 and d_s - d_err > d0 >= 0:
         hi, lo, mid = (float(theory.thermal_energy(x, d0, alpha=alpha, eps=1.0, per="grain"))
                        for x in (d_s + d_err, d_s - d_err, d_s))
         rel_u = abs(hi - lo) / (2.0 * mid) if mid > 0 else math.nan
-    elif _finite(d_err) and d_err > 0:
+    elif finite(d_err) and d_err > 0:
         return math.nan  # delta_S - delta0 is within its error: U_thermal is unknown
     return abs(ratio) * math.hypot(rel_t, rel_u)
 
@@ -644,8 +465,8 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
     """
     what = "The thermal energy behind strong shocks is U_thermal (energy jump condition)"
     where = "Sec. IV, Eq. (U_thermal)"
-    sel = [r for r in regime(runs, per_delta0, "strong") if _finite(r.get("thermal_ratio"))]
-    weak = [_num(r, "thermal_ratio") for r in regime(runs, per_delta0, "weak")]
+    sel = [r for r in regime(runs, per_delta0, "strong") if finite(r.get("thermal_ratio"))]
+    weak = [number(r, "thermal_ratio") for r in regime(runs, per_delta0, "weak")]
     if not sel:
         return Claim("thermal", what, where, "0.5 to 1", "n/a",
                      not_measured(f"no run with {REGIME_TEXT['strong']} and a thermal ratio"))
@@ -654,7 +475,7 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
             "grain over the paper's U_thermal per grain at the measured delta_S (1/2 under "
             "equipartition, 1 if all kinetic); U_thermal is the chain's, one contact per "
             "grain, where a grain of a 2D packing has about z/2 = 2")
-    if any(_finite(w) for w in weak):
+    if any(finite(w) for w in weak):
         note += f"; weak shocks ({REGIME_TEXT['weak']}): {_range(weak, '{:.3g}')}"
     return Claim("thermal", what, where, "0.5 to 1", fmt_pm(v, e), interval(v, e, 0.5, 1.0),
                  note)
@@ -705,10 +526,10 @@ def crystal_claim(run: dict, alpha: float = 2.5) -> Claim:
     co-moving profile X, u (arrays); alpha (the run's contact exponent, else the
     argument) and name (optional) for the text.
     """
-    eta, u_p, d0 = _num(run, "eta"), _num(run, "piston_speed"), _num(run, "delta0")
-    eta = eta if _finite(eta) else 0.0
-    alpha = _num(run, "alpha") if _finite(run.get("alpha")) else alpha
-    eta_c = critical_dashpot(u_p, d0 if _finite(d0) else 0.0, run["chain"], alpha)
+    eta, u_p, d0 = number(run, "eta"), number(run, "piston_speed"), number(run, "delta0")
+    eta = eta if finite(eta) else 0.0
+    alpha = number(run, "alpha") if finite(run.get("alpha")) else alpha
+    eta_c = critical_dashpot(u_p, d0 if finite(d0) else 0.0, run["chain"], alpha)
     expected = "oscillatory" if eta < eta_c else "monotonic"
     if eta == 0:
         what, exp_text = "The crystal without dissipation rings behind the front", \
@@ -724,8 +545,8 @@ def crystal_claim(run: dict, alpha: float = 2.5) -> Claim:
     if x is None or u is None or not len(x):
         return Claim(f"crystal_{eta:g}", what, where, exp_text, "n/a",
                      not_measured("no co-moving profile in the run file"))
-    level = _num(run, "u_behind") / u_p
-    level = level if _finite(level) and level > 0 else 1.0
+    level = number(run, "u_behind") / u_p
+    level = level if finite(level) and level > 0 else 1.0
     n, band = profile_crossings(x, u, u_p, level)
     seen = "oscillatory" if n >= 2 else "monotonic"
     verdict = Verdict(True, "agrees") if seen == expected else \
@@ -763,7 +584,7 @@ def claims(collapse: dict | None, runs: Sequence[dict], crystal: Sequence[dict] 
     out = [steady_claim(runs), behind_claim(runs), *jump_claims(runs), *sweep,
            width_claim(runs, per, "weak", 50.0), width_claim(runs, per, "strong", 10.0),
            *asymmetry_claims(runs, per), roughness_claim(runs)]
-    out += [crystal_claim(c, alpha) for c in sorted(crystal, key=lambda c: _num(c, "eta"))]
+    out += [crystal_claim(c, alpha) for c in sorted(crystal, key=lambda c: number(c, "eta"))]
     out.append(thermal_claim(runs, per, alpha))
     if collapse:
         out.append(dyakov_claim(collapse))

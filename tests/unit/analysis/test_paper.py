@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from granshock_cli.analysis import paper
+from granshock_cli.analysis import paper, verdicts
 from granshock_cli.analysis.paper import bound, fmt_pm, interval, pool, two_sided
 
 CHAIN = (0.5, math.pi / 4, 2.0 / 3.0)  # the mean-grain chain of a Hertz run (theory defaults)
@@ -86,7 +86,8 @@ def test_consistency_of_every_run_on_the_k_sigma_scale():
 def test_chi2_tail_beyond_scipys_floats():
     # one degree of freedom: P(chi2_1 > k^2) = P(|z| > k), so the chain must give k back
     for k in (3.0, 50.0, 200.0):
-        assert paper.sigma_from_log_p(paper.chi2_log_sf(k * k, 1)) == pytest.approx(k, rel=1e-3)
+        log_p = verdicts.chi2_log_sf(k * k, 1)
+        assert verdicts.sigma_from_log_p(log_p) == pytest.approx(k, rel=1e-3)
 
 
 @pytest.mark.parametrize("k", [1.0, 3.0, 10.0, 37.0, 40.0, 100.0])
@@ -94,7 +95,7 @@ def test_sigma_from_log_p_inverts_the_normal_tail_far_beyond_floats(k):
     from scipy import stats
 
     log_p = math.log(2.0) + float(stats.norm.logsf(k))
-    assert paper.sigma_from_log_p(log_p) == pytest.approx(k, rel=1e-3)
+    assert verdicts.sigma_from_log_p(log_p) == pytest.approx(k, rel=1e-3)
 
 
 def test_scattered_runs_cannot_average_into_agreement():
