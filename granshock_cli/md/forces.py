@@ -291,7 +291,7 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, law, out):
 
 
 @inline
-def _wall_observables(x, r, eps, plane, normal, law):
+def wall_observables(x, r, eps, plane, normal, law):
     """One wall contact of a disk (scalars in and out, see :func:`wall_force`).
 
     Returns (touching, x force of the wall, |f|, energy, W_xx).
@@ -340,7 +340,7 @@ def grain_observables(g, rows, tail, split, walls, law, out):
         f_sum += fs
         for side in range(2):
             plane, normal = wall_plane(walls, side)
-            touch, fw, fm, u, w = _wall_observables(pos[i, 0], radius[i], wall_eps[i], plane,
+            touch, fw, fm, u, w = wall_observables(pos[i, 0], radius[i], wall_eps[i], plane,
                                                     normal, law)
             if touch:
                 out[i, 0] += u

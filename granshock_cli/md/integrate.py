@@ -32,6 +32,7 @@ kick), so stopping and restarting at any step gives bit-identical runs.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -143,12 +144,22 @@ def _close_step(acc, nch, tot, u_lo, h):
         f_lo += acc[ch, A_WALL_LO]
         p_diss += acc[ch, A_DISS]
         dmax = max(dmax, acc[ch, A_MAXDELTA])
+    close_totals(tot, f_lo, p_diss, dmax, u_lo, h)
+    return dmax
+
+
+@inline
+def close_totals(tot, f_lo, p_diss, dmax, u_lo, h):
+    """Add one step to the running totals ``tot`` (a TOTALS record): the piston
+    work and the dashpot dissipation by the trapezoid rule in time (the step's
+    piston force ``f_lo`` and dashpot power ``p_diss`` against the previous
+    step's), and the largest overlap ``dmax``. Every driver closes its steps
+    here, so the bookkeeping is written once."""
     tot.work += u_lo * h * (tot.f_lo + f_lo)
     tot.dissipated += h * (tot.p_diss + p_diss)
     tot.f_lo = f_lo
     tot.p_diss = p_diss
     tot.max_overlap = max(tot.max_overlap, dmax)
-    return dmax
 
 
 @inline
@@ -224,11 +235,16 @@ class Piston:
     speed: float = 0.0
 
 
-class VelocityVerlet:
-    """Drives :data:`verlet_kernel` on a :class:`~granshock_cli.md.system.System`.
+class PistonVerlet(ABC):
+    """What every velocity-Verlet driver of a piston run keeps, whatever its kernel.
 
-    Keeps the global step counter (times are ``step * dt``, never accumulated),
-    the piston work and the dashpot dissipation (trapezoid rule in time).
+    The global step counter (times are ``step * dt``, never accumulated), the
+    piston, the running :data:`TOTALS` (piston work and dashpot dissipation by
+    the trapezoid rule in time, largest overlap) and the active prefix
+    ``n_active``. A driver adds ``run(n_steps)`` and, for the run loop,
+    :meth:`rows_cover` / :meth:`set_rows` (its neighbour structure) and the
+    checkpoint state. ``system`` must offer ``box``, ``n``, ``pos``, ``vel``,
+    ``force`` and ``compute_forces(eta, u_lo, stats, n_active)``.
     """
 
     def __init__(self, system, dt: float, piston: Piston | None = None, eta: float = 0.0,
@@ -240,10 +256,7 @@ class VelocityVerlet:
         self.delta_limit = float(delta_limit)
         self.step = int(step)
         self.totals = np.zeros(TOTALS_WIDTH)  # (5,) float64 image of one TOTALS record
-        self.flags = np.zeros(n_chunks(system.n), dtype=np.int64)
         self.n_active = system.n
-        self.n_rows = system.n  # neighbour-list rows to build (>= n_active)
-        self.mid_step = False
 
     def piston_position(self, step: int | None = None) -> float:
         step = self.step if step is None else step
@@ -258,40 +271,48 @@ class VelocityVerlet:
         tot["f_lo"] = summ.wall_lo
         tot["p_diss"] = summ.dissipation
 
-    def run(self, n_steps: int) -> None:
-        """Advance ``n_steps`` steps; the state ends canonical (x, v, F at one time)."""
+    def _walls(self) -> Walls:
+        """The walls as the kernels take them: ``x_lo`` is the piston at step 0."""
         s = self.sys
-        remaining = int(n_steps)
-        while remaining > 0:
-            if s.nl.n_rows < self.n_active or s.nl.n_builds == 0:
-                self._rebuild()
-            fn = verlet_kernel.for_size(self.n_active)
-            walls = Walls(float(self.piston.x0), float(s.box.x_hi), float(self.piston.speed),
-                          float(s.box.ly))
-            steps = Steps(self.step, self.dt, remaining, self.mid_step, self.delta_limit,
-                          (0.5 * s.nl.skin) ** 2)
-            done, status = fn(
-                s.grains(), s.pair_list(), self.n_active, walls, law_terms(s.law, self.eta),
-                steps, s.acc, self.flags, self.totals.view(TOTALS), fn is verlet_kernel.serial,
-            )
-            self.step += done
-            remaining -= done
-            if status == STATUS_DIVERGED:
-                raise Diverged(
-                    f"overlap {self.max_overlap:.4g} d exceeded the limit "
-                    f"{self.delta_limit:.4g} d at step {self.step}"
-                )
-            self.mid_step = bool(status == STATUS_REBUILD)
-            if self.mid_step:
-                self._rebuild()
-        s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+        return Walls(float(self.piston.x0), float(s.box.x_hi), float(self.piston.speed),
+                     float(s.box.ly))
+
+    def _diverged(self) -> Diverged:
+        return Diverged(f"overlap {self.max_overlap:.4g} d exceeded the limit "
+                        f"{self.delta_limit:.4g} d at step {self.step}")
 
     def _totals(self) -> np.void:
         """The running totals as one TOTALS record (a view of :attr:`totals`)."""
         return self.totals.view(TOTALS)[0]
 
-    def _rebuild(self) -> None:
-        self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
+    @abstractmethod
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` steps; the state ends canonical (x, v, F at one time)."""
+
+    @abstractmethod
+    def rows_cover(self, n_active: int) -> bool:
+        """Whether the neighbour structure covers the grains [0, n_active)."""
+
+    @abstractmethod
+    def set_rows(self, n_rows: int) -> None:
+        """Build the neighbour structure for the grains [0, n_rows)."""
+
+    def checkpoint_state(self) -> tuple[dict, dict]:
+        """(arrays, attributes) from which :meth:`restore_state` resumes bit for bit."""
+        s = self.sys
+        arrays = {"pos": s.pos, "vel": s.vel, "force": s.force, "totals": self.totals}
+        attrs = {"step": self.step, "n_active": self.n_active, "box_x_lo": s.box.x_lo}
+        return arrays, attrs
+
+    def restore_state(self, arrays: dict, attrs: dict) -> None:
+        s = self.sys
+        s.pos[:] = arrays["pos"]
+        s.vel[:] = arrays["vel"]
+        s.force[:] = arrays["force"]
+        self.totals[:] = arrays["totals"]
+        self.step = int(attrs["step"])
+        self.n_active = int(attrs["n_active"])
+        s.box = Box(float(attrs["box_x_lo"]), s.box.x_hi, s.box.ly)
 
     @property
     def work(self) -> float:
@@ -307,3 +328,66 @@ class VelocityVerlet:
     def max_overlap(self) -> float:
         """Largest overlap any contact has had since step 0 [d]."""
         return float(self._totals()["max_overlap"])
+
+
+class VelocityVerlet(PistonVerlet):
+    """Drives :data:`verlet_kernel` on a :class:`~granshock_cli.md.system.System`."""
+
+    def __init__(self, system, dt: float, piston: Piston | None = None, eta: float = 0.0,
+                 delta_limit: float = np.inf, step: int = 0):
+        super().__init__(system, dt, piston, eta, delta_limit, step)
+        self.flags = np.zeros(n_chunks(system.n), dtype=np.int64)
+        self.n_rows = system.n  # neighbour-list rows to build (>= n_active)
+        self.mid_step = False
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` steps; the state ends canonical (x, v, F at one time)."""
+        s = self.sys
+        remaining = int(n_steps)
+        while remaining > 0:
+            if s.nl.n_rows < self.n_active or s.nl.n_builds == 0:
+                self._rebuild()
+            fn = verlet_kernel.for_size(self.n_active)
+            steps = Steps(self.step, self.dt, remaining, self.mid_step, self.delta_limit,
+                          (0.5 * s.nl.skin) ** 2)
+            done, status = fn(
+                s.grains(), s.pair_list(), self.n_active, self._walls(),
+                law_terms(s.law, self.eta), steps, s.acc, self.flags,
+                self.totals.view(TOTALS), fn is verlet_kernel.serial,
+            )
+            self.step += done
+            remaining -= done
+            if status == STATUS_DIVERGED:
+                raise self._diverged()
+            self.mid_step = bool(status == STATUS_REBUILD)
+            if self.mid_step:
+                self._rebuild()
+        s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+
+    def _rebuild(self) -> None:
+        self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
+
+    def rows_cover(self, n_active: int) -> bool:
+        return self.sys.nl.n_rows >= n_active
+
+    def set_rows(self, n_rows: int) -> None:
+        self.n_rows = int(n_rows)
+        self.sys.rebuild(self.n_rows)
+
+    def checkpoint_state(self) -> tuple[dict, dict]:
+        """The base state plus the list's reference positions and rows: a resumed
+        run rebuilds the list exactly as it was (:meth:`System.rebuild_from_reference`)."""
+        arrays, attrs = super().checkpoint_state()
+        nl = self.sys.nl
+        arrays["nl_ref_pos"] = nl.ref_pos
+        attrs.update({"nl_n_rows": nl.n_rows, "nl_ref_ly": nl.ref_ly, "vv_n_rows": self.n_rows})
+        return arrays, attrs
+
+    def restore_state(self, arrays: dict, attrs: dict) -> None:
+        super().restore_state(arrays, attrs)
+        nl = self.sys.nl
+        self.n_rows = int(attrs["vv_n_rows"])
+        nl.ref_pos[:] = arrays["nl_ref_pos"]
+        nl.ref_ly = float(attrs["nl_ref_ly"])
+        nl.n_rows = int(attrs["nl_n_rows"])
+        self.sys.rebuild_from_reference()
