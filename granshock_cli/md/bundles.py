@@ -72,6 +72,29 @@ class Walls(NamedTuple):
     ly: float
 
 
+class Line(NamedTuple):
+    """Grains on a line (see :mod:`granshock_cli.md.chain`): the x columns of a
+    chain's (N, 2) arrays (contiguous: the chain stores them column-major) and
+    its bonds (i, i + 1).
+
+    x ((N,) float64): positions [d]. v ((N,) float64): velocities [d / t].
+    f ((N,) float64): force on each grain [E* d^2] (written by the kernels).
+    radius, inv_mass, wall_eps ((N,) float64): as in :class:`Grains`.
+    bond_eps ((N - 1,) float64): prefactor eps of the bond (i, i + 1).
+    bond_max ((N - 1,) float64): scratch: the largest overlap of each bond
+        during one kernel call [d].
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    radius: np.ndarray
+    inv_mass: np.ndarray
+    wall_eps: np.ndarray
+    bond_eps: np.ndarray
+    bond_max: np.ndarray
+
+
 class Law(NamedTuple):
     """The contact law as the kernels evaluate it.
 

@@ -1,0 +1,472 @@
+"""The chain as a one-dimensional system: grains on a line, nearest-neighbour contacts.
+
+The ``chain`` scene is N grains on the line y = const, at rest, between two
+walls normal to x. Every contact force of such a state lies along the line, so
+the y velocities stay exactly 0 and the 2D equations of motion are the x
+equations alone. Grains on a line keep their order: for grain i to reach grain
+i + 2 the two overlaps between them would have to add up to a diameter, far
+beyond the divergence guard of a run (``Plan.delta_limit`` = 0.45 d). So grain
+i touches only i - 1 and i + 1, the piston only grain 0 and the far wall only
+grain N - 1: no neighbour list, no cell grid, no y arithmetic.
+
+The law, the dashpot, the wall contacts, the piston work and dissipation
+(:func:`~granshock_cli.md.integrate.close_totals`), the divergence guard and
+the two half kicks of a step are those of the 2D kernels
+(:mod:`granshock_cli.md.forces`, :mod:`granshock_cli.md.integrate`), so the
+two integrate the same equations; what differs is the rounding of the pair
+force (``-eps delta^(alpha-1)`` here, ``(f / r) dx`` there) and the order of
+the dissipation sum. Grains [0, n_active) are integrated, the rest stay at rest
+(the activation front of a shock run).
+
+One step is one sweep from the piston to the far wall: grain i + 1 is kicked
+and drifted, the bond (i, i + 1) is evaluated at the new positions, and grain
+i, whose two bonds are then known, gets its force and its second half kick.
+Every kernel call starts and ends at a whole step (x, v, F at one time), so a
+run split into calls, or stopped and resumed, is bit-identical.
+
+Units: lengths [d], times [d sqrt(rho / E*)], forces [E* d^2].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from granshock_cli.md.bundles import Line, Walls, law_terms
+from granshock_cli.md.contact import (
+    LAW_CUBIC,
+    LAW_HARMONIC,
+    LAW_HERTZ,
+    ContactLaw,
+    force_magnitude,
+)
+from granshock_cli.md.forces import add_terms, wall_force, wall_observables
+from granshock_cli.md.integrate import (
+    STATUS_DIVERGED,
+    STATUS_DONE,
+    TOTALS,
+    PistonVerlet,
+    Steps,
+    close_totals,
+)
+from granshock_cli.md.jit import inline, serial
+from granshock_cli.md.system import Box, ForceSummary
+
+
+@inline
+def bond_force(xi, vi, xj, vj, sr, eps, law):
+    """The contact of grain i with its right neighbour j (x_j > x_i); ``sr`` = R_i + R_j.
+
+    Returns (x force of j on i [E* d^2], dashpot power [E* d^3 / t], overlap
+    [d]), all 0 unless the grains overlap. With ``eta > 0`` the normal dashpot
+    -eta (v_i - v_j) acts along the line, as in :func:`forces.row_forces`.
+    """
+    d = sr - (xj - xi)
+    if d > 0.0:
+        f = -eps * force_magnitude(d, law.am1, law.exponent_code)
+        p = 0.0
+        if law.eta > 0.0:
+            dv = vi - vj
+            f -= law.eta * dv
+            p = law.eta * dv * dv
+        return f, p, d
+    return 0.0, 0.0, 0.0
+
+
+@inline
+def _end_walls(i, n_all, x, v, r, eps, walls, x_lo, law, f):
+    """Add the walls' forces on grain i (centre x, velocity v, radius r, wall
+    prefactor eps) to ``f``: the piston (the plane ``x_lo`` now) acts on grain 0,
+    the far wall on grain n_all - 1 (a line keeps its order). Returns (f, x
+    force of the piston, dashpot power, largest overlap); the piston's force is
+    added first, then the far wall's, as :func:`forces.wall_forces` adds them."""
+    f_lo = p = dmax = 0.0
+    if i == 0:
+        touch, fw, t = wall_force(x, v, r, eps, x_lo, 1.0, walls.u_lo, law, False)
+        if touch:
+            f += fw
+            f_lo = fw
+            p += t[4]
+            dmax = t[5]
+    if i == n_all - 1:
+        touch, fw, t = wall_force(x, v, r, eps, walls.x_hi, -1.0, 0.0, law, False)
+        if touch:
+            f += fw
+            p += t[4]
+            dmax = max(dmax, t[5])
+    return f, f_lo, p, dmax
+
+
+@inline
+def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, walls, x_lo,
+           law, h, dt):
+    """Grain i of the sweep (any grain: the general, scalar path).
+
+    Grain i is drifted (centre xi, velocity vi); grain i + 1 is kicked and
+    drifted if active (the same arithmetic as integrate._kick_drift), the bond
+    (i, i + 1) and the walls are evaluated, and grain i gets its force (the bond
+    to its right, the walls, minus ``carry``: the force of grain i on grain
+    i - 1) and its second half kick. Returns (x and v of grain i + 1, the bond's
+    force on grain i, x force of the piston, dashpot power, largest overlap).
+    """
+    n_all = radius.shape[0]
+    j = i + 1
+    xj = vj = bond = p = d = 0.0
+    if j < n_all:
+        if j < n:
+            vj = v[j] + h * (f[j] * inv_mass[j])
+            xj = x[j] + dt * vj
+            x[j] = xj
+        else:  # the first grain at rest beyond the active prefix
+            xj = x[j]
+            vj = v[j]
+        bond, p, d = bond_force(xi, vi, xj, vj, radius[i] + radius[j], bond_eps[i], law)
+    fi, f_lo, pw, dw = _end_walls(i, n_all, xi, vi, radius[i], wall_eps[i], walls, x_lo, law,
+                                  bond)
+    fi -= carry
+    f[i] = fi
+    v[i] = vi + h * (fi * inv_mass[i])
+    return xj, vj, bond, f_lo, p + pw, max(d, dw)
+
+
+@inline
+def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond_max, am1,
+                 code, h, dt, limit):
+    """Grains [lo, hi) of the sweep without a dashpot, for grains that touch no
+    wall and whose right neighbour is active.
+
+    The arithmetic of :func:`_grain`, written so that LLVM vectorizes it: no
+    branch (max(delta, 0) gives the same force, 0 apart), the largest overlap
+    kept per bond in ``bond_max`` (a floating-point max reduction would not
+    vectorize without fastmath) and the divergence test as an integer OR.
+    Called with a literal ``code``, so that the law's dispatch folds away
+    (with the dispatch inside, LLVM evaluated every branch, pow included:
+    15x slower, measured). Returns (x, v of grain hi, carry, diverged).
+    """
+    over = 0
+    for i in range(lo, hi):
+        vj = v[i + 1] + h * (f[i + 1] * inv_mass[i + 1])
+        xj = x[i + 1] + dt * vj
+        x[i + 1] = xj
+        d = radius[i] + radius[i + 1] - (xj - xi)
+        dp = max(d, 0.0)
+        bond = -bond_eps[i] * force_magnitude(dp, am1, code)
+        bond_max[i] = max(bond_max[i], dp)
+        over |= d > limit
+        fi = bond - carry
+        f[i] = fi
+        v[i] = vi + h * (fi * inv_mass[i])
+        carry = bond
+        xi = xj
+        vi = vj
+    return xi, vi, carry, over != 0
+
+
+@inline
+def _interior(lo, hi, xi, vi, carry, line, walls, x_lo, law, h, dt, limit):
+    """Grains [lo, hi) (no wall, right neighbour active): the vectorized path for
+    eta = 0 and the Hertz, harmonic and cubic laws, else :func:`_grain`.
+    Returns (x, v of grain hi, carry, dashpot power, largest overlap of the
+    scalar path, diverged)."""
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
+    bond_eps, bond_max = line.bond_eps, line.bond_max
+    code = law.exponent_code
+    if law.eta == 0.0 and code == LAW_HERTZ:
+        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
+                                           bond_eps, bond_max, law.am1, LAW_HERTZ, h, dt, limit)
+        return xi, vi, carry, 0.0, 0.0, over
+    if law.eta == 0.0 and code == LAW_HARMONIC:
+        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
+                                           bond_eps, bond_max, law.am1, LAW_HARMONIC, h, dt,
+                                           limit)
+        return xi, vi, carry, 0.0, 0.0, over
+    if law.eta == 0.0 and code == LAW_CUBIC:
+        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
+                                           bond_eps, bond_max, law.am1, LAW_CUBIC, h, dt, limit)
+        return xi, vi, carry, 0.0, 0.0, over
+    p_diss = dmax = 0.0
+    for i in range(lo, hi):  # hi + 1 grains are active: every grain here drifts its neighbour
+        xi, vi, carry, _, p, d = _grain(i, hi + 1, xi, vi, carry, x, v, f, radius, inv_mass,
+                                        line.wall_eps, bond_eps, walls, x_lo, law, h, dt)
+        p_diss += p
+        dmax = max(dmax, d)
+    return xi, vi, carry, p_diss, dmax, dmax > limit
+
+
+@inline
+def _step(line, n, walls, x_lo, law, h, dt, limit):
+    """One step of grains [0, n) from (x, v, F) at one time to the next (the sweep
+    of the module docstring); ``x_lo``: the piston at the new time. Returns (x
+    force of the piston, dashpot power, largest overlap outside ``bond_max``,
+    diverged)."""
+    if n == 0:
+        return 0.0, 0.0, 0.0, False
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
+    wall_eps, bond_eps = line.wall_eps, line.bond_eps
+    vi = v[0] + h * (f[0] * inv_mass[0])  # grain 0 starts the step
+    xi = x[0] + dt * vi
+    x[0] = xi
+    xi, vi, carry, f_lo, p_diss, dmax = _grain(0, n, xi, vi, 0.0, x, v, f, radius, inv_mass,
+                                               wall_eps, bond_eps, walls, x_lo, law, h, dt)
+    over = False
+    if n > 2:
+        xi, vi, carry, p, d, over = _interior(1, n - 1, xi, vi, carry, line, walls, x_lo, law,
+                                              h, dt, limit)
+        p_diss += p
+        dmax = max(dmax, d)
+    if n > 1:  # the last active grain: a neighbour at rest, or the far wall, to its right
+        _, _, _, _, p, d = _grain(n - 1, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps,
+                                  bond_eps, walls, x_lo, law, h, dt)
+        p_diss += p
+        dmax = max(dmax, d)
+    return f_lo, p_diss, dmax, over or dmax > limit
+
+
+@inline
+def _fold_bond_max(tot, bond_max):
+    """Fold the per-bond overlaps of a call into the running largest overlap (a
+    max, exact in any order) and clear them for the next call."""
+    m = tot.max_overlap
+    for i in range(bond_max.shape[0]):
+        m = max(m, bond_max[i])
+        bond_max[i] = 0.0
+    tot.max_overlap = m
+
+
+@serial
+def chain_verlet(line, n_active, walls, law, steps, totals):
+    """Advance grains [0, n_active) by ``steps.n_steps`` steps.
+
+    line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law);
+    steps (Steps: ``start_mid`` and ``rebuild_d2`` are not used, there is no
+    list); totals ((1,) TOTALS): updated in place, as by the 2D kernel (the
+    overlaps of the vectorized bonds are folded in at the end of the call or
+    at divergence; the largest overlap is a max, so the value is the same).
+    Returns (steps done, STATUS_DONE or STATUS_DIVERGED).
+    """
+    dt = steps.dt
+    h = 0.5 * dt
+    tot = totals[0]
+    for s in range(steps.n_steps):
+        x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + s + 1) * dt)  # as integrate._walls_at
+        f_lo, p_diss, dmax, over = _step(line, n_active, walls, x_lo, law, h, dt,
+                                         steps.delta_limit)
+        close_totals(tot, f_lo, p_diss, dmax, walls.u_lo, h)
+        if over:
+            _fold_bond_max(tot, line.bond_max)
+            return s, STATUS_DIVERGED
+    _fold_bond_max(tot, line.bond_max)
+    return steps.n_steps, STATUS_DONE
+
+
+@inline
+def _add_wall(i, x, v, r, eps, plane, normal, u_wall, law, stats, f, tot):
+    """The force of one wall on grain i into ``f``; returns (its x force, ``tot``
+    with its terms, see :func:`forces.add_terms`)."""
+    touch, fw, t = wall_force(x, v, r, eps, plane, normal, u_wall, law, stats)
+    if touch:
+        f[i] += fw
+        return fw, add_terms(tot, t)
+    return 0.0, tot
+
+
+@serial
+def chain_forces(line, n_active, walls, law, stats):
+    """Forces on grains [0, n_active) at the current positions, into ``line.f``.
+
+    Returns (x force of the piston on the grains, of the far wall, the terms of
+    :func:`forces.add_terms`: W_xx, W_yy (0), contacts, sum of |f|, dashpot
+    power, largest overlap), the statistics only with ``stats``.
+    """
+    x, v, f, radius, wall_eps, bond_eps = (line.x, line.v, line.f, line.radius, line.wall_eps,
+                                           line.bond_eps)
+    n_all = radius.shape[0]
+    tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    carry = 0.0
+    for i in range(n_active):
+        bond = 0.0
+        if i + 1 < n_all:
+            bond, p, d = bond_force(x[i], v[i], x[i + 1], v[i + 1], radius[i] + radius[i + 1],
+                                    bond_eps[i], law)
+            if stats and d > 0.0:
+                fm = bond_eps[i] * force_magnitude(d, law.am1, law.exponent_code)
+                tot = add_terms(tot, (bond * (x[i] - x[i + 1]), 0.0, 1.0, fm, p, d))
+            else:
+                tot = add_terms(tot, (0.0, 0.0, 0.0, 0.0, p, d))
+        f[i] = bond - carry
+        carry = bond
+    f_lo = f_hi = 0.0
+    if n_active > 0:  # the walls touch only the end grains (a line keeps its order)
+        f_lo, tot = _add_wall(0, x[0], v[0], radius[0], wall_eps[0], walls.x_lo, 1.0,
+                              walls.u_lo, law, stats, f, tot)
+    if n_active == n_all:
+        k = n_all - 1
+        f_hi, tot = _add_wall(k, x[k], v[k], radius[k], wall_eps[k], walls.x_hi, -1.0, 0.0,
+                              law, stats, f, tot)
+    return f_lo, f_hi, tot
+
+
+@inline
+def _wall_row(i, x, radius, wall_eps, plane, normal, law, out):
+    """A wall's contact with grain i into row i of ``out``; returns (its x force, |f|)."""
+    touch, fw, fm, u, w = wall_observables(x[i], radius[i], wall_eps[i], plane, normal, law)
+    if touch:
+        out[i, 0] += u
+        out[i, 1] += w
+        out[i, 5] += 1.0
+        return fw, fm
+    return 0.0, 0.0
+
+
+@serial
+def chain_observables(line, walls, law, out):
+    """Per-grain contact observables of all N grains, as :func:`forces.grain_observables`.
+
+    out ((N, 7) float64): elastic energy (half of each bond's, all of a wall
+    contact's) [E* d^3]; virial W_xx (half of each bond's r f, the wall's
+    branch from its plane) [E* d^3]; W_yy and W_xy (0 on a line); bond
+    contacts; wall contacts; sum of bond overlaps [d]. Returns (x force of the
+    piston on the grains, of the far wall, bond contacts, sum of bond |f|, sum
+    of wall |f|).
+    """
+    x, radius, wall_eps, bond_eps = line.x, line.radius, line.wall_eps, line.bond_eps
+    n = radius.shape[0]
+    for i in range(n):
+        for c in range(7):
+            out[i, c] = 0.0
+    n_contacts = 0
+    f_sum = 0.0
+    for i in range(n - 1):
+        r = x[i + 1] - x[i]
+        d = radius[i] + radius[i + 1] - r
+        if d > 0.0:
+            fm = bond_eps[i] * force_magnitude(d, law.am1, law.exponent_code)
+            u = 0.5 * fm * d / law.alpha
+            w = 0.5 * fm * r
+            for k in (i, i + 1):
+                out[k, 0] += u
+                out[k, 1] += w
+                out[k, 4] += 1.0
+                out[k, 6] += d
+            n_contacts += 1
+            f_sum += fm
+    f_left, fm_left = _wall_row(0, x, radius, wall_eps, walls.x_lo, 1.0, law, out)
+    f_right, fm_right = _wall_row(n - 1, x, radius, wall_eps, walls.x_hi, -1.0, law, out)
+    return f_left, f_right, n_contacts, f_sum, fm_left + fm_right
+
+
+@dataclass
+class ChainSystem:
+    """N grains on the line y = pos[0, 1], sorted by x, with the interface of
+    :class:`~granshock_cli.md.system.System` that the run loop and the recorder use.
+
+    pos, vel, force ((N, 2) float64): as in System, stored column-major so that
+    the x columns the kernels read are contiguous (see :class:`Line`); the y
+    columns stay as given (positions) and 0 (velocities, forces).
+    radius, mass ((N,) float64) [d], [rho d^3].
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    box: Box
+    law: ContactLaw
+    force: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        n = len(self.radius)
+        self.pos = np.asfortranarray(self.pos, dtype=np.float64)
+        self.vel = np.asfortranarray(self.vel, dtype=np.float64)
+        self.radius = np.ascontiguousarray(self.radius, dtype=np.float64)
+        self.mass = np.ascontiguousarray(self.mass, dtype=np.float64)
+        if self.pos.shape != (n, 2) or self.vel.shape != (n, 2) or self.mass.shape != (n,):
+            raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+        why = not_a_line(self.pos, self.vel, self.radius)
+        if why:
+            raise ValueError(why)
+        self.force = np.zeros((n, 2), order="F") if self.force is None else np.asfortranarray(
+            self.force, dtype=np.float64)
+        self.inv_mass = 1.0 / self.mass
+        self.wall_eps = np.ascontiguousarray(self.law.wall_eps(self.radius))
+        self.bond_eps = np.ascontiguousarray(self.law.pair_eps(self.radius[:-1],
+                                                               self.radius[1:]))
+        self.bond_max = np.zeros(n - 1)
+
+    @property
+    def n(self) -> int:
+        return len(self.radius)
+
+    def line(self) -> Line:
+        """The arrays as the kernels take them (views of the x columns, not copies)."""
+        return Line(self.pos[:, 0], self.vel[:, 0], self.force[:, 0], self.radius,
+                    self.inv_mass, self.wall_eps, self.bond_eps, self.bond_max)
+
+    def walls(self, u_lo: float = 0.0) -> Walls:
+        """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
+        return Walls(float(self.box.x_lo), float(self.box.x_hi), float(u_lo),
+                     float(self.box.ly))
+
+    def compute_forces(self, eta: float = 0.0, u_lo: float = 0.0, stats: bool = True,
+                       n_active: int | None = None) -> ForceSummary:
+        """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all)."""
+        n_active = self.n if n_active is None else int(n_active)
+        f_lo, f_hi, t = chain_forces(self.line(), n_active, self.walls(u_lo),
+                                     law_terms(self.law, eta), bool(stats))
+        return ForceSummary(wall_lo=float(f_lo), wall_hi=float(f_hi), virial_xx=float(t[0]),
+                            virial_yy=float(t[1]), n_contacts=round(t[2]),
+                            force_sum=float(t[3]), dissipation=float(t[4]),
+                            max_overlap=float(t[5]))
+
+    def grain_observables(self, static=None) -> tuple[np.ndarray, tuple]:
+        """Per-grain (N, 7) table and totals, see :func:`chain_observables`.
+
+        static: not used (the 2D system takes the rows of grains at rest from a
+        list of the packing; a chain's bonds are all computed directly, ~10 us).
+        """
+        out = np.empty((self.n, 7))
+        totals = chain_observables(self.line(), self.walls(), law_terms(self.law), out)
+        return out, totals
+
+    def copy(self) -> ChainSystem:
+        return replace(self, pos=self.pos.copy(order="F"), vel=self.vel.copy(order="F"),
+                       force=self.force.copy(order="F"))
+
+
+def not_a_line(pos: np.ndarray, vel: np.ndarray, radius: np.ndarray) -> str | None:
+    """Why grains are not a chain the 1D model integrates exactly (None if they are):
+    at least two grains, one y for all, no y velocity, sorted by x."""
+    if len(radius) < 2:
+        return "a chain needs at least 2 grains"
+    if np.any(pos[:, 1] != pos[0, 1]):
+        return "the grains are not on one line y = const"
+    if np.any(vel[:, 1] != 0.0):
+        return "the grains have y velocities"
+    if np.any(np.diff(pos[:, 0]) <= 0.0):
+        return "the grains are not sorted by x"
+    return None
+
+
+class ChainVerlet(PistonVerlet):
+    """Drives :func:`chain_verlet` on a :class:`ChainSystem`; the bookkeeping
+    (steps, piston, totals, checkpoint state) is :class:`PistonVerlet`'s."""
+
+    def run(self, n_steps: int) -> None:
+        s = self.sys
+        if n_steps > 0:
+            steps = Steps(self.step, self.dt, int(n_steps), False, self.delta_limit, np.inf)
+            done, status = chain_verlet(s.line(), self.n_active, self._walls(),
+                                        law_terms(s.law, self.eta), steps,
+                                        self.totals.view(TOTALS))
+            self.step += done
+            if status == STATUS_DIVERGED:
+                raise self._diverged()
+        s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+
+    def rows_cover(self, n_active: int) -> bool:
+        """Always: a chain's contacts are the bonds (i, i + 1), there is no list."""
+        return True
+
+    def set_rows(self, n_rows: int) -> None:
+        """Nothing to build: a chain's contacts are the bonds (i, i + 1)."""
