@@ -202,6 +202,12 @@ class Integration(Section):
         None, gt=0.0, description="cap on the simulated time [t] (default: 3 x the time "
         "the 1D theory's shock needs to cross the box)"
     )
+    reduced_models: bool = Field(
+        True, description="integrate each scene with the least the scene requires: a chain "
+        "as a 1D system (nearest-neighbour bonds, no y components, no neighbour list; the "
+        "same equations, rounding-level differences, ~15x faster); false: the full 2D "
+        "machinery for every scene (for checks)"
+    )
 
 
 class Record(Section):

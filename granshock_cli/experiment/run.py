@@ -20,6 +20,12 @@ Pseudocode (HOOMD-style: the order of one run written out)::
 Grains beyond the boundary are force-balanced and nothing that moves at the
 fastest signal speed can have reached them, so leaving them out changes
 nothing the records see (tests/integration/test_shock_cli.py measures it).
+
+The integrator is the least the scene requires (``integration.reduced_models``):
+a chain is a 1D system (:mod:`granshock_cli.md.chain`, no neighbour list),
+anything else the 2D kernels with a neighbour list over the active rows. Both
+present the same interface (:class:`~granshock_cli.md.integrate.PistonVerlet`)
+to this loop and to the recorder.
 """
 
 from __future__ import annotations
@@ -35,15 +41,15 @@ from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import Plan
 from granshock_cli.experiment.recorder import Recorder
-from granshock_cli.md.integrate import Diverged, Piston, VelocityVerlet
-from granshock_cli.md.system import Box
+from granshock_cli.md.chain import ChainSystem, ChainVerlet, not_a_line
+from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, VelocityVerlet
 from granshock_cli.scenes import Packing
 
 
 @dataclass
 class Outcome:
     recorder: Recorder
-    vv: VelocityVerlet
+    vv: PistonVerlet
     stop_reason: str
     wall_seconds: float
     particle_steps: int  # sum over steps of the grains integrated
@@ -58,9 +64,7 @@ class ShockRun:
         self.packing = packing
         self.plan = plan
         self.config_hash = config_hash
-        system = packing.system(skin=cfg.neighbors.skin)
-        self.vv = VelocityVerlet(system, plan.dt, piston=Piston(packing.box.x_lo, plan.u_p),
-                                 eta=plan.eta, delta_limit=plan.delta_limit)
+        self.vv = integrator(cfg, packing, plan)
         rec = cfg.record
         self.recorder = Recorder(plan.edges, packing.box.ly, plan.u_p, plan.n_strips,
                                  rec.trajectory_every if rec.trajectory else 0)
@@ -76,7 +80,7 @@ class ShockRun:
         # run's partial list in full at every record (measured: ~300 full
         # rebuilds, 10 % of a strong-shock run at N = 10^4).
         self.static_nl = None
-        if self.activation:
+        if self.activation and isinstance(self.vv, VelocityVerlet):
             static = packing.system(skin=cfg.neighbors.skin)
             static.rebuild()
             self.static_nl = static.nl
@@ -106,8 +110,7 @@ class ShockRun:
     def start(self) -> None:
         self.vv.prime()  # forces on every grain, static ones included
         self.vv.n_active = self.n_active()
-        self.vv.n_rows = self._rows()
-        self.vv.sys.rebuild(self.vv.n_rows)
+        self.vv.set_rows(self._rows())
         self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
 
     def _rows(self) -> int:
@@ -145,9 +148,8 @@ class ShockRun:
             n_act = self.n_active()
             if n_act != self.vv.n_active:
                 self.vv.n_active = n_act
-                if self.vv.sys.nl.n_rows < n_act:
-                    self.vv.n_rows = self._rows()
-                    self.vv.sys.rebuild(self.vv.n_rows)
+                if not self.vv.rows_cover(n_act):
+                    self.vv.set_rows(self._rows())
             steps = self.steps_now()
             try:
                 self.vv.run(steps)
@@ -177,19 +179,12 @@ class ShockRun:
     # -- checkpoints ----------------------------------------------------------
 
     def save_checkpoint(self, path: Path) -> None:
-        s = self.vv.sys
-        arrays = {
-            "pos": s.pos, "vel": s.vel, "force": s.force, "totals": self.vv.totals,
-            "nl_ref_pos": s.nl.ref_pos,
-        }
+        arrays, attrs = self.vv.checkpoint_state()
+        arrays = dict(arrays)
         arrays.update({f"rec/{k}": v for k, v in self.recorder.state().items()})
-        attrs = {
-            "config_hash": self.config_hash, "step": self.vv.step, "n_active": self.vv.n_active,
-            "nl_n_rows": s.nl.n_rows, "nl_ref_ly": s.nl.ref_ly, "boundary": self.boundary,
-            "vv_n_rows": self.vv.n_rows,
-            "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
-            "box_x_lo": s.box.x_lo,
-        }
+        attrs = {"config_hash": self.config_hash, "boundary": self.boundary,
+                 "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
+                 **attrs}
         storage.write_state(path, arrays, attrs)
 
     def restore_checkpoint(self, path: Path) -> None:
@@ -197,20 +192,27 @@ class ShockRun:
         if attrs.get("config_hash") != self.config_hash:
             raise InputError(f"{path}: checkpoint of a different config (hash "
                              f"{attrs.get('config_hash')}, this config {self.config_hash})")
-        s = self.vv.sys
-        s.pos[:] = arrays["pos"]
-        s.vel[:] = arrays["vel"]
-        s.force[:] = arrays["force"]
-        self.vv.totals[:] = arrays["totals"]
-        self.vv.step = int(attrs["step"])
-        self.vv.n_active = int(attrs["n_active"])
-        self.vv.n_rows = int(attrs["vv_n_rows"])
+        self.vv.restore_state(arrays, attrs)
         self.boundary = float(attrs["boundary"])
         self.particle_steps = int(attrs["particle_steps"])
         self.wall_seconds = float(attrs["wall_seconds"])
-        s.box = Box(float(attrs["box_x_lo"]), s.box.x_hi, s.box.ly)
-        s.nl.ref_pos[:] = arrays["nl_ref_pos"]
-        s.nl.ref_ly = float(attrs["nl_ref_ly"])
-        s.nl.n_rows = int(attrs["nl_n_rows"])
-        s.rebuild_from_reference()
         self.recorder.restore({k[4:]: v for k, v in arrays.items() if k.startswith("rec/")})
+
+
+def integrator(cfg: ShockConfig, packing: Packing, plan: Plan) -> PistonVerlet:
+    """The integrator of a run: the 1D chain for a chain scene with
+    ``integration.reduced_models`` (the default), else the 2D velocity Verlet."""
+    piston = Piston(packing.box.x_lo, plan.u_p)
+    if cfg.integration.reduced_models and packing.kind == "chain":
+        vel = np.zeros_like(packing.pos)
+        why = not_a_line(packing.pos, vel, packing.radius)
+        if why:
+            raise InputError(f"the chain packing cannot be integrated as a 1D system: {why}; "
+                             "set integration.reduced_models: false")
+        system = ChainSystem(packing.pos.copy(), vel, packing.radius, packing.mass, packing.box,
+                             packing.law)
+        return ChainVerlet(system, plan.dt, piston=piston, eta=plan.eta,
+                           delta_limit=plan.delta_limit)
+    system = packing.system(skin=cfg.neighbors.skin)
+    return VelocityVerlet(system, plan.dt, piston=piston, eta=plan.eta,
+                          delta_limit=plan.delta_limit)
