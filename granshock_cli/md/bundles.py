@@ -18,6 +18,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 
 class Grains(NamedTuple):
@@ -96,13 +98,13 @@ class Line(NamedTuple):
 
 
 class Law(NamedTuple):
-    """The contact law as the kernels evaluate it.
+    """The contact law as the kernels evaluate it, with a normal dashpot.
 
     alpha (float): exponent of the potential U = eps / alpha delta^alpha.
     am1 (float): alpha - 1, the exponent of the force (general path).
     exponent_code (int): fast path for the common exponents, see
         :func:`granshock_cli.md.contact.force_magnitude`.
-    eta (float): normal dashpot coefficient [E* d t] (0: no dashpot).
+    eta (float): normal dashpot coefficient [E* d t] (> 0; see :class:`ElasticLaw`).
     """
 
     alpha: float
@@ -111,6 +113,43 @@ class Law(NamedTuple):
     eta: float
 
 
-def law_terms(law, eta: float = 0.0) -> Law:
-    """The :class:`Law` of a :class:`~granshock_cli.md.contact.ContactLaw`."""
-    return Law(float(law.alpha), law.alpha - 1.0, int(law.law), float(eta))
+class ElasticLaw(NamedTuple):
+    """The contact law without a dashpot: the fields of :class:`Law`, eta = 0.
+
+    A type of its own, so that the kernels are compiled for it with the dashpot
+    branches removed (:func:`damped` is the constant False for it): with the
+    branches present and not taken, a Verlet step at eta = 0 was measured 2-4 %
+    slower (N = 300 to 10^4; benchmarks/bench_scenes.py).
+    """
+
+    alpha: float
+    am1: float
+    exponent_code: int
+    eta: float
+
+
+def law_terms(law, eta: float = 0.0) -> Law | ElasticLaw:
+    """The kernel bundle of a :class:`~granshock_cli.md.contact.ContactLaw`: a
+    :class:`Law` with a dashpot ``eta`` > 0, else an :class:`ElasticLaw`."""
+    cls = Law if eta > 0.0 else ElasticLaw
+    return cls(float(law.alpha), law.alpha - 1.0, int(law.law), float(eta))
+
+
+def damped(law) -> bool:
+    """Whether the kernels apply the dashpot of ``law`` (a Law or an ElasticLaw).
+
+    In compiled code the answer for an ElasticLaw is the constant False, so
+    LLVM drops the branch it guards (see the overload below).
+    """
+    return isinstance(law, Law) and law.eta > 0.0
+
+
+# Not inline="always": inlined at the Numba IR level, this overload made Numba drop
+# a later array write of chain_forces (the far wall's force; numba 0.68). LLVM
+# inlines the one-line function and folds the constant all the same (checked on
+# the optimized IR: no call left, and the dashpot's two divisions gone).
+@overload(damped)
+def _damped(law):
+    if isinstance(law, types.BaseNamedTuple) and law.instance_class is ElasticLaw:
+        return lambda law: False
+    return lambda law: law.eta > 0.0

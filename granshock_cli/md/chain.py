@@ -33,7 +33,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from granshock_cli.md.bundles import Line, Walls, law_terms
+from granshock_cli.md.bundles import Line, Walls, damped, law_terms
 from granshock_cli.md.contact import (
     LAW_CUBIC,
     LAW_HARMONIC,
@@ -66,7 +66,7 @@ def bond_force(xi, vi, xj, vj, sr, eps, law):
     if d > 0.0:
         f = -eps * force_magnitude(d, law.am1, law.exponent_code)
         p = 0.0
-        if law.eta > 0.0:
+        if damped(law):
             dv = vi - vj
             f -= law.eta * dv
             p = law.eta * dv * dv
@@ -172,16 +172,17 @@ def _interior(lo, hi, xi, vi, carry, line, walls, x_lo, law, h, dt, limit):
     x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
     bond_eps, bond_max = line.bond_eps, line.bond_max
     code = law.exponent_code
-    if law.eta == 0.0 and code == LAW_HERTZ:
+    elastic = not damped(law)
+    if elastic and code == LAW_HERTZ:
         xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
                                            bond_eps, bond_max, law.am1, LAW_HERTZ, h, dt, limit)
         return xi, vi, carry, 0.0, 0.0, over
-    if law.eta == 0.0 and code == LAW_HARMONIC:
+    if elastic and code == LAW_HARMONIC:
         xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
                                            bond_eps, bond_max, law.am1, LAW_HARMONIC, h, dt,
                                            limit)
         return xi, vi, carry, 0.0, 0.0, over
-    if law.eta == 0.0 and code == LAW_CUBIC:
+    if elastic and code == LAW_CUBIC:
         xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
                                            bond_eps, bond_max, law.am1, LAW_CUBIC, h, dt, limit)
         return xi, vi, carry, 0.0, 0.0, over

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from granshock_cli.md.bundles import Law, Walls, law_terms
+from granshock_cli.md.bundles import ElasticLaw, Walls, law_terms
 from granshock_cli.md.forces import (
     A_FSUM,
     A_NCONTACT,
@@ -271,10 +271,10 @@ def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
 def _rows(lo, hi, g, pl, lx, ly, law, acc):
     """The row pass of grains [lo, hi) in the FIRE box, with contact statistics.
 
-    The walls and the (absent) dashpot are built here, as literals inside the
-    parallel loop's body, so that LLVM drops the dashpot and piston terms.
+    The walls are built here, as literals inside the parallel loop's body, so
+    that LLVM drops the piston terms; an ElasticLaw has no dashpot code at all.
     """
-    no_dashpot = Law(law.alpha, law.am1, law.exponent_code, 0.0)
+    no_dashpot = ElasticLaw(law.alpha, law.am1, law.exponent_code, 0.0)
     row_chunk(lo, hi, g, pl, Walls(0.0, lx, 0.0, ly), no_dashpot, True, acc)
 
 

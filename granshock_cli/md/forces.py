@@ -31,6 +31,7 @@ import math
 import numba
 import numpy as np
 
+from granshock_cli.md.bundles import damped
 from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.geometry import separation
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
@@ -111,6 +112,7 @@ def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, la
     yi = pos[i, 1]
     ri = radius[i]
     eta = law.eta
+    dashpot = damped(law)  # the constant False for an ElasticLaw: the branch is compiled out
     fx = fy = 0.0
     wxx = wyy = ncont = fsum = diss = dmax = 0.0
     for k in range(start[i], start[i + 1]):
@@ -119,7 +121,7 @@ def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, la
                                                    law)
         if touch:
             f = fm / r
-            if eta > 0.0:
+            if dashpot:
                 vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
                 f -= eta * vn / r2
                 diss += eta * vn * vn / r2
@@ -160,7 +162,7 @@ def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
     fw = wxx = ncont = diss = overlap = 0.0
     if touch:
         fw = normal * fm
-        if law.eta > 0.0:
+        if damped(law):
             vr = v - u_wall
             fw -= law.eta * vr
             diss = law.eta * vr * vr

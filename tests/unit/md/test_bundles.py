@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import numba
+import numpy as np
 import pytest
 
-from granshock_cli.md.bundles import Law, law_terms
+from granshock_cli.md.bundles import ElasticLaw, Law, damped, law_terms
 from granshock_cli.md.contact import LAW_GENERAL, LAW_HERTZ, ContactLaw
+from granshock_cli.md.forces import A_DISS, compute_forces_kernel, new_acc
+from tests.conftest import random_system
 
 
 @pytest.mark.parametrize(("alpha", "code"), [(2.5, LAW_HERTZ), (2.7, LAW_GENERAL), (3, None)])
@@ -17,4 +21,34 @@ def test_law_terms(alpha, code):
     assert t.exponent_code == (law.law if code is None else code)
     # one Numba signature whatever the caller passed: floats and an int
     assert [type(v) for v in t] == [float, float, int, float]
-    assert law_terms(law).eta == 0.0
+    elastic = law_terms(law)
+    assert isinstance(elastic, ElasticLaw) and elastic.eta == 0.0
+    assert [type(v) for v in elastic] == [float, float, int, float]
+
+
+@numba.njit
+def _damped(law):
+    return damped(law)
+
+
+def test_damped_is_decided_by_the_bundle_type():
+    law = ContactLaw()
+    for terms, want in ((law_terms(law, 0.1), True), (law_terms(law), False),
+                        (Law(2.5, 1.5, 1, 0.0), False)):
+        assert damped(terms) is want and _damped(terms) is want
+
+
+def test_an_elastic_law_has_no_dashpot_code():
+    """The kernels compiled for an ElasticLaw do not contain the dashpot: even
+    given (inconsistently) an eta, they dissipate nothing, while a Law does."""
+    s = random_system(n=120, seed=4)
+    s.rebuild()
+    out = {}
+    for cls in (Law, ElasticLaw):
+        acc = new_acc(s.n)
+        terms = cls(2.5, 1.5, LAW_HERTZ, 0.3)
+        compute_forces_kernel.serial(s.grains(), s.pair_list(), s.n, s.walls(), terms, False,
+                                     acc)
+        out[cls] = (acc[:, A_DISS].sum(), s.force.copy())
+    assert out[Law][0] > 0.0 and out[ElasticLaw][0] == 0.0
+    assert not np.array_equal(out[Law][1], out[ElasticLaw][1])
