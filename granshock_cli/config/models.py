@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
 
 from granshock_cli.config import presets
 
@@ -48,6 +48,15 @@ class Scene(Section):
         "0 (required) for hexagonal and chain",
     )
     seed: int = Field(0, ge=0, description="random seed of the packing")
+    height: Literal["minimal", "full"] | None = Field(
+        None,
+        description="hexagonal: minimal builds only the rows the periodic box needs (Ly >= "
+        "2 x the neighbour cutoff, 3 rows at the default skin: a planar shock in the crystal "
+        "is uniform in y), with the box length n_particles and aspect_ratio give at full "
+        "height, so n_particles counts the full crystal; full: the whole crystal (for "
+        "transverse instabilities). Default minimal for hexagonal; the other scenes are "
+        "always full",
+    )
 
     @model_validator(mode="after")
     def _polydispersity(self):
@@ -56,6 +65,26 @@ class Scene(Section):
         elif self.kind != "disordered" and self.polydispersity != 0.0:
             raise ValueError(f"polydispersity: must be 0 for a {self.kind} scene")
         return self
+
+    @model_validator(mode="after")
+    def _height(self):
+        if self.height is None:
+            object.__setattr__(self, "height", "minimal" if self.kind == "hexagonal" else "full")
+        elif self.kind != "hexagonal" and self.height == "minimal":
+            raise ValueError(f"height: minimal applies to hexagonal scenes, not {self.kind} "
+                             "(a chain is one line already; a disordered packing is not "
+                             "uniform in y)")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _without_fixed_height(self, handler):
+        """The resolved form leaves ``height`` out where it is fixed (full) by the
+        kind: the key then changes no content hash, so the cached and stored
+        disordered and chain packings (FIRE runs) keep their identity."""
+        data = handler(self)
+        if self.kind != "hexagonal":
+            data.pop("height", None)
+        return data
 
 
 class Target(Section):
@@ -208,6 +237,17 @@ class Integration(Section):
         "same equations, rounding-level differences, ~15x faster); false: the full 2D "
         "machinery for every scene (for checks)"
     )
+
+    @model_serializer(mode="wrap")
+    def _without_default_reduction(self, handler):
+        """The resolved form leaves ``reduced_models`` out at its default (true): it
+        changes no observable beyond rounding (tests/unit/experiment/test_run.py),
+        so runs and sweep folders from before the key keep their identity; false
+        is kept, so a check against the full model is a run of its own."""
+        data = handler(self)
+        if self.reduced_models:
+            data.pop("reduced_models", None)
+        return data
 
 
 class Record(Section):

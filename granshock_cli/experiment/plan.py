@@ -94,6 +94,29 @@ def refusal(cfg: ShockConfig, delta0: float, chain: tuple, alpha: float) -> str 
             "integration.max_overlap if you accept the model outside its range")
 
 
+def uniform_in_y(packing: Packing) -> bool:
+    """Whether the scene is uniform in y by construction: a chain (one line) or a
+    crystal of minimal height (``scene.height: minimal``, a few rows whose planar
+    shock has no room to roughen). Packings written before the key are full."""
+    height = (packing.config.get("scene") or {}).get("height")
+    return packing.kind == "chain" or (packing.kind == "hexagonal" and height == "minimal")
+
+
+def record_strips(cfg: ShockConfig, packing: Packing) -> int:
+    """y strips whose fronts the recorder measures (the roughness): strips about 5 d
+    high for ``record.strips: auto``; one for a scene uniform in y, whose strips
+    would all be the same front (or, on a chain's line, empty: a front at the
+    piston), so more are refused."""
+    strips = cfg.record.strips
+    if not uniform_in_y(packing):
+        return max(1, round(packing.box.ly / 5.0)) if strips == "auto" else int(strips)
+    if strips != "auto" and strips > 1:
+        what = "a chain is one line" if packing.kind == "chain" else (
+            "a crystal of minimal height is uniform in y (scene.height: full for a roughness)")
+        raise InputError(f"record.strips = {strips}: {what}; it has one y strip")
+    return 1
+
+
 def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     law = packing.law
     alpha = law.alpha
@@ -142,7 +165,7 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     expected = (duration if duration is not None else min(crossing, max_duration)) / dt
     rec = cfg.record
     every = max(1, round(expected / rec.n_records)) if rec.every == "auto" else int(rec.every)
-    strips = max(1, round(box.ly / 5.0)) if rec.strips == "auto" else int(rec.strips)
+    strips = record_strips(cfg, packing)
     return Plan(
         u_p=u_p, delta0=delta0, eta=eta, dt=dt, dt_auto=integ.dt == "auto", contact_time=t_c,
         delta_stiff=delta_stiff, delta_s_theory=delta_s, v_s_theory=v_s, c0_theory=c0,

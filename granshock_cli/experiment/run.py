@@ -43,6 +43,7 @@ from granshock_cli.experiment.plan import Plan
 from granshock_cli.experiment.recorder import Recorder
 from granshock_cli.md.chain import ChainSystem, ChainVerlet, not_a_line
 from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, VelocityVerlet
+from granshock_cli.md.neighbors import max_cutoff
 from granshock_cli.scenes import Packing
 
 
@@ -213,6 +214,14 @@ def integrator(cfg: ShockConfig, packing: Packing, plan: Plan) -> PistonVerlet:
                              packing.law)
         return ChainVerlet(system, plan.dt, piston=piston, eta=plan.eta,
                            delta_limit=plan.delta_limit)
+    twice = 2.0 * max_cutoff(packing.radius, cfg.neighbors.skin)
+    if packing.box.ly < twice:
+        raise InputError(
+            f"neighbors.skin = {cfg.neighbors.skin:g}: the packing's period Ly = "
+            f"{packing.box.ly:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
+            "a pair would meet through two images); use a smaller skin, or build the packing "
+            "with this skin (a minimal-height crystal has the rows its own skin needs)"
+        )
     system = packing.system(skin=cfg.neighbors.skin)
     return VelocityVerlet(system, plan.dt, piston=piston, eta=plan.eta,
                           delta_limit=plan.delta_limit)

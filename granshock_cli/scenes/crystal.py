@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from granshock_cli.config import PackConfig
+from granshock_cli.md.neighbors import max_cutoff
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes.disordered import law_from
 from granshock_cli.scenes.packing import Packing, diagnose, masses
@@ -60,16 +61,38 @@ def _target_overlap(cfg: PackConfig, law, hexagonal: bool) -> float:
     return float(cfg.target.delta0)
 
 
+def lattice_size(cfg: PackConfig, a: float) -> tuple[int, int]:
+    """(columns, rows) of the crystal at spacing ``a``: both from n_particles and
+    aspect_ratio (full height), the rows cut to :func:`minimal_rows` with
+    ``scene.height: minimal``. The columns, and so the box length and the path
+    of the shock, do not depend on the height."""
+    n = cfg.scene.n_particles
+    ny = max(3, round(math.sqrt(n * math.sqrt(3.0) / (2.0 * cfg.scene.aspect_ratio))))
+    nx = max(2, round(n / ny))
+    if cfg.scene.height == "minimal":
+        ny = min(ny, minimal_rows(a, cfg.neighbors.skin))
+    return nx, ny
+
+
+def minimal_rows(a: float, skin: float) -> int:
+    """The fewest rows (at least 3) whose period ny a is at least twice the
+    neighbour cutoff, as the neighbour list needs (neighbors.make_grid): 3 at
+    spacing 1 for skins below 0.5 d. Any ny is a valid crystal: the columns
+    alternate their offset a/2 along x, so the lattice has period ny a in y."""
+    twice = 2.0 * max_cutoff(np.array([RADIUS]), skin)
+    ny = max(3, math.ceil(twice / a))
+    while ny * a < twice:  # ceil of a rounded quotient can fall one short
+        ny += 1
+    return ny
+
+
 def build_hexagonal(cfg: PackConfig, log=None, progress=None) -> Packing:
     """Triangular crystal with close-packed columns parallel to the piston (along y)."""
     t0 = time.perf_counter()
     law = law_from(cfg)
     delta0 = _target_overlap(cfg, law, True)
     a = spacing(delta0)
-    n = cfg.scene.n_particles
-    ar = cfg.scene.aspect_ratio
-    ny = max(3, round(math.sqrt(n * math.sqrt(3.0) / (2.0 * ar))))
-    nx = max(2, round(n / ny))
+    nx, ny = lattice_size(cfg, a)
     dw = _wall_overlap(law, delta0, math.sqrt(3.0))
     col = a * math.sqrt(3.0) / 2.0
     x0 = RADIUS - dw

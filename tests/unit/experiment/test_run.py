@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from granshock_cli import config as cfgmod
+from granshock_cli.analysis.run import front_speed, wall_approach_index
 from granshock_cli.errors import InputError
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.experiment.run import ShockRun
@@ -39,27 +42,32 @@ def run(cfg, packing=None, on_record=None):
 def differences(ref, red, u_p, ratio=1.0) -> dict:
     """max |red - ref| of every recorded series and profile of two runs, each over a
     scale of its own kind; ``ratio``: N_ref / N_red, by which extensive records
-    (energies, wall forces, counts) of the reduced run are multiplied."""
+    (energies, wall forces, counts) of the reduced run are multiplied. Keys as in
+    :meth:`Recorder.arrays`, over the records both have, and ``n_records``: how
+    many more one has; the strip fronts of ``red`` are broadcast to ``ref``'s
+    strips (a reduced scene has one)."""
     a, b = ref.recorder.arrays(), red.recorder.arrays()
-    assert a["series/step"].shape == b["series/step"].shape, "the runs stopped apart"
+    k = min(len(a["series/step"]), len(b["series/step"]))
+    out = {"n_records": abs(len(a["series/step"]) - len(b["series/step"]))}
+    a, b = {key: v[:k] for key, v in a.items()}, {key: v[:k] for key, v in b.items()}
     work = np.abs(a["series/work"]).max()
     force = np.abs(a["series/piston_force"]).max()
     sigma = np.abs(a["profiles/sigma_xx"]).max()
     rho = np.abs(a["profiles/density"]).max()
     m = ref.packing.mass.mean()
-    scales = {"front": ref.packing.box.lx, "u_x": u_p, "u_y": u_p, "temperature": m * u_p**2,
-              "kinetic_xx": rho * u_p**2, "kinetic_yy": rho * u_p**2,
-              **dict.fromkeys(ENERGIES, work), **dict.fromkeys(FORCES, force),
-              **dict.fromkeys(("sigma_xx", "sigma_yy", "sigma_xy", "pressure"), sigma)}
-    extensive = set(ENERGIES + FORCES) | {"n_active", "count"}
-    out = {}
+    scales = {"series/front": ref.packing.box.lx, "strips": ref.packing.box.lx,
+              "profiles/u_x": u_p, "profiles/u_y": u_p, "profiles/temperature": m * u_p**2,
+              "profiles/kinetic_xx": rho * u_p**2, "profiles/kinetic_yy": rho * u_p**2,
+              **{f"series/{k}": work for k in ENERGIES},
+              **{f"series/{k}": force for k in FORCES},
+              **{f"profiles/{k}": sigma for k in ("sigma_xx", "sigma_yy", "sigma_xy",
+                                                  "pressure")},
+              **{f"series/{k}": 1.0 for k in EXACT}}
+    extensive = {f"series/{k}" for k in ENERGIES + FORCES + ("n_active",)} | {"profiles/count"}
     for key, x in a.items():
-        name = key.split("/")[-1]
         y = b[key] if key != "strips" else np.broadcast_to(b[key][:, :1], x.shape)
-        y = y * ratio if name in extensive else y
-        scale = scales.get(name, np.abs(x).max() or 1.0) if name not in EXACT else 1.0
-        out[name if key.startswith("series") or key == "strips" else key] = float(
-            np.abs(x - y).max() / scale)
+        y = y * ratio if key in extensive else y
+        out[key] = float(np.abs(x - y).max() / scales.get(key, np.abs(x).max() or 1.0))
     return out
 
 
@@ -102,7 +110,8 @@ def test_the_1d_chain_records_what_the_2d_machinery_records(ratio, eta):
     ref = run(shock_cfg(chain_scene(), **sets, **{"integration.reduced_models": False}),
               packing)[0]
     diff = differences(ref, red, red.plan.u_p)
-    for key in ("step", "time", "piston_position", "n_active", "profiles/count"):
+    for key in ("n_records", "series/step", "series/time", "series/piston_position",
+                "series/n_active", "profiles/count"):
         assert diff[key] == 0.0, key
     worst = max(diff, key=diff.get)
     assert diff[worst] < 1e-8, (worst, diff[worst])
@@ -155,3 +164,90 @@ def test_a_resumed_chain_run_is_bit_identical(tmp_path, reduced):
     for name in ("pos", "vel", "force"):
         assert np.array_equal(getattr(full.vv.sys, name), getattr(resumed.vv.sys, name))
     assert np.array_equal(full.vv.totals, resumed.vv.totals)
+
+
+def crystal_scene(height, n=1500):
+    """The paper's Fig. 3 crystal (configs/sweep_crystal.yaml): delta0 = 0, u_P = 1e-3."""
+    return {"scene": {"kind": "hexagonal", "n_particles": n, "aspect_ratio": 12.0,
+                      "height": height},
+            "target": {"delta0": 0.0}, "piston": {"speed": 1e-3}}
+
+
+def shock_speed(r) -> float:
+    a, box, opt = r.recorder.arrays(), r.packing.box, r.cfg.analysis
+    t = a["series/time"]
+    fit = front_speed(t, a["series/front"], wall_approach_index(r.recorder.series,
+                                                                opt.wall_fraction),
+                      box.x_lo, box.x_hi, opt.piston_exclusion, opt.steady_tol)
+    return fit.v_s
+
+
+@pytest.fixture(scope="module")
+def fig3_full():
+    """The full-height Fig. 3 runs (150 columns x 10 rows), one per eta."""
+    return {eta: run(shock_cfg(crystal_scene("full"), **{"dissipation.eta": eta}))[0]
+            for eta in (0.0, 0.02, 0.25)}
+
+
+@pytest.mark.parametrize("eta", [0.0, 0.02, 0.25])
+def test_the_minimal_crystal_records_what_the_full_crystal_records(fig3_full, eta):
+    """Fig. 3 at minimal height (3 rows) against the full crystal (10 rows): the
+    same columns, box and shock path; profiles per unit height, the front, v_S,
+    and energies, forces and counts per grain (x 10/3). A planar shock is uniform
+    in y; the full crystal's rows differ only by the rounding of their y
+    coordinates. Measured: 1.3e-10 of the scale (u_x at eta = 0; 5e-12 at eta = 0.25);
+    v_S to 1e-14. Tolerance 1e-8. Left out: the strip fronts (one strip against
+    two) and, at eta = 0, the mean overlap per contact: without a dashpot the
+    grains drift in y by ~1e-13 d, the 1e-13 d gap between neighbours in a column
+    closes here and there, and such force-free contacts (1 in 10 bonds of a full
+    column, 1 in 3 of a minimal one) change the contact count the mean divides by
+    (an 18 % difference, in bins next to the piston) while no force sees them."""
+    full = fig3_full[eta]
+    mini = run(shock_cfg(crystal_scene("minimal"), **{"dissipation.eta": eta}))[0]
+    assert mini.packing.n == full.packing.n * 3 // 10 and mini.plan.n_strips == 1
+    assert mini.packing.box.lx == full.packing.box.lx
+    diff = differences(full, mini, 1e-3, full.packing.n / mini.packing.n)
+    skip = {"strips"} | ({"profiles/overlap"} if eta == 0.0 else set())
+    for key in ("n_records", "series/step", "series/n_active", "profiles/count"):
+        assert diff[key] == 0.0, key
+    worst = max((k for k in diff if k not in skip), key=diff.get)
+    assert diff[worst] < 1e-8, (worst, diff[worst])
+    assert shock_speed(mini) == pytest.approx(shock_speed(full), rel=1e-10)
+
+
+def test_the_crystal_comparison_sees_a_wrong_period(fig3_full):
+    """The test above can fail: 3 rows in a period 0.1 % longer than 3 a (rows cut
+    without keeping the lattice's period: the bonds across the seam open by
+    1.5e-3 d, so the seam row starts apart) record another shock: u_x differs by
+    2 u_P in places and the run stops 8 records later (measured)."""
+    cfg = shock_cfg(crystal_scene("minimal"))
+    packing = build(cfg.pack_config())
+    packing.box = replace(packing.box, ly=packing.box.ly * 1.001)
+    broken = run(cfg, packing)[0]
+    full = fig3_full[0.0]
+    diff = differences(full, broken, 1e-3, full.packing.n / broken.packing.n)
+    assert diff["profiles/u_x"] > 0.1 and diff["n_records"] > 0
+
+
+def test_scenes_uniform_in_y_record_one_strip():
+    """A chain and a minimal-height crystal have one y strip (no roughness to
+    measure; a chain's other strips would be empty, with a front at the piston);
+    asking for more is refused. The full crystal keeps strips ~5 d high."""
+    for scene in (chain_scene(40), crystal_scene("minimal", 300)):
+        cfg = shock_cfg(scene)
+        packing = build(cfg.pack_config())
+        assert make_plan(cfg, packing).n_strips == 1
+        many = shock_cfg(scene, **{"record.strips": 3})
+        with pytest.raises(InputError, match=r"record\.strips = 3: a"):
+            make_plan(many, packing)
+    cfg = shock_cfg(crystal_scene("full"))
+    assert make_plan(cfg, build(cfg.pack_config())).n_strips == 2  # Ly = 10 d
+
+
+def test_a_period_too_short_for_the_skin_is_refused():
+    """A minimal crystal has the rows its own skin needs; shocked with a larger
+    skin, the neighbour list would see pairs twice: an input error naming the key."""
+    packing = build(shock_cfg(crystal_scene("minimal", 300)).pack_config())
+    cfg = shock_cfg(crystal_scene("minimal", 300), **{"neighbors.skin": 0.6})
+    with pytest.raises(InputError, match=r"neighbors\.skin = 0\.6"):
+        ShockRun(cfg, packing, make_plan(cfg, packing))

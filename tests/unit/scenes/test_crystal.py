@@ -95,3 +95,44 @@ def test_sonic_vacuum_chain_touches_without_force():
     assert np.all(gaps >= 0) and np.all(gaps < 1e-12)
     assert p.diagnostics["pressure"] == 0.0 and p.diagnostics["n_contacts"] == 0
     assert np.all(p.pos[:, 1] == p.pos[0, 1])
+
+
+@pytest.mark.parametrize(("delta0", "skin", "rows"), [(0.0, 0.1, 3), (2e-2, 0.1, 3),
+                                                      (1e-3, 0.5, 4), (0.0, 1.2, 5)])
+def test_minimal_height_has_the_fewest_rows_the_list_allows(delta0, skin, rows):
+    """scene.height: minimal keeps the full crystal's columns (so its box length and
+    the shock's path) and the fewest rows whose period is at least twice the
+    neighbour cutoff 2 R + skin; the lattice stays triangular across the seam."""
+    kw = {"scene__n_particles": 1500, "scene__aspect_ratio": 12.0, "target__delta0": delta0,
+          "neighbors__skin": skin}
+    full = crystal("hexagonal", scene__height="full", **kw)
+    mini = crystal("hexagonal", **kw)
+    nx_full, ny_full, a = lattice(full)
+    nx, ny, _ = lattice(mini)
+    assert (nx_full, ny_full) == (150, 10) and (nx, ny) == (150, rows)
+    assert mini.box.lx == full.box.lx and mini.box.ly == pytest.approx(rows * a, rel=1e-15)
+    twice = 2.0 * (1.0 + skin)
+    assert mini.box.ly >= twice > (rows - 1) * a or rows == 3
+    r = neighbour_distances(mini)
+    assert np.allclose(r, a, rtol=0, atol=1e-12)
+    assert len(r) == 3 * mini.n - 2 * rows  # six neighbours, less the walls' outer bonds
+    assert mini.diagnostics["force_residual"] < 1e-9
+    for key in ("delta0", "sigma_xx", "sigma_yy", "pressure", "packing_fraction"):
+        assert mini.diagnostics[key] == pytest.approx(full.diagnostics[key], rel=1e-12,
+                                                      abs=1e-300), key
+
+
+def test_height_is_a_hexagonal_key():
+    """Default minimal for the crystal; full for the scenes that have no other height,
+    where the resolved config leaves it out (their packings keep their hashes)."""
+    from granshock_cli import config as cfgmod
+
+    assert pack_config(scene__kind="hexagonal", scene__polydispersity=0.0).scene.height == \
+        "minimal"
+    for kind in ("disordered", "chain"):
+        cfg = pack_config(scene__kind=kind)
+        assert cfg.scene.height == "full" and "height" not in cfgmod.resolved(cfg)["scene"]
+        with pytest.raises(Exception, match="height: minimal applies to hexagonal"):
+            pack_config(scene__kind=kind, scene__height="minimal")
+    hexagonal = pack_config(scene__kind="hexagonal", scene__height="full")
+    assert cfgmod.resolved(hexagonal)["scene"]["height"] == "full"
