@@ -34,13 +34,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from granshock_cli.md.bundles import Line, Walls, damped, law_terms
-from granshock_cli.md.contact import (
-    LAW_CUBIC,
-    LAW_HARMONIC,
-    LAW_HERTZ,
-    ContactLaw,
-    force_magnitude,
-)
+from granshock_cli.md.contact import LAW_HERTZ, ContactLaw, force_magnitude
 from granshock_cli.md.forces import add_terms, wall_force, wall_observables
 from granshock_cli.md.integrate import (
     STATUS_DIVERGED,
@@ -109,19 +103,27 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
     to its right, the walls, minus ``carry``: the force of grain i on grain
     i - 1) and its second half kick. Returns (x and v of grain i + 1, the bond's
     force on grain i, x force of the piston, dashpot power, largest overlap).
+
+    Every array access is unconditional (the neighbour's index clamped to the
+    last grain, its drift a select on scalars, its position written back even
+    when unchanged): with array reads and writes inside the branches, Numba
+    left an atomic incref/decref of each array per call (measured: 80 ns per
+    grain, twice a step).
     """
     n_all = radius.shape[0]
     j = i + 1
-    xj = vj = bond = p = d = 0.0
+    k = min(j, n_all - 1)  # grain i + 1, or grain i itself past the last grain
+    xk, vk = x[k], v[k]
+    kick = vk + h * (f[k] * inv_mass[k])
+    moves = j < n  # the neighbour is active (else at rest beyond the prefix)
+    vj = kick if moves else vk
+    xj = xk + dt * vj if moves else xk
+    x[k] = xj
+    sr = radius[i] + radius[k]
+    eps = bond_eps[min(i, n_all - 2)]
+    bond = p = d = 0.0
     if j < n_all:
-        if j < n:
-            vj = v[j] + h * (f[j] * inv_mass[j])
-            xj = x[j] + dt * vj
-            x[j] = xj
-        else:  # the first grain at rest beyond the active prefix
-            xj = x[j]
-            vj = v[j]
-        bond, p, d = bond_force(xi, vi, xj, vj, radius[i] + radius[j], bond_eps[i], law)
+        bond, p, d = bond_force(xi, vi, xj, vj, sr, eps, law)
     fi, f_lo, pw, dw = _end_walls(i, n_all, xi, vi, radius[i], wall_eps[i], walls, x_lo, law,
                                   bond)
     fi -= carry
@@ -131,18 +133,18 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
 
 
 @inline
-def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond_max, am1,
-                 code, h, dt, limit):
-    """Grains [lo, hi) of the sweep without a dashpot, for grains that touch no
-    wall and whose right neighbour is active.
+def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond_max, am1, h,
+                 dt, limit):
+    """Grains [lo, hi) of the sweep under the Hertz law without a dashpot, for
+    grains that touch no wall and whose right neighbour is active.
 
     The arithmetic of :func:`_grain`, written so that LLVM vectorizes it: no
     branch (max(delta, 0) gives the same force, 0 apart), the largest overlap
     kept per bond in ``bond_max`` (a floating-point max reduction would not
     vectorize without fastmath) and the divergence test as an integer OR.
-    Called with a literal ``code``, so that the law's dispatch folds away
-    (with the dispatch inside, LLVM evaluated every branch, pow included:
-    15x slower, measured). Returns (x, v of grain hi, carry, diverged).
+    Called with ``lo`` = 1, a literal: with a runtime start LLVM could not
+    bound the indices (the negative-index wraparound) and left it scalar.
+    Returns (x, v of grain hi, carry, diverged).
     """
     over = 0
     for i in range(lo, hi):
@@ -151,7 +153,7 @@ def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bon
         x[i + 1] = xj
         d = radius[i] + radius[i + 1] - (xj - xi)
         dp = max(d, 0.0)
-        bond = -bond_eps[i] * force_magnitude(dp, am1, code)
+        bond = -bond_eps[i] * force_magnitude(dp, am1, LAW_HERTZ)
         bond_max[i] = max(bond_max[i], dp)
         over |= d > limit
         fi = bond - carry
@@ -164,64 +166,16 @@ def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bon
 
 
 @inline
-def _interior(lo, hi, xi, vi, carry, line, walls, x_lo, law, h, dt, limit):
-    """Grains [lo, hi) (no wall, right neighbour active): the vectorized path for
-    eta = 0 and the Hertz, harmonic and cubic laws, else :func:`_grain`.
-    Returns (x, v of grain hi, carry, dashpot power, largest overlap of the
-    scalar path, diverged)."""
-    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
-    bond_eps, bond_max = line.bond_eps, line.bond_max
-    code = law.exponent_code
-    elastic = not damped(law)
-    if elastic and code == LAW_HERTZ:
-        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
-                                           bond_eps, bond_max, law.am1, LAW_HERTZ, h, dt, limit)
-        return xi, vi, carry, 0.0, 0.0, over
-    if elastic and code == LAW_HARMONIC:
-        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
-                                           bond_eps, bond_max, law.am1, LAW_HARMONIC, h, dt,
-                                           limit)
-        return xi, vi, carry, 0.0, 0.0, over
-    if elastic and code == LAW_CUBIC:
-        xi, vi, carry, over = _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass,
-                                           bond_eps, bond_max, law.am1, LAW_CUBIC, h, dt, limit)
-        return xi, vi, carry, 0.0, 0.0, over
-    p_diss = dmax = 0.0
-    for i in range(lo, hi):  # hi + 1 grains are active: every grain here drifts its neighbour
-        xi, vi, carry, _, p, d = _grain(i, hi + 1, xi, vi, carry, x, v, f, radius, inv_mass,
-                                        line.wall_eps, bond_eps, walls, x_lo, law, h, dt)
-        p_diss += p
-        dmax = max(dmax, d)
-    return xi, vi, carry, p_diss, dmax, dmax > limit
-
-
-@inline
-def _step(line, n, walls, x_lo, law, h, dt, limit):
-    """One step of grains [0, n) from (x, v, F) at one time to the next (the sweep
-    of the module docstring); ``x_lo``: the piston at the new time. Returns (x
-    force of the piston, dashpot power, largest overlap outside ``bond_max``,
-    diverged)."""
-    if n == 0:
-        return 0.0, 0.0, 0.0, False
-    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
-    wall_eps, bond_eps = line.wall_eps, line.bond_eps
-    vi = v[0] + h * (f[0] * inv_mass[0])  # grain 0 starts the step
-    xi = x[0] + dt * vi
-    x[0] = xi
-    xi, vi, carry, f_lo, p_diss, dmax = _grain(0, n, xi, vi, 0.0, x, v, f, radius, inv_mass,
-                                               wall_eps, bond_eps, walls, x_lo, law, h, dt)
-    over = False
-    if n > 2:
-        xi, vi, carry, p, d, over = _interior(1, n - 1, xi, vi, carry, line, walls, x_lo, law,
-                                              h, dt, limit)
-        p_diss += p
-        dmax = max(dmax, d)
-    if n > 1:  # the last active grain: a neighbour at rest, or the far wall, to its right
-        _, _, _, _, p, d = _grain(n - 1, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps,
-                                  bond_eps, walls, x_lo, law, h, dt)
-        p_diss += p
-        dmax = max(dmax, d)
-    return f_lo, p_diss, dmax, over or dmax > limit
+def _resume_at(j, x, v, f, radius, inv_mass, bond_eps, am1, h):
+    """(x, half-kicked v of grain j, force of grain j on grain j - 1) after
+    :func:`_elastic_run` has drifted grain j: read back from memory with the
+    loop's arithmetic, not carried out of the loop, so the vectorized loop
+    has no live-out recurrence."""
+    i = max(j - 1, 0)
+    xj = x[j]
+    dp = max(radius[i] + radius[j] - (xj - x[i]), 0.0)
+    return (xj, v[j] + h * (f[j] * inv_mass[j]),
+            -bond_eps[i] * force_magnitude(dp, am1, LAW_HERTZ))
 
 
 @inline
@@ -236,29 +190,72 @@ def _fold_bond_max(tot, bond_max):
 
 
 @serial
-def chain_verlet(line, n_active, walls, law, steps, totals):
-    """Advance grains [0, n_active) by ``steps.n_steps`` steps.
+def chain_verlet(line, n, walls, law, steps, totals):
+    """Advance grains [0, n) by ``steps.n_steps`` steps: the sweep of the module
+    docstring, step after step.
 
-    line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law);
-    steps (Steps: ``start_mid`` and ``rebuild_d2`` are not used, there is no
-    list); totals ((1,) TOTALS): updated in place, as by the 2D kernel (the
-    overlaps of the vectorized bonds are folded in at the end of the call or
-    at divergence; the largest overlap is a max, so the value is the same).
-    Returns (steps done, STATUS_DONE or STATUS_DIVERGED).
+    line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law or
+    ElasticLaw); steps (Steps: ``start_mid`` and ``rebuild_d2`` are not used,
+    there is no list); totals ((1,) TOTALS): updated in place, as by the 2D
+    kernel (the overlaps of the vectorized bonds are folded in at the end of
+    the call; the largest overlap is a max, so the value is the same). Returns
+    (steps done, STATUS_DONE or STATUS_DIVERGED).
+
+    Each step: grain 0 (the piston) in [0, head), the interior [1, last)
+    (vectorized for Hertz without a dashpot, else :func:`_grain`), the last
+    active grain (a neighbour at rest, or the far wall) in [last, n); every
+    range may be empty, and the helpers that take arrays are called in loops,
+    never under a branch of their own: so placed, Numba counts no references
+    (with branches and early returns it left an atomic incref/decref per array
+    and call, measured 85-170 ns a step), and the bundle is taken apart once.
     """
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
+    wall_eps, bond_eps, bond_max = line.wall_eps, line.bond_eps, line.bond_max
+    n_all = radius.shape[0]
     dt = steps.dt
     h = 0.5 * dt
     tot = totals[0]
-    for s in range(steps.n_steps):
-        x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + s + 1) * dt)  # as integrate._walls_at
-        f_lo, p_diss, dmax, over = _step(line, n_active, walls, x_lo, law, h, dt,
-                                         steps.delta_limit)
+    vectorized = not damped(law) and law.exponent_code == LAW_HERTZ
+    head = min(n, 1)
+    last = max(1, n - 1)
+    done = 0
+    status = STATUS_DONE
+    while done < steps.n_steps and status == STATUS_DONE:
+        x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + done + 1) * dt)  # integrate._walls_at
+        xi = vi = carry = f_lo = p_diss = dmax = 0.0
+        over = False
+        for i in range(head):  # grain 0 starts the step: first half kick and drift
+            vi = v[i] + h * (f[i] * inv_mass[i])
+            xi = x[i] + dt * vi
+            x[i] = xi
+        for i in range(head):
+            xi, vi, carry, f_lo, p_diss, dmax = _grain(i, n, xi, vi, carry, x, v, f, radius,
+                                                       inv_mass, wall_eps, bond_eps, walls,
+                                                       x_lo, law, h, dt)
+        if vectorized:
+            _, _, _, over = _elastic_run(1, last, xi, vi, carry, x, v, f, radius, inv_mass,
+                                         bond_eps, bond_max, law.am1, h, dt, steps.delta_limit)
+            xi, vi, carry = _resume_at(min(last, n_all - 1), x, v, f, radius, inv_mass,
+                                       bond_eps, law.am1, h)
+        else:
+            for i in range(1, last):
+                xi, vi, carry, _, p, d = _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass,
+                                                wall_eps, bond_eps, walls, x_lo, law, h, dt)
+                p_diss += p
+                dmax = max(dmax, d)
+        for i in range(last, n):
+            xi, vi, carry, fw, p, d = _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass,
+                                             wall_eps, bond_eps, walls, x_lo, law, h, dt)
+            f_lo += fw
+            p_diss += p
+            dmax = max(dmax, d)
         close_totals(tot, f_lo, p_diss, dmax, walls.u_lo, h)
-        if over:
-            _fold_bond_max(tot, line.bond_max)
-            return s, STATUS_DIVERGED
-    _fold_bond_max(tot, line.bond_max)
-    return steps.n_steps, STATUS_DONE
+        if over or dmax > steps.delta_limit:
+            status = STATUS_DIVERGED
+        else:
+            done += 1
+    _fold_bond_max(tot, bond_max)
+    return done, status
 
 
 @inline
