@@ -2,6 +2,10 @@
 # u_P = 1e-3, without a dashpot (it rings behind the front) and with one below
 # and above the critical viscosity of App. B (eta_c ~ 0.075 here, in dashpot
 # units: m x the paper's eta).
+# A planar shock in the crystal is uniform in y, so the crystal is built at its
+# minimal periodic height (scene.height: minimal, 3 rows of the 150 columns;
+# the same velocity and stress profiles per unit height, front and v_S as the
+# full 10 rows, to 1e-10): set scene.height: full for transverse instabilities.
 name: sweep_crystal
 base:
   scene:

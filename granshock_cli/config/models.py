@@ -234,8 +234,8 @@ class Integration(Section):
     reduced_models: bool = Field(
         True, description="integrate each scene with the least the scene requires: a chain "
         "as a 1D system (nearest-neighbour bonds, no y components, no neighbour list; the "
-        "same equations, rounding-level differences, ~15x faster); false: the full 2D "
-        "machinery for every scene (for checks)"
+        "same equations, rounding-level differences; a chain run at N = 2000 ~11x faster); "
+        "false: the full 2D machinery for every scene (for checks)"
     )
 
     @model_serializer(mode="wrap")

@@ -118,8 +118,8 @@ class ElasticLaw(NamedTuple):
 
     A type of its own, so that the kernels are compiled for it with the dashpot
     branches removed (:func:`damped` is the constant False for it): with the
-    branches present and not taken, a Verlet step at eta = 0 was measured 2-4 %
-    slower (N = 300 to 10^4; benchmarks/bench_scenes.py).
+    branches present and not taken, a Verlet step at eta = 0 was measured
+    1.6-3.5 % slower (N = 300 to 10^4; benchmarks/bench_scenes.py, dashpot).
     """
 
     alpha: float

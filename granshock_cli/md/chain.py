@@ -22,7 +22,9 @@ One step is one sweep from the piston to the far wall: grain i + 1 is kicked
 and drifted, the bond (i, i + 1) is evaluated at the new positions, and grain
 i, whose two bonds are then known, gets its force and its second half kick.
 Every kernel call starts and ends at a whole step (x, v, F at one time), so a
-run split into calls, or stopped and resumed, is bit-identical.
+run split into calls, or stopped and resumed, is bit-identical. Under the
+Hertz law without a dashpot the sweep is vectorized (~1 ns a grain-step
+against ~20 ns for the 2D kernels on the same chain; benchmarks/bench_scenes.py).
 
 Units: lengths [d], times [d sqrt(rho / E*)], forces [E* d^2].
 """

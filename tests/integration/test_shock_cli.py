@@ -272,3 +272,35 @@ def test_example_config_runs(tmp_path):
                 "wall_seconds"):
         assert key in summary
     assert summary["stop_reason"] == "front_reached_far_wall"
+
+
+def test_chain_resume_is_bit_identical(tmp_path):
+    """The chain runs as a 1D system (integration.reduced_models): stopped at a
+    checkpoint and resumed, it writes the same file as an uninterrupted run."""
+    data = {"scene": {"kind": "chain", "n_particles": 300}, "target": {"delta0": 1e-3},
+            "piston": {"speed_ratio": 5.0}, "dissipation": {"eta": 0.01},
+            "checkpoint": {"every": 0}}
+    cfg = cfgmod.validate(cfgmod.ShockConfig, data, "test")
+    execute(cfg, tmp_path / "full.h5", cache_dir=tmp_path)
+    from granshock_cli.experiment import source
+    from granshock_cli.experiment.plan import make_plan
+    from granshock_cli.experiment.run import ShockRun
+    from granshock_cli.md.chain import ChainVerlet
+
+    packing, _ = source.resolve(cfg, tmp_path)
+    run = ShockRun(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
+    assert isinstance(run.vv, ChainVerlet)
+    run.start()
+
+    class Stop(Exception):
+        pass
+
+    def stop_after(r, values):
+        if r.recorder.n_records == 50:
+            r.save_checkpoint(tmp_path / "half.h5.ckpt")
+            raise Stop
+
+    with pytest.raises(Stop):
+        run.run(stop_after)
+    execute(cfg, tmp_path / "half.h5", resume=True, cache_dir=tmp_path)
+    files_equal(tmp_path / "full.h5", tmp_path / "half.h5")
