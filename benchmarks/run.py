@@ -1,17 +1,24 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
-    python -m benchmarks.run [md] [pack] [shock] [sweep] [accuracy]
+    python -m benchmarks.run [md] [pack] [shock] [sweep] [accuracy] [scenes]
 """
 
 from __future__ import annotations
 
 import sys
 
-from benchmarks import bench_accuracy, bench_md, bench_pack, bench_shock, bench_sweep
+from benchmarks import (
+    bench_accuracy,
+    bench_md,
+    bench_pack,
+    bench_scenes,
+    bench_shock,
+    bench_sweep,
+)
 from benchmarks.common import reference_available
 
 SUITES = {"md": bench_md.run, "pack": bench_pack.run, "shock": bench_shock.run,
-          "sweep": bench_sweep.run, "accuracy": bench_accuracy.run}
+          "sweep": bench_sweep.run, "accuracy": bench_accuracy.run, "scenes": bench_scenes.run}
 
 
 def main(argv=None) -> int:
