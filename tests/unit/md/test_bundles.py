@@ -52,3 +52,26 @@ def test_an_elastic_law_has_no_dashpot_code():
         out[cls] = (acc[:, A_DISS].sum(), s.force.copy())
     assert out[Law][0] > 0.0 and out[ElasticLaw][0] == 0.0
     assert not np.array_equal(out[Law][1], out[ElasticLaw][1])
+
+
+def test_the_elastic_step_is_the_step_with_the_branches(jammed, monkeypatch):
+    """At eta = 0 the dashpot branches are not taken: compiling them out changes
+    no bit of a run (400 Verlet steps, piston moving, list rebuilds included)."""
+    from granshock_cli.md import integrate
+    from granshock_cli.md.integrate import Piston, VelocityVerlet
+
+    out = []
+    for branches in (False, True):
+        if branches:
+            monkeypatch.setattr(integrate, "law_terms",
+                                lambda law, eta=0.0: Law(*law_terms(law, eta)))
+        s = jammed.system()
+        s.vel[:] = np.random.default_rng(2).normal(scale=1e-3, size=s.vel.shape)
+        vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 2e-3))
+        vv.prime()
+        vv.run(400)
+        out.append((s.pos.copy(), s.vel.copy(), s.force.copy(), vv.totals.copy()))
+    laws = {str(sig[4]).split("(")[0] for sig in integrate.verlet_kernel.serial.signatures}
+    assert {"Law", "ElasticLaw"} <= laws  # both builds ran
+    for a, b in zip(*out, strict=True):
+        assert np.array_equal(a, b)
