@@ -423,7 +423,8 @@ class ChainSystem:
         """Per-grain (N, 7) table and totals, see :func:`chain_observables`.
 
         static: not used (the 2D system takes the rows of grains at rest from a
-        list of the packing; a chain's bonds are all computed directly, ~10 us).
+        list of the packing; a chain's bonds are all computed directly, ~20 us at
+        N = 2000).
         """
         out = np.empty((self.n, 7))
         totals = chain_observables(self.line(), self.walls(), law_terms(self.law), out)
