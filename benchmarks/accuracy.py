@@ -25,6 +25,7 @@ Pareto figure accuracy_pareto.png.
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
@@ -193,24 +194,42 @@ def finite_size(log) -> dict:
     return out
 
 
-def force_tolerance(log, tols=(1e-6, 1e-8, 1e-9)) -> list[dict]:
-    """A weak shock (0.3 u_P*) at delta0 = 1e-5 on packings relaxed to three force
-    tolerances: residual forces set the undisturbed packing in motion ahead of the
-    front (``ahead_speed``: the largest |u_x| ahead of the front, over u_P)."""
-    from granshock_cli.storage import read_run
+def drift_ahead(run) -> float:
+    """The largest |u_x| / u_P of the grains the shock cannot have reached yet: bins
+    beyond half the box in the records before sound (at 1.5 x the 1D c0, an upper
+    bound) can reach them. With the activation front off, their only motion is the
+    drift that the packing's residual forces set off."""
+    centres = 0.5 * (run.edges[1:] + run.edges[:-1])
+    lx = run.box.x_hi - run.box.x_lo
+    c_max = 1.5 * float(run.summary.get("c0_theory") or 0.0)
+    u_p = float(run.summary["piston_speed"])
+    worst = 0.0
+    for t, u in zip(run.series["time"], run.profiles["u_x"], strict=True):
+        reach = run.box.x_lo + c_max * t
+        far = centres > max(run.box.x_lo + 0.5 * lx, reach + 10.0)
+        if far.any():
+            worst = max(worst, float(abs(u[far]).max()))
+    return worst / u_p
+
+
+def force_tolerance(log, tols=(1e-6, 1e-7, 1e-8, 1e-9)) -> list[dict]:
+    """A weak shock (0.3 u_P*) at delta0 = 1e-5 on packings relaxed to several force
+    tolerances, the activation front off so that the packing ahead of the shock is
+    integrated: v_S, c0, and the drift the residual forces set off ahead of it."""
+    from granshock_cli.storage import read_packing, read_run
 
     rows = []
     for tol in tols:
         pack = packing(pack_config(2.5, 1e-5, force_tol=tol), log)
-        s = shock(pack, SPEEDS["weak"], {}, f"tol_{tol:g}")
-        run = read_run(DIR / f"tol_{tol:g}.h5")
-        centres = 0.5 * (run.edges[1:] + run.edges[:-1])
-        ahead = max(float(abs(u[centres > f + 10.0]).max(initial=0.0))
-                    for u, f in zip(run.profiles["u_x"], run.series["front"], strict=True))
-        rows.append({"force_tol": tol, "v_S": s["v_S"], "v_S_err": s["v_S_err"],
-                     "c0": s["c0"], "ahead_speed_over_u_P": ahead / s["piston_speed"]})
-        log(f"  force_tol {tol:g}: v_S {s['v_S']:.5g}, "
-            f"ahead {rows[-1]['ahead_speed_over_u_P']:.2e}")
+        diag = read_packing(pack).diagnostics
+        s = shock(pack, SPEEDS["weak"], {"activation": {"enabled": False}}, f"tol_{tol:g}")
+        rows.append({"force_tol": tol, "fire_iterations": diag["fire_iterations"],
+                     "pack_seconds": diag["wall_seconds"],
+                     "force_residual": diag["force_residual"], "v_S": s["v_S"],
+                     "v_S_err": s["v_S_err"], "c0": s["c0"],
+                     "drift_ahead_over_u_P": drift_ahead(read_run(DIR / f"tol_{tol:g}.h5"))})
+        log(f"  force_tol {tol:g}: {diag['fire_iterations']} FIRE iterations, v_S "
+            f"{s['v_S']:.5g}, drift ahead {rows[-1]['drift_ahead_over_u_P']:.2e} u_P")
     return rows
 
 
@@ -245,26 +264,40 @@ def summarise(rows: list[dict]) -> dict:
     return out
 
 
+PARTS = ("grid", "convergence", "finite_size", "force_tolerance")
+
+
 def main(argv=None) -> int:
-    quick = "--quick" in (argv if argv is not None else sys.argv[1:])
+    """All parts, or those named (``--only grid,force_tolerance``), merged into
+    the existing results; ``--quick``: the grid at delta0 = 1e-3 only."""
+    args = list(argv if argv is not None else sys.argv[1:])
+    quick = "--quick" in args
+    parts = PARTS
+    if "--only" in args:
+        parts = tuple(args[args.index("--only") + 1].split(","))
     log = print
     t = time.perf_counter()
-    cases = CASES[1:2] + CASES[3:4] if quick else CASES
-    rows = preset_grid(log, cases=cases)
-    data = {"n_particles": N, "aspect_ratio": ASPECT, "speeds": SPEEDS,
-            "presets": PRESETS, "converged": CONVERGED, "fine_records": FINE_RECORDS,
-            "rows": rows,
-            "summary": summarise(rows)}
-    if not quick:
+    path = RESULTS / "accuracy.json"
+    data = json.loads(path.read_text()) if path.exists() and parts != PARTS else {}
+    data.pop("environment", None)
+    data.update({"n_particles": N, "aspect_ratio": ASPECT, "speeds": SPEEDS,
+                 "presets": PRESETS, "converged": CONVERGED, "fine_records": FINE_RECORDS})
+    if "grid" in parts:
+        cases = [c for c in CASES if c[1] == 1e-3] if quick else CASES
+        data["rows"] = preset_grid(log, cases=cases)
+        data["summary"] = summarise(data["rows"])
+    if "convergence" in parts and not quick:
         data["convergence"] = convergence(log)
+    if "finite_size" in parts and not quick:
         data["finite_size"] = finite_size(log)
+    if "force_tolerance" in parts and not quick:
         data["force_tolerance"] = force_tolerance(log)
-    data["wall_minutes"] = (time.perf_counter() - t) / 60
-    write("accuracy", data)
+    data["wall_minutes_last"] = (time.perf_counter() - t) / 60
+    written = write("accuracy", data)
     from benchmarks.accuracy_report import write_report
 
-    write_report(data, RESULTS)
-    log(f"accuracy: {data['wall_minutes']:.1f} min; results in {RESULTS}/accuracy.*")
+    write_report(json.loads(written.read_text()), RESULTS)
+    log(f"accuracy: {data['wall_minutes_last']:.1f} min; results in {RESULTS}/accuracy.*")
     return 0
 
 

@@ -62,11 +62,13 @@ def write_report(data: dict, out: Path) -> Path:
                   f"{_f(r['roughness'], 3)} |" for r in rows]
     tol = data.get("force_tolerance")
     if tol:
-        lines += ["", "## The packing's force tolerance (weak shock, delta0 1e-5)", "",
-                  "| force_tol | v_S | c0 | largest u_x ahead of the front / u_P |",
-                  "|---|---|---|---|"]
-        lines += [f"| {r['force_tol']:g} | {_f(r['v_S'], 5)} | {_f(r['c0'], 5)} | "
-                  f"{_f(r['ahead_speed_over_u_P'])} |" for r in tol]
+        lines += ["", "## The packing's force tolerance (weak shock, delta0 1e-5, activation "
+                  "off)", "",
+                  "| force_tol | FIRE iterations | pack [s] | v_S | c0 | drift ahead / u_P |",
+                  "|---|---|---|---|---|---|"]
+        lines += [f"| {r['force_tol']:g} | {r['fire_iterations']} | {_f(r['pack_seconds'], 3)}"
+                  f" | {_f(r['v_S'], 5)} | {_f(r['c0'], 5)} | {_f(r['drift_ahead_over_u_P'])} |"
+                  for r in tol]
     path = out / "accuracy.md"
     path.write_text("\n".join(lines) + "\n")
     return path
