@@ -222,8 +222,10 @@ def test_density_measurement_on_a_compressed_crystal(m, n):
     assert mean["n_state_records"] == 1
     assert mean["volume_ratio"] == pytest.approx(ratio, rel=1e-12)
     assert mean["rho"] == pytest.approx(mean["rho_ref"] / ratio, rel=1e-12)
-    # the density itself: 4 rows of unit-density disks of radius 1/2 per column
-    assert mean["rho_ref"] == pytest.approx(4 * math.pi / 4 / (col * packing.box.ly), rel=1e-12)
+    # the density itself: a column of unit-density disks of radius 1/2 per period c
+    rows = packing.n // len(np.unique(np.round(packing.pos[:, 0], 9)))
+    assert mean["rho_ref"] == pytest.approx(rows * math.pi / 4 / (col * packing.box.ly),
+                                            rel=1e-12)
 
 
 def test_centre_binned_density_is_recognised_and_its_rounding_counted():
