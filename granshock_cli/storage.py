@@ -106,19 +106,16 @@ def publish(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
 
 
-@contextlib.contextmanager
-def atomic_h5(path: str | Path):
-    """Open a new HDF5 file for writing at a temporary name; rename on success.
-
-    On any exception (KeyboardInterrupt included) the temporary file is
-    removed, so a failed command leaves nothing at ``path``.
-    """
-    path = check_writable(path)
+def write_bytes(path: Path, data) -> None:
+    """``data`` (bytes or a buffer) at ``path``: a temporary sibling, fsync, rename; a
+    failed write (a full disk) is a :func:`write_failure` with nothing left behind."""
+    path = Path(path)
     tmp = temporary_sibling(path)
     try:
-        with h5py.File(tmp, "w") as f:
-            yield f
-            f.attrs["complete"] = True
+        with open(tmp, "wb") as out:
+            out.write(data)
+            out.flush()
+            os.fsync(out.fileno())
         publish(tmp, path)
     except OSError as exc:
         with contextlib.suppress(OSError):
@@ -128,6 +125,30 @@ def atomic_h5(path: str | Path):
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def _memory_file(name: str, mode: str) -> h5py.File:
+    # HDF5's core driver: the whole file in memory, read from ``name`` for "a"; HDF5
+    # itself never writes to disk. A write that fails inside HDF5 leaves its objects
+    # half-freed (tracebacks from every deallocation, once a segfault), so the disk
+    # write is done by write_bytes, where a failure is a plain OSError.
+    return h5py.File(name, mode, driver="core", backing_store=False)
+
+
+@contextlib.contextmanager
+def atomic_h5(path: str | Path):
+    """A new HDF5 file built in memory and written to ``path`` when complete.
+
+    On any exception (KeyboardInterrupt included) nothing is written, so a failed
+    command leaves nothing at ``path``.
+    """
+    path = check_writable(path)
+    with _memory_file(f"{path.name}.in-memory", "w") as f:
+        yield f
+        f.attrs["complete"] = True
+        f.flush()
+        image = f.id.get_file_image()
+    write_bytes(path, image)
 
 
 def _write_h5md_header(f: h5py.File) -> None:
@@ -442,24 +463,13 @@ def read_run(path, frames: bool = False) -> RunData:
 
 
 def _rewrite(path, edit) -> None:
-    """Apply ``edit(h5file)`` to a copy of ``path`` and replace it atomically."""
-    import shutil
-
+    """Apply ``edit(h5file)`` to ``path`` in memory and replace the file atomically."""
     path = Path(path)
-    tmp = temporary_sibling(path)
-    try:
-        shutil.copyfile(path, tmp)
-        with h5py.File(tmp, "a") as f:
-            edit(f)
-        publish(tmp, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise write_failure(path, exc) from None
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    with _memory_file(str(path), "a") as f:
+        edit(f)
+        f.flush()
+        image = f.id.get_file_image()
+    write_bytes(path, image)
 
 
 def read_c0(packing_path, key: str) -> dict | None:

@@ -30,13 +30,14 @@ to this loop and to the recorder.
 
 from __future__ import annotations
 
+import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from granshock_cli import storage
+from granshock_cli import interrupts, storage
 from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import Plan
@@ -141,41 +142,66 @@ class ShockRun:
 
     def run(self, on_record=None, checkpoint: Path | None = None,
             checkpoint_every: float = 0.0) -> Outcome:
-        """Run to the stop criterion. ``on_record(run, values)`` after each record."""
+        """Run to the stop criterion. ``on_record(run, values)`` after each record.
+
+        A SIGINT or SIGTERM (under :func:`granshock_cli.interrupts.handled`) is
+        acted on after the record in progress: the state is whole there, so a
+        checkpoint is written (when checkpoints are on) before
+        :class:`~granshock_cli.interrupts.Interrupted` is raised.
+        """
         t_start = time.perf_counter() - self.wall_seconds
         last_ckpt = time.perf_counter()
         reason = self.finished()
         while reason is None:
-            n_act = self.n_active()
-            if n_act != self.vv.n_active:
-                self.vv.n_active = n_act
-                if not self.vv.rows_cover(n_act):
-                    self.vv.set_rows(self._rows())
-            steps = self.steps_now()
-            try:
-                self.vv.run(steps)
-            except Diverged as exc:
-                raise RunFailure(
-                    f"the integration diverged: {exc}",
-                    hint="lower integration.dt (or integration.dt_factor for dt: auto); the "
-                    "contacts are stiffer than the step resolves",
-                ) from None
-            self.particle_steps += steps * self.vv.n_active
-            values = self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
-            if not np.isfinite(values["kinetic_energy"]):
-                raise RunFailure("the kinetic energy is not finite: the integration blew up",
-                                 hint="lower integration.dt")
-            self._advance_boundary()
-            self.wall_seconds = time.perf_counter() - t_start
-            if on_record is not None:
-                on_record(self, values)
-            reason = self.finished()
-            if (checkpoint is not None and checkpoint_every > 0 and reason is None
-                    and time.perf_counter() - last_ckpt >= checkpoint_every):
-                self.save_checkpoint(checkpoint)
-                last_ckpt = time.perf_counter()
+            with interrupts.deferred():
+                values = self._advance()
+                self.wall_seconds = time.perf_counter() - t_start
+                if on_record is not None:
+                    on_record(self, values)
+                reason = self.finished()
+                keep = checkpoint is not None and checkpoint_every > 0 and reason is None
+                if keep and time.perf_counter() - last_ckpt >= checkpoint_every:
+                    self.save_checkpoint(checkpoint)
+                    last_ckpt = time.perf_counter()
+            if interrupts.pending() is not None and reason is None:
+                self._stop(checkpoint if keep else None)
         self.wall_seconds = time.perf_counter() - t_start
         return Outcome(self.recorder, self.vv, reason, self.wall_seconds, self.particle_steps)
+
+    def _advance(self) -> dict:
+        """One stretch of steps and the record after it."""
+        n_act = self.n_active()
+        if n_act != self.vv.n_active:
+            self.vv.n_active = n_act
+            if not self.vv.rows_cover(n_act):
+                self.vv.set_rows(self._rows())
+        steps = self.steps_now()
+        try:
+            self.vv.run(steps)
+        except Diverged as exc:
+            raise RunFailure(
+                f"the integration diverged: {exc}",
+                hint="lower integration.dt (or integration.dt_factor for dt: auto); the "
+                "contacts are stiffer than the step resolves",
+            ) from None
+        self.particle_steps += steps * self.vv.n_active
+        values = self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
+        if not np.isfinite(values["kinetic_energy"]):
+            raise RunFailure("the kinetic energy is not finite: the integration blew up",
+                             hint="lower integration.dt")
+        self._advance_boundary()
+        return values
+
+    def _stop(self, checkpoint: Path | None) -> None:
+        """Act on a SIGINT / SIGTERM noted during the last stretch: checkpoint, raise."""
+        signum = interrupts.pending()
+        interrupts.clear()
+        where = f"at step {self.vv.step}"
+        if checkpoint is not None:
+            self.save_checkpoint(checkpoint)
+            where += f"; checkpoint {checkpoint} written: continue with --resume"
+        name = signal.Signals(signum).name
+        raise interrupts.Interrupted(signum, f"interrupted by {name} {where}")
 
     # -- checkpoints ----------------------------------------------------------
 

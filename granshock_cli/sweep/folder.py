@@ -20,6 +20,18 @@ from granshock_cli.summary import plain
 from granshock_cli.sweep.grid import Point
 
 
+def remove_temporaries(out_dir: Path) -> int:
+    """Delete the temporary files a killed sweep left in ``out_dir`` (``.NAME.XXXX.tmp``,
+    see :func:`granshock_cli.storage.temporary_sibling`); only safe while holding the
+    folder's sweep lock, when no other writer can own them. Returns how many."""
+    n = 0
+    for sub in ("runs", "packings", "."):
+        for tmp in (Path(out_dir) / sub).glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)
+            n += 1
+    return n
+
+
 def run_path(out_dir: Path, p: Point) -> Path:
     return Path(out_dir) / "runs" / f"{p.run_id}.h5"
 

@@ -55,6 +55,8 @@ def run_sweep(sweep: SweepConfig, out_dir: Path, executor, *, retry_failed: bool
     out_dir = Path(out_dir)
     for sub in ("runs", "packings"):
         (out_dir / sub).mkdir(parents=True, exist_ok=True)
+    if stale := folder.remove_temporaries(out_dir):
+        log(f"removed {stale} temporary files left by an interrupted sweep")
     folder.write_text(out_dir / "sweep.yaml", cfgmod.to_yaml(sweep.model_dump(mode="json")))
     plan = classify(points, out_dir, retry_failed)
     n_total = len(points)
