@@ -14,7 +14,12 @@ The parts of the model that are not geometry are empirical and stated here:
   unless the packing file has a measured c0, and a shock's speed is the 1D
   theory's v_S scaled by the same ratio;
 * disturbances run ahead of the front at the sound speed, so the activation
-  boundary sits ``reach`` ahead of max(v_S, c0) t.
+  boundary sits ``reach`` ahead of max(v_S, c0) t; unless the packing's
+  residual forces set the grains inside the boundary drifting faster than the
+  activation threshold (activation.velocity_threshold x u_P) within the run:
+  then every record finds a "moving" grain at the boundary and moves it on by
+  ``reach`` (measured: 95 % of a weak shock's grains integrated at delta0 =
+  1e-4, 60 % of a strong one's at 2e-3).
 """
 
 from __future__ import annotations
@@ -36,7 +41,9 @@ OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
 FIRE_N_EXPONENT = 0.55
 FIRE_DELTA_EXPONENT = -0.42
-C0_RATIO_DISORDERED = 0.8  # c0 of the disordered packings / the 1D chain's (0.75-0.9)
+# c0 of the disordered packings over the 1D chain's (measured 0.61-0.65 at alpha = 2.5,
+# delta0 = 1e-5-2e-3, and 0.68 at alpha = 3)
+C0_RATIO_DISORDERED = 0.63
 C0_RATIO_HEXAGONAL = math.sqrt(9.0 / 8.0)  # triangular lattice / chain, long waves
 
 
@@ -55,6 +62,7 @@ class PackingEstimate:
     law: ContactLaw
     mass_model: str
     diagnostics: dict
+    config: dict  # the resolved pack config, as a packing built from it would carry
 
 
 def estimate_packing(cfg: cfgmod.PackConfig) -> PackingEstimate:
@@ -71,7 +79,7 @@ def estimate_packing(cfg: cfgmod.PackConfig) -> PackingEstimate:
     return PackingEstimate(
         sc.kind, sc.n_particles, radius, grain_mass(radius, cfg.contact.mass),
         Box(0.0, lx, area / lx), law, cfg.contact.mass,
-        {"delta0": delta0, "overlap_max": OVERLAP_MAX_RATIO * delta0},
+        {"delta0": delta0, "overlap_max": OVERLAP_MAX_RATIO * delta0}, cfgmod.resolved(cfg),
     )
 
 
@@ -117,13 +125,26 @@ def active_fraction(reach: float, v_edge: float, t_end: float, length: float) ->
     return t_full * (a + 0.5 * b * t_full) + (1.0 - t_full)
 
 
-def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, n: int, box: Box, c0: float,
-             step_ns: float, record_ns: float) -> RunCost:
+def drift_speed(packing, t_end: float) -> float:
+    """How fast the packing's residual forces set a grain moving by ``t_end`` [d/t]:
+    force residual x mean contact force x t / lightest mass."""
+    d = packing.diagnostics
+    f_mean = d.get("mean_contact_force")
+    if f_mean is None:  # an estimate: eps delta0^(alpha - 1) of mean grains
+        f_mean = float(packing.law.pair_eps(0.5, 0.5)) * d["delta0"] ** (packing.law.alpha - 1)
+    residual = d.get("force_residual", packing.config.get("minimize", {}).get("force_tol", 1e-9))
+    return float(residual) * float(f_mean) * t_end / float(np.min(packing.mass))
+
+
+def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, packing, c0: float, step_ns: float,
+             record_ns: float) -> RunCost:
     """Steps, records, integrated particle-steps and seconds of a run under ``plan``.
 
-    c0: the packing's sound speed [d/t] (measured, or the 1D value times
-    :func:`c0_ratio`); step_ns, record_ns: the calibrated costs per particle.
+    packing: the Packing or PackingEstimate; c0: its sound speed [d/t] (measured,
+    or the 1D value times :func:`c0_ratio`); step_ns, record_ns: the calibrated
+    costs per particle.
     """
+    n, box = packing.n, packing.box
     ratio = c0 / plan.c0_theory if plan.c0_theory > 0 else 1.0
     v_s = plan.v_s_theory * ratio
     if plan.duration is not None:
@@ -133,8 +154,12 @@ def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, n: int, box: Box, c0: float,
     steps = math.ceil(t_end / plan.dt)
     records = steps // plan.record_every + 1
     if cfg.activation.enabled:
-        reach = cfg.activation.margin + plan.v_signal * plan.record_every * plan.dt
-        frac = active_fraction(reach, max(v_s, c0), t_end, box.lx)
+        interval = plan.record_every * plan.dt
+        reach = cfg.activation.margin + plan.v_signal * interval
+        v_edge = max(v_s, c0)
+        if drift_speed(packing, t_end) > cfg.activation.velocity_threshold * plan.u_p:
+            v_edge = reach / interval + plan.v_signal  # the boundary runs on every record
+        frac = active_fraction(reach, v_edge, t_end, box.lx)
     else:
         frac = 1.0
     particle_steps = n * steps * frac

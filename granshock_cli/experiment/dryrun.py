@@ -82,13 +82,12 @@ def shock_plan(cfg: cfgmod.ShockConfig, cal: Calibration, *, cache_dir: Path | N
     plan = make_plan(cfg, packing)  # InputError for a refused piston, as the run
     c0, measure_c0 = packing_c0(src, cfg, plan.c0_theory)
     ns = step_ns(packing.n, cal, threads)
-    run = cost.run_cost(cfg, plan, packing.n, packing.box, c0, ns, cal.record_ns)
+    run = cost.run_cost(cfg, plan, packing, c0, ns, cal.record_ns)
     c0_seconds = 0.0
     if measure_c0 and plan.delta0 > 0:
         weak = sound.weak_config(cfg, src.path or "to-build.h5")
         weak_plan = make_plan(weak, packing)
-        c0_seconds = cost.run_cost(weak, weak_plan, packing.n, packing.box, c0, ns,
-                                   cal.record_ns).seconds
+        c0_seconds = cost.run_cost(weak, weak_plan, packing, c0, ns, cal.record_ns).seconds
     total = run.seconds + c0_seconds + src.pack_seconds + cal.startup_s
     return {
         "scene_kind": packing.kind, "n_particles": packing.n, "delta0": plan.delta0,

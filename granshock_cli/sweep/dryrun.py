@@ -107,6 +107,8 @@ def sweep_plan(sweep: SweepConfig, out_dir: Path, workers: int, cal: Calibration
         "packings_to_build": len(packs), "c0_runs": len(c0s),
         "particle_steps": sum(r.get("particle_steps", 0.0) for r in rows),
         "cpu_seconds": cpu,
-        "predicted_wall_seconds": makespan(tasks, workers, cal.startup_s) if tasks else 0.0,
+        # the sweep's own process starts (imports) before its workers do
+        "predicted_wall_seconds": (cal.startup_s + makespan(tasks, workers, cal.startup_s)
+                                   if tasks else 0.0),
         "prediction": cal.describe(), "points": rows,
     }
