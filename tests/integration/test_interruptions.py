@@ -4,6 +4,7 @@ duplicates nothing; a write that fails (a full disk) says so and keeps earlier f
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
@@ -142,3 +143,26 @@ def test_a_failed_write_says_so_and_keeps_earlier_files(packing, tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
     assert packing.read_bytes() == before
     json.dumps(res.stderr)
+
+
+def test_sigterm_stops_a_sweep_and_its_workers(tmp_path):
+    """The sweep passes the signal on: every process is gone within seconds, exit 143."""
+    cfg = tmp_path / "sw.yaml"
+    cfg.write_text("base: {scene: {kind: disordered, n_particles: 3000, seed: 5}}\n"
+                   "axes: {target.delta0: [1.0e-5, 2.0e-5]}\n")  # minutes of FIRE each
+    proc = subprocess.Popen([*EXE, "sweep", cfg, "-o", tmp_path / "out", "--workers", "2",
+                             "-q"], stderr=subprocess.PIPE, text=True, start_new_session=True)
+    time.sleep(6.0)  # both workers in FIRE
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=60)
+        time.sleep(1.0)
+        ps = subprocess.run(["pgrep", "-a", "-g", str(proc.pid)], capture_output=True,
+                            text=True).stdout.splitlines()
+        left = [line for line in ps if "<defunct>" not in line]  # zombies run nothing
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 143, err
+    assert left == []  # no worker left running
+    assert not (tmp_path / "out" / ".sweep.lock").exists()
