@@ -12,13 +12,25 @@ from granshock_cli.cli.report import report
 from granshock_cli.cli.shock import shock
 from granshock_cli.cli.sweep import sweep
 
+HELP = """Piston-compression shock experiments in jammed granular packings (Gomez,
+Turner & Vitelli, PRE 86, 041302, 2012).
+
+Units: mean grain diameter d, grain density 1, effective Young's modulus E* = 1.
+
+Example:
+
+    granshock pack configs/pack_disordered.yaml -o packing.h5
+"""
+
+# Help texts are Markdown: paragraphs reflow to the terminal's width (the source's
+# line breaks are not kept), examples are indented code blocks, and units in
+# brackets ([d/t]) stay text; in typer's "rich" mode they were taken for markup
+# and vanished.
 app = typer.Typer(
     name="granshock",
-    help="Piston-compression shock experiments in jammed granular packings "
-    "(Gomez, Turner & Vitelli, PRE 86, 041302, 2012). Units: mean grain diameter d, "
-    "grain density 1, effective Young's modulus E* = 1.",
+    help=HELP,
     no_args_is_help=True,
-    add_completion=False,
+    rich_markup_mode="markdown",
     pretty_exceptions_enable=False,
 )
 

@@ -30,10 +30,15 @@ def analyze(
     threads: ThreadsOption = None,
     quiet: QuietOption = False,
 ) -> None:
-    """Front speed, c0 and Mach number, shocked state and jump residuals, profile
-    fits, width, asymmetry and roughness of a run; stored in the run file
-    (observables/analysis) and printed. --set analysis.KEY=VALUE changes how the
-    run is read. Exit 2 if the file is not a finished run.
+    """Front speed, c0 and Mach number, shock state, fits, width and roughness of a run.
+
+    Also the jump residuals, the profile fits and the asymmetry; stored in the
+    run file (observables/analysis) and printed. --set analysis.KEY=VALUE
+    changes how the run is read. Exit 2 if the file is not a finished run.
+
+    Example:
+
+        granshock analyze run.h5 --set analysis.c0=theory --json
     """
     summary = api.analyze(run, overrides, c0=c0, threads=threads, log=logger(quiet))
     emit_summary(summary, as_json, f"analysis of {run}")

@@ -40,6 +40,10 @@ def pack(
     Disordered packings are force-balanced by FIRE 2.0 with the box as a degree of
     freedom, at the target mean overlap (target.delta0) or pressure (target.pressure).
     Exit codes: 0 success, 2 bad input, 1 the minimisation did not converge.
+
+    Example:
+
+        granshock pack configs/pack_disordered.yaml -o packing.h5 --set target.delta0=1e-4
     """
     with pack_status(quiet) as progress:
         summary = api.pack(config, output, overrides=overrides, threads=threads,

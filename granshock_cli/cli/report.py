@@ -21,11 +21,15 @@ def report(
     as_json: JsonOption = False,
     quiet: QuietOption = False,
 ) -> None:
-    """Write the paper's figures (PNG and PDF) remade from the data with the theory
-    drawn over them, report.html (figures beside it) and report.md.
+    """The paper's figures remade from the data, in report.html and report.md.
 
-    A figure whose data are missing is skipped with a note. Exit 2 if an input is
-    neither a sweep directory nor a run file.
+    Figures (PNG and PDF) with the theory drawn over them, beside report.html.
+    A figure whose data are missing is skipped with a note. Exit 2 if an input
+    is neither a sweep directory nor a run file.
+
+    Example:
+
+        granshock report results/smoke run.h5 -o report
     """
     summary = api.report(inputs, output, log=logger(quiet))
     emit_summary(summary, as_json, f"report written to {summary['report']}")

@@ -43,6 +43,10 @@ def shock(
     Records profiles, fronts and energies every record.every steps into OUTPUT
     (H5MD particles + observables). Exit codes: 0 success, 2 bad input, 1 the
     run failed (diverged).
+
+    Example:
+
+        granshock shock configs/shock.yaml -o run.h5 --set piston.speed_ratio=10 --json
     """
     if dry_run:
         plan = api.shock(config, output, overrides=overrides, cache_dir=cache, threads=threads,

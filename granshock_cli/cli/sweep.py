@@ -23,7 +23,8 @@ from granshock_cli.errors import RunFailure
 def sweep(
     config: Annotated[Path, typer.Argument(help="Sweep config (YAML): base, axes, seeds.")],
     output: Annotated[Optional[Path], typer.Option(  # noqa: UP045
-        "-o", "--output", help="Output directory (default results/<sweep name>).")] = None,
+        "-o", "--output", help="Output directory (default: results/NAME, NAME the sweep's "
+        "name: key or its file's stem).")] = None,
     workers: Annotated[Optional[int], typer.Option(  # noqa: UP045
         "--workers", min=1, help="Local worker processes (default: the core count).")] = None,
     scheduler: Annotated[Optional[str], typer.Option(  # noqa: UP045
@@ -43,6 +44,10 @@ def sweep(
     once per packing. Rerunning skips finished runs and resumes interrupted ones.
     Writes table.parquet/.csv (one row per run), table_mean.* (seed averages) and
     collapse.json. Exit 1 if any run failed (the others still run).
+
+    Example:
+
+        granshock sweep configs/sweep_smoke.yaml -o results/smoke --workers 2
     """
     if dry_run:
         plan = api.sweep(config, output, workers, scheduler, retry_failed=retry_failed,
