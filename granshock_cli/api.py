@@ -25,12 +25,13 @@ import numba
 
 from granshock_cli import config as cfgmod
 from granshock_cli import interrupts, storage
+from granshock_cli.config import printer
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 
-__all__ = ["analyze", "pack", "report", "shock", "sweep"]
+__all__ = ["analyze", "config_schema", "config_text", "pack", "report", "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
@@ -165,3 +166,37 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
     return plain({"report": page, "markdown": md, "figures": [f.name for f in figs
                                                                if not f.skipped],
                   "skipped": skipped})
+
+
+CONFIG_KINDS = ("pack", "shock", "sweep")
+
+
+def _config_model(kind: str):
+    """(the model printed for a ``kind`` of config, its class)."""
+    from granshock_cli.sweep import grid
+
+    if kind == "sweep":
+        return grid.example(), grid.SweepConfig
+    if kind in ("pack", "shock"):
+        cls = cfgmod.PackConfig if kind == "pack" else cfgmod.ShockConfig
+        return printer.default_config(cls), cls
+    raise InputError(f"config {kind!r}: unknown kind of config (pack, shock or sweep)")
+
+
+def config_text(kind: str) -> str:
+    """The complete default ``kind`` config (pack, shock or sweep) as YAML, every key
+    after a comment with its meaning, unit and accepted values, generated from the
+    config models; it loads back to the same config."""
+    model, _ = _config_model(kind)
+    return printer.commented_yaml(model, printer.header(kind))
+
+
+def config_schema(kind: str) -> dict:
+    """The JSON Schema (draft 2020-12) of a ``kind`` config, for editors and validators;
+    a sweep's ``base`` is checked as a shock config."""
+    from granshock_cli.sweep import grid
+
+    _, cls = _config_model(kind)
+    if kind == "sweep":
+        return grid.json_schema()
+    return printer.json_schema(cls, f"granshock {kind} config")

@@ -30,6 +30,8 @@ Count = Annotated[int, Field(ge=1)]
 
 
 class Scene(Section):
+    """What is packed: the kind of scene, its size and shape, the seed."""
+
     kind: Literal["disordered", "hexagonal", "chain"] = Field(
         description="disordered: jammed amorphous packing; hexagonal: monodisperse "
         "triangular crystal; chain: grains on a line"
@@ -88,6 +90,8 @@ class Scene(Section):
 
 
 class Target(Section):
+    """The packing's precompression: a mean overlap or a pressure (one of the two)."""
+
     delta0: float | None = Field(
         None,
         ge=0.0,
@@ -107,6 +111,8 @@ class Target(Section):
 
 
 class Contact(Section):
+    """The contact law U = eps_ij / alpha delta^alpha and the grains' masses."""
+
     alpha: float = Field(2.5, ge=2.0, le=10.0, description="exponent: U = eps/alpha delta^alpha")
     prefactor: Literal["hertz", "paper", "constant"] = Field(
         "hertz",
@@ -119,6 +125,8 @@ class Contact(Section):
 
 
 class Neighbors(Section):
+    """The Verlet neighbour list."""
+
     skin: float = Field(0.1, gt=0.0, le=2.0, description="Verlet list skin [d]")
 
 
@@ -154,6 +162,8 @@ class Minimize(Section):
 
 
 class PackConfig(Section):
+    """A pack config (granshock pack): the scene, its target and the packing protocol."""
+
     preset: PresetName = Field("default", description=PRESET_DESCRIPTION)
     scene: Scene
     target: Target = Field(default_factory=Target)
@@ -177,6 +187,8 @@ PACK_SECTIONS = ("scene", "target", "contact", "neighbors", "minimize")
 
 
 class Piston(Section):
+    """The left wall, driven into the packing at a constant speed."""
+
     speed: float | None = Field(
         None, gt=0.0, le=1.0, description="piston speed u_P [d/t] (default 1e-3)"
     )
@@ -198,12 +210,16 @@ class Piston(Section):
 
 
 class Dissipation(Section):
+    """Optional normal dashpot on overlapping pairs (off by default)."""
+
     eta: float = Field(
         0.0, ge=0.0, description="normal dashpot on overlapping contacts [mass/t]; 0: none"
     )
 
 
 class Integration(Section):
+    """Velocity Verlet: the time step, the duration and the refusals."""
+
     dt: Positive | Literal["auto"] = Field(
         "auto", description="time step [t]; auto: dt_factor x the contact time at the "
         "stiffest contact the run will see"
@@ -251,6 +267,8 @@ class Integration(Section):
 
 
 class Record(Section):
+    """What a run records, and how often: profiles on x bins, fronts, frames."""
+
     every: Count | Literal["auto"] = Field(
         "auto", description="steps between records; auto: about n_records over the run"
     )
@@ -264,6 +282,10 @@ class Record(Section):
 
 
 class Activation(Section):
+    """Grains ahead of the front are static: integrate only those a signal may have
+    reached.
+    """
+
     enabled: bool = Field(
         True, description="integrate only grains a disturbance may have reached"
     )
@@ -277,6 +299,8 @@ class Activation(Section):
 
 
 class Checkpoint(Section):
+    """Checkpoints of a running shock, for --resume."""
+
     every: float = Field(
         300.0, ge=0.0, description="wall-clock seconds between checkpoints; 0: none"
     )
@@ -311,6 +335,10 @@ SHOCK_SECTIONS = (
 
 
 class ShockConfig(Section):
+    """A shock config (granshock shock): a packing (a file or the sections that build it),
+    the piston and how the run is integrated, recorded and analysed.
+    """
+
     preset: PresetName = Field("default", description=PRESET_DESCRIPTION)
     packing: str | None = Field(
         None, description="packing file (HDF5) to shock; otherwise scene/target/contact "
