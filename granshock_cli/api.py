@@ -31,7 +31,8 @@ from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 
-__all__ = ["analyze", "config_schema", "config_text", "pack", "report", "shock", "sweep"]
+__all__ = ["analyze", "config_schema", "config_text", "export", "pack", "report", "shock",
+           "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
@@ -166,6 +167,19 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
     return plain({"report": page, "markdown": md, "figures": [f.name for f in figs
                                                                if not f.skipped],
                   "skipped": skipped})
+
+
+def export(source, output, fmt=None) -> dict:
+    """Write a packing or run file as ``fmt`` (gsd, xyz or lammps-data; default: from
+    the output's suffix): every stored frame of a run, the packing's one frame.
+
+    Returns what was written: output, format, source, kind (packing or run),
+    frames, n_particles, bytes. InputError for a source that is not a packing or
+    run file, an unknown format, or a run asked for lammps-data.
+    """
+    from granshock_cli import export as exporting
+
+    return plain(exporting.export(Path(source), Path(output), fmt))
 
 
 CONFIG_KINDS = ("pack", "shock", "sweep")

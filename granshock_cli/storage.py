@@ -127,6 +127,26 @@ def write_bytes(path: Path, data) -> None:
         raise
 
 
+@contextlib.contextmanager
+def atomic_path(path: Path):
+    """A temporary sibling of ``path`` to write (by any library), renamed to ``path``
+    when the block completes; on any exception it is removed, so nothing is left
+    half-written, and an OSError (a full disk) is a :func:`write_failure`."""
+    path = check_writable(path)
+    tmp = temporary_sibling(path)
+    try:
+        yield tmp
+        publish(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise write_failure(path, exc) from None
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
 def _memory_file(name: str, mode: str) -> h5py.File:
     # HDF5's core driver: the whole file in memory, read from ``name`` for "a"; HDF5
     # itself never writes to disk. A write that fails inside HDF5 leaves its objects
@@ -460,6 +480,37 @@ def read_run(path, frames: bool = False) -> RunData:
         except (KeyError, ValueError, TypeError, OSError) as exc:
             raise InputError(f"{path}: corrupt run file ({exc})") from None
     return data
+
+
+def iter_frames(path, indices=None):
+    """The stored particle frames of a run file, one at a time (a long trajectory is
+    never held whole): (step, time [t], pos (N, 2) [d], vel (N, 2) [d/t]) for every
+    frame, or for the frame ``indices`` given."""
+    with _open(path) as f:
+        _check_file(f, path, "run")
+        grp = f["particles/all"]
+        steps, times = grp["position/step"][()], grp["position/time"][()]
+        for i in range(len(steps)) if indices is None else indices:
+            yield (int(steps[i]), float(times[i]), grp["position/value"][i],
+                   grp["velocity/value"][i])
+
+
+def file_kind(path) -> str:
+    """What granshock file ``path`` is (packing, run, checkpoint: its ``granshock_file``
+    attribute); InputError naming the file for a missing file, a directory, a file
+    that is not HDF5 and an HDF5 file granshock did not write."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a directory, not a granshock file")
+    if p.is_file() and not h5py.is_hdf5(p):
+        raise InputError(f"{p}: not an HDF5 file, so not a granshock packing, run or "
+                         "checkpoint")
+    with _open(p) as f:
+        kind = f.attrs.get("granshock_file")
+    if kind is None:
+        raise InputError(f"{p}: an HDF5 file granshock did not write (no granshock_file "
+                         "attribute)")
+    return str(kind)
 
 
 def _rewrite(path, edit) -> None:

@@ -69,3 +69,26 @@ def jammed(jammed_path):
     from granshock_cli.storage import read_packing
 
     return read_packing(jammed_path)
+
+
+# A short run with trajectory frames on a copy of the stored packing (a run
+# caches c0 in its packing file, so never on the stored one): a frame every 5th
+# record (record 0 is the initial frame) and the final one, about 20 in all.
+FRAMES_RUN = {"piston": {"speed_ratio": 10.0}, "analysis": {"c0": "theory"},
+              "checkpoint": {"every": 0},
+              "record": {"n_records": 60, "trajectory": True, "trajectory_every": 5}}
+
+
+@pytest.fixture(scope="session")
+def frames_run(tmp_path_factory, jammed_path):
+    """(run file with trajectory frames, its packing file), built once per session."""
+    import shutil
+
+    from granshock_cli import api
+
+    tmp = tmp_path_factory.mktemp("frames_run")
+    packing = tmp / "packing.h5"
+    shutil.copyfile(jammed_path, packing)
+    run = tmp / "run.h5"
+    api.shock({**FRAMES_RUN, "packing": str(packing)}, run, threads=1)
+    return run, packing

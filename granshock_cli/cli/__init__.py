@@ -8,6 +8,7 @@ from granshock_cli import __version__
 from granshock_cli.cli import common
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.config import config
+from granshock_cli.cli.export import export
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.report import report
 from granshock_cli.cli.shock import shock
@@ -60,6 +61,7 @@ app.command("shock")(shock)
 app.command("analyze")(analyze)
 app.command("sweep")(sweep)
 app.command("report")(report)
+app.command("export")(export)
 app.command("config")(config)
 
 

@@ -21,7 +21,7 @@ from granshock_cli.cli import app
 ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()
 WIDTH = 100
-COMMANDS = ["pack", "shock", "analyze", "sweep", "report", "config"]
+COMMANDS = ["pack", "shock", "analyze", "sweep", "report", "export", "config"]
 # rich's panel borders (vertical bar, corners, horizontal bar), as escapes: ASCII source
 V = "\u2502"
 BOX = V + "\u256d\u2570\u2500\u256e\u256f"
@@ -70,8 +70,8 @@ def broken_cells(text: str) -> list[str]:
         inner_a, inner_b = a.strip()[1:-1], b.strip()[1:-1]
         body = inner_b.lstrip()
         offset = len(inner_b) - len(body)
-        if not body or body.startswith("[") or offset < 3:
-            continue  # an empty row, typer's own marker, or a new row
+        if not body or body.startswith(("[", "-")) or offset < 8:
+            continue  # an empty row, typer's own marker, or a new row (name, option)
         if inner_a[offset - 1] != " " or inner_a[offset] == " ":
             continue  # the row above has no text in this column
         cell = inner_a[offset:].rstrip()

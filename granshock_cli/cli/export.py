@@ -1,0 +1,47 @@
+"""``granshock export``: a packing or a run in a format viewers and analysis codes read."""
+
+from __future__ import annotations
+
+import enum
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from granshock_cli import api
+from granshock_cli.cli.common import JsonOption, emit_summary, handle_errors
+
+
+class Format(enum.StrEnum):
+    gsd = "gsd"
+    xyz = "xyz"
+    lammps_data = "lammps-data"
+
+
+@handle_errors
+def export(
+    source: Annotated[Path, typer.Argument(help="A packing or run file (HDF5).")],
+    output: Annotated[Path, typer.Option(
+        "-o", "--output", help="The file to write: .gsd, .xyz (or .extxyz), .data (or .lmp) "
+        "for lammps-data.")],
+    fmt: Annotated[Optional[Format], typer.Option(  # noqa: UP045
+        "--format", help="The format, instead of the output's suffix.")] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Write a packing or run as GSD, extended XYZ or a LAMMPS data file.
+
+    gsd (OVITO, MDAnalysis, freud): every stored frame, 2D, with the grains'
+    diameters and masses, the piston and the far wall as particles of their own
+    types, the time in each frame's log. xyz (OVITO, ASE): the same as text,
+    float64 exact. lammps-data: a packing for read_data, atom_style sphere, with
+    the density column that gives LAMMPS granshock's disk masses. Exit 2 for a
+    file that is not a packing or run, an unknown suffix, or a run asked for
+    lammps-data; nothing is half-written.
+
+    Example:
+
+        granshock export run.h5 -o run.gsd
+        granshock export packing.h5 -o packing.data
+    """
+    summary = api.export(source, output, fmt.value if fmt is not None else None)
+    emit_summary(summary, as_json, f"{summary['kind']} exported to {summary['output']}")

@@ -1,0 +1,143 @@
+"""What an export writes, read from a packing or a run file: the grains, the box,
+and the frames one at a time, with the piston and the far wall at each frame.
+
+The walls are planes; exports carry each as one extra particle of its own type
+(``piston``, ``wall``) at the plane's x, after the grains, so a viewer shows
+where they are and a reader can select the grains by type.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from granshock_cli import storage
+from granshock_cli.errors import InputError
+from granshock_cli.md.system import Box
+
+TYPES = ("grain", "piston", "wall")
+WALL_DIAMETER = 0.1  # [d]: the walls' marker particles (a plane has no size)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One configuration. pos, vel ((N, 2) float64): grains [d], [d/t], y in [0, ly);
+    piston_x [d] and piston_v [d/t]: the left wall; step, time [t]."""
+
+    step: int
+    time: float
+    pos: np.ndarray
+    vel: np.ndarray
+    piston_x: float
+    piston_v: float
+
+
+@dataclass
+class Source:
+    """A packing (one frame, at rest) or a run (its stored frames) to export.
+
+    radius, mass ((N,) float64) [d], [rho d^3]; steps, times: of every frame.
+    """
+
+    path: Path
+    kind: str  # "packing" or "run"
+    box: Box
+    radius: np.ndarray
+    mass: np.ndarray
+    steps: np.ndarray
+    times: np.ndarray
+    config_hash: str
+    _frames: object  # () -> Iterator[Frame]
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.radius)
+
+    @property
+    def n_frames(self) -> int:
+        return len(self.steps)
+
+    def frames(self) -> Iterator[Frame]:
+        return self._frames()
+
+    def title(self) -> str:
+        return (f"granshock {self.kind} {self.path.name} (N = {self.n_particles}, config "
+                f"{self.config_hash})")
+
+
+def wrapped_y(pos: np.ndarray, ly: float) -> np.ndarray:
+    """Positions with y brought into [0, ly) (the run wraps y only at list builds)."""
+    out = np.array(pos, dtype=np.float64)
+    out[:, 1] = np.mod(out[:, 1], ly)
+    out[out[:, 1] >= ly, 1] = 0.0  # mod can round up to ly itself
+    return out
+
+
+def _packing(path: Path) -> Source:
+    p = storage.read_packing(path)
+
+    def frames():
+        yield Frame(0, 0.0, wrapped_y(p.pos, p.box.ly), np.zeros_like(p.pos), p.box.x_lo, 0.0)
+
+    return Source(path, "packing", p.box, p.radius, p.mass, np.array([0]), np.array([0.0]),
+                  p.config_hash, frames)
+
+
+def _run(path: Path) -> Source:
+    run = storage.read_run(path)
+    series_step = run.series["step"]
+    piston = run.series["piston_position"]
+    u_p = float(run.summary["piston_speed"])
+    box = run.box
+
+    def piston_at(step: int) -> float:
+        if step == 0:
+            return box.x_lo
+        i = int(np.searchsorted(series_step, step))
+        if i >= len(series_step) or series_step[i] != step:
+            raise InputError(f"{path}: corrupt run file (frame at step {step} has no record)")
+        return float(piston[i])
+
+    def frames():
+        for step, time, pos, vel in storage.iter_frames(path):
+            yield Frame(step, time, wrapped_y(pos, box.ly), np.asarray(vel, np.float64),
+                        piston_at(step), u_p if step > 0 else 0.0)
+
+    return Source(path, "run", box, run.radius, run.mass, run.frames_step, run.frames_time,
+                  _stored_hash(path), frames)
+
+
+def _stored_hash(path: Path) -> str:
+    with storage.h5_attrs(path, "parameters") as par:
+        return str(par.get("config_hash", ""))
+
+
+def open_source(path) -> Source:
+    """The packing or run file at ``path``; InputError naming it if it is neither."""
+    path = Path(path)
+    kind = storage.file_kind(path)
+    if kind == "packing":
+        return _packing(path)
+    if kind == "run":
+        return _run(path)
+    raise InputError(f"{path}: a granshock {kind} file; export takes a packing or a run file")
+
+
+def with_walls(src: Source, frame: Frame) -> dict[str, np.ndarray]:
+    """The particles of one frame, grains then the piston and the far wall: typeid,
+    pos and vel ((N + 2, 2)), diameter and mass ((N + 2,); the walls' mass is 0, they
+    are not particles of the dynamics)."""
+    ly = src.box.ly
+    wall_pos = np.array([[frame.piston_x, 0.5 * ly], [src.box.x_hi, 0.5 * ly]])
+    wall_vel = np.array([[frame.piston_v, 0.0], [0.0, 0.0]])
+    n = src.n_particles
+    return {
+        "typeid": np.concatenate([np.zeros(n, np.uint32), np.array([1, 2], np.uint32)]),
+        "pos": np.vstack([frame.pos, wall_pos]),
+        "vel": np.vstack([frame.vel, wall_vel]),
+        "diameter": np.concatenate([2.0 * src.radius, [WALL_DIAMETER, WALL_DIAMETER]]),
+        "mass": np.concatenate([src.mass, [0.0, 0.0]]),
+    }
