@@ -31,8 +31,8 @@ from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 
-__all__ = ["analyze", "config_schema", "config_text", "export", "pack", "report", "shock",
-           "sweep"]
+__all__ = ["analyze", "config_schema", "config_text", "export", "info", "pack", "report",
+           "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
@@ -180,6 +180,25 @@ def export(source, output, fmt=None) -> dict:
     from granshock_cli import export as exporting
 
     return plain(exporting.export(Path(source), Path(output), fmt))
+
+
+def info(path) -> dict:
+    """What a granshock file or sweep folder is and holds, as one plain dict: kind
+    (packing, run, checkpoint, sweep), format version, provenance, the resolved
+    config, the summary, and for a run its frames and records (a sweep: its grid
+    and the status of every point). InputError naming the path for anything else:
+    a missing path, a directory that is not a sweep folder, a file that is not
+    HDF5, an HDF5 file granshock did not write."""
+    from granshock_cli import files
+
+    path = Path(path)
+    if path.is_dir():
+        from granshock_cli.sweep import info as sweep_info
+
+        return plain(sweep_info.describe(path))
+    if not path.exists():
+        raise InputError(f"{path}: no such file or directory")
+    return plain(files.describe(path))
 
 
 CONFIG_KINDS = ("pack", "shock", "sweep")

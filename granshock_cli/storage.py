@@ -513,6 +513,52 @@ def file_kind(path) -> str:
     return str(kind)
 
 
+def _units(group: h5py.Group, skip=()) -> dict[str, str]:
+    return {k: str(g["value"].attrs.get("unit", "")) for k, g in group.items()
+            if k not in skip and isinstance(g, h5py.Group) and "value" in g}
+
+
+def file_layout(path) -> dict:
+    """What a granshock file holds, for ``granshock info``: its root attributes, the
+    parameters' attributes (provenance, config), and for a run its plan, the
+    frames (steps, times), the records and the units of every series and profile;
+    for a checkpoint the names and shapes of its arrays. Plain data, read without
+    checks."""
+    with _open(path) as f:
+        out = {"attrs": {k: _plain(v) for k, v in f.attrs.items()},
+               "parameters": ({k: _plain(v) for k, v in f["parameters"].attrs.items()}
+                              if "parameters" in f else {})}
+        if "parameters/plan" in f:
+            out["plan"] = {k: _plain(v) for k, v in f["parameters/plan"].attrs.items()}
+        if "particles/all/position" in f:
+            pos = f["particles/all/position"]
+            out["frames"] = {"step": pos["step"][()].tolist(), "time": pos["time"][()].tolist(),
+                             "n_particles": int(pos["value"].shape[1])}
+        if "observables/front" in f:
+            obs = f["observables"]
+            out["records"] = {"n": int(obs["front/step"].shape[0]),
+                              "series": _units(obs, ("profiles", "summary", "analysis")),
+                              "profiles": _units(obs["profiles"]),
+                              "n_bins": int(obs["profiles/bin_edges"].shape[0]) - 1}
+        if out["attrs"].get("granshock_file") == "checkpoint":
+            shapes = {}
+            f.visititems(lambda name, obj: shapes.__setitem__(name, list(obj.shape))
+                         if isinstance(obj, h5py.Dataset) else None)
+            out["arrays"] = shapes
+    return out
+
+
+def _plain(v):
+    """An HDF5 attribute value as plain data (numpy scalars and arrays, bytes)."""
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray):
+        return [_plain(x) for x in v.tolist()]
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
 def _rewrite(path, edit) -> None:
     """Apply ``edit(h5file)`` to ``path`` in memory and replace the file atomically."""
     path = Path(path)

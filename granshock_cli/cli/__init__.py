@@ -9,6 +9,7 @@ from granshock_cli.cli import common
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.config import config
 from granshock_cli.cli.export import export
+from granshock_cli.cli.info import info
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.report import report
 from granshock_cli.cli.shock import shock
@@ -63,6 +64,7 @@ app.command("sweep")(sweep)
 app.command("report")(report)
 app.command("export")(export)
 app.command("config")(config)
+app.command("info")(info)
 
 
 def main() -> None:

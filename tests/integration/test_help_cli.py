@@ -21,7 +21,7 @@ from granshock_cli.cli import app
 ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()
 WIDTH = 100
-COMMANDS = ["pack", "shock", "analyze", "sweep", "report", "export", "config"]
+COMMANDS = ["pack", "shock", "analyze", "sweep", "report", "export", "config", "info"]
 # rich's panel borders (vertical bar, corners, horizontal bar), as escapes: ASCII source
 V = "\u2502"
 BOX = V + "\u256d\u2570\u2500\u256e\u256f"

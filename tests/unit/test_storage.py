@@ -127,3 +127,58 @@ def test_newer_and_edited_files_are_refused(jammed, tmp_path):
             '"seed": 3', '"seed": 4')
     with pytest.raises(InputError, match="does not match its hash"):
         storage.read_packing(path)
+
+
+# ---- what export and info read --------------------------------------------------
+
+
+def test_atomic_path_publishes_or_leaves_nothing(tmp_path):
+    out = tmp_path / "x.bin"
+    with storage.atomic_path(out) as tmp:
+        assert tmp.parent == tmp_path and tmp != out and not out.exists()
+        tmp.write_bytes(b"done")
+    assert out.read_bytes() == b"done" and sorted(tmp_path.iterdir()) == [out]
+    with pytest.raises(RuntimeError), storage.atomic_path(out) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("writer died")
+    assert out.read_bytes() == b"done" and sorted(tmp_path.iterdir()) == [out]
+
+
+def test_iter_frames_reads_the_frames_one_by_one(frames_run):
+    run_path, _ = frames_run
+    run = storage.read_run(run_path, frames=True)
+    frames = list(storage.iter_frames(run_path))
+    assert [f[0] for f in frames] == run.frames_step.tolist()
+    assert [f[1] for f in frames] == run.frames_time.tolist()
+    for f, pos in zip(frames, run.positions, strict=True):
+        np.testing.assert_array_equal(f[2], pos)
+    last = list(storage.iter_frames(run_path, [len(frames) - 1]))
+    np.testing.assert_array_equal(last[0][3], frames[-1][3])
+
+
+def test_file_kind_names_what_is_not_granshock(tmp_path, jammed_path):
+    assert storage.file_kind(jammed_path) == "packing"
+    text = tmp_path / "a.txt"
+    text.write_text("hello\n")
+    foreign = tmp_path / "b.h5"
+    with h5py.File(foreign, "w") as f:
+        f["x"] = 1
+    for path, words in ((text, "not an HDF5 file"), (foreign, "did not write"),
+                        (tmp_path, "is a directory"), (tmp_path / "none.h5", "not found")):
+        with pytest.raises(InputError, match=words) as err:
+            storage.file_kind(path)
+        assert str(path) in str(err.value)
+
+
+def test_file_layout_of_a_run(frames_run):
+    run_path, _ = frames_run
+    run = storage.read_run(run_path)
+    lay = storage.file_layout(run_path)
+    assert lay["attrs"]["granshock_file"] == "run" and lay["attrs"]["complete"] is True
+    assert lay["frames"]["step"] == run.frames_step.tolist()
+    assert lay["records"]["n"] == len(run.series["time"])
+    assert set(lay["records"]["series"]) >= {"front", "work", "piston_position"}
+    assert lay["records"]["series"]["front"] == "d"
+    assert lay["records"]["profiles"]["u_x"] == "d/t"
+    assert lay["records"]["n_bins"] == len(run.edges) - 1
+    assert lay["plan"]["dt"] == run.summary["dt"]
