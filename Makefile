@@ -1,7 +1,8 @@
 # granshock: two commands set everything up on a fresh machine.
 #   make test   create .venv, install granshock with its test extra, run the tests
 #   make demo   create .venv, install, run the main job: the smoke sweep, the
-#               crystal runs of Fig. 3 and their report
+#               crystal runs of Fig. 3, one run with particle frames (the movie)
+#               and their report
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -27,7 +28,10 @@ validate: $(STAMP)
 
 demo: sweep-smoke
 	$(BIN)/granshock sweep configs/sweep_crystal.yaml -o results/sweep_crystal
-	$(BIN)/granshock report results/sweep_smoke results/sweep_crystal -o results/demo_report
+	$(BIN)/granshock shock configs/shock_movie.yaml -o results/shock_movie.h5 -q --json \
+		> results/shock_movie.json
+	$(BIN)/granshock report results/sweep_smoke results/sweep_crystal results/shock_movie.h5 \
+		-o results/demo_report
 	@echo "report: $(CURDIR)/results/demo_report/report.html"
 
 sweep-smoke: $(STAMP)

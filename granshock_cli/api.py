@@ -146,10 +146,12 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
 
     ``out_dir`` defaults to ``INPUT/report`` for a sweep folder and
     ``INPUT_report`` beside a run file. Figures without data are skipped (listed
-    under ``skipped`` with the reason).
+    under ``skipped`` with the reason). A run with trajectory frames gets a movie
+    (``movie``: MP4 with ffmpeg on the path, else GIF; ``movie_frames``,
+    ``movie_bytes``); without one, ``movie_skipped`` says why.
     """
     from granshock_cli.report import data as rdata
-    from granshock_cli.report import figures, html
+    from granshock_cli.report import figures, html, movie
 
     inputs = [Path(p) for p in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
     if not inputs:
@@ -160,13 +162,17 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
         first / "report" if first.is_dir() else first.with_name(first.stem + "_report"))
     out.mkdir(parents=True, exist_ok=True)
     figs = figures.build_all(data, out)
-    page, md = html.write(data, figs, out)
+    mov = movie.build(data, out, log=log)
+    page, md = html.write(data, figs, out, mov)
     skipped = {f.name: f.skipped for f in figs if f.skipped}
-    for name, why in skipped.items():
-        (log or (lambda msg: None))(f"skipped {name}: {why}")
+    for name, why in {**skipped, "movie": mov.skipped}.items():
+        if why:
+            (log or (lambda msg: None))(f"skipped {name}: {why}")
     return plain({"report": page, "markdown": md, "figures": [f.name for f in figs
                                                                if not f.skipped],
-                  "skipped": skipped})
+                  "movie": str(out / mov.file) if mov.file else None,
+                  "movie_frames": mov.frames, "movie_bytes": mov.bytes,
+                  "movie_skipped": mov.skipped, "skipped": skipped})
 
 
 def export(source, output, fmt=None) -> dict:

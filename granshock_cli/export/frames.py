@@ -8,7 +8,7 @@ where they are and a reader can select the grains by type.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -50,7 +50,7 @@ class Source:
     steps: np.ndarray
     times: np.ndarray
     config_hash: str
-    _frames: object  # () -> Iterator[Frame]
+    _frames: Callable[[Sequence[int] | None], Iterator[Frame]]
 
     @property
     def n_particles(self) -> int:
@@ -60,8 +60,9 @@ class Source:
     def n_frames(self) -> int:
         return len(self.steps)
 
-    def frames(self) -> Iterator[Frame]:
-        return self._frames()
+    def frames(self, indices: Sequence[int] | None = None) -> Iterator[Frame]:
+        """Every frame, or those at ``indices`` (of :attr:`steps`), one at a time."""
+        return self._frames(indices)
 
     def title(self) -> str:
         return (f"granshock {self.kind} {self.path.name} (N = {self.n_particles}, config "
@@ -79,8 +80,10 @@ def wrapped_y(pos: np.ndarray, ly: float) -> np.ndarray:
 def _packing(path: Path) -> Source:
     p = storage.read_packing(path)
 
-    def frames():
-        yield Frame(0, 0.0, wrapped_y(p.pos, p.box.ly), np.zeros_like(p.pos), p.box.x_lo, 0.0)
+    def frames(indices=None):
+        for _ in [0] if indices is None else indices:  # its one frame
+            yield Frame(0, 0.0, wrapped_y(p.pos, p.box.ly), np.zeros_like(p.pos), p.box.x_lo,
+                        0.0)
 
     return Source(path, "packing", p.box, p.radius, p.mass, np.array([0]), np.array([0.0]),
                   p.config_hash, frames)
@@ -101,8 +104,8 @@ def _run(path: Path) -> Source:
             raise InputError(f"{path}: corrupt run file (frame at step {step} has no record)")
         return float(piston[i])
 
-    def frames():
-        for step, time, pos, vel in storage.iter_frames(path):
+    def frames(indices=None):
+        for step, time, pos, vel in storage.iter_frames(path, indices):
             yield Frame(step, time, wrapped_y(pos, box.ly), np.asarray(vel, np.float64),
                         piston_at(step), u_p if step > 0 else 0.0)
 

@@ -33,11 +33,13 @@ from granshock_cli.report.document import (  # noqa: F401 (the model, re-exporte
     Pre,
     Section,
     Table,
+    Video,
     shown,
 )
 
 if TYPE_CHECKING:
     from granshock_cli.report.figures import Figure
+    from granshock_cli.report.movie import Movie
 
 DELTA_HEAD = ("delta0", "c0", "u_P* (fit)", "estimator", "u_P* (theory)",
               "u_P*/(c0 delta0/2R)", "alpha_eff", "collapse rms", "Dyakov (min margin)")
@@ -261,8 +263,21 @@ def figure_block(fig: Figure) -> Block:
     return Image(fig.name, fig.title, fig.caption, png, pdf)
 
 
-def figures_section(figs: Sequence[Figure]) -> Section:
-    return Section("Figures", [figure_block(f) for f in figs])
+def movie_block(movie: Movie) -> Block:
+    """The movie on the page (linked from the Markdown), or a Note saying why there
+    is none."""
+    if movie.skipped:
+        return Note(f"{movie.title}: none ({movie.skipped}).")
+    return Video("movie", movie.title, movie.caption, movie.file, movie.kind)
+
+
+def figures_section(figs: Sequence[Figure], movie: Movie | None = None) -> Section:
+    """The figures in order, the movie (when given) after the snapshot."""
+    blocks = [figure_block(f) for f in figs]
+    if movie is not None:
+        at = next((i + 1 for i, f in enumerate(figs) if f.name == "snapshot"), len(blocks))
+        blocks.insert(at, movie_block(movie))
+    return Section("Figures", blocks)
 
 
 def runs_section(data: ReportData) -> Section:
@@ -275,9 +290,11 @@ def sweep_configs(data: ReportData) -> list[Section]:
             for src, cfg in data.sweep_configs.items()]
 
 
-def sections(data: ReportData, figs: Sequence[Figure]) -> list[Section]:
-    """The whole report, in order; ``figs`` as figures.build_all returns them."""
+def sections(data: ReportData, figs: Sequence[Figure], movie: Movie | None = None
+             ) -> list[Section]:
+    """The whole report, in order; ``figs`` as figures.build_all returns them, ``movie``
+    as movie.build does."""
     return [title(), provenance(data), *exponents.section(data), *statements.section(data),
             *per_overlap(data),
-            warnings_section(data), figures_section(figs), runs_section(data),
+            warnings_section(data), figures_section(figs, movie), runs_section(data),
             *sweep_configs(data)]

@@ -75,7 +75,20 @@ class Image:
     only: str = ""
 
 
-Block = Para | Bullets | Table | Pre | Note | Image
+@dataclass(frozen=True)
+class Video:
+    """An animation, file name relative to the report: on the page a GIF is shown as
+    an image and an MP4 as a video; the Markdown links to it."""
+
+    name: str
+    title: str
+    caption: str
+    file: str
+    kind: str  # "gif" or "mp4"
+    only: str = ""
+
+
+Block = Para | Bullets | Table | Pre | Note | Image | Video
 
 
 @dataclass(frozen=True)

@@ -9,11 +9,13 @@ from granshock_cli.report import render
 from granshock_cli.report.content import sections
 from granshock_cli.report.data import ReportData
 from granshock_cli.report.figures import Figure
+from granshock_cli.report.movie import Movie
 
 
-def write(data: ReportData, figs: Sequence[Figure], out) -> tuple[str, str]:
+def write(data: ReportData, figs: Sequence[Figure], out, movie: Movie | None = None
+          ) -> tuple[str, str]:
     """Write report.html and report.md in ``out``; returns their paths."""
-    content = sections(data, figs)  # once, for both renderings
+    content = sections(data, figs, movie)  # once, for both renderings
     html_path, md_path = f"{out}/report.html", f"{out}/report.md"
     Path(html_path).write_text(render.to_html(content), encoding="utf-8")
     Path(md_path).write_text(render.to_markdown(content), encoding="utf-8")

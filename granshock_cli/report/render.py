@@ -20,6 +20,7 @@ from granshock_cli.report.document import (
     Pre,
     Section,
     Table,
+    Video,
     shown,
 )
 
@@ -27,7 +28,7 @@ CSS = """
 body{font-family:system-ui,Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;
 padding:0 1em;color:#222;line-height:1.4}
 h1{font-size:1.6em} h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;
-margin-top:1.8em} figure{margin:1.2em 0} figure img{max-width:100%;height:auto;
+margin-top:1.8em} figure{margin:1.2em 0} figure img,figure video{max-width:100%;height:auto;
 border:1px solid #eee} figcaption{font-size:.9em;color:#444} table{border-collapse:collapse;
 font-size:.82em;margin:.6em 0} td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
 th{background:#f3f3f3} table.text td{text-align:left;vertical-align:top}
@@ -77,6 +78,12 @@ def html_block(b: Block) -> str:
                     f"alt=\"{escape(b.title)}\"><figcaption><b>{escape(b.title)}.</b> "
                     f"{escape(b.caption)} (<a href=\"{escape(b.pdf)}\">PDF</a>)</figcaption>"
                     "</figure>")
+        case Video():
+            media = (f"<video src=\"{escape(b.file)}\" controls loop muted autoplay playsinline>"
+                     f"</video>" if b.kind == "mp4" else
+                     f"<img src=\"{escape(b.file)}\" alt=\"{escape(b.title)}\">")
+            return (f"<figure id=\"{escape(b.name)}\">{media}<figcaption><b>{escape(b.title)}."
+                    f"</b> {escape(b.caption)}</figcaption></figure>")
     raise TypeError(f"no HTML for {type(b).__name__}")
 
 
@@ -133,6 +140,8 @@ def md_block(b: Block) -> str:
             return "```\n" + b.text.rstrip("\n") + "\n```"
         case Image():
             return f"![{b.title}]({b.png})\n\n**{b.title}.** {b.caption}"
+        case Video():
+            return f"[{b.title} ({b.kind.upper()})]({b.file})\n\n**{b.title}.** {b.caption}"
     raise TypeError(f"no Markdown for {type(b).__name__}")
 
 

@@ -116,23 +116,31 @@ def plot_snapshot(run, ax=None):
     pos = d.positions[-1]
     vel_x = _frame_velocity(run)
     u_p = run.get("piston_speed")
-    c = vel_x / u_p
-    coll = EllipseCollection(2 * d.radius, 2 * d.radius, np.zeros_like(d.radius), units="xy",
-                             offsets=pos, offset_transform=ax.transData, cmap="coolwarm",
-                             edgecolors="none")
-    coll.set_array(np.clip(c, -0.5, 2.0))
-    coll.set_clim(0.0, 1.5)
-    ax.add_collection(coll)
+    coll = grain_collection(ax, d.radius, pos, d.box)
+    coll.set_array(np.clip(vel_x / u_p, -0.5, 2.0))
     ax.axvline(d.series["front"][-1], color="k", lw=1.2, ls="--", label="front")
     ax.axvline(d.series["piston_position"][-1], color="0.2", lw=3, label="piston")
-    ax.set_xlim(d.box.x_lo - 1, d.box.x_hi + 1)
-    ax.set_ylim(0, d.box.ly)
-    ax.set_aspect("equal")
-    ax.set_xlabel(style.X)
-    ax.set_ylabel(r"$y\ [d]$")
     fig.colorbar(coll, ax=ax, label=r"$u_x/u_P$", pad=0.01, fraction=0.02, aspect=10)
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.01), ncol=2, fontsize=8)
     return ax
+
+
+def grain_collection(ax, radius, pos, box) -> EllipseCollection:
+    """The grains as disks of their true size on axes spanning the box, coloured by
+    the values set with ``set_array`` (u_x / u_P on 0 to 1.5, coolwarm): the
+    snapshot and the movie draw them alike."""
+    coll = EllipseCollection(2 * radius, 2 * radius, np.zeros_like(radius), units="xy",
+                             offsets=pos, offset_transform=ax.transData, cmap="coolwarm",
+                             edgecolors="none")
+    coll.set_array(np.zeros_like(radius))
+    coll.set_clim(0.0, 1.5)
+    ax.add_collection(coll)
+    ax.set_xlim(box.x_lo - 1, box.x_hi + 1)
+    ax.set_ylim(0, box.ly)
+    ax.set_aspect("equal")
+    ax.set_xlabel(style.X)
+    ax.set_ylabel(r"$y\ [d]$")
+    return coll
 
 
 def _frame_velocity(run):

@@ -121,6 +121,9 @@ def test_figures_from_a_single_run(report_dir, tmp_path):
     assert all(s["skipped"].values())
     page = (tmp_path / "one" / "report.html").read_text()
     assert "skipped" in page
+    # a run without trajectory frames has no movie, and the report says why
+    assert s["movie"] is None and "record.trajectory: true" in s["movie_skipped"]
+    assert "Movie of the shock: none (no run has trajectory frames" in page
     # the paper's statements that need a sweep say so rather than vanish
     assert "not measured: needs a sweep over delta0 and u_P (collapse.json)" in page
 
@@ -185,3 +188,41 @@ def test_report_renders_in_a_real_browser(report_dir):
     subprocess.run([exe, *flags, "--window-size=1280,4000", f"--screenshot={shot}",
                     (out / "report.html").as_uri()], capture_output=True, timeout=120)
     assert shot.stat().st_size > 10_000
+
+
+def frame_count(path: Path) -> int:
+    """Frames of the movie, read by Pillow (GIF) or ffprobe (MP4)."""
+    if path.suffix == ".gif":
+        from PIL import Image
+
+        with Image.open(path) as im:
+            return im.n_frames
+    res = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                          "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0",
+                          str(path)], capture_output=True, text=True, check=True)
+    return int(res.stdout)
+
+
+def test_movie_of_a_run_with_frames(frames_run, tmp_path):
+    """The report of a run with trajectory frames has the movie, the page embeds it,
+    the Markdown links it, with the frame count the report chose."""
+    from granshock_cli.report.movie import MAX_FRAMES
+    from granshock_cli.storage import read_run
+
+    run_path, _ = frames_run
+    out = tmp_path / "report"
+    res = runner.invoke(app, ["report", str(run_path), "-o", str(out), "--json", "-q"])
+    assert res.exit_code == 0, res.output
+    s = json.loads(res.stdout)
+    movie = Path(s["movie"])
+    assert movie.parent == out and movie.suffix in (".gif", ".mp4") and not s["movie_skipped"]
+    n_stored = len(read_run(run_path).frames_step)
+    assert s["movie_frames"] == min(n_stored, MAX_FRAMES) == frame_count(movie)
+    assert s["movie_bytes"] == movie.stat().st_size < 3e6
+    page = (out / "report.html").read_text()
+    tag = f'<video src="{movie.name}"' if movie.suffix == ".mp4" else f'<img src="{movie.name}"'
+    assert f'<figure id="movie">{tag}' in page
+    p = Collect()
+    p.feed(page)
+    assert not p.errors and movie.name in p.refs
+    assert f"]({movie.name})" in (out / "report.md").read_text()

@@ -58,6 +58,19 @@ def test_figures_are_images_by_file_name_or_notes_of_the_reason():
     assert content.figure_block(skipped) == Note("Fig. 3: skipped (no crystal).")
 
 
+def test_the_movie_follows_the_snapshot_or_says_why_there_is_none():
+    from granshock_cli.report.movie import Movie
+
+    figs = [Figure(n, n, "", [f"/o/{n}.png", f"/o/{n}.pdf"]) for n in ("fig2", "snapshot", "fig3")]
+    made = Movie("Movie of the shock", "cap", "movie.mp4", "mp4", 40, 10_000)
+    blocks = content.figures_section(figs, made).blocks
+    assert [getattr(b, "name", None) for b in blocks] == ["fig2", "snapshot", "movie", "fig3"]
+    assert blocks[2] == content.Video("movie", "Movie of the shock", "cap", "movie.mp4", "mp4")
+    none = content.figures_section(figs[:1], Movie("Movie of the shock", skipped="no frames"))
+    assert none.blocks[-1] == Note("Movie of the shock: none (no frames).")
+    assert len(content.figures_section(figs).blocks) == 3  # no movie asked for
+
+
 def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, make_data):
     def run(name, u_p, steady, drift, **kw):
         return make_run(name, delta0=1e-3, piston_speed=u_p, v_S=0.1, steady=steady,

@@ -20,6 +20,7 @@ from granshock_cli.report.content import (
     Pre,
     Section,
     Table,
+    Video,
 )
 from granshock_cli.report.render import md_table, to_html, to_markdown
 
@@ -49,11 +50,16 @@ BLOCKS = {
     "pre": Pre(NASTY),
     "note": Note(NASTY),
     "image": Image(NASTY, NASTY, NASTY, NASTY + ".png", NASTY + ".pdf"),
+    "mp4": Video(NASTY, NASTY, NASTY, NASTY + ".mp4", "mp4"),
+    "gif": Video(NASTY, NASTY, NASTY, NASTY + ".gif", "gif"),
 }
-IN_TEXT = {"para": 3, "bullets": 2, "table": 2, "pre": 1, "note": 1, "image": 2}
+IN_TEXT = {"para": 3, "bullets": 2, "table": 2, "pre": 1, "note": 1, "image": 2, "mp4": 2,
+           "gif": 2}
 TAGS = {"para": ["p", "code", "i"], "bullets": ["ul", "li", "li", "code"],
         "table": ["table", "thead", "tr", "th", "th", "tbody", "tr", "td", "td"],
-        "pre": ["pre"], "note": ["p"], "image": ["figure", "img", "figcaption", "b", "a"]}
+        "pre": ["pre"], "note": ["p"], "image": ["figure", "img", "figcaption", "b", "a"],
+        # an MP4 plays in a video element, a GIF is an image
+        "mp4": ["figure", "video", "figcaption", "b"], "gif": ["figure", "img", "figcaption", "b"]}
 
 
 @pytest.mark.parametrize("kind", list(BLOCKS))
@@ -68,6 +74,17 @@ def test_every_block_is_escaped_on_the_page(kind):
         assert page.attrs["figure"] == {"id": NASTY}
         assert page.attrs["img"] == {"src": NASTY + ".png", "alt": NASTY}
         assert page.attrs["a"] == {"href": NASTY + ".pdf"}
+    if kind == "mp4":
+        assert page.attrs["video"]["src"] == NASTY + ".mp4"
+        assert {"controls", "loop", "muted", "autoplay"} <= set(page.attrs["video"])
+    if kind == "gif":
+        assert page.attrs["img"] == {"src": NASTY + ".gif", "alt": NASTY}
+
+
+def test_a_movie_in_markdown_is_a_link_to_its_file():
+    md = to_markdown([Section("S", [Video("movie", "Movie", "cap", "movie.gif", "gif")])])
+    assert "[Movie (GIF)](movie.gif)" in md and "**Movie.** cap" in md
+    assert "![" not in md  # not an image: a Markdown viewer would not animate it reliably
 
 
 def test_the_page_title_is_the_documents_and_escaped():
