@@ -23,7 +23,12 @@ install: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-validate: $(STAMP)
+VSTAMP := $(VENV)/.installed-validate
+$(VSTAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,lint,validate]"
+	touch $@
+
+validate: $(STAMP) $(VSTAMP)
 	$(BIN)/python -m pytest -q -m slow
 
 demo: sweep-smoke
