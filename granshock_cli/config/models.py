@@ -277,7 +277,10 @@ class Record(Section):
     strips: Count | Literal["auto"] = Field(
         "auto", description="y strips for the front roughness; auto: strips ~5 d high"
     )
-    trajectory: bool = Field(False, description="store particle positions and velocities")
+    trajectory: bool = Field(False, description=(
+        "store particle positions and velocities every trajectory_every records (about "
+        "21 bytes per grain per frame on disk); granshock export writes them as GSD or XYZ "
+        "for OVITO and MDAnalysis, granshock report makes a movie of them"))
     trajectory_every: int = Field(10, ge=1, description="records between trajectory frames")
 
 
