@@ -6,10 +6,12 @@ MP4 (H.264) when ffmpeg is on the path, else an animated GIF through Pillow
 :data:`MAX_FRAMES` frames spread over the stored ones, at most :data:`MAX_WIDTH`
 x :data:`MAX_HEIGHT` pixels, and the GIF in one palette of :data:`COLOURS`
 colours for every frame (the grains ahead of the front do not change, and
-Pillow stores only what changed). Measured on 40 frames at 800 px wide: 0.48 MB
-(GIF) or 0.13 MB (MP4) for 1000 grains (configs/shock_movie.yaml), 0.63 or
-0.16 MB for 4000, drawn in ~5 s; tests/unit/report/test_movie.py prints the
-size of its own.
+Pillow stores only what changed). matplotlib's PillowWriter, a palette per
+frame, made 1.35 MB of the same 40 frames, and the grains at rest ahead of the
+front changed colour between frames (up to 63 of 255 levels, a quarter of
+their pixels). Measured on 40 frames at 800 px wide: 0.48 MB (GIF) or 0.13 MB
+(MP4) for 1000 grains (configs/shock_movie.yaml), 0.63 or 0.16 MB for 4000,
+drawn in ~5 s; tests/unit/report/test_movie.py prints the size of its own.
 """
 
 from __future__ import annotations

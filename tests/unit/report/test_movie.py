@@ -109,3 +109,29 @@ def test_a_hung_ffmpeg_falls_back_to_gif(frames_run, tmp_path, monkeypatch):
     assert m.kind == "gif" and m.frames > 2
     assert movie_files(tmp_path) == ["movie.gif"]  # no MP4, and no temporary left
     assert "did not finish in 0.5 s" in notes[0]
+
+
+def still_region(image, frame: int = 0) -> np.ndarray:
+    """Pixels of the grains ahead of the front early in the run (60-75 % of the width,
+    the middle rows): at rest, so they should not change."""
+    if isinstance(image, Path):
+        with Image.open(image) as im:
+            im.seek(frame)
+            image = np.asarray(im.convert("RGB"))
+    h, w, _ = image.shape
+    return image[h // 3: 2 * h // 3, int(0.60 * w): int(0.75 * w)].astype(int)
+
+
+def test_one_palette_keeps_grains_at_rest_the_same_colour(frames_run, tmp_path):
+    """The GIF's one palette: grains at rest keep their pixels from frame to frame.
+    A palette per frame (Pillow's default, what matplotlib's PillowWriter does) shifts
+    them, which this check sees."""
+    run = rdata.load([frames_run[0]]).runs[0]
+    frames = list(movie.frames_rgb(run, [0, 1]))
+    assert np.array_equal(still_region(frames[0]), still_region(frames[1]))  # drawn alike
+    ours, per_frame = tmp_path / "ours.gif", tmp_path / "per_frame.gif"
+    movie.write_gif(iter(frames), ours)
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(per_frame, save_all=True, append_images=images[1:], loop=0)
+    assert np.array_equal(still_region(ours, 0), still_region(ours, 1))
+    assert not np.array_equal(still_region(per_frame, 0), still_region(per_frame, 1))
