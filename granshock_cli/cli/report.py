@@ -24,8 +24,10 @@ def report(
     """The paper's figures remade from the data, in report.html and report.md.
 
     Figures (PNG and PDF) with the theory drawn over them, beside report.html.
-    A figure whose data are missing is skipped with a note. Exit 2 if an input
-    is neither a sweep directory nor a run file.
+    A figure whose data are missing is skipped with a note. A run with trajectory
+    frames (record.trajectory) gets a movie of the shock: movie.mp4 when ffmpeg is
+    on the path, else movie.gif. Exit 2 if an input is neither a sweep directory
+    nor a run file.
 
     Example:
 
