@@ -25,12 +25,14 @@ import numba
 
 from granshock_cli import config as cfgmod
 from granshock_cli import interrupts, storage
+from granshock_cli.config import printer
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 
-__all__ = ["analyze", "pack", "report", "shock", "sweep"]
+__all__ = ["analyze", "config_schema", "config_text", "export", "info", "pack", "report",
+           "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
@@ -144,10 +146,12 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
 
     ``out_dir`` defaults to ``INPUT/report`` for a sweep folder and
     ``INPUT_report`` beside a run file. Figures without data are skipped (listed
-    under ``skipped`` with the reason).
+    under ``skipped`` with the reason). A run with trajectory frames gets a movie
+    (``movie``: MP4 with ffmpeg on the path, else GIF; ``movie_frames``,
+    ``movie_bytes``); without one, ``movie_skipped`` says why.
     """
     from granshock_cli.report import data as rdata
-    from granshock_cli.report import figures, html
+    from granshock_cli.report import figures, html, movie
 
     inputs = [Path(p) for p in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
     if not inputs:
@@ -158,10 +162,80 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
         first / "report" if first.is_dir() else first.with_name(first.stem + "_report"))
     out.mkdir(parents=True, exist_ok=True)
     figs = figures.build_all(data, out)
-    page, md = html.write(data, figs, out)
+    mov = movie.build(data, out, log=log)
+    page, md = html.write(data, figs, out, mov)
     skipped = {f.name: f.skipped for f in figs if f.skipped}
-    for name, why in skipped.items():
-        (log or (lambda msg: None))(f"skipped {name}: {why}")
+    for name, why in {**skipped, "movie": mov.skipped}.items():
+        if why:
+            (log or (lambda msg: None))(f"skipped {name}: {why}")
     return plain({"report": page, "markdown": md, "figures": [f.name for f in figs
                                                                if not f.skipped],
-                  "skipped": skipped})
+                  "movie": str(out / mov.file) if mov.file else None,
+                  "movie_frames": mov.frames, "movie_bytes": mov.bytes,
+                  "movie_skipped": mov.skipped, "skipped": skipped})
+
+
+def export(source, output, fmt=None) -> dict:
+    """Write a packing or run file as ``fmt`` (gsd, xyz or lammps-data; default: from
+    the output's suffix): every stored frame of a run, the packing's one frame.
+
+    Returns what was written: output, format, source, kind (packing or run),
+    frames, n_particles, bytes. InputError for a source that is not a packing or
+    run file, an unknown format, or a run asked for lammps-data.
+    """
+    from granshock_cli import export as exporting
+
+    return plain(exporting.export(Path(source), Path(output), fmt))
+
+
+def info(path) -> dict:
+    """What a granshock file or sweep folder is and holds, as one plain dict: kind
+    (packing, run, checkpoint, sweep), format version, provenance, the resolved
+    config, the summary, and for a run its frames and records (a sweep: its grid
+    and the status of every point). InputError naming the path for anything else:
+    a missing path, a directory that is not a sweep folder, a file that is not
+    HDF5, an HDF5 file granshock did not write."""
+    from granshock_cli import files
+
+    path = Path(path)
+    if path.is_dir():
+        from granshock_cli.sweep import info as sweep_info
+
+        return plain(sweep_info.describe(path))
+    if not path.exists():
+        raise InputError(f"{path}: no such file or directory")
+    return plain(files.describe(path))
+
+
+CONFIG_KINDS = ("pack", "shock", "sweep")
+
+
+def _config_model(kind: str):
+    """(the model printed for a ``kind`` of config, its class)."""
+    from granshock_cli.sweep import grid
+
+    if kind == "sweep":
+        return grid.example(), grid.SweepConfig
+    if kind in ("pack", "shock"):
+        cls = cfgmod.PackConfig if kind == "pack" else cfgmod.ShockConfig
+        return printer.default_config(cls), cls
+    raise InputError(f"config {kind!r}: unknown kind of config (pack, shock or sweep)")
+
+
+def config_text(kind: str) -> str:
+    """The complete default ``kind`` config (pack, shock or sweep) as YAML, every key
+    after a comment with its meaning, unit and accepted values, generated from the
+    config models; it loads back to the same config."""
+    model, _ = _config_model(kind)
+    return printer.commented_yaml(model, printer.header(kind))
+
+
+def config_schema(kind: str) -> dict:
+    """The JSON Schema (draft 2020-12) of a ``kind`` config, for editors and validators;
+    a sweep's ``base`` is checked as a shock config."""
+    from granshock_cli.sweep import grid
+
+    _, cls = _config_model(kind)
+    if kind == "sweep":
+        return grid.json_schema()
+    return printer.json_schema(cls, f"granshock {kind} config")
