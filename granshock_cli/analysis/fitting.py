@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 
 @dataclass(frozen=True)
@@ -76,6 +75,8 @@ def nonlinear_fit(residuals, p0, *, weighted: bool, bounds=(-np.inf, np.inf)) ->
     The covariance is the Gauss-Newton one at the minimum, (J^T J)^-1, scaled
     by the module's rule.
     """
+    from scipy.optimize import least_squares  # lazily: ~0.3 s a command need not pay
+
     sol = least_squares(residuals, np.asarray(p0, float), bounds=bounds, jac="3-point",
                         x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12)
     jac = np.atleast_2d(sol.jac)

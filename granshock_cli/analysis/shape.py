@@ -22,7 +22,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import OptimizeWarning, curve_fit
 
 
 def comoving_profile(centres, profiles, fronts, window, x_lo_of, x_hi, grid_step,
@@ -146,6 +145,14 @@ def _judge(x, u, u_p, popt, p_start, lo, hi, model) -> tuple[str, str]:
     return "converged", ""
 
 
+def curve_fit(*args, **kwargs):
+    """scipy.optimize.curve_fit, imported on first use: scipy.optimize costs
+    ~0.3 s that a command which fits nothing need not pay at start-up."""
+    from scipy.optimize import curve_fit as fit
+
+    return fit(*args, **kwargs)
+
+
 def fit_profile(x: np.ndarray, u: np.ndarray, u_p: float, terms: int) -> ProfileFit | None:
     """Least-squares fit of the front model with ``terms`` exponentials, with its status.
 
@@ -179,6 +186,8 @@ def fit_profile(x: np.ndarray, u: np.ndarray, u_p: float, terms: int) -> Profile
     v = u / u_p
     lo = [x.min()] + [P_BOUNDS[0]] * terms
     hi = [x.max()] + [P_BOUNDS[1]] * terms
+    from scipy.optimize import OptimizeWarning  # lazily, see curve_fit
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OptimizeWarning)

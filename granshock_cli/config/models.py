@@ -151,6 +151,22 @@ class Minimize(Section):
         description="independent: Lx, Ly relax separately (isotropic stress, aspect ratio "
         "drifts by ~delta0); isotropic: one scale factor (fixed aspect ratio)",
     )
+    newton: bool = Field(
+        True, description="finish each minimisation with Newton's method on the exact "
+        "sparse Hessian once FIRE has reached a force residual of 1e-5 (FIRE takes over again "
+        "if Newton does not reach a minimum); false: FIRE alone"
+    )
+
+    @model_serializer(mode="wrap")
+    def _without_default_newton(self, handler):
+        """The resolved form leaves ``newton`` out at its default (true), so that
+        configs, packing caches and sweep folders from before the key keep their
+        hashes: both methods stop at the same tolerances (tests/unit/scenes/
+        test_newton.py), and packings cached by the FIRE-only protocol stay valid."""
+        data = handler(self)
+        if self.newton:
+            data.pop("newton", None)
+        return data
 
 
 class PackConfig(Section):

@@ -29,7 +29,7 @@ from granshock_cli.errors import RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.system import Box, System
-from granshock_cli.scenes import moduli
+from granshock_cli.scenes import moduli, newton
 from granshock_cli.scenes.packing import (
     Packing,
     contact_pairs,
@@ -106,6 +106,9 @@ class Relaxer:
                                  max_iter=mz.max_iter, dt_max=mz.dt_max)
         self.progress = progress
         self.iterations = 0
+        self.newton = mz.newton
+        self.newton_steps = 0
+        self.newton_fallbacks = 0
 
     def __call__(self, pressure: float, force_tol: float, stage: str,
                  stress_tol: float | None = None):
@@ -129,6 +132,21 @@ class Relaxer:
                 "minimize.dt_max (FIRE steps larger than the contact time scale stall)",
             )
         return res
+
+    def polish(self, pressure: float, force_tol: float, stage: str, log) -> None:
+        """From a state FIRE has brought to ROUND_TOL, to ``force_tol``: Newton's
+        method on the exact Hessian (:mod:`granshock_cli.scenes.newton`), FIRE
+        from where it stopped if it does not converge to a minimum."""
+        if self.newton:
+            res = newton.relax(self.system, pressure, self.box_mode, force_tol,
+                               self.stress_tol)
+            self.newton_steps += res.steps
+            if res.converged:
+                return
+            self.newton_fallbacks += 1
+            log(f"{stage}: Newton stopped after {res.steps} steps ({res.why}, force residual "
+                f"{res.force_residual:.3g}); FIRE goes on from there")
+        self(pressure, force_tol, stage)
 
 
 def effective_force_tol(system: System, delta_est: float, force_tol: float, log) -> float:
@@ -167,7 +185,10 @@ def hit_overlap(relax: Relaxer, cfg: PackConfig, p_target: float, force_tol: flo
     last_err = 0.0
     damping = 1.0
     for rounds in range(mz.max_rounds):
-        relax(p_target, force_tol if tight else loose, f"delta round {rounds + 1}")
+        if tight:
+            relax.polish(p_target, force_tol, f"delta round {rounds + 1}", log)
+        else:
+            relax(p_target, loose, f"delta round {rounds + 1}")
         delta = mean_network_overlap(system)
         err = delta / target - 1.0
         log(f"round {rounds + 1}: P = {p_target:.6g} gives delta0 = {delta:.6g} ({err:+.2e})")
@@ -209,7 +230,8 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
         relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
         log(f"stage P = {p:.3g}: {relax.iterations} FIRE iterations so far")
     if by_pressure:
-        relax(p_target, force_tol, "target")
+        relax(p_target, max(ROUND_TOL, force_tol), "target")
+        relax.polish(p_target, force_tol, "target", log)
     else:
         p_target = hit_overlap(relax, cfg, p_target, force_tol, log)
 
@@ -227,6 +249,8 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     log(f"moduli: {time.perf_counter() - t_moduli:.3g} s")
     diag.update(
         fire_iterations=relax.iterations,
+        newton_steps=relax.newton_steps,
+        newton_fallbacks=relax.newton_fallbacks,
         force_tol_effective=force_tol,
         target_pressure=float(p_target),
         wall_seconds=time.perf_counter() - t0,

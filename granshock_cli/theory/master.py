@@ -11,7 +11,6 @@ power laws of Fig. 5 (c0 ~ delta0^(1/4), u_P* ~ delta0^(5/4), v_S ~ u_P^(1/5) fo
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from granshock_cli.theory._numerics import check_alpha, dd1, nonneg, solve_piston
 from granshock_cli.theory.chain import DEFAULT_EPS, DEFAULT_MASS, DEFAULT_R
@@ -97,6 +96,10 @@ def master_curve_interpolator(
 
     Returns a callable y [-] -> M [-] (broadcasts).
     """
+    # imported here: scipy.interpolate costs ~0.3-0.7 s, which every command
+    # would pay at start-up for a function only the analysis calls
+    from scipy.interpolate import PchipInterpolator
+
     ys = np.geomspace(y_min, y_max, n)
     pchip = PchipInterpolator(
         np.log(ys),

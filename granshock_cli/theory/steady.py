@@ -24,7 +24,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from granshock_cli.theory._numerics import check_alpha, dd1_scalar, lagrangian_v2
 from granshock_cli.theory.chain import DEFAULT_EPS, DEFAULT_MASS, DEFAULT_R
@@ -188,6 +187,8 @@ def _solitary_span(ode, y0, t_grow, period, opts):
     horizon 10 (t_grow + 10 period) is far beyond the growth time t_grow [time] plus a
     few periods [time] of W at delta_S.  RuntimeError if no peak is found.
     """
+    from scipy.integrate import solve_ivp  # lazily: see theory.master
+
     pre = solve_ivp(
         ode.rhs, (0.0, 10.0 * (t_grow + 10.0 * period)), y0, events=_peak_event(True), **opts
     )
@@ -319,6 +320,8 @@ def steady_profile(
             t_span = _solitary_span(ode, y0, t_grow, period, opts)
         else:
             t_span = _shock_span(eta, w2_s, t_grow, period)
+    from scipy.integrate import solve_ivp  # lazily: see theory.master
+
     sol = solve_ivp(ode.rhs, t_span, y0, events=_peak_event(False), dense_output=True, **opts)
     t = np.linspace(t_span[0], t_span[1], n_points)
     return _assemble_profile(sol, t, ode, v_s, ds, kw)
