@@ -1,6 +1,6 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
-    python -m benchmarks.run [md] [pack] [shock] [sweep] [scenes]
+    python -m benchmarks.run [md] [pack] [shock] [sweep] [scenes] [startup]
 
 (the speed/accuracy study is make accuracy: benchmarks/accuracy.py)
 """
@@ -9,11 +9,18 @@ from __future__ import annotations
 
 import sys
 
-from benchmarks import bench_md, bench_pack, bench_scenes, bench_shock, bench_sweep
+from benchmarks import (
+    bench_md,
+    bench_pack,
+    bench_scenes,
+    bench_shock,
+    bench_startup,
+    bench_sweep,
+)
 from benchmarks.common import reference_available
 
 SUITES = {"md": bench_md.run, "pack": bench_pack.run, "shock": bench_shock.run,
-          "sweep": bench_sweep.run, "scenes": bench_scenes.run}
+          "sweep": bench_sweep.run, "scenes": bench_scenes.run, "startup": bench_startup.run}
 
 
 def main(argv=None) -> int:
