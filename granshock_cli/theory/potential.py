@@ -102,13 +102,21 @@ def effective_potential_curvature(
     """d^2W/ddelta^2 = 12 eps (alpha-1)/m delta^(alpha-2) - 3 v_S^2/R^2 (App. B).
 
     At delta0 it equals 3 (c0^2 - v_S^2)/R^2 (paper c0): negative (an unstable maximum,
-    travelling waves possible) iff v_S > c0.  Units [1/time^2]; broadcasts.
+    travelling waves possible) iff v_S > c0.  For delta < 0 the contacts are open and
+    only the -3 v_S^2/R^2 term is left.  At delta = 0 with alpha = 2 (harmonic, where
+    W'' jumps there) the compression side is returned, the one whose sound speed
+    2R sqrt(eps/m) :func:`~granshock_cli.theory.shock.sound_speed` gives at delta0 = 0.
+    Units [1/time^2]; broadcasts.
     """
     a = check_alpha(alpha)
     d0 = nonneg(delta0, "delta0")
-    delta = np.maximum(np.asarray(delta, float), 0.0)
+    delta = np.asarray(delta, float)
     v2 = lagrangian_v2(v_s, d0, R, exact_density)
-    return 12.0 * eps * (a - 1.0) / m * delta ** (a - 2.0) - 3.0 * v2 / R**2
+    # delta^(alpha-2) of the open contacts must be 0, not 0.0**0.0 = 1 at alpha = 2
+    stiff = np.where(delta > 0.0, np.maximum(delta, 0.0) ** (a - 2.0), 0.0)
+    if a == 2.0:
+        stiff = np.where(delta == 0.0, 1.0, stiff)
+    return 12.0 * eps * (a - 1.0) / m * stiff - 3.0 * v2 / R**2
 
 
 def shock_curvature(delta_s, delta0, *, alpha=2.5, m=DEFAULT_MASS, eps=DEFAULT_EPS):

@@ -92,6 +92,27 @@ def test_critical_viscosity_is_where_the_linearised_profile_stops_ringing(d0, ex
         assert (abs(lam[0].imag) > 0) == ringing
 
 
+@pytest.mark.parametrize("alpha", [2.0, 2.5, 3.0])
+def test_curvature_of_open_contacts_is_the_kinetic_term_alone(alpha):
+    # delta < 0: no contact force, so W'' = -3 v^2/R^2 exactly (the harmonic case was
+    # once 12 eps/m - 3 v^2/R^2, from 0.0**0.0 = 1); it is also the finite difference
+    # of W' there.  At delta = 0 W'' is the compression side: 3 (c0^2 - v^2)/R^2 with
+    # the code's c0 at delta0 = 0 (2R sqrt(eps/m) for alpha = 2, 0 above).  Exact
+    # arithmetic on both sides but the square root of c0: round-off, 1e-14.
+    v, d0 = 0.3, 0.0
+    kinetic = -3 * v**2 / R**2
+    delta = np.array([-1e-2, -1e-6])
+    curv = th.effective_potential_curvature(delta, v, d0, alpha=alpha)
+    np.testing.assert_array_equal(curv, kinetic)
+    step = 1e-9
+    dw = th.effective_potential_derivative
+    fd2 = (dw(delta + step, v, d0, alpha=alpha) - dw(delta - step, v, d0, alpha=alpha)) / (2 * step)
+    np.testing.assert_allclose(curv, fd2, rtol=1e-6)
+    c0 = float(th.sound_speed(d0, alpha=alpha))
+    at_zero = float(th.effective_potential_curvature(0.0, v, d0, alpha=alpha))
+    assert at_zero == pytest.approx(3 * (c0**2 - v**2) / R**2, rel=1e-14)
+
+
 def test_no_critical_viscosity_without_a_shock():
     # v_S <= c0: W has no minimum beyond delta0; harmonic contacts: no minimum at all
     d0 = 1e-3
