@@ -35,8 +35,8 @@ from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.material import grain_mass
 from granshock_cli.md.system import Box
 from granshock_cli.scenes.disordered import law_from, overlap_guess
+from granshock_cli.scenes.geometry import PHI_JAMMED
 
-PHI_JAMMED = 0.843  # packing fraction of the protocol's packings at delta0 ~ 1e-4-2e-3
 OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
 FIRE_N_EXPONENT = 0.55

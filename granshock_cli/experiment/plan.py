@@ -27,7 +27,18 @@ from granshock_cli import theory
 from granshock_cli.analysis.profiles import bin_edges
 from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError
+from granshock_cli.experiment.limits import (
+    chain_of,
+    config_refusal,
+    max_duration,
+    of_packing,
+    refusal,
+    simulated_time,
+)
 from granshock_cli.scenes import Packing
+
+# the refusals live in experiment.limits; sweeps and the c0 runs import them from here
+__all__ = ["Plan", "chain_of", "config_refusal", "make_plan", "refusal"]
 
 SIGNAL_SAFETY = 1.5
 DIVERGENCE_OVERLAP = 0.45  # [d]: an overlap this large means the integration blew up
@@ -66,34 +77,6 @@ class Plan:
         return d
 
 
-def chain_of(packing: Packing) -> tuple[float, float, float]:
-    """(R, m, eps) of the 1D theory's chain of mean grains of this packing's material."""
-    law = packing.law
-    return theory.chain_parameters(law.alpha, law.prefactor, law.eps, packing.mass_model)
-
-
-def refusal(cfg: ShockConfig, delta0: float, chain: tuple, alpha: float) -> str | None:
-    """Why a piston is too fast for the model (None if it is not), before any run.
-
-    Used by sweeps with the target delta0, and by :func:`make_plan` with the
-    packing's measured one.
-    """
-    r, m, eps = chain
-    if cfg.piston.speed_ratio is not None:
-        u_star = float(theory.crossover_speed(delta0, alpha=alpha, R=r, m=m, eps=eps))
-        u_p = cfg.piston.speed_ratio * u_star
-    else:
-        u_p = float(cfg.piston.speed)
-    delta_s = float(theory.shocked_overlap(u_p, delta0, alpha=alpha, R=r, m=m, eps=eps))
-    limit = cfg.integration.max_overlap
-    if delta_s <= limit:
-        return None
-    return (f"piston.speed = {u_p:.4g}: the 1D shock theory predicts a shocked overlap of "
-            f"{delta_s:.3g} d, above integration.max_overlap = {limit:.3g} d (Hertz contacts "
-            "assume overlaps small against the radius 0.5 d); lower the piston speed, or raise "
-            "integration.max_overlap if you accept the model outside its range")
-
-
 def uniform_in_y(packing: Packing) -> bool:
     """Whether the scene is uniform in y by construction: a chain (one line) or a
     crystal of minimal height (``scene.height: minimal``, a few rows whose planar
@@ -122,22 +105,14 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     alpha = law.alpha
     r, m, eps = chain_of(packing)
     tk = {"alpha": alpha, "R": r, "m": m, "eps": eps}
-    delta0 = float(packing.diagnostics.get("delta0", 0.0))
+    subject = of_packing(packing)
+    delta0 = subject.delta0
     u_star = float(theory.crossover_speed(delta0, alpha=alpha, R=r, m=m, eps=eps))
-    if cfg.piston.speed_ratio is not None:
-        if u_star <= 0.0:
-            raise InputError(
-                "piston.speed_ratio: the packing has delta0 = 0, so u_P* = 0; give piston.speed"
-            )
-        u_p = cfg.piston.speed_ratio * u_star
-    else:
-        u_p = float(cfg.piston.speed)
-    if not u_p > 0.0:
-        raise InputError("piston.speed: must be > 0")
-    integ = cfg.integration
-    why = refusal(cfg, delta0, (r, m, eps), alpha)
+    why = refusal(cfg, subject)
     if why is not None:
         raise InputError(why)
+    u_p = cfg.piston.speed_ratio * u_star if cfg.piston.speed_ratio else float(cfg.piston.speed)
+    integ = cfg.integration
     delta_s = float(theory.shocked_overlap(u_p, delta0, **tk))
     v_s = float(theory.shock_speed(u_p, delta0, **tk))
     c0 = float(theory.sound_speed(delta0, **tk))
@@ -159,17 +134,16 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     lx = box.lx
     v_signal = SIGNAL_SAFETY * max(v_s, c0)
     stop_front = box.x_hi - integ.front_margin * lx
-    crossing = (stop_front - box.x_lo) / v_s
-    max_duration = integ.max_duration or 3.0 * lx / v_s
+    longest = max_duration(integ, lx, v_s)
     duration = None if integ.duration == "auto" else float(integ.duration)
-    expected = (duration if duration is not None else min(crossing, max_duration)) / dt
+    expected = simulated_time(integ, lx, v_s) / dt
     rec = cfg.record
     every = max(1, round(expected / rec.n_records)) if rec.every == "auto" else int(rec.every)
     strips = record_strips(cfg, packing)
     return Plan(
         u_p=u_p, delta0=delta0, eta=eta, dt=dt, dt_auto=integ.dt == "auto", contact_time=t_c,
         delta_stiff=delta_stiff, delta_s_theory=delta_s, v_s_theory=v_s, c0_theory=c0,
-        u_star=u_star, duration=duration, max_duration=float(max_duration),
+        u_star=u_star, duration=duration, max_duration=longest,
         stop_front=float(stop_front), record_every=every,
         expected_steps=math.ceil(expected),
         edges=bin_edges(box.x_lo, box.x_hi, rec.bin_width), n_strips=int(strips),

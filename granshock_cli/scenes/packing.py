@@ -163,5 +163,9 @@ def float64_residual_floor(system: System, delta0: float) -> float:
     eps delta^(alpha - 1) is known to (alpha - 1) 2^-52 L / delta relative,
     and a net force is a sum of a few of those.
     """
-    extent = max(system.box.x_hi, system.box.ly)
-    return (system.law.alpha - 1.0) * 2.0**-52 * extent / max(delta0, 1e-300) * math.sqrt(2.0)
+    return residual_floor(system.law.alpha, max(system.box.x_hi, system.box.ly), delta0)
+
+
+def residual_floor(alpha: float, extent: float, delta0: float) -> float:
+    """:func:`float64_residual_floor` for a box whose largest coordinate is ``extent`` [d]."""
+    return (alpha - 1.0) * 2.0**-52 * extent / max(delta0, 1e-300) * math.sqrt(2.0)

@@ -6,9 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from granshock_cli import storage, theory
-from granshock_cli.experiment.plan import chain_of, refusal
-from granshock_cli.scenes.disordered import law_from, overlap_guess
+from granshock_cli import storage
+from granshock_cli.experiment.limits import config_refusal, of_packing, refusal
 from granshock_cli.sweep import folder
 from granshock_cli.sweep.grid import Point
 
@@ -27,27 +26,20 @@ class Classification:
 
 
 def point_refusal(p: Point, packings: dict[str, object] | None = None) -> str | None:
-    """Why the model refuses point ``p`` (too fast a piston), or None.
+    """Why the model refuses point ``p`` (:mod:`granshock_cli.experiment.limits`), or None.
 
-    A point with a ``packing:`` file is judged on that packing's measured delta0
-    and its own material (law and mass model), as :func:`make_plan` will judge
-    it; ``packings`` caches the files read. Otherwise on the target delta0 (or the
-    overlap a target pressure is expected to give) and the config's material.
+    A point with a ``packing:`` file is judged on that packing's own numbers, as
+    :func:`make_plan` will judge it; ``packings`` caches the files read. Otherwise on
+    what its config implies before the packing is built (the target delta0, or the
+    overlap a target pressure is expected to give, the expected box).
     """
     cfg = p.config
     if cfg.packing is not None:
         cache = packings if packings is not None else {}
         if cfg.packing not in cache:
             cache[cfg.packing] = storage.read_packing(cfg.packing)
-        packing = cache[cfg.packing]
-        delta0 = float(packing.diagnostics.get("delta0", 0.0))
-        return refusal(cfg, delta0, chain_of(packing), packing.law.alpha)
-    c = cfg.contact
-    t = cfg.target
-    delta0 = (float(t.delta0) if t.delta0 is not None
-              else overlap_guess(law_from(cfg.pack_config()), t.pressure))
-    chain = theory.chain_parameters(c.alpha, c.prefactor, c.eps, c.mass)
-    return refusal(cfg, delta0, chain, c.alpha)
+        return refusal(cfg, of_packing(cache[cfg.packing]))
+    return config_refusal(cfg)
 
 
 def classify(points: list[Point], out_dir: Path, retry_failed: bool = False,

@@ -8,6 +8,7 @@ import pytest
 
 from granshock_cli import config as cfgmod
 from granshock_cli.errors import InputError
+from granshock_cli.experiment.limits import of_packing
 from granshock_cli.experiment.plan import make_plan, refusal
 from granshock_cli.experiment.run import ShockRun
 from granshock_cli.scenes import build
@@ -91,18 +92,17 @@ def test_crossover_speed_follows_the_mass_model():
 
 def test_refusal_names_the_limit_and_the_keys():
     packing = chain()
-    plan = make_plan(shock_cfg(**{"piston.speed": 1e-3}), packing)
-    chain_p = plan.chain
+    subject = of_packing(packing)
     slow = shock_cfg(**{"piston.speed": 1e-3})
-    assert refusal(slow, plan.delta0, chain_p, 2.5) is None
+    assert refusal(slow, subject) is None
     fast = shock_cfg(**{"piston.speed": 0.2})
-    why = refusal(fast, plan.delta0, chain_p, 2.5)
+    why = refusal(fast, subject)
     assert "piston.speed" in why and "integration.max_overlap" in why
     with pytest.raises(InputError, match=r"integration\.max_overlap"):
         make_plan(fast, packing)
     # raising the limit is the documented way out
     ok = shock_cfg(**{"piston.speed": 0.2, "integration.max_overlap": 0.5})
-    assert refusal(ok, plan.delta0, chain_p, 2.5) is None
+    assert refusal(ok, subject) is None
 
 
 def test_speed_ratio_has_no_meaning_in_a_sonic_vacuum():

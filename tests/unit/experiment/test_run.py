@@ -78,7 +78,7 @@ def test_a_chain_runs_as_a_1d_system_unless_switched_off():
     assert isinstance(r.vv, ChainVerlet) and r.static_nl is None
     off = shock_cfg(chain_scene(40), **{"integration.reduced_models": False})
     assert isinstance(ShockRun(off, packing, make_plan(off, packing)).vv, VelocityVerlet)
-    hexagonal = shock_cfg({"scene": {"kind": "hexagonal", "n_particles": 60}})
+    hexagonal = shock_cfg({"scene": {"kind": "hexagonal", "n_particles": 120}})
     hp = build(hexagonal.pack_config())
     assert isinstance(ShockRun(hexagonal, hp, make_plan(hexagonal, hp)).vv, VelocityVerlet)
 

@@ -52,7 +52,7 @@ def test_refusal_of_a_built_packing_uses_the_config_material():
             "integration": {"max_overlap": 0.075}, "piston": {"speed": 0.04}}
     disk = expand(SweepConfig(base=base))[0]
     sphere = expand(SweepConfig(base={**base, "contact": {"mass": "sphere"}}))[0]
-    assert "shocked overlap of 0.0817" in point_refusal(disk)
+    assert "shocked overlap of 0.08169 d" in point_refusal(disk)
     assert point_refusal(sphere) is None
 
 

@@ -1,0 +1,107 @@
+"""The box a pack config gives, before anything is built, and the heights it cannot have.
+
+What the refusals need to know about a packing before FIRE runs:
+
+* :func:`expected_box`: the length and periodic height of the packing's box, in
+  closed form for the crystal and the chain (their lattices), and at the
+  jammed packing fraction :data:`PHI_JAMMED` for a disordered packing (its
+  final box is known only after FIRE; the fraction varies by ~1 % over
+  delta0 = 1e-6-1e-2, so Lx by ~0.5 %);
+* :func:`height_refusal`: a periodic height below twice the neighbour cutoff
+  2 R_max + skin makes a pair meet through two images, which the neighbour
+  list refuses (``md.neighbors.make_grid``) as a ValueError deep inside FIRE
+  or the diagnostics. It is checked here first, on the smallest height the
+  protocol passes through: a disordered packing starts over-compressed at
+  ``minimize.phi_initial`` and only grows, the lattices are built at their
+  final height.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from granshock_cli.config import PackConfig
+from granshock_cli.md.neighbors import max_cutoff
+from granshock_cli.scenes.crystal import (
+    CHAIN_PERIOD,
+    RADIUS,
+    crystal_overlap_from_pressure,
+    lattice_size,
+    spacing,
+)
+from granshock_cli.scenes.disordered import initial_state, law_from, overlap_guess
+
+PHI_JAMMED = 0.843  # packing fraction of the protocol's packings at delta0 ~ 1e-6-2e-3
+
+
+def target_overlap(cfg: PackConfig) -> float:
+    """The mean overlap the packing will have [d]: target.delta0, or the overlap a
+    target pressure gives (the crystal's closed form; the disordered guess)."""
+    t = cfg.target
+    if t.pressure is None:
+        return float(t.delta0)
+    law = law_from(cfg)
+    if cfg.scene.kind == "disordered":
+        return float(overlap_guess(law, t.pressure))
+    return float(crystal_overlap_from_pressure(law, t.pressure, cfg.scene.kind == "hexagonal"))
+
+
+def expected_box(cfg: PackConfig) -> tuple[float, float]:
+    """(Lx, Ly) [d] of the packing ``cfg`` builds: the lattice's for a crystal or a
+    chain (to the wall overlap, ~delta0), an estimate for a disordered packing."""
+    sc = cfg.scene
+    a = spacing(target_overlap(cfg))
+    if sc.kind == "chain":
+        return (sc.n_particles - 1) * a + 2.0 * RADIUS, CHAIN_PERIOD
+    if sc.kind == "hexagonal":
+        nx, ny = lattice_size(cfg, a)
+        return (nx - 1) * a * math.sqrt(3.0) / 2.0 + 2.0 * RADIUS, ny * a
+    p = sc.polydispersity
+    mean_r2 = 0.25 * (1.0 + p * p / 3.0)  # <R^2> of radii uniform in [(1-p), (1+p)] / 2
+    area = sc.n_particles * math.pi * mean_r2 / PHI_JAMMED
+    lx = math.sqrt(area * sc.aspect_ratio)
+    return lx, area / lx
+
+
+def neighbour_cutoff(cfg: PackConfig) -> float:
+    """2 R_max + skin [d], the neighbour list's cutoff for this scene's largest grain."""
+    r_max = 0.5 * (1.0 + cfg.scene.polydispersity)
+    return max_cutoff(np.array([r_max]), cfg.neighbors.skin)
+
+
+def height_refusal(cfg: PackConfig) -> str | None:
+    """Why the scene's periodic height is too small for the neighbour list (or None)."""
+    sc = cfg.scene
+    twice = 2.0 * neighbour_cutoff(cfg)
+    skin = cfg.neighbors.skin
+    if sc.kind == "chain":
+        if twice <= CHAIN_PERIOD:
+            return None
+        return (f"neighbors.skin = {skin:g}: a chain's periodic height is {CHAIN_PERIOD:g} d, "
+                f"below twice the neighbour cutoff 2 (1 d + neighbors.skin) = {twice:.3g} d (a "
+                "pair would meet through two periodic images); use neighbors.skin <= "
+                f"{CHAIN_PERIOD / 2.0 - 1.0:g}")
+    if sc.kind == "hexagonal":
+        a = spacing(target_overlap(cfg))
+        _, ny = lattice_size(cfg, a)
+        if ny * a >= twice:
+            return None
+        return (f"scene.aspect_ratio = {sc.aspect_ratio:g}, scene.n_particles = "
+                f"{sc.n_particles}: the crystal has {ny} rows, a periodic height of "
+                f"{ny * a:.4g} d, below twice the neighbour cutoff 2 (1 d + neighbors.skin = "
+                f"{skin:g}) = {twice:.3g} d (a pair would meet through two periodic images); "
+                "lower scene.aspect_ratio or neighbors.skin, or raise scene.n_particles")
+    ly = initial_state(cfg).box.ly
+    if ly >= twice:
+        return None
+    ar_max = sc.aspect_ratio * (ly / twice) ** 2  # Ly ~ sqrt(N / aspect_ratio)
+    n_min = math.ceil(sc.n_particles * (twice / ly) ** 2)
+    return (f"scene.aspect_ratio = {sc.aspect_ratio:g}, scene.n_particles = {sc.n_particles}: "
+            f"the disordered packing's periodic height would be {ly:.3g} d (at the protocol's "
+            f"starting packing fraction minimize.phi_initial = {cfg.minimize.phi_initial:g}), "
+            f"below twice the neighbour cutoff 2 (2 R_max + neighbors.skin) = {twice:.3g} d (a "
+            f"pair would meet through two periodic images); lower scene.aspect_ratio to at most "
+            f"{ar_max:.3g} at this N, or raise scene.n_particles to at least about {n_min} at "
+            "this aspect ratio")
