@@ -179,10 +179,25 @@ def speed_of(cfg: ShockConfig, s: Subject) -> tuple[float, str | None]:
         "instead")
 
 
-def _ratio(u: float, s: Subject) -> str:
+def rounded(x: float, digits: int, up: bool) -> str:
+    """``x`` to ``digits`` significant figures, rounded away from the limit it states
+    (up for an "at least", down for an "at most"), so the value a message suggests is
+    admitted when pasted back."""
+    if not (math.isfinite(x) and x > 0.0):
+        return f"{x:.{digits}g}"
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    q = x / scale
+    q = math.ceil(q * (1.0 - 1e-12)) if up else math.floor(q * (1.0 + 1e-12))
+    return f"{q * scale:.{digits}g}"
+
+
+def _ratio(u: float, s: Subject, up: bool | None = None) -> str:
     r, m, eps = s.chain
     u_star = float(theory.crossover_speed(s.delta0, alpha=s.alpha, R=r, m=m, eps=eps))
-    return f" (u_P/u_P* = {u / u_star:.3g})" if u_star > 0 else ""
+    if u_star <= 0:
+        return ""
+    text = f"{u / u_star:.3g}" if up is None else rounded(u / u_star, 3, up)
+    return f" (u_P/u_P* = {text})"
 
 
 def overlap_refusal(cfg: ShockConfig, s: Subject, u_p: float) -> str | None:
@@ -203,7 +218,8 @@ def overlap_refusal(cfg: ShockConfig, s: Subject, u_p: float) -> str | None:
     return (f"piston.speed = {u_p:.4g}{_ratio(u_p, s)}: the 1D shock theory predicts a shocked "
             f"overlap of {delta_s:.4g} d, above integration.max_overlap = {limit:.3g} d (Hertz "
             "contacts assume overlaps small against the radius 0.5 d); lower the piston speed "
-            f"to at most {u_max:.4g} d/t{_ratio(u_max, s)}, or raise integration.max_overlap "
+            f"to at most {rounded(u_max, 4, False)} d/t{_ratio(u_max, s, False)}, or raise "
+            "integration.max_overlap "
             "if you accept the model outside its range")
 
 
@@ -249,8 +265,8 @@ def drift_refusal(cfg: ShockConfig, s: Subject, u_p: float) -> str | None:
             f"residual forces ({what} {s.residual_force:.2g} E* d^2) can set its lightest "
             f"grain moving at up to {v_res:.2g} d/t over the run's {t:.3g} t, more than "
             f"{DRIFT_LIMIT:g} u_P, and the front is where u_x falls below u_P/2; raise "
-            f"piston.speed (or piston.speed_ratio) to at least {u_min:.3g} d/t"
-            f"{_ratio(u_min, s)}, or use a packing with smaller residual forces "
+            f"piston.speed (or piston.speed_ratio) to at least {rounded(u_min, 3, True)} d/t"
+            f"{_ratio(u_min, s, True)}, or use a packing with smaller residual forces "
             "(minimize.force_tol; at small delta0 float64 positions floor them at ~(alpha - 1) "
             "2^-52 Lx / delta0 of a contact force: a shorter box)")
 

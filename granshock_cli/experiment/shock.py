@@ -13,7 +13,9 @@ from pathlib import Path
 from granshock_cli import config as cfgmod
 from granshock_cli import provenance, storage
 from granshock_cli.analysis.profiles import FIELDS
+from granshock_cli.errors import InputError
 from granshock_cli.experiment import source
+from granshock_cli.experiment.limits import config_refusal
 from granshock_cli.experiment.plan import Plan, make_plan
 from granshock_cli.experiment.recorder import SERIES
 from granshock_cli.experiment.run import Outcome, ShockRun
@@ -49,6 +51,12 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     n_threads = set_threads(threads) if threads is not None else None
     resolved = cfgmod.resolved(cfg)
     chash = cfgmod.config_hash(resolved)
+    if cfg.packing is None:
+        # before a packing is built for nothing (near jamming that is most of the cost);
+        # the plan judges the built packing's own numbers again
+        why = config_refusal(cfg)
+        if why is not None:
+            raise InputError(why)
     packing, packing_src = source.resolve(cfg, cache_dir, log=log, base_dir=base_dir)
     plan = make_plan(cfg, packing)
     ratio = plan.u_p / plan.u_star if plan.u_star else float("inf")

@@ -71,6 +71,19 @@ def neighbour_cutoff(cfg: PackConfig) -> float:
     return max_cutoff(np.array([r_max]), cfg.neighbors.skin)
 
 
+def smallest_n(cfg: PackConfig, height: float) -> int:
+    """The smallest grain count whose starting box, at this aspect ratio, is at least
+    ``height`` [d] high. Ly ~ sqrt(N / aspect_ratio) gives the estimate; the drawn
+    radii (their total area) move it by a fraction of a percent, so it is checked."""
+    sc = cfg.scene
+    n = math.ceil(sc.n_particles * (height / initial_state(cfg).box.ly) ** 2)
+    while True:
+        grown = cfg.model_copy(update={"scene": sc.model_copy(update={"n_particles": n})})
+        if initial_state(grown).box.ly >= height:
+            return n
+        n += max(1, n // 200)
+
+
 def height_refusal(cfg: PackConfig) -> str | None:
     """Why the scene's periodic height is too small for the neighbour list (or None)."""
     sc = cfg.scene
@@ -96,12 +109,14 @@ def height_refusal(cfg: PackConfig) -> str | None:
     ly = initial_state(cfg).box.ly
     if ly >= twice:
         return None
-    ar_max = sc.aspect_ratio * (ly / twice) ** 2  # Ly ~ sqrt(N / aspect_ratio)
-    n_min = math.ceil(sc.n_particles * (twice / ly) ** 2)
+    # Ly ~ sqrt(N / aspect_ratio); the suggested ratio is rounded down, so it is admitted
+    ar_max = sc.aspect_ratio * (ly / twice) ** 2
+    ar_text = f"{math.floor(ar_max * 100.0) / 100.0:.3g}"
+    n_min = smallest_n(cfg, twice)
     return (f"scene.aspect_ratio = {sc.aspect_ratio:g}, scene.n_particles = {sc.n_particles}: "
             f"the disordered packing's periodic height would be {ly:.3g} d (at the protocol's "
             f"starting packing fraction minimize.phi_initial = {cfg.minimize.phi_initial:g}), "
             f"below twice the neighbour cutoff 2 (2 R_max + neighbors.skin) = {twice:.3g} d (a "
             f"pair would meet through two periodic images); lower scene.aspect_ratio to at most "
-            f"{ar_max:.3g} at this N, or raise scene.n_particles to at least about {n_min} at "
+            f"{ar_text} at this N, or raise scene.n_particles to at least about {n_min} at "
             "this aspect ratio")
