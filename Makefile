@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5 accuracy
+.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5 accuracy extremes
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -44,6 +44,14 @@ fig5: $(STAMP)
 # shocks, convergence in dt, finite size, force tolerance (about 40 minutes).
 accuracy: $(STAMP)
 	$(BIN)/python -m benchmarks.accuracy
+
+# Stability at the extremes: the grid of benchmarks/extremes.py (every point runs
+# cleanly or is refused), the admitted (delta0, u_P) envelope figure
+# (benchmarks/results/extremes_envelope.png), and the near-jamming cost of the
+# default protocol (benchmarks/results/near_jamming.json); about 15 minutes, one core.
+extremes: $(STAMP)
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m benchmarks.extremes
+	NUMBA_NUM_THREADS=1 $(BIN)/python -m benchmarks.near_jamming
 
 # The reference engines (LAMMPS, jax-md) live in their own environment: their
 # pins (jax, mpich, ...) must not leak into granshock's.

@@ -1,0 +1,432 @@
+"""Stability at the extremes (issue 12, item 4): a grid over the edges of the model's range.
+
+Each point is one ``granshock shock`` command (in process, one thread, its own
+packing built into a shared cache) that must either finish cleanly or be
+refused up front:
+
+* **finished**: exit 0; every recorded series finite (no NaN or inf written), the
+  energy balance error within :func:`energy_tol` of the point's preset, and v_S
+  finite and inside :func:`speed_bounds`;
+* **refused**: exit 2, no run file, and a message naming the limit's key (each
+  point says which: ``max_overlap``, ``n_particles``, ``aspect_ratio``,
+  ``speed_ratio``, ...) and what to change.
+
+Anything else (exit 1, a traceback, a NaN, a bound broken) is a failure of the
+point. The grid covers delta0 in {1e-6, 1e-5, 1e-1} x alpha in {2, 2.5, 3} at
+u_P from 1e-3 u_P* to just below the largest speed ``integration.max_overlap``
+admits (and just above it), eta up to 10 eta_c, chains from N = 2, aspect ratios
+0.25 and 50 of the disordered packing and of the crystal, and delta0 = 0 (the
+sonic vacuum) for the crystal and the chain. ``tests/validation/test_extremes.py``
+runs it (``make validate``), ``tests/integration/test_extremes.py`` a subset;
+``python -m benchmarks.extremes`` runs it and writes
+benchmarks/results/extremes.json and the envelope figure
+(``extremes_envelope.png``/``.pdf``, :func:`write_figure`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from benchmarks.common import RESULTS, write
+from granshock_cli import storage, theory
+from granshock_cli.config import PRESETS
+
+SCENE = {"kind": "disordered", "n_particles": 300, "aspect_ratio": 4.0, "seed": 1}
+ALPHAS = (2.0, 2.5, 3.0)
+OVERLAPS = (1e-6, 1e-5, 1e-1)
+DAMPED_SCENE = {"n_particles": 1000, "aspect_ratio": 8.0}
+WEAK = 1e-3  # u_P / u_P* of the weakest piston
+INSIDE, OUTSIDE = 0.97, 1.03  # x the largest admitted speed: just inside, just outside
+# The energy balance converges as dt^1.98 (make accuracy, dt_factor 0.005-0.08), and
+# default's target is 1e-4 (issue 12): a preset's tolerance is that, scaled by its
+# dt_factor squared (fast 1.6e-3, precise 6.3e-6).
+DEFAULT_ENERGY_TOL = 1e-4
+DEFAULT_DT_FACTOR = 0.02
+# v_S against the sound speed c_L of the packing's own moduli, less three fit errors of
+# v_S (at N = 300 a weak front's fit error is ~6 %: measured v_S/c_L = 0.86 +- 0.06 at
+# alpha = 3, 1.00 +- 0.03 at N = 1000) and a systematic: the weak-piston c0 agrees with
+# c_L to 1-2 % at N = 2000 (README) and the front-speed estimator's own is 1.5 %.
+SOUND_SYST = 0.03
+# v_S against the strong-shock theory of the 1D chain (granshock_cli.theory, Sec. IV) as
+# the scale: the chain is the theory's own system (v_S within a few %), a 2D packing's
+# front is slower than its chain's (measured 0.55-1.0 x on this grid), the crystal's
+# within 15 %. Above SCALE_MAX x the theory, a front is not a shock of this model.
+SCALE_MAX = 1.5
+
+
+@dataclass(frozen=True)
+class Point:
+    """One grid point: its name, config (a shock config that builds its packing), and
+    what it must do: ``expect`` "run", or "refuse" with ``match`` (text the message
+    must contain: the key of the limit)."""
+
+    name: str
+    config: dict
+    expect: str = "run"
+    match: tuple[str, ...] = ()
+    tags: tuple[str, ...] = field(default=())
+
+
+def chain_params(alpha: float) -> dict:
+    r, m, eps = theory.chain_parameters(alpha, "hertz", 1.0, "disk")
+    return {"alpha": alpha, "R": r, "m": m, "eps": eps}
+
+
+def u_star(delta0: float, alpha: float) -> float:
+    return float(theory.crossover_speed(delta0, **chain_params(alpha)))
+
+
+def u_max(delta0: float, alpha: float, max_overlap: float = 0.1) -> float:
+    """The largest piston speed whose 1D shocked overlap is ``max_overlap`` [d/t]."""
+    return float(theory.piston_speed_from_overlap(max_overlap, delta0, **chain_params(alpha)))
+
+
+def eta_critical(u_p: float, delta0: float, alpha: float) -> float:
+    """The dashpot [mass/t] of the critical damping eta_c of the 1D theory (App. B)."""
+    tk = chain_params(alpha)
+    v_s = float(theory.shock_speed(u_p, delta0, **tk))
+    return float(theory.critical_viscosity(v_s, delta0, **tk)) * tk["m"]
+
+
+def config(scene=None, delta0=1e-5, alpha=2.5, speed=None, ratio=None, **sections) -> dict:
+    piston = {"speed": speed} if speed is not None else {"speed_ratio": ratio}
+    out = {"scene": {**SCENE, **(scene or {})}, "target": {"delta0": delta0},
+           "contact": {"alpha": alpha}, "piston": piston,
+           "analysis": {"c0": "theory"}, "checkpoint": {"every": 0}}
+    for key, value in sections.items():
+        if key == "preset":
+            out["preset"] = value
+        else:
+            out[key] = {**out.get(key, {}), **value}
+    return out
+
+
+def overlap_points() -> list[Point]:
+    """delta0 x alpha x u_P for the disordered packing: weak, crossover, strongest."""
+    pts = []
+    for alpha in ALPHAS:
+        for d0 in OVERLAPS[:2]:
+            tag = f"a{alpha:g}_d{d0:g}"
+            pts += [Point(f"weak_{tag}", config(delta0=d0, alpha=alpha, ratio=WEAK)),
+                    Point(f"crossover_{tag}", config(delta0=d0, alpha=alpha, ratio=1.0)),
+                    Point(f"strongest_{tag}", config(delta0=d0, alpha=alpha,
+                                                     speed=INSIDE * u_max(d0, alpha)))]
+        d0 = OVERLAPS[2]
+        tag = f"a{alpha:g}_d{d0:g}"
+        pts.append(Point(f"compressed_{tag}", config(delta0=d0, alpha=alpha, ratio=WEAK),
+                         "refuse", ("target.delta0 = 0.1",
+                                    "already reaches integration.max_overlap")))
+        wide = {"max_overlap": 0.3}
+        pts += [Point(f"compressed_weak_{tag}", config(delta0=d0, alpha=alpha, ratio=WEAK,
+                                                       integration=wide)),
+                Point(f"compressed_strongest_{tag}", config(
+                    delta0=d0, alpha=alpha, speed=INSIDE * u_max(d0, alpha, 0.3),
+                    integration=wide))]
+    pts.append(Point("too_fast_a2.5_d1e-05", config(speed=OUTSIDE * u_max(1e-5, 2.5)),
+                     "refuse", ("piston.speed", "integration.max_overlap")))
+    return pts
+
+
+def damping_points() -> list[Point]:
+    """eta = eta_c and 10 eta_c (eta = 0 is every other point), 2D and chain.
+
+    With a dashpot the energy balance error is first order in dt (the dashpot force
+    jumps from 0 to eta w at a contact's onset, and the dissipation is counted with
+    the half-step velocity): measured 5.2e-5 at eta_c, 1.66e-4 at 10 eta_c in the
+    disordered packing at dt: auto, halving with dt. So 10 eta_c there runs with
+    half the default dt_factor, the way out the README gives;
+    :func:`damping_dt_points` keeps the first-order behaviour itself under test.
+    The disordered box is 87 d long (N = 1000, aspect ratio 8): at 10 eta_c the
+    front is tens of d wide, and in the 34 d of N = 300 its half-height point had
+    not settled (v_S 0.77 c_L +- 19 %; 1.30 c_L +- 1.3 % at 87 d, as undamped).
+    """
+    pts = []
+    u_p = 10.0 * u_star(1e-5, 2.5)
+    eta_c = eta_critical(u_p, 1e-5, 2.5)
+    for kind, scene in (("disordered", DAMPED_SCENE),
+                        ("chain", {"kind": "chain", "n_particles": 100})):
+        for k in (1.0, 10.0):
+            integ = {"dt_factor": 0.01} if (kind, k) == ("disordered", 10.0) else {}
+            pts.append(Point(f"eta{k:g}c_{kind}", config(
+                scene=scene, speed=u_p, dissipation={"eta": k * eta_c}, integration=integ)))
+    return pts
+
+
+def damping_dt_points() -> list[Point]:
+    """10 eta_c in the disordered packing at the default dt and at half of it."""
+    u_p = 10.0 * u_star(1e-5, 2.5)
+    eta = 10.0 * eta_critical(u_p, 1e-5, 2.5)
+    return [Point(f"eta10c_dt_factor{f:g}", config(
+        scene=DAMPED_SCENE, speed=u_p, dissipation={"eta": eta}, integration={"dt_factor": f}))
+            for f in (0.02, 0.01)]
+
+
+def size_points() -> list[Point]:
+    """Chains from N = 2, aspect ratios 0.25 and 50, disordered and crystal."""
+    chain = {"kind": "chain"}
+    hexagonal = {"kind": "hexagonal"}
+    return [
+        Point("chain_N2", config(scene={**chain, "n_particles": 2}, ratio=10.0),
+              "refuse", ("scene.n_particles",)),
+        Point("chain_N19", config(scene={**chain, "n_particles": 19}, ratio=10.0)),
+        *(Point(f"chain_a{alpha:g}", config(scene={**chain, "n_particles": 100}, alpha=alpha,
+                                           ratio=10.0)) for alpha in ALPHAS),
+        Point("aspect0.25_N300", config(scene={"aspect_ratio": 0.25}, ratio=10.0),
+              "refuse", ("scene.n_particles", "scene.aspect_ratio")),
+        Point("aspect0.25_N1500", config(scene={"aspect_ratio": 0.25, "n_particles": 1500},
+                                         ratio=10.0)),
+        Point("aspect50_N300", config(scene={"aspect_ratio": 50.0}, ratio=10.0),
+              "refuse", ("scene.aspect_ratio", "periodic height")),
+        Point("aspect50_N1000", config(scene={"aspect_ratio": 50.0, "n_particles": 1000},
+                                       ratio=10.0)),
+        Point("crystal_aspect0.25", config(
+            scene={**hexagonal, "aspect_ratio": 0.25, "n_particles": 1500}, ratio=10.0)),
+        Point("crystal_aspect50", config(
+            scene={**hexagonal, "aspect_ratio": 50.0, "n_particles": 600}, ratio=10.0)),
+        Point("crystal_aspect50_full_skin0.6", config(
+            scene={**hexagonal, "aspect_ratio": 50.0, "n_particles": 600, "height": "full"},
+            ratio=10.0, neighbors={"skin": 0.6}),
+            "refuse", ("scene.aspect_ratio = 50", "periodic height", "neighbors.skin")),
+    ]
+
+
+def vacuum_points() -> list[Point]:
+    """delta0 = 0: speed_ratio refused (u_P* = 0), piston.speed runs."""
+    pts = []
+    for kind, scene in (("chain", {"kind": "chain", "n_particles": 100}),
+                        ("crystal", {"kind": "hexagonal", "n_particles": 300})):
+        for alpha in (2.5, 3.0):
+            tag = f"{kind}_a{alpha:g}"
+            pts += [Point(f"vacuum_ratio_{tag}", config(scene=scene, delta0=0.0, alpha=alpha,
+                                                        ratio=10.0),
+                          "refuse", ("piston.speed_ratio", "sonic vacuum", "piston.speed")),
+                    Point(f"vacuum_{tag}", config(scene=scene, delta0=0.0, alpha=alpha,
+                                                  speed=1e-2))]
+    return pts
+
+
+def preset_points() -> list[Point]:
+    """The strongest admitted shock with fast, the weakest near jamming with precise."""
+    return [Point("fast_strongest_a2.5_d1e-05", config(speed=INSIDE * u_max(1e-5, 2.5),
+                                                       preset="fast")),
+            Point("precise_weak_a2.5_d1e-06", config(delta0=1e-6, ratio=WEAK,
+                                                     preset="precise"))]
+
+
+def grid() -> list[Point]:
+    return [*overlap_points(), *damping_points(), *size_points(), *vacuum_points(),
+            *preset_points()]
+
+
+FAST_SUBSET = ("chain_N2", "vacuum_ratio_chain_a2.5", "vacuum_chain_a2.5",
+               "weak_a2.5_d1e-06", "crystal_aspect50", "aspect50_N300")
+
+
+def energy_tol(preset: str) -> float:
+    """The energy balance error a run of ``preset`` must stay within."""
+    dt_factor = PRESETS[preset].get("integration", {}).get("dt_factor", DEFAULT_DT_FACTOR)
+    return DEFAULT_ENERGY_TOL * (dt_factor / DEFAULT_DT_FACTOR) ** 2
+
+
+def speed_bounds(u_p: float, delta0: float, alpha: float, c_sound: float,
+                 v_s_err: float = 0.0) -> tuple[float, float]:
+    """(lowest, highest) v_S [d/t] a compressive shock may have, with v_S's fit error.
+
+    Lowest: faster than the material behind it (u_P: V/V0 = 1 - u_P/v_S > 0), and not
+    slower than sound, c_sound (the packing's c_L; 0 in a sonic vacuum), within
+    :data:`SOUND_SYST` and three fit errors. Highest: :data:`SCALE_MAX` x the 1D
+    strong-shock theory, plus three fit errors.
+    """
+    err = 3.0 * (v_s_err if v_s_err is not None and math.isfinite(v_s_err) else 0.0)
+    lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err)
+    highest = SCALE_MAX * float(theory.shock_speed(u_p, delta0, **chain_params(alpha))) + err
+    return lowest, highest
+
+
+def invoke(cfg: dict, out: Path, cache: Path):
+    """``granshock shock`` in process: (exit code, stdout, stderr, exception)."""
+    from typer.testing import CliRunner
+
+    from granshock_cli.cli import app
+
+    path = out.with_suffix(".json")
+    path.write_text(json.dumps(cfg))
+    res = CliRunner().invoke(app, ["shock", str(path), "-o", str(out), "--json", "--quiet",
+                                   "--threads", "1", "--cache", str(cache)])
+    crash = res.exception if not isinstance(res.exception, SystemExit) else None
+    return res.exit_code, res.stdout, res.stderr, crash
+
+
+def non_finite_series(path: Path) -> list[str]:
+    """Names of the run file's series and profiles with a NaN or inf where grains are."""
+    data = storage.read_run(path)
+    bad = [k for k, v in data.series.items()
+           if np.issubdtype(np.asarray(v).dtype, np.number) and not np.isfinite(v).all()]
+    count = data.profiles.get("count")
+    for k, v in data.profiles.items():
+        v = np.asarray(v)
+        where = (count > 0) if count is not None and count.shape == v.shape else slice(None)
+        if np.issubdtype(v.dtype, np.number) and not np.isfinite(v[where]).all():
+            bad.append(f"profiles/{k}")
+    return bad
+
+
+def judge_run(p: Point, summary: dict, out: Path) -> dict:
+    """The checks of a finished point: finite records, energy balance, v_S bounds."""
+    cfg = p.config
+    preset = cfg.get("preset", "default")
+    alpha = cfg["contact"]["alpha"]
+    packing = storage.read_packing(summary["packing"])
+    c_sound = float(packing.diagnostics.get("c_longitudinal") or 0.0)
+    v_s, u_p, d0 = summary.get("v_S"), summary["piston_speed"], summary["delta0"]
+    lo, hi = speed_bounds(u_p, d0, alpha, c_sound, summary.get("v_S_err"))
+    energy = summary.get("energy_balance_error")
+    checks = {
+        "non_finite": non_finite_series(out),
+        "energy_ok": energy is not None and energy <= energy_tol(preset),
+        "v_S_ok": v_s is not None and math.isfinite(v_s) and lo <= v_s <= hi,
+    }
+    return {"checks": checks, "v_S": v_s, "v_S_err": summary.get("v_S_err"),
+            "v_S_bounds": [lo, hi], "c_longitudinal": c_sound,
+            "v_s_theory": summary.get("v_s_theory"), "energy_balance_error": energy,
+            "energy_tol": energy_tol(preset), "piston_speed": u_p, "delta0": d0,
+            "speed_ratio": summary.get("speed_ratio"), "n_steps": summary.get("n_steps"),
+            "dt": summary.get("dt"), "n_particles": summary.get("n_particles"),
+            "ok": not checks["non_finite"] and checks["energy_ok"] and checks["v_S_ok"]}
+
+
+def requested_speed(cfg: dict) -> float:
+    """The piston speed a point asks for [d/t] (nan for a ratio of u_P* = 0)."""
+    piston = cfg["piston"]
+    if piston.get("speed") is not None:
+        return float(piston["speed"])
+    us = u_star(cfg["target"]["delta0"], cfg["contact"]["alpha"])
+    return piston["speed_ratio"] * us if us > 0 else math.nan
+
+
+def run_point(p: Point, work: Path, cache: Path) -> dict:
+    """Run one point and judge it: a dict with ``outcome`` (ran | refused | failed)
+    and ``ok`` (it did what it must)."""
+    out = work / f"{p.name}.h5"
+    t = time.perf_counter()
+    code, stdout, stderr, crash = invoke(p.config, out, cache)
+    row = {"name": p.name, "expect": p.expect, "exit_code": code,
+           "u_p_requested": requested_speed(p.config),
+           "seconds": time.perf_counter() - t, "message": " ".join(stderr.split())[-1500:],
+           "alpha": p.config["contact"]["alpha"], "scene": p.config["scene"]["kind"],
+           "delta0_target": p.config["target"]["delta0"]}
+    if crash is not None:
+        return {**row, "outcome": "failed", "ok": False, "crash": repr(crash)}
+    if code == 2:
+        named = all(m in row["message"] for m in p.match)
+        return {**row, "outcome": "refused", "written": out.exists(),
+                "ok": p.expect == "refuse" and named and not out.exists()}
+    if code != 0:
+        return {**row, "outcome": "failed", "ok": False}
+    row.update(judge_run(p, json.loads(stdout), out))
+    return {**row, "outcome": "ran", "ok": p.expect == "run" and row["ok"]}
+
+
+def envelope(alpha: float = 2.5, n_particles: int = 1000, max_overlap: float = 0.1,
+             delta0s=None, speeds=None) -> dict:
+    """Which (delta0, u_P) the limits admit for a disordered packing of ``n_particles``
+    (aspect ratio 4, default keys): the reason code (:data:`REASONS`) of every cell of
+    a regular grid, from :func:`granshock_cli.experiment.limits.config_refusal` itself,
+    so the figure draws the limits the code applies."""
+    from granshock_cli import config as cfgmod
+    from granshock_cli.experiment.limits import config_refusal
+
+    delta0s = np.logspace(-8, math.log10(0.2), 36) if delta0s is None else np.asarray(delta0s)
+    speeds = np.logspace(-18, 0, 55) if speeds is None else np.asarray(speeds)
+    codes = np.zeros((len(speeds), len(delta0s)), int)
+    scene = {**SCENE, "n_particles": n_particles}
+    for j, d0 in enumerate(delta0s):
+        for i, u in enumerate(speeds):
+            cfg = cfgmod.validate(cfgmod.ShockConfig, config(
+                scene=scene, delta0=float(d0), alpha=alpha, speed=float(u),
+                integration={"max_overlap": max_overlap}), "envelope")
+            codes[i, j] = reason_code(config_refusal(cfg))
+    return {"alpha": alpha, "n_particles": n_particles, "max_overlap": max_overlap,
+            "delta0": delta0s.tolist(), "u_p": speeds.tolist(),
+            "u_star": [u_star(d, alpha) for d in delta0s], "codes": codes.tolist(),
+            "reasons": list(REASONS)}
+
+
+REASONS = ("admitted", "shocked overlap above max_overlap", "delta0 above max_overlap",
+           "residual forces: piston too weak", "box too short", "other")
+
+
+def reason_code(why: str | None) -> int:
+    """The index in :data:`REASONS` of a refusal message (0: admitted)."""
+    if why is None:
+        return 0
+    if "shocked overlap" in why:
+        return 1
+    if "already reaches" in why:
+        return 2
+    if "too weak" in why:
+        return 3
+    if "front-speed fit" in why:
+        return 4
+    return 5
+
+
+def write_figure(data: dict, out: Path = RESULTS) -> Path:
+    import matplotlib.pyplot as plt
+
+    from granshock_cli.report import style
+    from granshock_cli.report.extremes_figures import plot_envelope
+
+    fig, ax = plt.subplots(figsize=(9.6, 4.8))
+    plot_envelope(data["envelopes"], data["points"], ax)
+    fig.tight_layout()
+    base = out / "extremes_envelope"
+    style.save(fig, str(base))
+    return base.with_suffix(".png")
+
+
+def main(argv=None) -> int:
+    """Run the grid (``--only NAME,NAME``: those points), write extremes.json and the
+    envelope figure; exit 1 if any point did not do what it must. ``--figure``: only
+    draw the figure again from extremes.json."""
+    args = list(argv if argv is not None else sys.argv[1:])
+    if "--figure" in args:
+        print(f"figure: {write_figure(json.loads((RESULTS / 'extremes.json').read_text()))}")
+        return 0
+    points = grid()
+    if "--only" in args:
+        keep = set(args[args.index("--only") + 1].split(","))
+        points = [p for p in points if p.name in keep]
+    t = time.perf_counter()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        work, cache = Path(tmp) / "runs", Path(tmp) / "cache"
+        work.mkdir()
+        for p in points:
+            row = run_point(p, work, cache)
+            rows.append(row)
+            print(f"{p.name}: {row['outcome']} ({'ok' if row['ok'] else 'NOT OK'}) "
+                  f"{row['seconds']:.1f} s {row.get('v_S', '')} {row.get('v_S_bounds', '')}"
+                  f" {row.get('energy_balance_error', '')}"
+                  + ("" if row["outcome"] == "ran" else f" {row['message'][:160]}"))
+    envelopes = [envelope(alpha) for alpha in (2.5, 2.0, 3.0)]
+    data = {"points": rows, "envelopes": envelopes,
+            "counts": {k: sum(r["outcome"] == k for r in rows)
+                       for k in ("ran", "refused", "failed")},
+            "not_ok": [r["name"] for r in rows if not r["ok"]],
+            "wall_minutes": (time.perf_counter() - t) / 60}
+    write("extremes", data)
+    print(f"figure: {write_figure(data)}; {data['counts']}, not ok: {data['not_ok']}")
+    return 0 if not data["not_ok"] else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
