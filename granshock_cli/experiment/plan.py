@@ -33,7 +33,6 @@ from granshock_cli.experiment.limits import (
     max_duration,
     of_packing,
     refusal,
-    simulated_time,
 )
 from granshock_cli.scenes import Packing
 
@@ -111,7 +110,10 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     why = refusal(cfg, subject)
     if why is not None:
         raise InputError(why)
-    u_p = cfg.piston.speed_ratio * u_star if cfg.piston.speed_ratio else float(cfg.piston.speed)
+    if cfg.piston.speed_ratio is not None:
+        u_p = cfg.piston.speed_ratio * u_star
+    else:
+        u_p = float(cfg.piston.speed)
     integ = cfg.integration
     delta_s = float(theory.shocked_overlap(u_p, delta0, **tk))
     v_s = float(theory.shock_speed(u_p, delta0, **tk))
@@ -134,9 +136,11 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     lx = box.lx
     v_signal = SIGNAL_SAFETY * max(v_s, c0)
     stop_front = box.x_hi - integ.front_margin * lx
+    crossing = (stop_front - box.x_lo) / v_s
     longest = max_duration(integ, lx, v_s)
     duration = None if integ.duration == "auto" else float(integ.duration)
-    expected = simulated_time(integ, lx, v_s) / dt
+    # written as before limits.simulated_time existed (same rounding: same step counts)
+    expected = (duration if duration is not None else min(crossing, longest)) / dt
     rec = cfg.record
     every = max(1, round(expected / rec.n_records)) if rec.every == "auto" else int(rec.every)
     strips = record_strips(cfg, packing)
