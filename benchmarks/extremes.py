@@ -56,9 +56,12 @@ DEFAULT_DT_FACTOR = 0.02
 # c_L to 1-2 % at N = 2000 (README) and the front-speed estimator's own is 1.5 %.
 SOUND_SYST = 0.03
 # v_S against the strong-shock theory of the 1D chain (granshock_cli.theory, Sec. IV) as
-# the scale: the chain is the theory's own system (v_S within a few %), a 2D packing's
-# front is slower than its chain's (measured 0.55-1.0 x on this grid), the crystal's
-# within 15 %. Above SCALE_MAX x the theory, a front is not a shock of this model.
+# the scale: measured on this grid v_S / theory = 0.58-0.90 in the disordered packing
+# (its front is slower than its chain's), 1.00-1.07 in the chain (the theory's own
+# system), 1.00-1.11 in the crystal. Outside [SCALE_MIN, SCALE_MAX] x the theory (less
+# or more three fit errors) a front is not a shock of this model: the band is a third
+# wider than the measured spread on either side.
+SCALE_MIN = 0.4
 SCALE_MAX = 1.5
 
 
@@ -240,15 +243,16 @@ def speed_bounds(u_p: float, delta0: float, alpha: float, c_sound: float,
                  v_s_err: float = 0.0) -> tuple[float, float]:
     """(lowest, highest) v_S [d/t] a compressive shock may have, with v_S's fit error.
 
-    Lowest: faster than the material behind it (u_P: V/V0 = 1 - u_P/v_S > 0), and not
+    Lowest: faster than the material behind it (u_P: V/V0 = 1 - u_P/v_S > 0), not
     slower than sound, c_sound (the packing's c_L; 0 in a sonic vacuum), within
-    :data:`SOUND_SYST` and three fit errors. Highest: :data:`SCALE_MAX` x the 1D
-    strong-shock theory, plus three fit errors.
+    :data:`SOUND_SYST`, and at least :data:`SCALE_MIN` x the 1D strong-shock theory.
+    Highest: :data:`SCALE_MAX` x that theory. Both theory bounds and the sound bound
+    are widened by three fit errors.
     """
     err = 3.0 * (v_s_err if v_s_err is not None and math.isfinite(v_s_err) else 0.0)
-    lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err)
-    highest = SCALE_MAX * float(theory.shock_speed(u_p, delta0, **chain_params(alpha))) + err
-    return lowest, highest
+    scale = float(theory.shock_speed(u_p, delta0, **chain_params(alpha)))
+    lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err, SCALE_MIN * scale - err)
+    return lowest, SCALE_MAX * scale + err
 
 
 def invoke(cfg: dict, out: Path, cache: Path):

@@ -71,8 +71,9 @@ def test_the_energy_tolerance_follows_the_preset_step():
 
 def test_the_speed_bounds_refuse_what_no_compressive_shock_can_do():
     """Constructed: a front slower than sound, one slower than the piston (V/V0 < 0),
-    one far above the strong-shock theory; each is outside the bounds, and a front
-    at the theory inside."""
+    one far above the strong-shock theory, a strong shock's front at twice the sound
+    speed (far below its theory); each is outside the bounds, a front at the theory
+    inside."""
     u_p, d0, c = 1e-3, 1e-5, 0.0434
     theory_v = ex.speed_bounds(u_p, d0, 2.5, 0.0)[1] / ex.SCALE_MAX
     lo, hi = ex.speed_bounds(u_p, d0, 2.5, c)
@@ -80,6 +81,10 @@ def test_the_speed_bounds_refuse_what_no_compressive_shock_can_do():
     assert not lo <= 0.9 * c  # subsonic by 10 %
     assert ex.speed_bounds(0.5, 0.0, 2.5, 0.0)[0] == 0.5  # the sonic vacuum: at least u_P
     assert not 1.6 * theory_v <= hi
+    strong = 0.05  # a strong piston: sound is no bound there, the theory's scale is
+    lo_s, _ = ex.speed_bounds(strong, d0, 2.5, c)
+    scale = ex.speed_bounds(strong, d0, 2.5, 0.0)[1] / ex.SCALE_MAX
+    assert lo_s == pytest.approx(ex.SCALE_MIN * scale) and not lo_s <= 2.0 * c
     lo_err, hi_err = ex.speed_bounds(u_p, d0, 2.5, c, v_s_err=0.002)
     assert lo_err == pytest.approx(lo - 0.006) and hi_err == pytest.approx(hi + 0.006)
 

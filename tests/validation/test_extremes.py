@@ -6,8 +6,8 @@ bounds) or is refused with exit 2, no run file and a message naming the limit.
 The bounds and tolerances, and why, are in :mod:`benchmarks.extremes`:
 :func:`~benchmarks.extremes.energy_tol` (default 1e-4, the issue's target, scaled by
 dt_factor^2 for the other presets) and :func:`~benchmarks.extremes.speed_bounds`
-(at least u_P and c_L less 3 % and three fit errors; at most 1.5 x the 1D
-strong-shock theory).
+(at least u_P, c_L less 3 % and 0.4 x the 1D strong-shock theory; at most 1.5 x
+that theory; the last three widened by three fit errors).
 """
 
 from __future__ import annotations
