@@ -86,6 +86,8 @@ def test_printed_config_is_complete(kind):
         fields.add("scene.height")  # left out of the resolved form of a disordered scene
     if kind == "shock":
         fields.add("integration.reduced_models")  # left out at its default, likewise
+    if any(f.startswith("minimize.") for f in fields):
+        fields.add("minimize.newton")  # likewise
     assert leaf_paths(data) == fields
     cfg = cfgmod.validate(MODELS[kind], data, kind)
     assert cfg.model_dump(mode="json") == expected(kind).model_dump(mode="json")
