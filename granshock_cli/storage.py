@@ -32,6 +32,11 @@ from granshock_cli.scenes.packing import Packing
 
 FORMAT_VERSION = 1
 
+# Text diagnostics of a packing (the packer's warnings): stored as attributes of
+# ``parameters`` under their own names (``observables/pack`` holds numbers only)
+# and read back into the diagnostics.
+PACK_TEXT = ("fire_warning",)
+
 # Units of the pack summary keys (d: mean diameter, E*: effective modulus).
 UNITS = {
     "delta0": "d", "pressure": "E*", "sigma_xx": "E*", "sigma_yy": "E*", "sigma_xy": "E*",
@@ -226,9 +231,12 @@ def write_packing(path, packing: Packing, provenance: dict) -> None:
                 "x_hi": packing.box.x_hi,
                 "ly": packing.box.ly,
                 "mass_model": packing.mass_model,
+                **{k: str(packing.diagnostics[k]) for k in PACK_TEXT
+                   if packing.diagnostics.get(k)},
             },
         )
-        write_scalars(f.create_group("observables/pack"), packing.diagnostics)
+        write_scalars(f.create_group("observables/pack"),
+                      {k: v for k, v in packing.diagnostics.items() if k not in PACK_TEXT})
 
 
 def _open(path) -> h5py.File:
@@ -279,6 +287,7 @@ def read_packing(path) -> Packing:
             box = Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"]))
             config = json.loads(par["config_json"])
             diag = {k: v[()].item() for k, v in f["observables/pack"].items()}
+            diag.update({k: str(par[k]) for k in PACK_TEXT if k in par})
             mass_model = str(par.get("mass_model", config.get("contact", {}).get("mass",
                                                                                  "disk")))
             packing = Packing(

@@ -122,6 +122,11 @@ class Neighbors(Section):
     skin: float = Field(0.1, gt=0.0, le=2.0, description="Verlet list skin [d]")
 
 
+# Defaults of the stall keys of Minimize, named: the resolved form leaves them out.
+STALL_ACCEPT = 3.0
+PUSH_OFF_SKIN = None
+
+
 class Minimize(Section):
     """Packing protocol: FIRE 2.0 with the box lengths as degrees of freedom."""
 
@@ -151,6 +156,33 @@ class Minimize(Section):
         description="independent: Lx, Ly relax separately (isotropic stress, aspect ratio "
         "drifts by ~delta0); isotropic: one scale factor (fixed aspect ratio)",
     )
+    stall_accept_factor: float = Field(
+        STALL_ACCEPT, ge=1.0, le=1e3,
+        description="a minimisation that stops making progress (FIRE restarted with shorter "
+        "steps and still stalled) is accepted, with a warning in the packing file and the "
+        "summary (fire_warning), if its force residual and stress error are within this "
+        "factor of force_tol and stress_tol; beyond it the pack fails (exit 1); 1: never "
+        "accept a stalled state [dimensionless]",
+    )
+    push_off_skin: float | None = Field(
+        PUSH_OFF_SKIN, gt=0.0, le=2.0,
+        description="neighbour-list skin of the first minimisation, the push-off from random "
+        "positions, where grains travel far [d] (capped so that the period stays wider than "
+        "twice the neighbour cutoff; null: neighbors.skin)",
+    )
+
+    @model_serializer(mode="wrap")
+    def _without_default_stall_keys(self, handler):
+        """The resolved form leaves ``stall_accept_factor`` and ``push_off_skin``
+        out at their defaults, so that configs and packing caches from before the
+        keys keep their hashes: the acceptance changes only a run that would have
+        failed, and the default push-off skin is what packings were built with."""
+        data = handler(self)
+        if self.stall_accept_factor == STALL_ACCEPT:
+            data.pop("stall_accept_factor", None)
+        if self.push_off_skin == PUSH_OFF_SKIN:
+            data.pop("push_off_skin", None)
+        return data
 
 
 class PackConfig(Section):

@@ -20,6 +20,14 @@ Pseudocode of one iteration (all vectors include the box)::
     v += dt F;  v = (1 - alpha) v + alpha |v| F / |F|;  x += dt v
     F = F(x);  converged if max|F_i| <= force_tol * <|f_contact|> and,
                with a box, |sigma_aa - P_t| <= pressure_tol * P_t
+    every stall_window iterations: no progress if the best residual (in units
+               of the tolerances) has not fallen by stall_factor since the last
+               window's end
+
+A run that makes no progress (or goes uphill n_neg_max times in a row) is
+restarted by :func:`minimize` from where it is, with fresh (zero) velocities
+and a smaller dt_max, at most ``max_restarts`` times; what is then left is the
+caller's to judge (:attr:`FireResult.excess`).
 
 In the kernel these are :func:`_adapt` (dt, alpha, the reset), :func:`_mixing`
 (the velocity mix), :func:`_strain_box` and :func:`_move` (the update of the
@@ -50,7 +58,9 @@ from granshock_cli.md.forces import (
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.system import Box, System
 
-CONVERGED, REBUILD, MAX_ITER, STALLED = 0, 1, 2, 3
+CONVERGED, REBUILD, MAX_ITER, STALLED, NO_PROGRESS = 0, 1, 2, 3, 4
+STATUS_NAMES = {CONVERGED: "converged", MAX_ITER: "max_iter", STALLED: "stalled",
+                NO_PROGRESS: "no_progress"}
 _RUNNING = -1  # not a status the kernel returns: the iteration goes on
 
 BOX_MODES = {"fixed": 0, "independent": 1, "isotropic": 2}
@@ -69,6 +79,11 @@ STATE = np.dtype([
     ("lx", np.float64), ("ly", np.float64),  # box lengths [d] (left wall at x = 0)
     ("n_pos", np.int64), ("n_neg", np.int64),  # consecutive steps with P > 0, P <= 0
     ("it", np.int64),  # iterations done
+    ("it0", np.int64),  # iteration of the last (re)start: FIRE's N_delay counts from it
+    ("best", np.float64),  # smallest residual so far, in units of the tolerances (excess)
+    ("win_best", np.float64),  # ``best`` at the end of the last stall window
+    ("win_it", np.int64),  # iteration at which that window ended
+    ("excess", np.float64),  # the residual of the last force evaluation, in those units
 ], align=True)
 """The mutable state of a minimisation: one record, kept between kernel calls."""
 
@@ -102,6 +117,13 @@ class Controls(NamedTuple):
     cell: float
     max_iter: int
     max_strain: float
+    stall_window: int
+    stall_factor: float
+
+
+# Iterations of a stall window (FireParams.stall_window): see the measurement
+# in FireParams' docstring.
+STALL_WINDOW = 50_000
 
 
 @dataclass(frozen=True)
@@ -115,6 +137,13 @@ class FireParams:
     max_step: cap on a grain's displacement per iteration [d] (guards the first
         iterations from random positions, where overlaps are huge).
     max_strain: cap on the box strain per iteration.
+    stall_window, stall_factor: no progress (a stall) when the best residual,
+        in units of the tolerances, has not fallen below stall_factor x its
+        value of stall_window iterations before (windows end at fixed
+        multiples; the first window always passes); 0: no stall detection.
+    max_restarts, restart_dt_factor: a stall restarts FIRE with zero
+        velocities and dt_max (and dt_start) times restart_dt_factor, at most
+        max_restarts times.
     """
 
     force_tol: float = 1e-9
@@ -132,6 +161,10 @@ class FireParams:
     max_step: float = 0.05
     max_strain: float = 1e-3
     cell_factor: float = 1.0
+    stall_window: int = STALL_WINDOW
+    stall_factor: float = 0.5
+    max_restarts: int = 3
+    restart_dt_factor: float = 0.5
 
 
 @dataclass
@@ -146,6 +179,11 @@ class FireResult:
     sigma_xx: float
     sigma_yy: float
     n_builds: int
+    restarts: int = 0  # restarts after a stall
+    # max(force residual / force_tol, relative stress error / pressure_tol) at the end
+    # (<= 1 when converged; what a caller judges a stalled state by) and the smallest seen
+    excess: float = math.inf
+    best_excess: float = math.inf
 
 
 @inline
@@ -170,7 +208,7 @@ def _adapt(st, prm):
         st.n_neg += 1
         if st.n_neg > prm.n_neg_max:
             return True, True
-        if st.it >= prm.n_delay:
+        if st.it - st.it0 >= prm.n_delay:
             if dt * prm.f_dec >= prm.dt_min:
                 dt *= prm.f_dec
             a = prm.alpha_start
@@ -337,13 +375,29 @@ def _gather(st, acc, red, nch):
 
 
 @inline
-def _check(st, prm, ncont, fsum):
-    """Add the box degrees of freedom to the sums and test convergence.
+def _progress(st, prm, excess):
+    """Keep the best excess; at the end of a stall window, NO_PROGRESS if it has
+    not fallen by stall_factor over the window, else _RUNNING. Reads and writes
+    only its own fields: a run that does not stall is not changed by it."""
+    if excess < st.best:
+        st.best = excess
+    if prm.stall_window > 0 and st.it - st.win_it >= prm.stall_window:
+        if st.best > prm.stall_factor * st.win_best:
+            return NO_PROGRESS
+        st.win_best = st.best
+        st.win_it = st.it
+    return _RUNNING
 
-    Returns CONVERGED, MAX_ITER or _RUNNING.
+
+@inline
+def _check(st, prm, ncont, fsum):
+    """Add the box degrees of freedom to the sums and test convergence and progress.
+
+    Returns CONVERGED, NO_PROGRESS, MAX_ITER or _RUNNING.
     """
     area = st.lx * st.ly
     box_ok = True
+    p_excess = 0.0
     if prm.box_mode > 0:
         wxx = st.wxx
         wyy = st.wyy
@@ -354,13 +408,20 @@ def _check(st, prm, ncont, fsum):
         p_t = prm.p_target
         tol = prm.pressure_tol * p_t
         if prm.box_mode == _INDEPENDENT:
+            err = max(abs(wxx / area - p_t), abs(wyy / area - p_t))
             box_ok = abs(wxx / area - p_t) <= tol and abs(wyy / area - p_t) <= tol
         else:
-            box_ok = abs(0.5 * (wxx + wyy) / area - p_t) <= tol
+            err = abs(0.5 * (wxx + wyy) / area - p_t)
+            box_ok = err <= tol
+        p_excess = err / tol
     fmean = fsum / ncont if ncont > 0 else 0.0
     st.fmean = fmean
+    f_excess = math.sqrt(st.fmax2) / (prm.force_tol * fmean) if fmean > 0.0 else math.inf
+    st.excess = max(f_excess, p_excess)
     if box_ok and fmean > 0.0 and math.sqrt(st.fmax2) <= prm.force_tol * fmean:
         return CONVERGED
+    if _progress(st, prm, st.excess) == NO_PROGRESS:
+        return NO_PROGRESS
     if st.it >= prm.max_iter:
         return MAX_ITER
     return _RUNNING
@@ -428,8 +489,11 @@ def minimize(
 
     ``system.box.x_lo`` must be 0 (positions are rescaled about the origin).
     Velocities are zeroed at the start and at the end. ``progress(it, result)``
-    is called every ``report_every`` iterations. Raises nothing on failure: the
-    caller inspects :attr:`FireResult.converged`.
+    is called every ``report_every`` iterations. A stall (no progress over
+    ``params.stall_window`` iterations, or n_neg_max uphill steps in a row) is
+    restarted from the current positions with zero velocities and a smaller
+    dt_max, at most ``params.max_restarts`` times. Raises nothing on failure:
+    the caller inspects :attr:`FireResult.converged` and ``excess``.
     """
     if system.box.x_lo != 0.0:
         raise ValueError("FIRE box relaxation needs the left wall at x = 0")
@@ -441,6 +505,7 @@ def minimize(
         int(params.n_delay), int(params.n_neg_max), float(params.max_step),
         float(params.force_tol), float(params.pressure_tol), float(target_pressure or 0.0), mode,
         params.cell_factor * math.sqrt(n), 0, float(params.max_strain),
+        int(params.stall_window), float(params.stall_factor),
     )
     state = np.zeros(1, dtype=STATE)
     st = state[0]
@@ -448,12 +513,14 @@ def minimize(
     st["alpha"] = params.alpha_start
     st["lx"] = system.box.x_hi
     st["ly"] = system.box.ly
+    st["best"] = st["win_best"] = math.inf
     system.vel[:] = 0.0
     red = np.zeros(n_chunks(n), dtype=REDUCTION)
     flags = np.zeros(n_chunks(n), dtype=np.int64)
     system.ensure_list()
     mid = True
     status = MAX_ITER
+    restarts = 0
     next_report = report_every
     while True:
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
@@ -467,17 +534,41 @@ def minimize(
             mid = True
             continue
         mid = False
+        if status in (STALLED, NO_PROGRESS) and restarts < params.max_restarts:
+            restarts += 1
+            prm = _restart(system, st, prm, params, dt_unit, restarts)
+            mid = True  # the power and the mix of the next step from zero velocities
+            continue
         if status == MAX_ITER and st["it"] < params.max_iter:
             next_report += report_every
             if progress is not None:
-                progress(int(st["it"]), _result(system, st, status))
+                progress(int(st["it"]), _result(system, st, status, restarts))
             continue
         break
     system.vel[:] = 0.0
-    return _result(system, st, status)
+    return _result(system, st, status, restarts)
 
 
-def _result(system, st, status) -> FireResult:
+def _restart(system, st, prm: Controls, params: FireParams, dt_unit: float,
+             restarts: int) -> Controls:
+    """A fresh FIRE start from the current positions: zero velocities (grains and
+    box), alpha_start, the N_delay count from now, and dt_max, dt_start (and
+    dt_min, so that dt_min < dt_max) times restart_dt_factor^restarts. A stall
+    just above a tight tolerance is FIRE overshooting in a stiff mode: a shorter
+    step resolves it. The stall window starts again."""
+    scale = params.restart_dt_factor ** restarts
+    system.vel[:] = 0.0
+    st["vex"] = st["vey"] = 0.0
+    st["alpha"] = params.alpha_start
+    st["dt"] = params.dt_start * dt_unit * scale
+    st["n_pos"] = st["n_neg"] = 0
+    st["it0"] = st["win_it"] = st["it"]
+    st["win_best"] = st["best"]
+    return prm._replace(dt_max=params.dt_max * dt_unit * scale,
+                        dt_min=min(params.dt_min, params.dt_max * scale) * dt_unit)
+
+
+def _result(system, st, status, restarts: int = 0) -> FireResult:
     area = system.box.area
     fmax = math.sqrt(st["fmax2"])
     fmean = float(st["fmean"])
@@ -485,7 +576,7 @@ def _result(system, st, status) -> FireResult:
     syy = st["wyy"] / area
     return FireResult(
         converged=status == CONVERGED,
-        status={CONVERGED: "converged", MAX_ITER: "max_iter", STALLED: "stalled"}[status],
+        status=STATUS_NAMES[status],
         iterations=int(st["it"]),
         force_residual=fmax / fmean if fmean > 0 else math.inf,
         max_force=fmax,
@@ -494,4 +585,7 @@ def _result(system, st, status) -> FireResult:
         sigma_xx=float(sxx),
         sigma_yy=float(syy),
         n_builds=system.nl.n_builds,
+        restarts=restarts,
+        excess=float(st["excess"]),
+        best_excess=float(st["best"]),
     )

@@ -124,6 +124,15 @@ class System:
         y = self.pos[:, 1]
         np.subtract(y, self.box.ly * np.floor(y / self.box.ly), out=y)
 
+    def set_skin(self, skin: float) -> None:
+        """Change the neighbour skin (the list is exact for any skin; only the
+        balance between list builds and listed pairs changes). The packing
+        protocol widens it for the push-off from random positions."""
+        self.skin = float(skin)
+        self.nl.skin = float(skin)
+        if self.nl.n_builds > 0:  # the current list was made for the old skin
+            self.rebuild(self.nl.n_rows)
+
     def rebuild(self, n_rows: int | None = None) -> None:
         self.wrap()
         neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows)

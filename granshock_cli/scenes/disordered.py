@@ -14,6 +14,14 @@ Protocol (walls in x, periodic in y, the geometry of the shock runs):
    delta)^(alpha - 1) (the Hertzian scaling), and re-minimising;
 4. grains are sorted by x, so grain 0 is next to the piston and a shock run
    can integrate a prefix of the arrays.
+
+A minimisation that stalls (no progress over a window of iterations, see
+:class:`~granshock_cli.md.fire.FireParams`) is restarted by FIRE a few times
+with a shorter step; if it still stalls, its state is accepted with a warning
+(``fire_warning`` in the diagnostics and the packing file) when its residual is
+within ``minimize.stall_accept_factor`` of the tolerance, and is a RunFailure
+otherwise. The first minimisation, from random positions, may use a wider
+neighbour skin (``minimize.push_off_skin``).
 """
 
 from __future__ import annotations
@@ -93,42 +101,101 @@ def initial_state(cfg: PackConfig) -> System:
     )
 
 
-class Relaxer:
-    """FIRE on ``system`` at a set pressure, counting iterations; a minimisation
-    that does not converge is a :class:`RunFailure` that says what to change."""
+def push_off_skin(cfg: PackConfig, system: System) -> float:
+    """The skin [d] of the first minimisation: ``minimize.push_off_skin`` (default
+    neighbors.skin), capped so that the periodic box stays wider than twice the
+    neighbour cutoff (with room for the box to shrink by 10 %), never below
+    neighbors.skin."""
+    wanted = cfg.minimize.push_off_skin
+    skin = cfg.neighbors.skin
+    if wanted is None or wanted <= skin:
+        return skin
+    room = 0.45 * system.box.ly - 2.0 * float(system.radius.max())
+    return max(skin, min(wanted, room))
 
-    def __init__(self, system: System, cfg: PackConfig, progress=None):
+
+class Relaxer:
+    """FIRE on ``system`` at a set pressure, counting iterations and restarts.
+
+    A minimisation that converges is returned; one that stalls (after FIRE's
+    restarts) within ``minimize.stall_accept_factor`` of its tolerances is
+    returned with a warning in :attr:`warnings`; anything else is a
+    :class:`RunFailure` that says what to change. The first call runs at
+    ``first_skin`` (the push-off from random positions), the rest at the
+    system's own skin.
+    """
+
+    def __init__(self, system: System, cfg: PackConfig, progress=None, log=None,
+                 first_skin: float | None = None):
         mz = cfg.minimize
         self.system = system
         self.box_mode = mz.box
         self.stress_tol = mz.stress_tol
+        self.accept = mz.stall_accept_factor
         self.params = FireParams(force_tol=mz.force_tol, pressure_tol=mz.stress_tol,
                                  max_iter=mz.max_iter, dt_max=mz.dt_max)
         self.progress = progress
+        self.log = log or (lambda msg: None)
+        self.first_skin = first_skin
         self.iterations = 0
+        self.restarts = 0
+        self.warnings: list[str] = []
 
     def __call__(self, pressure: float, force_tol: float, stage: str,
                  stress_tol: float | None = None):
-        law = self.system.law
+        system = self.system
+        law = system.law
         prm = replace(self.params, force_tol=force_tol,
                       pressure_tol=stress_tol or self.stress_tol)
         report = self.progress
+        skin = system.skin
+        wide = self.iterations == 0 and self.first_skin is not None and self.first_skin != skin
+        if wide:
+            system.set_skin(self.first_skin)
         res = minimize(
-            self.system, prm, time_unit(law, overlap_guess(law, pressure)), pressure,
+            system, prm, time_unit(law, overlap_guess(law, pressure)), pressure,
             box_mode=self.box_mode,
             progress=(lambda it, r: report(stage, it, r)) if report else None,
         )
+        if wide:
+            system.set_skin(skin)
         self.iterations += res.iterations
-        if not res.converged:
-            raise RunFailure(
-                f"FIRE did not converge ({res.status}) at stage '{stage}' after "
-                f"{res.iterations} iterations: force residual {res.force_residual:.3g} "
-                f"(tolerance {force_tol:.3g}), pressure {res.pressure:.6g} "
-                f"(target {pressure:.6g})",
-                hint="raise minimize.max_iter, loosen minimize.force_tol, or lower "
-                "minimize.dt_max (FIRE steps larger than the contact time scale stall)",
-            )
-        return res
+        self.restarts += res.restarts
+        if res.restarts:
+            self.log(f"stage '{stage}': FIRE restarted {res.restarts} times after stalls")
+        if res.converged:
+            return res
+        stalled = res.status in ("stalled", "no_progress")
+        if stalled and res.excess <= self.accept:
+            note = (f"stage '{stage}': FIRE stalled ({res.status}, {res.restarts} restarts) at "
+                    f"force residual {res.force_residual:.3g} against a tolerance of "
+                    f"{force_tol:.3g} (worst of force and stress: {res.excess:.3g} x their "
+                    f"tolerances); accepted, within minimize.stall_accept_factor = "
+                    f"{self.accept:g}")
+            self.warnings.append(note)
+            self.log("warning: " + note)
+            return res
+        raise self._failure(res, pressure, force_tol, stage, stalled)
+
+    def _failure(self, res, pressure: float, force_tol: float, stage: str,
+                 stalled: bool) -> RunFailure:
+        what = (f"FIRE did not converge ({res.status}) at stage '{stage}' after "
+                f"{res.iterations} iterations and {res.restarts} restarts: force residual "
+                f"{res.force_residual:.3g} (tolerance {force_tol:.3g}), pressure "
+                f"{res.pressure:.6g} (target {pressure:.6g})")
+        if not stalled:
+            return RunFailure(what, hint="raise minimize.max_iter, loosen minimize.force_tol, "
+                              "or lower minimize.dt_max (FIRE steps larger than the contact "
+                              "time scale stall)")
+        return RunFailure(
+            what + f"; it stopped making progress {res.excess:.3g} x from its tolerances, "
+            f"beyond minimize.stall_accept_factor = {self.accept:g}",
+            hint=f"loosen minimize.force_tol (the force residual is "
+            f"{res.force_residual / force_tol:.3g} x it) or minimize.stress_tol, raise "
+            "minimize.stall_accept_factor to accept a state this far from the tolerance, or "
+            "try another scene.seed (some random starts reach a state FIRE cannot polish "
+            "further in float64)",
+        )
 
 
 def effective_force_tol(system: System, delta_est: float, force_tol: float, log) -> float:
@@ -203,7 +270,7 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     by_pressure = cfg.target.pressure is not None
     p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
     delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
-    relax = Relaxer(system, cfg, progress)
+    relax = Relaxer(system, cfg, progress, log, first_skin=push_off_skin(cfg, system))
     force_tol = effective_force_tol(system, delta_est, cfg.minimize.force_tol, log)
     for p in stage_pressures(p_target):
         relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
@@ -225,6 +292,10 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     t_moduli = time.perf_counter()
     diag.update(moduli.measure(packed, diag["delta0"], box_dof=box_dof, log=log))
     log(f"moduli: {time.perf_counter() - t_moduli:.3g} s")
+    if relax.restarts:
+        diag["fire_restarts"] = relax.restarts
+    if relax.warnings:
+        diag["fire_warning"] = "; ".join(relax.warnings)
     diag.update(
         fire_iterations=relax.iterations,
         force_tol_effective=force_tol,

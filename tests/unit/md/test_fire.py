@@ -69,3 +69,55 @@ def test_progress_is_reported_every_k_iterations():
                    progress=lambda it, r: seen.append((it, r.iterations)), report_every=100)
     assert seen == [(100, 100), (200, 200), (300, 300)]
     assert res.iterations == 350 and res.status == "max_iter"
+
+
+# ---- the stall detector ----
+# A tolerance far below what float64 positions resolve (1e-17 of the mean contact
+# force; the floor of this system is ~1e-14) cannot be reached: FIRE must stall.
+
+def _stalling(n_restarts, window=1000):
+    s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+    prm = FireParams(force_tol=1e-17, max_iter=500_000, stall_window=window,
+                     max_restarts=n_restarts)
+    return s, minimize(s, prm, time_unit(s.law, 1e-2))
+
+
+def test_a_stall_is_detected_and_restarted_a_bounded_number_of_times():
+    s, res = _stalling(2)
+    assert not res.converged and res.status == "no_progress"
+    assert res.restarts == 2
+    # detected long before max_iter: each of the 3 attempts ends after a few windows
+    assert res.iterations < 100_000
+    # it stalled at the float64 floor, far above the tolerance: that is what the
+    # caller judges (the packer's stall_accept_factor)
+    assert 1e2 < res.best_excess <= res.excess < 1e5
+    assert res.force_residual == pytest.approx(res.excess * 1e-17, rel=1e-12)
+    assert np.all(s.vel == 0.0)
+
+
+def test_a_restart_continues_from_the_stalled_state():
+    """Without restarts the run stops at the first stall; with one, it goes on from
+    there (more iterations) and ends no farther from the tolerance than that
+    first stall's best."""
+    _, first = _stalling(0)
+    _, again = _stalling(1)
+    assert first.restarts == 0 and again.restarts == 1
+    assert again.iterations > first.iterations
+    assert again.best_excess <= first.best_excess
+
+
+def test_the_detector_does_not_change_a_run_that_converges():
+    """Bit-identical positions, iterations and residual with the detector on (a
+    window short enough to be checked hundreds of times) and off."""
+    out = []
+    for window in (0, 200):
+        s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+        res = minimize(s, FireParams(force_tol=1e-10, stall_window=window),
+                       time_unit(s.law, 1e-2))
+        out.append((s.pos.copy(), res))
+    (pos_off, off), (pos_on, on) = out
+    assert on.converged and off.converged and on.restarts == 0
+    assert on.iterations == off.iterations > 2000
+    assert np.array_equal(pos_on, pos_off)
+    assert on.force_residual == off.force_residual
+    assert on.excess <= 1.0

@@ -2,12 +2,22 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
+from granshock_cli import config as cfgmod
+from granshock_cli.errors import RunFailure
+from granshock_cli.md.fire import FireParams
 from granshock_cli.md.jit import set_threads
-from granshock_cli.scenes import build
-from granshock_cli.scenes.disordered import effective_force_tol, stage_pressures
+from granshock_cli.scenes import build, disordered
+from granshock_cli.scenes.disordered import (
+    effective_force_tol,
+    initial_state,
+    push_off_skin,
+    stage_pressures,
+)
 from tests.conftest import pack_config
 from tests.data.make_fixtures import jammed_config
 from tests.naive import forces_energy_virial
@@ -92,3 +102,94 @@ def test_force_tol_is_raised_to_the_float64_floor(jammed):
     assert effective_force_tol(s, 1e-3, 1e-9, notes.append) == 1e-9 and notes == []
     raised = effective_force_tol(s, 1e-9, 1e-9, notes.append)  # delta0 far below d eps
     assert raised > 1e-9 and "float64" in notes[0]
+
+
+# ---- a minimisation that stalls ----
+# A constructed stall: the packer's own guard against tolerances below the float64
+# floor (effective_force_tol) is switched off and force_tol set to 1e-13, about 65x
+# below the floor of this packing (N = 120, delta0 = 1e-3, seed 3: FIRE stalls at a
+# residual of 6.5e-12, measured). The stall window is cut to 2000 iterations so the
+# whole protocol takes a second; the detector's logic does not depend on the length.
+STALL_TOL = 1e-13
+
+
+@pytest.fixture
+def stalling(monkeypatch):
+    monkeypatch.setattr(disordered, "effective_force_tol", lambda system, d, tol, log: tol)
+    monkeypatch.setattr(disordered, "FireParams", functools.partial(FireParams,
+                                                                    stall_window=2000))
+
+    def pack(**overrides):
+        notes = []
+        cfg = pack_config(target__delta0=1e-3, scene__n_particles=120,
+                          minimize__force_tol=STALL_TOL, **overrides)
+        return build(cfg, log=notes.append), notes
+
+    return pack
+
+
+def test_a_stall_within_the_accept_factor_is_accepted_with_a_warning(stalling):
+    p, notes = stalling(minimize__stall_accept_factor=1000.0)
+    d = p.diagnostics
+    # FIRE restarted (3 times, max_restarts) before giving up on the last stage
+    assert d["fire_restarts"] >= 3
+    assert any("FIRE restarted 3 times after stalls" in n for n in notes)
+    assert "FIRE stalled (no_progress, 3 restarts)" in d["fire_warning"]
+    assert "accepted, within minimize.stall_accept_factor = 1000" in d["fire_warning"]
+    assert any(n.startswith("warning: ") for n in notes)
+    # the residual the diagnostics measure on the sorted packing is the accepted
+    # one: above the unreachable tolerance, within the factor of it
+    assert 3.0 * STALL_TOL < d["force_residual"] <= 1000.0 * STALL_TOL
+
+
+def test_a_stall_beyond_the_accept_factor_fails_saying_what_to_change(stalling):
+    with pytest.raises(RunFailure, match=r"FIRE did not converge \(no_progress\) at stage "
+                       r"'delta round \d+' .* and 3 restarts: .*beyond "
+                       r"minimize.stall_accept_factor = 3\b") as err:
+        stalling()
+    assert err.value.exit_code == 1
+    assert "loosen minimize.force_tol" in err.value.hint
+    assert "raise minimize.stall_accept_factor" in err.value.hint
+
+
+def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monkeypatch):
+    """The stored fixture was built before the detector existed (and
+    test_the_stored_fixture_is_what_the_protocol_builds rebuilds it with the
+    detector at its default window): with the detector off, or at a window of
+    2000 iterations, the protocol still gives it bit for bit, with no restart.
+    The comparison can see a detector that acts: at a window of 1000 iterations
+    the loose 'delta round 1' (best residual flat for more than 1000 iterations
+    there, measured) is judged a stall and the protocol fails."""
+    for window in (0, 2000):
+        monkeypatch.setattr(disordered, "FireParams",
+                            functools.partial(FireParams, stall_window=window))
+        fresh = build(jammed_config())
+        assert np.array_equal(fresh.pos, jammed.pos), window
+        assert fresh.diagnostics["fire_iterations"] == jammed.diagnostics["fire_iterations"]
+        assert "fire_restarts" not in fresh.diagnostics
+    monkeypatch.setattr(disordered, "FireParams",
+                        functools.partial(FireParams, stall_window=1000))
+    with pytest.raises(RunFailure, match=r"no_progress\) at stage 'delta round 1'"):
+        build(jammed_config())
+
+
+def test_the_push_off_skin_is_capped_by_the_period_and_never_narrower():
+    cfg = pack_config(scene__n_particles=120, minimize__push_off_skin=0.5)
+    system = initial_state(cfg)
+    room = 0.45 * system.box.ly - 2.0 * system.radius.max()
+    assert room > 0.5 and push_off_skin(cfg, system) == 0.5
+    assert push_off_skin(pack_config(scene__n_particles=120), system) == 0.1  # neighbors.skin
+    assert push_off_skin(pack_config(scene__n_particles=120, minimize__push_off_skin=0.05),
+                         system) == 0.1
+    # the widest skin the config allows is more than this short period takes
+    widest = pack_config(scene__n_particles=120, minimize__push_off_skin=2.0)
+    assert push_off_skin(widest, system) == room < 2.0
+
+
+def test_the_stall_keys_at_their_defaults_change_no_hash():
+    """Packing caches from before the keys keep their names; other values are
+    other packings."""
+    plain = cfgmod.config_hash(pack_config())
+    assert cfgmod.config_hash(pack_config(minimize__stall_accept_factor=3.0)) == plain
+    assert cfgmod.config_hash(pack_config(minimize__stall_accept_factor=10.0)) != plain
+    assert cfgmod.config_hash(pack_config(minimize__push_off_skin=0.5)) != plain
