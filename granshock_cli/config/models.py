@@ -235,6 +235,14 @@ class Dissipation(Section):
     )
 
 
+# Default of integration.max_energy_error: 25x above the largest error measured at
+# any record the guard judges (3.8e-5, fast preset, strong shock; see experiment/
+# run.py), 100x above the fast preset's end-of-run errors (1.1e-5, make accuracy),
+# 1000x above default's (1e-7 to 1e-6): a run beyond it has a step far too long
+# for its contacts.
+MAX_ENERGY_ERROR = 1e-3
+
+
 class Integration(Section):
     dt: Positive | Literal["auto"] = Field(
         "auto", description="time step [t]; auto: dt_factor x the contact time at the "
@@ -263,6 +271,14 @@ class Integration(Section):
         None, gt=0.0, description="cap on the simulated time [t] (default: 3 x the time "
         "the 1D theory's shock needs to cross the box)"
     )
+    max_energy_error: float = Field(
+        MAX_ENERGY_ERROR, gt=0.0, le=1.0,
+        description="the run stops (exit 1) when its energy balance error |W - dE| / W "
+        "exceeds this, checked at records once the piston's work is large enough (from the "
+        "second record and 5 contact times on) [dimensionless]; measured errors are 1e-7 to "
+        "1e-6 for the default preset, at most 1.1e-5 for fast at the end of a run and 3.8e-5 "
+        "at any record after 5 contact times",
+    )
     reduced_models: bool = Field(
         True, description="integrate each scene with the least the scene requires: a chain "
         "as a 1D system (nearest-neighbour bonds, no y components, no neighbour list; the "
@@ -275,10 +291,13 @@ class Integration(Section):
         """The resolved form leaves ``reduced_models`` out at its default (true): it
         changes no observable beyond rounding (tests/unit/experiment/test_run.py),
         so runs and sweep folders from before the key keep their identity; false
-        is kept, so a check against the full model is a run of its own."""
+        is kept, so a check against the full model is a run of its own. Likewise
+        ``max_energy_error`` at its default: a guard changes no run it lets finish."""
         data = handler(self)
         if self.reduced_models:
             data.pop("reduced_models", None)
+        if self.max_energy_error == MAX_ENERGY_ERROR:
+            data.pop("max_energy_error", None)
         return data
 
 

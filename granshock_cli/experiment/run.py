@@ -11,6 +11,11 @@ Pseudocode (HOOMD-style: the order of one run written out)::
         advance record.every steps (velocity Verlet; the neighbour list covers
                    the active rows and is rebuilt when a grain moved skin/2)
         record: profiles, fronts (global and per strip), energies, work
+        guard: the energy balance error within integration.max_energy_error
+                   (once the piston's work means something, see
+                   :meth:`ShockRun.check_energy`); the kernels stop on an
+                   overlap beyond the divergence limit or a grain that moves
+                   farther than the skin in one step (RunFailure, exit 1)
         boundary = max(boundary, farthest grain with |v| > threshold u_P
                        + margin + v_signal * record interval)
         checkpoint if checkpoint.every seconds have passed
@@ -43,9 +48,23 @@ from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import Plan
 from granshock_cli.experiment.recorder import Recorder
 from granshock_cli.md.chain import ChainSystem, ChainVerlet, not_a_line
-from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, VelocityVerlet
+from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, RanAway, VelocityVerlet
 from granshock_cli.md.neighbors import max_cutoff
 from granshock_cli.scenes import Packing
+
+# The energy guard judges a run from its second record on, and once 5 contact
+# times (Plan.contact_time) have passed: the piston's start-up impulse dominates
+# the error while the work is still small. Measured with a record every step (N =
+# 300, delta0 = 1e-3, u_P/u_P* = 0.1 to 100): at dt_factor 0.08 (fast) the
+# error reaches 1.1e-3 within the first 2 contact times, at most 3.8e-5 after 5,
+# 1.2e-5 at the end; at the default 0.02, at most 5.7e-7 after 5.
+ENERGY_GUARD_RECORD = 2
+ENERGY_GUARD_CONTACT_TIMES = 5.0
+# ... and once the work times the bound exceeds this many times the rounding of
+# the elastic energy, so that the ratio measures the integration, not float64: a
+# coordinate ~ Lx is known to 2^-52 Lx, an overlap delta so to 2^-52 Lx / delta
+# relative, and an energy ~ delta^alpha to alpha times that.
+ENERGY_GUARD_ROUNDING = 10.0
 
 
 @dataclass
@@ -178,19 +197,56 @@ class ShockRun:
         steps = self.steps_now()
         try:
             self.vv.run(steps)
+        except RanAway as exc:
+            raise RunFailure(
+                f"the integration ran away: {exc}",
+                hint="lower integration.dt (or integration.dt_factor for dt: auto), use a "
+                "slower piston, or a larger neighbors.skin; a step this long cannot resolve "
+                "the contacts",
+            ) from None
         except Diverged as exc:
             raise RunFailure(
                 f"the integration diverged: {exc}",
-                hint="lower integration.dt (or integration.dt_factor for dt: auto); the "
-                "contacts are stiffer than the step resolves",
+                hint="lower integration.dt (or integration.dt_factor for dt: auto) or use a "
+                "slower piston; the contacts are stiffer than the step resolves",
             ) from None
         self.particle_steps += steps * self.vv.n_active
         values = self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
         if not np.isfinite(values["kinetic_energy"]):
             raise RunFailure("the kinetic energy is not finite: the integration blew up",
                              hint="lower integration.dt")
+        self.check_energy()
         self._advance_boundary()
         return values
+
+    def check_energy(self) -> None:
+        """RunFailure if the energy balance error since the first record exceeds
+        ``integration.max_energy_error``, judged once the work means something:
+        from the second record and 5 contact times on (the start-up impulse),
+        and with the work far above the elastic energy's rounding."""
+        rec = self.recorder
+        bound = self.cfg.integration.max_energy_error
+        if rec.n_records <= ENERGY_GUARD_RECORD:
+            return
+        if self.vv.step * self.plan.dt < ENERGY_GUARD_CONTACT_TIMES * self.plan.contact_time:
+            return
+        ser = rec.series
+        work = abs(ser["work"][-1] - ser["work"][0])
+        delta = max(self.plan.delta0, self.plan.delta_s_theory, 1e-300)
+        rounding = (2.0**-52 * self.packing.law.alpha * self.packing.box.lx / delta
+                    * max(abs(ser["elastic_energy"][0]), abs(ser["elastic_energy"][-1])))
+        if work * bound <= ENERGY_GUARD_ROUNDING * rounding:
+            return
+        err = rec.energy_balance_error()
+        if not err > bound:  # a NaN error is the kinetic-energy check's to report
+            return
+        raise RunFailure(
+            f"the energy balance error {err:.3g} (|W - dE| / W since the first record, at "
+            f"step {self.vv.step}) exceeds its bound integration.max_energy_error = "
+            f"{bound:.3g}: the integration does not conserve energy to the accuracy asked",
+            hint="lower integration.dt (or integration.dt_factor for dt: auto) or use a "
+            "slower piston; or raise integration.max_energy_error if this accuracy is enough",
+        )
 
     def _stop(self, checkpoint: Path | None) -> None:
         """Act on a SIGINT / SIGTERM noted during the last stretch: checkpoint, raise."""

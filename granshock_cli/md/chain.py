@@ -197,8 +197,8 @@ def chain_verlet(line, n, walls, law, steps, totals):
     docstring, step after step.
 
     line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law or
-    ElasticLaw); steps (Steps: ``start_mid`` and ``rebuild_d2`` are not used,
-    there is no list); totals ((1,) TOTALS): updated in place, as by the 2D
+    ElasticLaw); steps (Steps: ``start_mid``, ``rebuild_d2`` and ``runaway_d2`` are
+    not used, there is no list); totals ((1,) TOTALS): updated in place, as by the 2D
     kernel (the overlaps of the vectorized bonds are folded in at the end of
     the call; the largest overlap is a max, so the value is the same). Returns
     (steps done, STATUS_DONE or STATUS_DIVERGED).
@@ -456,7 +456,8 @@ class ChainVerlet(PistonVerlet):
     def run(self, n_steps: int) -> None:
         s = self.sys
         if n_steps > 0:
-            steps = Steps(self.step, self.dt, int(n_steps), False, self.delta_limit, np.inf)
+            steps = Steps(self.step, self.dt, int(n_steps), False, self.delta_limit, np.inf,
+                          np.inf)
             done, status = chain_verlet(s.line(), self.n_active, self._walls(),
                                         law_terms(s.law, self.eta), steps,
                                         self.totals.view(TOTALS))

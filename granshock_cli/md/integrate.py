@@ -11,14 +11,19 @@ Pseudocode of one call (h = dt / 2)::
 
     if not start_mid:                       # state (x_n, v_n, F_n)
         v += h F/m; x += dt v               # -> (x_n+1, v_n+1/2)
-        if moved > skin/2: return mid-step
+        if moved > skin/2: return mid-step  (moved > skin: return runaway)
     rows: pair forces at x_n+1, piston at (step+1) dt
     repeat n_steps:
         accumulate piston work and dissipation (trapezoid in time)
         if overlap > delta_limit: return diverged
         columns: complete F_n+1; v += h F/m        -> (x_n+1, v_n+1, F_n+1)
         if more steps: v += h F/m; x += dt v; rows at the new x
-        if moved > skin/2: return mid-step
+        if moved > skin/2: return mid-step  (moved > skin: return runaway)
+
+"moved" is the displacement since the list was built. Checked after every
+drift, it reaches the skin only in a step longer than skin/2: a grain that fast
+crosses a contact's whole range of overlaps (1e-3 d typical) in one step, so
+its forces are not resolved; the run stops instead of writing numbers.
 
 Serially (``fused``) the columns and rows are one sweep over chunks taken
 from the last to the first: a chunk's rows need the new positions of larger
@@ -52,7 +57,10 @@ from granshock_cli.md.forces import (
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.system import Box
 
-STATUS_DONE, STATUS_REBUILD, STATUS_DIVERGED = 0, 1, 2
+STATUS_DONE, STATUS_REBUILD, STATUS_DIVERGED, STATUS_RUNAWAY = 0, 1, 2, 3
+# Per-chunk flags of a drift: a grain needs a list rebuild; a grain moved farther
+# since the list was built than the bound ``Steps.runaway_d2`` allows (the run stops).
+FLAG_REBUILD, FLAG_RUNAWAY = 1, 2
 
 TOTALS = np.dtype([
     ("work", np.float64),  # piston work since step 0 [E* d^3]
@@ -76,6 +84,8 @@ class Steps(NamedTuple):
     delta_limit (float): overlap above which the run has diverged [d].
     rebuild_d2 (float): squared displacement since the list build that calls
         for a rebuild, (skin / 2)^2 [d^2].
+    runaway_d2 (float): squared displacement since the list build beyond which
+        the run has run away, skin^2 [d^2] (module docstring).
     """
 
     step0: int
@@ -84,23 +94,30 @@ class Steps(NamedTuple):
     start_mid: bool
     delta_limit: float
     rebuild_d2: float
+    runaway_d2: float
 
 
 @inline
-def _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
-    """Half kick and drift of grain j; True if it moved far enough for a rebuild."""
+def _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2, runaway_d2):
+    """Half kick and drift of grain j; FLAG_REBUILD if it is far enough from the
+    list's reference for a rebuild, FLAG_RUNAWAY if farther than sqrt(runaway_d2),
+    else 0."""
     vel[j, 0] += h * ax
     vel[j, 1] += h * ay
     pos[j, 0] += dt * vel[j, 0]
     pos[j, 1] += dt * vel[j, 1]
     dx = pos[j, 0] - ref_pos[j, 0]
     dy = pos[j, 1] - ref_pos[j, 1]
-    return dx * dx + dy * dy >= rebuild_d2
+    d2 = dx * dx + dy * dy
+    if d2 < rebuild_d2:
+        return 0
+    return FLAG_RUNAWAY if d2 > runaway_d2 else FLAG_REBUILD
 
 
 @loop_body
-def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2):
-    """First half kick and drift of grains [lo, hi); returns 1 if one needs a rebuild.
+def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2, runaway_d2):
+    """First half kick and drift of grains [lo, hi); returns the largest flag of
+    :func:`_kick_drift` over them.
 
     Bundles are taken apart once, outside the loop (see forces.row_chunk).
     """
@@ -109,15 +126,15 @@ def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2):
     for j in range(lo, hi):
         ax = force[j, 0] * inv_mass[j]  # same rounding as the fused kick
         ay = force[j, 1] * inv_mass[j]
-        if _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
-            flag = 1
+        flag = max(flag, _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2,
+                                     runaway_d2))
     return flag
 
 
 @loop_body
-def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, more):
+def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, runaway_d2, more):
     """Complete the forces of grains [lo, hi), finish the step, start the next.
-    Returns 1 if a grain moved far enough to need a new neighbour list."""
+    Returns the largest flag of :func:`_kick_drift` over them (0 if not ``more``)."""
     pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
     tr_start, tr_slot, pair_force, ref_pos = pl.tr_start, pl.tr_slot, pl.pair_force, pl.ref_pos
     flag = 0
@@ -127,8 +144,9 @@ def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, more):
         ay = force[j, 1] * inv_mass[j]
         vel[j, 0] += h * ax
         vel[j, 1] += h * ay
-        if more and _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2):
-            flag = 1
+        if more:
+            flag = max(flag, _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2,
+                                         runaway_d2))
     return flag
 
 
@@ -169,6 +187,15 @@ def _walls_at(walls, steps, k):
     return Walls(x_lo, walls.x_hi, walls.u_lo, walls.ly)
 
 
+@inline
+def _drift_status(flags, nch):
+    """STATUS_RUNAWAY if a chunk flagged a runaway grain, else STATUS_REBUILD."""
+    for ch in range(nch):
+        if flags[ch] == FLAG_RUNAWAY:
+            return STATUS_RUNAWAY
+    return STATUS_REBUILD
+
+
 def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
     """The loop of the module docstring for grains [0, n_active).
 
@@ -181,14 +208,15 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
     h = 0.5 * steps.dt
     dt = steps.dt
     d2 = steps.rebuild_d2
+    r2 = steps.runaway_d2
     nch = (n_active + CHUNK - 1) // CHUNK
     tot = totals[0]
     if not steps.start_mid:
         for ch in numba.prange(nch):
             lo = ch * CHUNK
-            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, h, dt, d2)
+            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, h, dt, d2, r2)
         if any_set(flags, nch):
-            return 0, STATUS_REBUILD
+            return 0, _drift_status(flags, nch)
     w = _walls_at(walls, steps, 1)
     for ch in numba.prange(nch):
         row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False, acc[ch])
@@ -202,20 +230,20 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
                 ch = nch - 1 - c
                 lo = ch * CHUNK
                 hi = min(n_active, lo + CHUNK)
-                flags[ch] = _columns_and_drift(lo, hi, g, pl, h, dt, d2, more)
+                flags[ch] = _columns_and_drift(lo, hi, g, pl, h, dt, d2, r2, more)
                 if more:
                     row_chunk(lo, hi, g, pl, w, law, False, acc[ch])
         else:
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
                 flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
-                                               more)
+                                               r2, more)
             if more:
                 for ch in numba.prange(nch):
                     row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False,
                               acc[ch])
         if more and any_set(flags, nch):
-            return s + 1, STATUS_REBUILD
+            return s + 1, _drift_status(flags, nch)
     return steps.n_steps, STATUS_DONE
 
 
@@ -225,6 +253,11 @@ verlet_kernel = kernel(_verlet)
 class Diverged(RuntimeError):
     """An overlap exceeded the configured limit: the time step or the piston is
     too violent for the contact law."""
+
+
+class RanAway(Diverged):
+    """A grain moved farther than the neighbour skin between two list builds: a
+    step longer than skin/2, far too long to resolve its contacts."""
 
 
 @dataclass
@@ -278,8 +311,9 @@ class PistonVerlet(ABC):
                      float(s.box.ly))
 
     def _diverged(self) -> Diverged:
-        return Diverged(f"overlap {self.max_overlap:.4g} d exceeded the limit "
-                        f"{self.delta_limit:.4g} d at step {self.step}")
+        return Diverged(f"the largest overlap {self.max_overlap:.4g} d exceeded its bound, the "
+                        f"divergence limit of {self.delta_limit:.4g} d (most of a radius), at "
+                        f"step {self.step}")
 
     def _totals(self) -> np.void:
         """The running totals as one TOTALS record (a view of :attr:`totals`)."""
@@ -349,7 +383,7 @@ class VelocityVerlet(PistonVerlet):
                 self._rebuild()
             fn = verlet_kernel.for_size(self.n_active)
             steps = Steps(self.step, self.dt, remaining, self.mid_step, self.delta_limit,
-                          (0.5 * s.nl.skin) ** 2)
+                          (0.5 * s.nl.skin) ** 2, s.nl.skin ** 2)
             done, status = fn(
                 s.grains(), s.pair_list(), self.n_active, self._walls(),
                 law_terms(s.law, self.eta), steps, s.acc, self.flags,
@@ -359,6 +393,8 @@ class VelocityVerlet(PistonVerlet):
             remaining -= done
             if status == STATUS_DIVERGED:
                 raise self._diverged()
+            if status == STATUS_RUNAWAY:
+                raise self._ran_away()
             self.mid_step = bool(status == STATUS_REBUILD)
             if self.mid_step:
                 self._rebuild()
@@ -366,6 +402,20 @@ class VelocityVerlet(PistonVerlet):
 
     def _rebuild(self) -> None:
         self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
+
+    def _ran_away(self) -> RanAway:
+        """The state is mid-step: drifted, with the list of the last build."""
+        n = self.n_active
+        s = self.sys
+        moved = s.pos[:n] - s.nl.ref_pos[:n]
+        dist = np.sqrt(np.einsum("ij,ij->i", moved, moved))
+        j = int(np.argmax(dist))
+        return RanAway(f"grain {j} moved {dist[j]:.4g} d since the neighbour list was built, "
+                       f"farther than its bound, the neighbour skin {s.nl.skin:.4g} d, at step "
+                       f"{self.step} (a rebuild follows any grain that moves skin/2, so its "
+                       f"last step alone was longer than skin/2; speed "
+                       f"{float(np.hypot(*s.vel[j])):.4g} d/t): a step this long does not "
+                       "resolve a contact")
 
     def rows_cover(self, n_active: int) -> bool:
         return self.sys.nl.n_rows >= n_active

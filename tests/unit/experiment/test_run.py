@@ -1,4 +1,5 @@
-"""The run loop's reduced models give the full model's observables; resume stays bit-identical."""
+"""The run loop's reduced models give the full model's observables; resume stays
+bit-identical; the energy guard stops a run that does not conserve energy."""
 
 from __future__ import annotations
 
@@ -9,12 +10,13 @@ import pytest
 
 from granshock_cli import config as cfgmod
 from granshock_cli.analysis.run import front_speed, wall_approach_index
-from granshock_cli.errors import InputError
+from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.experiment.run import ShockRun
 from granshock_cli.md.chain import ChainVerlet
 from granshock_cli.md.integrate import VelocityVerlet
 from granshock_cli.scenes import build
+from granshock_cli.storage import read_packing
 
 # Series compared exactly, extensive (scaled by the grain count), and the rest.
 EXACT = ("step", "time", "piston_position")
@@ -251,3 +253,48 @@ def test_a_period_too_short_for_the_skin_is_refused():
     cfg = shock_cfg(crystal_scene("minimal", 300), **{"neighbors.skin": 0.6})
     with pytest.raises(InputError, match=r"neighbors\.skin = 0\.6"):
         ShockRun(cfg, packing, make_plan(cfg, packing))
+
+
+# ---- the energy guard ----
+
+def jammed_cfg(jammed_path, **sets):
+    return shock_cfg({"packing": str(jammed_path), "analysis": {"c0": "theory"}}, **sets)
+
+
+def test_a_step_near_the_stability_limit_stops_on_the_energy_guard(jammed_path):
+    """dt = 3 is about twice the contact time of the stiffest contact (dt_factor ~2):
+    Verlet is still stable, but the energy balance is off by percents."""
+    cfg = jammed_cfg(jammed_path, **{"integration.dt": 3.0})
+    with pytest.raises(RunFailure, match=r"energy balance error .* exceeds its bound "
+                       r"integration.max_energy_error = 0.001") as err:
+        run(cfg, read_packing(jammed_path))
+    assert err.value.exit_code == 1 and "lower integration.dt" in err.value.hint
+    # with the bound raised to 1 it runs on until the error exceeds the work itself
+    loose = jammed_cfg(jammed_path, **{"integration.dt": 3.0, "integration.max_energy_error": 1})
+    with pytest.raises(RunFailure, match=r"energy balance error 1\.\d+ .* = 1:"):
+        run(loose, read_packing(jammed_path))
+
+
+def test_the_energy_guard_waits_for_the_start_up_impulse(jammed_path):
+    """fast's dt, a strong piston, a record every step: while the work is small the
+    start-up impulse puts the error above 1e-3; the guard judges from 5 contact
+    times on, where it is ~30x below the bound (measured 3.8e-5), and the run ends."""
+    cfg = jammed_cfg(jammed_path, **{"integration.dt_factor": 0.08, "record.every": 1,
+                                     "piston.speed_ratio": 100.0})
+    r, out = run(cfg, read_packing(jammed_path))
+    ser = r.recorder.series
+    work = np.asarray(ser["work"]) - ser["work"][0]
+    de = sum(np.asarray(ser[k]) - ser[k][0] for k in ("kinetic_energy", "elastic_energy"))
+    err = np.abs(work[1:] - de[1:]) / work[1:]
+    judged = np.asarray(ser["time"][1:]) >= 5.0 * r.plan.contact_time
+    assert err[~judged].max() > 1e-3 > 10 * err[judged].max()
+    assert out.stop_reason == "front_reached_far_wall"
+
+
+def test_the_energy_bound_at_its_default_changes_no_hash(jammed_path):
+    """Configs from before the key keep their identity; another bound is another run."""
+    plain = cfgmod.config_hash(jammed_cfg(jammed_path))
+    assert cfgmod.config_hash(jammed_cfg(jammed_path, **{"integration.max_energy_error": 1e-3})) \
+        == plain
+    assert cfgmod.config_hash(jammed_cfg(jammed_path, **{"integration.max_energy_error": 1e-2})) \
+        != plain

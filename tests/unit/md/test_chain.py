@@ -132,7 +132,7 @@ def test_divergence_is_caught_at_the_step_the_2d_kernel_catches_it():
     for system, cls in ((c, ChainVerlet), (s, VelocityVerlet)):
         vv = cls(system, 0.05, piston=Piston(0.0, 0.3), delta_limit=0.05)
         vv.prime()
-        with pytest.raises(Diverged, match="exceeded the limit"):
+        with pytest.raises(Diverged, match="exceeded its bound, the divergence limit"):
             vv.run(5000)
         steps.append((vv.step, vv.max_overlap))
     assert steps[0][0] == steps[1][0] > 0

@@ -59,7 +59,7 @@ def test_overlap_limit_raises(jammed):
     s = jammed.system()
     vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 0.5), delta_limit=0.05)
     vv.prime()
-    with pytest.raises(Diverged, match="exceeded the limit"):
+    with pytest.raises(Diverged, match="exceeded its bound, the divergence limit"):
         vv.run(2000)
 
 
@@ -110,3 +110,43 @@ def test_max_overlap_is_tracked(jammed):
     now = max(s.radius[i] + s.radius[j] - np.hypot(*(s.pos[i] - s.pos[j])) for i, j in pairs
               if abs(s.pos[i, 1] - s.pos[j, 1]) < s.box.ly / 2)
     assert vv.max_overlap >= now > 0.0
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_grain_moving_farther_than_the_skin_between_builds_stops_the_run(jammed, threads):
+    """A grain given an absurd velocity (5 d per step against a skin of 0.1 d):
+    the first drift flags it, in the serial and the parallel kernel alike."""
+    from granshock_cli.md.integrate import RanAway
+    from granshock_cli.md.jit import set_threads
+
+    set_threads(threads)
+    s = jammed.system()
+    vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 1e-3))
+    vv.prime()
+    vv.run(10)
+    s.vel[123] = (100.0, 0.0)
+    with pytest.raises(RanAway, match=r"grain 123 moved 5(\.\d+)? d since the neighbour list "
+                                      r"was built, farther than its bound, the neighbour skin "
+                                      r"0\.1 d, at step 10"):
+        vv.run(10)
+
+
+@pytest.mark.parametrize(("step", "stops"), [(0.09, False), (0.11, True)])
+def test_the_bound_is_the_skin_itself(jammed, step, stops):
+    """A grain moving ``step`` d a step along y (through the periodic box, away
+    from everything it touches only briefly): 0.09 d is past skin/2, a rebuild
+    every step and no stop; 0.11 d is past the skin at the first drift."""
+    from granshock_cli.md.integrate import RanAway
+
+    s = jammed.system()
+    vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 1e-3))
+    vv.prime()
+    s.vel[123] = (0.0, step / 0.05)
+    builds = s.nl.n_builds
+    if stops:
+        with pytest.raises(RanAway, match=r"grain 123 moved 0\.11 d"):
+            vv.run(3)
+        assert vv.step == 0
+    else:
+        vv.run(3)
+        assert vv.step == 3 and s.nl.n_builds >= builds + 3
