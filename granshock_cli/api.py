@@ -152,7 +152,7 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
     inputs = [Path(p) for p in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
     if not inputs:
         raise InputError("report: no inputs (give sweep folders and/or run files)")
-    data = rdata.load(inputs)
+    data = rdata.load(inputs, log=log)
     first = inputs[0]
     out = Path(out_dir) if out_dir is not None else (
         first / "report" if first.is_dir() else first.with_name(first.stem + "_report"))

@@ -57,3 +57,62 @@ def record(threads: int | None = None) -> dict:
         "threads": int(threads if threads is not None else numba.get_num_threads()),
         "command": " ".join(sys.argv),
     }
+
+
+# What makes two files' numbers comparable bit for bit: the code and the two
+# libraries whose arithmetic it runs on (Numba's compiled kernels, NumPy's sums).
+VERSION_KEYS = ("granshock_version", "git_revision", "numba", "numpy")
+
+
+def version_mix(records: dict[str, dict]) -> dict[str, dict[str, list[str]]]:
+    """Which of :data:`VERSION_KEYS` differ between files.
+
+    ``records`` maps a file's name to its provenance attributes (missing keys
+    count as 'unrecorded'). Returns, for every key with more than one value,
+    each value and the names of the files that have it; {} when they agree.
+    """
+    mix = {}
+    for key in VERSION_KEYS:
+        seen: dict[str, list[str]] = {}
+        for name, rec in records.items():
+            seen.setdefault(str(rec.get(key, "unrecorded")), []).append(name)
+        if len(seen) > 1:
+            mix[key] = dict(sorted(seen.items()))
+    return mix
+
+
+def versions() -> dict[str, str]:
+    """This process's :data:`VERSION_KEYS`, as text (what a file records)."""
+    rec = record(1)
+    return {k: str(rec[k]) for k in VERSION_KEYS}
+
+
+def recorded_versions(attrs) -> dict[str, str]:
+    """The :data:`VERSION_KEYS` a file's attributes hold, as text (missing ones left out)."""
+    return {k: str(attrs[k]) for k in VERSION_KEYS if k in attrs}
+
+
+def against_this(name: str, recorded: dict, what: str) -> str:
+    """'' when the file ``name`` was written by this code and these libraries, else
+    a warning that names each difference and what mixing them means (``what``)."""
+    here = versions()
+    diff = [f"{k} {recorded.get(k, 'unrecorded')} (here {here[k]})" for k in VERSION_KEYS
+            if str(recorded.get(k, "unrecorded")) != here[k]]
+    if not diff:
+        return ""
+    return (f"{name} was written by other software versions than this granshock: "
+            f"{', '.join(diff)}; {what}")
+
+
+def describe_mix(mix: dict[str, dict[str, list[str]]], what: str = "files") -> str:
+    """One sentence on a :func:`version_mix` ('' when there is none)."""
+    if not mix:
+        return ""
+    parts = []
+    for key, values in mix.items():
+        parts.append(f"{key}: " + ", ".join(
+            f"{v} ({len(names)} {what if len(names) != 1 else what.rstrip('s')})"
+            for v, names in values.items()))
+    return (f"the {what} come from different software versions ({'; '.join(parts)}): their "
+            "numbers may differ by more than rounding, and a resumed or extended sweep mixes "
+            "builds of the code")

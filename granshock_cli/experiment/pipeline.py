@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from granshock_cli import config as cfgmod
+from granshock_cli import provenance as prov
 from granshock_cli import storage
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import shock as shock_mod
@@ -86,15 +87,28 @@ def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None
     if c0 is not None:
         raw["analysis"]["c0"] = c0
     cfg = cfgmod.validate(cfgmod.ShockConfig, raw, f"{run_path} (stored config)")
+    _warn_versions(run_path, "the analysis stored in it comes from another build than "
+                   "its numbers", log)
     packing = src = None
     if cfg.analysis.c0 == "measure":
         src = _packing_source(run_path, data.config)
         packing = storage.read_packing(src)
+        _warn_versions(Path(src), "a c0 measured on it now comes from another build than "
+                       "the packing", log)
     c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
                                            log=log)
     result = analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis)
     return ordered({k: result.get(k) for k in SHOCK_KEYS} | result, SHOCK_KEYS,
                    scalars_only=True)
+
+
+def _warn_versions(path: Path, what: str, log) -> None:
+    """Tell ``log`` when the file at ``path`` was written by another granshock,
+    git revision, numba or numpy than this process runs (checked on load)."""
+    with storage.h5_attrs(path, "parameters") as par:
+        note = prov.against_this(str(path), prov.recorded_versions(par), what)
+    if note and log is not None:
+        log(f"warning: {note}")
 
 
 def _packing_source(run_path: Path, config: dict) -> str:

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from granshock_cli import interrupts, storage
+from granshock_cli import interrupts, provenance, storage
 from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import Plan
@@ -85,6 +85,7 @@ class ShockRun:
         self.packing = packing
         self.plan = plan
         self.config_hash = config_hash
+        self.resume_warning = ""  # set by restore_checkpoint: written by another build
         self.vv = integrator(cfg, packing, plan)
         rec = cfg.record
         self.recorder = Recorder(plan.edges, packing.box.ly, plan.u_p, plan.n_strips,
@@ -267,7 +268,7 @@ class ShockRun:
         arrays.update({f"rec/{k}": v for k, v in self.recorder.state().items()})
         attrs = {"config_hash": self.config_hash, "boundary": self.boundary,
                  "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
-                 **attrs}
+                 **provenance.versions(), **attrs}
         storage.write_state(path, arrays, attrs)
 
     def restore_checkpoint(self, path: Path) -> None:
@@ -276,6 +277,10 @@ class ShockRun:
             raise InputError(f"{path}: checkpoint of a different config (hash "
                              f"{attrs.get('config_hash')}, this config {self.config_hash})")
         self.vv.restore_state(arrays, attrs)
+        self.resume_warning = provenance.against_this(
+            f"checkpoint {path}", provenance.recorded_versions(attrs),
+            "the resumed run continues with another build, so it may differ from an "
+            "uninterrupted run by more than rounding")
         self.boundary = float(attrs["boundary"])
         self.particle_steps = int(attrs["particle_steps"])
         self.wall_seconds = float(attrs["wall_seconds"])

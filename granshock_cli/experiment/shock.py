@@ -59,6 +59,8 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     if resume and ckpt.exists():
         shock_run.restore_checkpoint(ckpt)
         log(f"resumed from {ckpt} at step {shock_run.vv.step}")
+        if shock_run.resume_warning:
+            log(f"warning: {shock_run.resume_warning}")
     else:
         shock_run.start()
     report = emitter(progress)

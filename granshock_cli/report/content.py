@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from granshock_cli.analysis.paper import fmt_pm
+from granshock_cli.provenance import describe_mix
 from granshock_cli.report import exponents, statements
 from granshock_cli.report.data import ReportData, Run, by_delta0, speed_defined
 from granshock_cli.report.document import (  # noqa: F401 (the model, re-exported)
@@ -196,8 +197,26 @@ def width_warnings(data: ReportData) -> list[str]:
             + ": their width is a mean over the fit window and depends on the box length"]
 
 
+def version_warnings(data: ReportData) -> list[str]:
+    """Runs written by different code or libraries: listed, since their numbers
+    are not comparable bit for bit (a sweep resumed after an upgrade)."""
+    mix = data.version_mix()
+    if not mix:
+        return []
+    odd = []  # the files of every value but the commonest (all on a tie), ten at most
+    for key, values in mix.items():
+        counts = sorted(len(names) for names in values.values())
+        common = max(values, key=lambda v: len(values[v])) if counts[-1] > counts[-2] else None
+        for value, names in values.items():
+            if value != common:
+                more = f" and {len(names) - 10} more" if len(names) > 10 else ""
+                odd.append(f"{key} {value}: " + ", ".join(names[:10]) + more)
+    text = describe_mix(mix, "runs")
+    return [text[0].upper() + text[1:] + " (" + "; ".join(odd) + ")"]
+
+
 def warnings(data: ReportData) -> list[str]:
-    out = unsteady_warnings(data) + width_warnings(data)
+    out = version_warnings(data) + unsteady_warnings(data) + width_warnings(data)
     energy = [r for r in data.runs if (r.summary.get("energy_balance_error") or 0.0) > 1e-3]
     if energy:
         out.append(f"energy balance error above 1e-3 in {len(energy)} runs: " + ", ".join(

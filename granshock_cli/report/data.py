@@ -11,8 +11,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from granshock_cli import provenance as prov
 from granshock_cli import storage
 from granshock_cli.errors import InputError
+
+# The provenance attributes of a run file the report shows.
+PROVENANCE_KEYS = ("granshock_version", "git_revision", "created_utc", "host", "numpy",
+                   "numba", "python", "contact_law")
 
 
 @dataclass
@@ -20,6 +25,17 @@ class Run:
     path: Path
     summary: dict
     values: dict = field(default_factory=dict)  # the swept keys of a sweep point
+    recorded: dict | None = None  # its file's provenance attributes, read on first use
+
+    def provenance(self) -> dict:
+        """The file's :data:`PROVENANCE_KEYS` attributes as text ({} if unreadable)."""
+        if self.recorded is None:
+            try:
+                with storage.h5_attrs(self.path, "parameters") as par:
+                    self.recorded = {k: str(par[k]) for k in PROVENANCE_KEYS if k in par}
+            except InputError:
+                self.recorded = {}
+        return self.recorded
 
     @cached_property
     def data(self) -> storage.RunData:
@@ -57,12 +73,21 @@ class ReportData:
         return [r for r in self.runs if r.kind == "hexagonal"]
 
     def provenance(self) -> dict:
+        """The first run's provenance; a version key the runs disagree on (see
+        :meth:`version_mix`) shows every value with its count of runs."""
         if not self.runs:
             return {}
-        with storage.h5_attrs(self.runs[0].path, "parameters") as par:
-            keys = ("granshock_version", "git_revision", "created_utc", "host", "numpy",
-                    "numba", "python", "contact_law")
-            return {k: str(par[k]) for k in keys if k in par}
+        out = dict(self.runs[0].provenance())
+        for key, values in self.version_mix().items():
+            out[key] = "mixed: " + "; ".join(
+                f"{v} ({len(names)} run{'s' if len(names) != 1 else ''})"
+                for v, names in values.items())
+        return out
+
+    def version_mix(self) -> dict[str, dict[str, list[str]]]:
+        """The granshock version, git revision, numba and numpy versions the runs
+        disagree on (:func:`granshock_cli.provenance.version_mix`), by file name."""
+        return prov.version_mix({r.path.name: r.provenance() for r in self.runs})
 
 
 def _load_sweep(d: Path):
@@ -88,8 +113,11 @@ def _load_sweep(d: Path):
     return table, mean, coll, runs, failed, cfg
 
 
-def load(inputs: list[Path]) -> ReportData:
-    """Read sweep directories (with table.parquet) and run files; InputError otherwise."""
+def load(inputs: list[Path], log=None) -> ReportData:
+    """Read sweep directories (with table.parquet) and run files; InputError otherwise.
+
+    ``log(message)`` is told when the runs come from different software versions
+    (the report's warnings and provenance say so too)."""
     runs, tables, means, failed, configs = [], [], [], [], {}
     collapse = None
     for src in inputs:
@@ -118,7 +146,11 @@ def load(inputs: list[Path]) -> ReportData:
         raise InputError("nothing to report: no finished runs in " + ", ".join(map(str, inputs)))
     table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
     mean = pd.concat(means, ignore_index=True) if means else None
-    return ReportData([str(s) for s in inputs], runs, table, mean, collapse, configs, failed)
+    data = ReportData([str(s) for s in inputs], runs, table, mean, collapse, configs, failed)
+    mix = prov.describe_mix(data.version_mix(), "runs")
+    if mix and log is not None:
+        log(f"warning: {mix}")
+    return data
 
 
 def by_delta0(runs: list[Run]) -> dict[float, list[Run]]:

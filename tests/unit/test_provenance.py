@@ -51,3 +51,26 @@ def test_record_holds_versions_and_the_thread_count(threads):
     assert rec["threads"] == threads
     for key in ("git_revision", "created_utc", "host", "python", "numpy", "numba", "command"):
         assert isinstance(rec[key], str) and rec[key]
+
+
+def test_version_mix_names_each_value_and_its_files():
+    same = {"granshock_version": "1.0", "git_revision": "abc", "numba": "0.6", "numpy": "2.0"}
+    assert provenance.version_mix({"a.h5": same, "b.h5": dict(same)}) == {}
+    assert provenance.describe_mix({}) == ""
+    mix = provenance.version_mix({"a.h5": same, "b.h5": {**same, "numba": "0.5"},
+                                  "c.h5": {k: v for k, v in same.items() if k != "numpy"}})
+    assert mix == {"numba": {"0.5": ["b.h5"], "0.6": ["a.h5", "c.h5"]},
+                   "numpy": {"2.0": ["a.h5", "b.h5"], "unrecorded": ["c.h5"]}}
+    text = provenance.describe_mix(mix, "runs")
+    assert "numba: 0.5 (1 run), 0.6 (2 runs)" in text and "unrecorded (1 run)" in text
+
+
+def test_a_file_of_this_build_is_not_told_apart():
+    here = provenance.versions()
+    assert set(here) == set(provenance.VERSION_KEYS)
+    assert provenance.against_this("f.h5", here, "why") == ""
+    note = provenance.against_this("f.h5", {**here, "numpy": "1.0"}, "why it matters")
+    assert note == (f"f.h5 was written by other software versions than this granshock: "
+                    f"numpy 1.0 (here {here['numpy']}); why it matters")
+    assert "git_revision unrecorded" in provenance.against_this(
+        "f.h5", {k: v for k, v in here.items() if k != "git_revision"}, "")

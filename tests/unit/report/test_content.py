@@ -129,3 +129,18 @@ def test_the_runs_table_shows_compression_steadiness_and_width_in_time(make_run,
     (0.000123456, "0.0001235"), (3, "3"), ("s", "s")])
 def test_numbers_as_table_text(value, text):
     assert content._f(value) == text
+
+
+def test_runs_of_other_builds_are_a_warning_that_names_them(make_data, make_run):
+    base = {"granshock_version": "1.0", "git_revision": "abc", "numba": "0.6", "numpy": "2.0"}
+    runs = [make_run(n) for n in ("a", "b", "c")]
+    for run in runs:
+        run.recorded = dict(base)
+    assert content.version_warnings(make_data(runs)) == []
+    runs[2].recorded["git_revision"] = "def+dirty"
+    (warn,) = content.version_warnings(make_data(runs))
+    assert warn.startswith("The runs come from different software versions (git_revision: "
+                           "abc (2 runs), def+dirty (1 run))")
+    assert warn.endswith("(git_revision def+dirty: c.h5)")  # the commonest is not listed
+    assert make_data(runs).provenance()["git_revision"] == \
+        "mixed: abc (2 runs); def+dirty (1 run)"
