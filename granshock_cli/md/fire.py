@@ -20,9 +20,9 @@ Pseudocode of one iteration (all vectors include the box)::
     v += dt F;  v = (1 - alpha) v + alpha |v| F / |F|;  x += dt v
     F = F(x);  converged if max|F_i| <= force_tol * <|f_contact|> and,
                with a box, |sigma_aa - P_t| <= pressure_tol * P_t
-    every stall_window iterations: no progress if the best residual (in units
-               of the tolerances) has not fallen by stall_factor since the last
-               window's end
+    every stall_window iterations once the best residual (in units of the
+               tolerances) is within stall_near of them: no progress if it
+               has not fallen by stall_factor since the last window's end
 
 A run that makes no progress (or goes uphill n_neg_max times in a row) is
 restarted by :func:`minimize` from where it is, with fresh (zero) velocities
@@ -119,11 +119,20 @@ class Controls(NamedTuple):
     max_strain: float
     stall_window: int
     stall_factor: float
+    stall_near: float
 
 
-# Iterations of a stall window (FireParams.stall_window): see the measurement
-# in FireParams' docstring.
+# Iterations of a stall window and the distance from the tolerances, in units
+# of them, from which windows are judged (FireParams.stall_window, stall_near).
+# Measured on the slowest packing of make fig5 (delta0 = 1e-5, seed 1, N = 10^4,
+# 478k FIRE iterations; benchmarks/pack_fig5.py): its best residual stayed flat
+# (no halving) for at most 7,000 iterations within 10x of a tolerance, but for
+# 25,000 within 30x and 155,000 within 100x (the packing rearranging at the
+# loose overlap-hunting tolerance, which it then passes by itself). A window 7x
+# the longest flat stretch, judged only within 10x, leaves that packing as it
+# was; the stall of issue 13 (1.5x the tolerance for 5e6 iterations) is inside.
 STALL_WINDOW = 50_000
+STALL_NEAR = 10.0
 
 
 @dataclass(frozen=True)
@@ -137,10 +146,12 @@ class FireParams:
     max_step: cap on a grain's displacement per iteration [d] (guards the first
         iterations from random positions, where overlaps are huge).
     max_strain: cap on the box strain per iteration.
-    stall_window, stall_factor: no progress (a stall) when the best residual,
-        in units of the tolerances, has not fallen below stall_factor x its
-        value of stall_window iterations before (windows end at fixed
-        multiples; the first window always passes); 0: no stall detection.
+    stall_window, stall_factor, stall_near: no progress (a stall) when the
+        best residual, in units of the tolerances, has not fallen below
+        stall_factor x its value of stall_window iterations before; judged
+        only once that best is within stall_near of the tolerances (the
+        window starts there; farther out a plateau is the packing rearranging,
+        which ends by itself, measured); stall_window 0: no stall detection.
     max_restarts, restart_dt_factor: a stall restarts FIRE with zero
         velocities and dt_max (and dt_start) times restart_dt_factor, at most
         max_restarts times.
@@ -163,6 +174,7 @@ class FireParams:
     cell_factor: float = 1.0
     stall_window: int = STALL_WINDOW
     stall_factor: float = 0.5
+    stall_near: float = STALL_NEAR
     max_restarts: int = 3
     restart_dt_factor: float = 0.5
 
@@ -377,10 +389,15 @@ def _gather(st, acc, red, nch):
 @inline
 def _progress(st, prm, excess):
     """Keep the best excess; at the end of a stall window, NO_PROGRESS if it has
-    not fallen by stall_factor over the window, else _RUNNING. Reads and writes
-    only its own fields: a run that does not stall is not changed by it."""
+    not fallen by stall_factor over the window, else _RUNNING; windows start
+    once the best is within stall_near. Reads and writes only its own fields: a
+    run that does not stall is not changed by it."""
     if excess < st.best:
         st.best = excess
+    if st.best > prm.stall_near:
+        st.win_best = st.best
+        st.win_it = st.it
+        return _RUNNING
     if prm.stall_window > 0 and st.it - st.win_it >= prm.stall_window:
         if st.best > prm.stall_factor * st.win_best:
             return NO_PROGRESS
@@ -505,7 +522,7 @@ def minimize(
         int(params.n_delay), int(params.n_neg_max), float(params.max_step),
         float(params.force_tol), float(params.pressure_tol), float(target_pressure or 0.0), mode,
         params.cell_factor * math.sqrt(n), 0, float(params.max_strain),
-        int(params.stall_window), float(params.stall_factor),
+        int(params.stall_window), float(params.stall_factor), float(params.stall_near),
     )
     state = np.zeros(1, dtype=STATE)
     st = state[0]

@@ -35,7 +35,7 @@ import numpy as np
 from granshock_cli.config import PackConfig
 from granshock_cli.errors import RunFailure
 from granshock_cli.md.contact import ContactLaw
-from granshock_cli.md.fire import FireParams, minimize
+from granshock_cli.md.fire import STALL_NEAR, FireParams, minimize
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import moduli
 from granshock_cli.scenes.packing import (
@@ -132,8 +132,10 @@ class Relaxer:
         self.box_mode = mz.box
         self.stress_tol = mz.stress_tol
         self.accept = mz.stall_accept_factor
+        # a stall is judged wherever its state could be accepted
         self.params = FireParams(force_tol=mz.force_tol, pressure_tol=mz.stress_tol,
-                                 max_iter=mz.max_iter, dt_max=mz.dt_max)
+                                 max_iter=mz.max_iter, dt_max=mz.dt_max,
+                                 stall_near=max(STALL_NEAR, mz.stall_accept_factor))
         self.progress = progress
         self.log = log or (lambda msg: None)
         self.first_skin = first_skin

@@ -105,9 +105,9 @@ def test_console_script_exit_codes(tmp_path):
 
 
 # ---- a stalled minimisation, end to end ----
-# The stall of tests/unit/scenes/test_disordered.py (force_tol 1e-13, ~65x below
+# The stall of tests/unit/scenes/test_disordered.py (force_tol 1e-12, ~5x below
 # what float64 resolves in this packing, the float64 guard off, a window of 2000
-# iterations): accepted with minimize.stall_accept_factor = 1000, refused at 3.
+# iterations): accepted with minimize.stall_accept_factor = 10, refused at 3.
 
 @pytest.fixture
 def stalling(monkeypatch):
@@ -120,24 +120,24 @@ def stalling(monkeypatch):
     monkeypatch.setattr(disordered, "FireParams", functools.partial(FireParams,
                                                                     stall_window=2000))
     return ["--set", "scene.n_particles=120", "--set", "scene.seed=3",
-            "--set", "target.delta0=1e-3", "--set", "minimize.force_tol=1e-13"]
+            "--set", "target.delta0=1e-3", "--set", "minimize.force_tol=1e-12"]
 
 
 def test_an_accepted_stall_is_a_warning_in_the_file_and_the_summary(stalling, tmp_path):
     out = tmp_path / "p.h5"
     res = run("pack", ROOT / "configs/pack_disordered.yaml", "-o", out, "--json", *stalling,
-              "--set", "minimize.stall_accept_factor=1000")
+              "--set", "minimize.stall_accept_factor=10")
     assert res.exit_code == 0, res.output
     summary = json.loads(res.stdout)
-    assert "accepted, within minimize.stall_accept_factor = 1000" in summary["fire_warning"]
+    assert "accepted, within minimize.stall_accept_factor = 10" in summary["fire_warning"]
     assert "warning: stage" in res.stderr
     assert summary["fire_restarts"] >= 3
     with h5py.File(out) as f:
         assert f["parameters"].attrs["fire_warning"] == summary["fire_warning"]
         assert "fire_warning" not in f["observables/pack"]  # numbers only there
     assert read_packing(out).diagnostics["fire_warning"] == summary["fire_warning"]
-    # the residual is the stalled one: 3 to 1000 times the tolerance
-    assert 3e-13 < summary["force_residual"] <= 1e-10
+    # the residual is the stalled one: 3 to 10 times the tolerance
+    assert 3e-12 < summary["force_residual"] <= 1e-11
 
 
 def test_a_packing_that_converges_carries_no_warning(tmp_path):

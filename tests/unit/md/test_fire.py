@@ -75,10 +75,10 @@ def test_progress_is_reported_every_k_iterations():
 # A tolerance far below what float64 positions resolve (1e-17 of the mean contact
 # force; the floor of this system is ~1e-14) cannot be reached: FIRE must stall.
 
-def _stalling(n_restarts, window=1000):
+def _stalling(n_restarts, window=1000, near=1e6):
     s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
     prm = FireParams(force_tol=1e-17, max_iter=500_000, stall_window=window,
-                     max_restarts=n_restarts)
+                     max_restarts=n_restarts, stall_near=near)
     return s, minimize(s, prm, time_unit(s.law, 1e-2))
 
 
@@ -121,3 +121,13 @@ def test_the_detector_does_not_change_a_run_that_converges():
     assert np.array_equal(pos_on, pos_off)
     assert on.force_residual == off.force_residual
     assert on.excess <= 1.0
+
+
+def test_a_plateau_farther_than_stall_near_is_not_judged():
+    """The same stall (at 1e2 to 1e5 x the tolerance) with windows judged only
+    within 10 x of it: no restart, FIRE runs to its iteration cap as it always did."""
+    s = random_system(n=200, seed=3, lx=15.0, ly=12.0, overlap_scale=1.05)
+    prm = FireParams(force_tol=1e-17, max_iter=20_000, stall_window=1000, stall_near=10.0)
+    res = minimize(s, prm, time_unit(s.law, 1e-2))
+    assert res.status == "max_iter" and res.iterations == 20_000 and res.restarts == 0
+    assert res.best_excess > 10.0

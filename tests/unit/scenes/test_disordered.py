@@ -106,11 +106,12 @@ def test_force_tol_is_raised_to_the_float64_floor(jammed):
 
 # ---- a minimisation that stalls ----
 # A constructed stall: the packer's own guard against tolerances below the float64
-# floor (effective_force_tol) is switched off and force_tol set to 1e-13, about 65x
-# below the floor of this packing (N = 120, delta0 = 1e-3, seed 3: FIRE stalls at a
-# residual of 6.5e-12, measured). The stall window is cut to 2000 iterations so the
-# whole protocol takes a second; the detector's logic does not depend on the length.
-STALL_TOL = 1e-13
+# floor (effective_force_tol) is switched off and force_tol set to 1e-12, about 5x
+# below the floor of this packing (N = 120, delta0 = 1e-3, seed 3: FIRE stalls at
+# residuals of 4.8e-12 to 5.6e-12, measured), inside the 10x where stalls are
+# judged. The stall window is cut to 2000 iterations so the whole protocol takes
+# a second; the detector's logic does not depend on the length.
+STALL_TOL = 1e-12
 
 
 @pytest.fixture
@@ -129,17 +130,17 @@ def stalling(monkeypatch):
 
 
 def test_a_stall_within_the_accept_factor_is_accepted_with_a_warning(stalling):
-    p, notes = stalling(minimize__stall_accept_factor=1000.0)
+    p, notes = stalling(minimize__stall_accept_factor=10.0)
     d = p.diagnostics
     # FIRE restarted (3 times, max_restarts) before giving up on the last stage
     assert d["fire_restarts"] >= 3
     assert any("FIRE restarted 3 times after stalls" in n for n in notes)
     assert "FIRE stalled (no_progress, 3 restarts)" in d["fire_warning"]
-    assert "accepted, within minimize.stall_accept_factor = 1000" in d["fire_warning"]
+    assert "accepted, within minimize.stall_accept_factor = 10" in d["fire_warning"]
     assert any(n.startswith("warning: ") for n in notes)
     # the residual the diagnostics measure on the sorted packing is the accepted
     # one: above the unreachable tolerance, within the factor of it
-    assert 3.0 * STALL_TOL < d["force_residual"] <= 1000.0 * STALL_TOL
+    assert 3.0 * STALL_TOL < d["force_residual"] <= 10.0 * STALL_TOL
 
 
 def test_a_stall_beyond_the_accept_factor_fails_saying_what_to_change(stalling):
@@ -156,11 +157,11 @@ def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monk
     """The stored fixture was built before the detector existed (and
     test_the_stored_fixture_is_what_the_protocol_builds rebuilds it with the
     detector at its default window): with the detector off, or at a window of
-    2000 iterations, the protocol still gives it bit for bit, with no restart.
-    The comparison can see a detector that acts: at a window of 1000 iterations
-    the loose 'delta round 1' (best residual flat for more than 1000 iterations
-    there, measured) is judged a stall and the protocol fails."""
-    for window in (0, 2000):
+    500 iterations (100x shorter than the default), the protocol still gives it
+    bit for bit, with no restart. The comparison can see a detector that acts:
+    at 200 iterations plateaus within 10x of the tolerance are judged stalls
+    (measured: 3 restarts) and the packing is another one."""
+    for window in (0, 500):
         monkeypatch.setattr(disordered, "FireParams",
                             functools.partial(FireParams, stall_window=window))
         fresh = build(jammed_config())
@@ -168,9 +169,10 @@ def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monk
         assert fresh.diagnostics["fire_iterations"] == jammed.diagnostics["fire_iterations"]
         assert "fire_restarts" not in fresh.diagnostics
     monkeypatch.setattr(disordered, "FireParams",
-                        functools.partial(FireParams, stall_window=1000))
-    with pytest.raises(RunFailure, match=r"no_progress\) at stage 'delta round 1'"):
-        build(jammed_config())
+                        functools.partial(FireParams, stall_window=200))
+    restarted = build(jammed_config())
+    assert restarted.diagnostics["fire_restarts"] == 3
+    assert not np.array_equal(restarted.pos, jammed.pos)
 
 
 def test_the_push_off_skin_is_capped_by_the_period_and_never_narrower():
