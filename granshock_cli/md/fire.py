@@ -124,14 +124,17 @@ class Controls(NamedTuple):
 
 # Iterations of a stall window and the distance from the tolerances, in units
 # of them, from which windows are judged (FireParams.stall_window, stall_near).
-# Measured on the slowest packing of make fig5 (delta0 = 1e-5, seed 1, N = 10^4,
-# 478k FIRE iterations; benchmarks/pack_fig5.py): its best residual stayed flat
-# (no halving) for at most 7,000 iterations within 10x of a tolerance, but for
-# 25,000 within 30x and 155,000 within 100x (the packing rearranging at the
-# loose overlap-hunting tolerance, which it then passes by itself). A window 7x
-# the longest flat stretch, judged only within 10x, leaves that packing as it
-# was; the stall of issue 13 (1.5x the tolerance for 5e6 iterations) is inside.
-STALL_WINDOW = 50_000
+# Measured with the detector off on the slowest packings of make fig5 (delta0 =
+# 1e-5, N = 10^4, benchmarks/results/pack_fig5.json): seeds 1 and 2 took 478k and
+# 862k FIRE iterations, most in the overlap-hunting round at the loose 1e-5
+# tolerance, where the best residual stayed flat (no halving) for up to 7k and
+# 32k iterations within 10x of the tolerance, but for up to 421k within 30x
+# (the packing rearranging, which ends by itself); with push_off_skin 0.5, 47k
+# within 10x. Judged only within 10x, a window 6x the longest flat stretch of
+# the default protocol (4x that of the wider skin) leaves those packings as they
+# were; the stall of issue 13 (1.5x the tolerance for 5e6 iterations) is inside
+# and ends in at most ~4 windows (3 restarts) instead of 5e6 iterations.
+STALL_WINDOW = 200_000
 STALL_NEAR = 10.0
 
 
