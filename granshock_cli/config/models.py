@@ -158,9 +158,10 @@ class Minimize(Section):
     )
     stall_accept_factor: float = Field(
         STALL_ACCEPT, ge=1.0, le=1e3,
-        description="a minimisation that stops making progress (FIRE restarted with shorter "
-        "steps and still stalled) is accepted, with a warning in the packing file and the "
-        "summary (fire_warning), if its force residual and stress error are within this "
+        description="a minimisation at force_tol that stops making progress (FIRE restarted "
+        "with shorter steps and still stalled) is accepted, with a warning in the packing "
+        "file and the summary (fire_warning), if its force residual and stress error are "
+        "within this "
         "factor of force_tol and stress_tol; beyond it the pack fails (exit 1); 1: never "
         "accept a stalled state [dimensionless]",
     )
@@ -168,7 +169,10 @@ class Minimize(Section):
         PUSH_OFF_SKIN, gt=0.0, le=2.0,
         description="neighbour-list skin of the first minimisation, the push-off from random "
         "positions, where grains travel far [d] (capped so that the period stays wider than "
-        "twice the neighbour cutoff; null: neighbors.skin)",
+        "twice the neighbour cutoff; null: neighbors.skin). Measured at 0.5 on the slowest "
+        "make fig5 packings (delta0 1e-5, N 10^4): 1.64x, 0.37x and 0.97x the FIRE "
+        "iterations of the default for seeds 1-3, 0.87x in all; the other twelve not "
+        "measured, so the default stays (benchmarks/results/pack_fig5.json)",
     )
 
     @model_serializer(mode="wrap")

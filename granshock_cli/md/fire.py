@@ -125,15 +125,15 @@ class Controls(NamedTuple):
 # Iterations of a stall window and the distance from the tolerances, in units
 # of them, from which windows are judged (FireParams.stall_window, stall_near).
 # Measured with the detector off on the slowest packings of make fig5 (delta0 =
-# 1e-5, N = 10^4, benchmarks/results/pack_fig5.json): seeds 1 and 2 took 478k and
-# 862k FIRE iterations, most in the overlap-hunting round at the loose 1e-5
-# tolerance, where the best residual stayed flat (no halving) for up to 7k and
-# 32k iterations within 10x of the tolerance, but for up to 421k within 30x
-# (the packing rearranging, which ends by itself); with push_off_skin 0.5, 47k
-# within 10x. Judged only within 10x, a window 6x the longest flat stretch of
-# the default protocol (4x that of the wider skin) leaves those packings as they
-# were; the stall of issue 13 (1.5x the tolerance for 5e6 iterations) is inside
-# and ends in at most ~4 windows (3 restarts) instead of 5e6 iterations.
+# 1e-5, N = 10^4, seeds 1-3, and seeds 1-2 with push_off_skin 0.5; 315k to 862k
+# FIRE iterations each; benchmarks/results/pack_fig5.json): in the minimisations
+# at the final force tolerance the best residual stayed flat (no halving) for at
+# most 19k iterations within 10x of it, so a 200k window (10x that) leaves them
+# as they were; the stall of issue 13 (1.5x the tolerance for 5e6 iterations)
+# is inside and ends within about four windows (3 restarts). The overlap hunt at
+# its loose 1e-5 tolerance stayed flat for up to 92k iterations within 10x and
+# 421k within 30x and converged by itself: the packer judges stalls only at the
+# final tolerance (scenes/disordered.py Relaxer.stall_tol).
 STALL_WINDOW = 200_000
 STALL_NEAR = 10.0
 

@@ -15,12 +15,13 @@ Protocol (walls in x, periodic in y, the geometry of the shock runs):
 4. grains are sorted by x, so grain 0 is next to the piston and a shock run
    can integrate a prefix of the arrays.
 
-A minimisation that stalls (no progress over a window of iterations, see
-:class:`~granshock_cli.md.fire.FireParams`) is restarted by FIRE a few times
-with a shorter step; if it still stalls, its state is accepted with a warning
-(``fire_warning`` in the diagnostics and the packing file) when its residual is
-within ``minimize.stall_accept_factor`` of the tolerance, and is a RunFailure
-otherwise. The first minimisation, from random positions, may use a wider
+A minimisation at the final force tolerance that stalls (no progress over a
+window of iterations, see :class:`~granshock_cli.md.fire.FireParams`) is
+restarted by FIRE a few times with a shorter step; if it still stalls, its
+state is accepted with a warning (``fire_warning`` in the diagnostics and the
+packing file) when its residual is within ``minimize.stall_accept_factor`` of
+the tolerance, and is a RunFailure otherwise. The first minimisation, from
+random positions, may use a wider
 neighbour skin (``minimize.push_off_skin``).
 """
 
@@ -137,6 +138,12 @@ class Relaxer:
                                  max_iter=mz.max_iter, dt_max=mz.dt_max,
                                  stall_near=max(STALL_NEAR, mz.stall_accept_factor))
         self.progress = progress
+        # Stalls are judged only at the final force tolerance, where float64 can
+        # be the limit (set by build). The loose stages and the overlap hunt
+        # plateau for up to 92,000 iterations within 10x of their tolerance and
+        # then converge by themselves (make fig5, delta0 = 1e-5; FIRE's
+        # STALL_WINDOW): there a stall is left to max_iter, as before.
+        self.stall_tol = 0.0
         self.log = log or (lambda msg: None)
         self.first_skin = first_skin
         self.iterations = 0
@@ -148,7 +155,9 @@ class Relaxer:
         system = self.system
         law = system.law
         prm = replace(self.params, force_tol=force_tol,
-                      pressure_tol=stress_tol or self.stress_tol)
+                      pressure_tol=stress_tol or self.stress_tol,
+                      stall_window=self.params.stall_window if force_tol <= self.stall_tol
+                      else 0)
         report = self.progress
         skin = system.skin
         wide = self.iterations == 0 and self.first_skin is not None and self.first_skin != skin
@@ -274,6 +283,7 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
     relax = Relaxer(system, cfg, progress, log, first_skin=push_off_skin(cfg, system))
     force_tol = effective_force_tol(system, delta_est, cfg.minimize.force_tol, log)
+    relax.stall_tol = force_tol
     for p in stage_pressures(p_target):
         relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
         log(f"stage P = {p:.3g}: {relax.iterations} FIRE iterations so far")

@@ -157,11 +157,11 @@ def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monk
     """The stored fixture was built before the detector existed (and
     test_the_stored_fixture_is_what_the_protocol_builds rebuilds it with the
     detector at its default window): with the detector off, or at a window of
-    500 iterations (100x shorter than the default), the protocol still gives it
+    200 iterations (1000x shorter than the default), the protocol still gives it
     bit for bit, with no restart. The comparison can see a detector that acts:
-    at 200 iterations plateaus within 10x of the tolerance are judged stalls
-    (measured: 3 restarts) and the packing is another one."""
-    for window in (0, 500):
+    at 100 iterations the final rounds' plateaus within 10x of the tolerance
+    are judged stalls, and the packing fails (measured)."""
+    for window in (0, 200):
         monkeypatch.setattr(disordered, "FireParams",
                             functools.partial(FireParams, stall_window=window))
         fresh = build(jammed_config())
@@ -169,10 +169,30 @@ def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monk
         assert fresh.diagnostics["fire_iterations"] == jammed.diagnostics["fire_iterations"]
         assert "fire_restarts" not in fresh.diagnostics
     monkeypatch.setattr(disordered, "FireParams",
-                        functools.partial(FireParams, stall_window=200))
-    restarted = build(jammed_config())
-    assert restarted.diagnostics["fire_restarts"] == 3
-    assert not np.array_equal(restarted.pos, jammed.pos)
+                        functools.partial(FireParams, stall_window=100))
+    with pytest.raises(RunFailure, match=r"no_progress\) at stage 'delta round \d+' .* and 3 "
+                       r"restarts"):
+        build(jammed_config())
+
+
+def test_stalls_are_judged_only_at_the_final_tolerance(monkeypatch):
+    """The loose stages and the overlap hunt run with the detector off: FIRE is
+    asked for a stall window only at the final force_tol."""
+    import granshock_cli.scenes.disordered as mod
+
+    seen = []
+    plain = mod.minimize
+
+    def spy(system, params, *args, **kwargs):
+        seen.append((params.force_tol, params.stall_window))
+        return plain(system, params, *args, **kwargs)
+
+    monkeypatch.setattr(mod, "minimize", spy)
+    build(pack_config(target__delta0=1e-3, scene__n_particles=120))
+    loose = [w for tol, w in seen if tol > 1e-9]
+    tight = [w for tol, w in seen if tol <= 1e-9]
+    assert loose and set(loose) == {0}
+    assert tight and set(tight) == {FireParams().stall_window}
 
 
 def test_the_push_off_skin_is_capped_by_the_period_and_never_narrower():
