@@ -130,6 +130,11 @@ class Neighbors(Section):
     skin: float = Field(0.1, gt=0.0, le=2.0, description="Verlet list skin [d]")
 
 
+# Defaults of the stall keys of Minimize, named: the resolved form leaves them out.
+STALL_ACCEPT = 3.0
+PUSH_OFF_SKIN = None
+
+
 class Minimize(Section):
     """Packing protocol: FIRE 2.0 with the box lengths as degrees of freedom."""
 
@@ -159,6 +164,25 @@ class Minimize(Section):
         description="independent: Lx, Ly relax separately (isotropic stress, aspect ratio "
         "drifts by ~delta0); isotropic: one scale factor (fixed aspect ratio)",
     )
+    stall_accept_factor: float = Field(
+        STALL_ACCEPT, ge=1.0, le=1e3,
+        description="a minimisation at force_tol that stops making progress (FIRE restarted "
+        "with shorter steps and still stalled) is accepted, with a warning in the packing "
+        "file and the summary (fire_warning), if its force residual and stress error are "
+        "within this "
+        "factor of force_tol and stress_tol; beyond it the pack fails (exit 1); 1: never "
+        "accept a stalled state [dimensionless]",
+    )
+    push_off_skin: float | None = Field(
+        PUSH_OFF_SKIN, gt=0.0, le=2.0,
+        description="neighbour-list skin of the first minimisation, the push-off from random "
+        "positions, where grains travel far [d] (capped so that the period stays wider than "
+        "twice the neighbour cutoff; null: neighbors.skin). Measured at 0.5 on the slowest "
+        "make fig5 packings (delta0 1e-5, N 10^4): 1.64x, 0.37x and 0.97x the FIRE "
+        "iterations of the default for seeds 1-3, 0.87x in all; the other twelve not "
+        "measured, so the default stays (benchmarks/results/pack_fig5.json)",
+    )
+
     newton: bool = Field(
         True, description="finish each minimisation with Newton's method on the exact "
         "sparse Hessian once FIRE has reached a force residual of 1e-5 (FIRE takes over again "
@@ -166,12 +190,18 @@ class Minimize(Section):
     )
 
     @model_serializer(mode="wrap")
-    def _without_default_newton(self, handler):
-        """The resolved form leaves ``newton`` out at its default (true), so that
-        configs, packing caches and sweep folders from before the key keep their
-        hashes: both methods stop at the same tolerances (tests/unit/scenes/
-        test_newton.py), and packings cached by the FIRE-only protocol stay valid."""
+    def _without_default_keys(self, handler):
+        """The resolved form leaves ``stall_accept_factor``, ``push_off_skin`` and
+        ``newton`` out at their defaults, so that configs, packing caches and sweep
+        folders from before the keys keep their hashes: the acceptance changes only a
+        run that would have failed, the default push-off skin is what packings were
+        built with, and Newton and FIRE stop at the same tolerances in the same
+        minimum (tests/unit/scenes/test_newton.py)."""
         data = handler(self)
+        if self.stall_accept_factor == STALL_ACCEPT:
+            data.pop("stall_accept_factor", None)
+        if self.push_off_skin == PUSH_OFF_SKIN:
+            data.pop("push_off_skin", None)
         if self.newton:
             data.pop("newton", None)
         return data
@@ -233,6 +263,14 @@ class Dissipation(Section):
     )
 
 
+# Default of integration.max_energy_error: 25x above the largest error measured at
+# any record the guard judges (3.8e-5, fast preset, strong shock; see experiment/
+# run.py), 100x above the fast preset's end-of-run errors (1.1e-5, make accuracy),
+# 1000x above default's (1e-7 to 1e-6): a run beyond it has a step far too long
+# for its contacts.
+MAX_ENERGY_ERROR = 1e-3
+
+
 class Integration(Section):
     """Velocity Verlet: the time step, the duration and the refusals."""
 
@@ -263,6 +301,14 @@ class Integration(Section):
         None, gt=0.0, description="cap on the simulated time [t] (default: 3 x the time "
         "the 1D theory's shock needs to cross the box)"
     )
+    max_energy_error: float = Field(
+        MAX_ENERGY_ERROR, gt=0.0, le=1.0,
+        description="the run stops (exit 1) when its energy balance error |W - dE| / W "
+        "exceeds this, checked at records once the piston's work is large enough (from the "
+        "second record and 5 contact times on) [dimensionless]; measured errors are 1e-7 to "
+        "1e-6 for the default preset, at most 1.1e-5 for fast at the end of a run and 3.8e-5 "
+        "at any record after 5 contact times",
+    )
     reduced_models: bool = Field(
         True, description="integrate each scene with the least the scene requires: a chain "
         "as a 1D system (nearest-neighbour bonds, no y components, no neighbour list; the "
@@ -275,10 +321,13 @@ class Integration(Section):
         """The resolved form leaves ``reduced_models`` out at its default (true): it
         changes no observable beyond rounding (tests/unit/experiment/test_run.py),
         so runs and sweep folders from before the key keep their identity; false
-        is kept, so a check against the full model is a run of its own."""
+        is kept, so a check against the full model is a run of its own. Likewise
+        ``max_energy_error`` at its default: a guard changes no run it lets finish."""
         data = handler(self)
         if self.reduced_models:
             data.pop("reduced_models", None)
+        if self.max_energy_error == MAX_ENERGY_ERROR:
+            data.pop("max_energy_error", None)
         return data
 
 
