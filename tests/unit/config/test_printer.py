@@ -85,9 +85,10 @@ def test_printed_config_is_complete(kind):
     if kind == "pack" or kind == "shock":
         fields.add("scene.height")  # left out of the resolved form of a disordered scene
     if kind == "shock":
-        fields.add("integration.reduced_models")  # left out at its default, likewise
-    if any(f.startswith("minimize.") for f in fields):
-        fields.add("minimize.newton")  # likewise
+        fields |= {"integration.reduced_models",  # left out at its default, likewise
+                   "integration.max_energy_error"}
+    if any(f.startswith("minimize.") for f in fields):  # likewise
+        fields |= {"minimize.newton", "minimize.stall_accept_factor", "minimize.push_off_skin"}
     assert leaf_paths(data) == fields
     cfg = cfgmod.validate(MODELS[kind], data, kind)
     assert cfg.model_dump(mode="json") == expected(kind).model_dump(mode="json")

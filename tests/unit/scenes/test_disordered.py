@@ -153,26 +153,33 @@ def test_a_stall_beyond_the_accept_factor_fails_saying_what_to_change(stalling):
     assert "raise minimize.stall_accept_factor" in err.value.hint
 
 
-def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(jammed, monkeypatch):
-    """The stored fixture was built before the detector existed (and
-    test_the_stored_fixture_is_what_the_protocol_builds rebuilds it with the
-    detector at its default window): with the detector off, or at a window of
-    200 iterations (1000x shorter than the default), the protocol still gives it
-    bit for bit, with no restart. The comparison can see a detector that acts:
-    at 100 iterations the final rounds' plateaus within 10x of the tolerance
-    are judged stalls, and the packing fails (measured)."""
+def fire_only_config():
+    """The fixture's config with the tight stage left to FIRE (minimize.newton
+    false): the stall detector acts only on FIRE at the final tolerance, which
+    Newton's polish otherwise replaces."""
+    cfg = jammed_config()
+    return cfg.model_copy(update={"minimize": cfg.minimize.model_copy(update={"newton": False})})
+
+
+def test_a_packing_that_does_not_stall_is_unchanged_by_the_detector(monkeypatch):
+    """With the detector off, or at a window of 200 iterations (1000x shorter
+    than the default), the FIRE-only protocol gives the packing it gives at the
+    default window bit for bit, with no restart. The comparison can see a
+    detector that acts: at 100 iterations the final rounds' plateaus within 10x
+    of the tolerance are judged stalls, and the packing fails (measured)."""
+    reference = build(fire_only_config())
     for window in (0, 200):
         monkeypatch.setattr(disordered, "FireParams",
                             functools.partial(FireParams, stall_window=window))
-        fresh = build(jammed_config())
-        assert np.array_equal(fresh.pos, jammed.pos), window
-        assert fresh.diagnostics["fire_iterations"] == jammed.diagnostics["fire_iterations"]
+        fresh = build(fire_only_config())
+        assert np.array_equal(fresh.pos, reference.pos), window
+        assert fresh.diagnostics["fire_iterations"] == reference.diagnostics["fire_iterations"]
         assert "fire_restarts" not in fresh.diagnostics
     monkeypatch.setattr(disordered, "FireParams",
                         functools.partial(FireParams, stall_window=100))
     with pytest.raises(RunFailure, match=r"no_progress\) at stage 'delta round \d+' .* and 3 "
                        r"restarts"):
-        build(jammed_config())
+        build(fire_only_config())
 
 
 def test_stalls_are_judged_only_at_the_final_tolerance(monkeypatch):
@@ -188,7 +195,7 @@ def test_stalls_are_judged_only_at_the_final_tolerance(monkeypatch):
         return plain(system, params, *args, **kwargs)
 
     monkeypatch.setattr(mod, "minimize", spy)
-    build(pack_config(target__delta0=1e-3, scene__n_particles=120))
+    build(pack_config(target__delta0=1e-3, scene__n_particles=120, minimize__newton=False))
     loose = [w for tol, w in seen if tol > 1e-9]
     tight = [w for tol, w in seen if tol <= 1e-9]
     assert loose and set(loose) == {0}
