@@ -160,10 +160,13 @@ def test_failed_run_is_isolated_and_retried_alone(tmp_path):
     assert res.exit_code == 1
     s = json.loads(res.stdout)
     assert s["finished"] == 3 and s["failed"] == 3
-    assert "diverged" in res.stderr and "--retry-failed" in res.stderr
+    # a step of 40 time units blows up: the guard on the displacement between list
+    # builds (or the overlap limit) stops it, whichever comes first
+    blew_up = ("diverged", "ran away")
+    assert any(w in res.stderr for w in blew_up) and "--retry-failed" in res.stderr
     failed = list((out / "runs").glob("*.failed.json"))
     assert len(failed) == 3
-    assert "diverged" in json.loads(failed[0].read_text())["error"]
+    assert any(w in json.loads(failed[0].read_text())["error"] for w in blew_up)
     table = pd.read_csv(out / "table.csv")
     assert sorted(table["status"]) == ["failed"] * 3 + ["finished"] * 3
     good = {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
