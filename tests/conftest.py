@@ -56,11 +56,17 @@ def pack_config(**overrides) -> cfgmod.PackConfig:
 
 
 @pytest.fixture(scope="session")
-def jammed_path():
-    """The stored jammed packing (tests/data/jammed_300.h5, see make_fixtures.py)."""
+def jammed_path(tmp_path_factory):
+    """A session copy of the stored jammed packing (tests/data/jammed_300.h5, see
+    make_fixtures.py): a run on a packing caches its c0 in the packing file, and
+    a test must never change a tracked file (one did, unnoticed)."""
+    import shutil
+
     from tests.data.make_fixtures import JAMMED
 
-    return JAMMED
+    copy = tmp_path_factory.mktemp("fixtures") / JAMMED.name
+    shutil.copyfile(JAMMED, copy)
+    return copy
 
 
 @pytest.fixture(scope="session")
