@@ -149,6 +149,12 @@ def wall_stiffness(system: System) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(grains), np.concatenate(ks)
 
 
+def pair_block(k: np.ndarray, t: np.ndarray, nvec: np.ndarray, a: int, b: int) -> np.ndarray:
+    """Entry (a, b) of each contact's 2x2 block K = k n n^T - t (1 - n n^T):
+    normal stiffness k = dF/ddelta, tension term t = f / r [E* d]."""
+    return (k + t) * nvec[:, a] * nvec[:, b] - t * (a == b)
+
+
 def hessian(system: System) -> sp.csr_matrix:
     """The (2N, 2N) Hessian of the contact energy at ``system.pos`` (DOF 2i + a).
 
@@ -167,7 +173,7 @@ def hessian(system: System) -> sp.csr_matrix:
     k = (system.law.alpha - 1.0) * f / delta
     t = f / r
     # block[a, b] for the four (a, b) in xx, xy, yx, yy
-    blocks = [(k + t) * nvec[:, a] * nvec[:, b] - t * (a == b) for a in (0, 1) for b in (0, 1)]
+    blocks = [pair_block(k, t, nvec, a, b) for a in (0, 1) for b in (0, 1)]
     rows, cols, vals = [], [], []
     for m, (a, b) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
         for p, q, sign in ((i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)):

@@ -44,7 +44,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from granshock_cli.md.system import Box, System
-from granshock_cli.scenes.moduli import wall_stiffness
+from granshock_cli.scenes.moduli import pair_block, wall_stiffness
 from granshock_cli.scenes.packing import contact_pairs, find_rattlers
 
 MU_SHIFT = 1e-12  # relative diagonal shift of the Newton matrix (see the module doc)
@@ -93,7 +93,7 @@ def unstable_grains(n, i, j, k, t, nvec, walls) -> np.ndarray:
     definite: a grain about to lose a contact, whose Newton step would climb."""
     blk = np.zeros((n, 3))  # xx, yy, xy
     for a, (u, v) in enumerate(((0, 0), (1, 1), (0, 1))):
-        kab = (k + t) * nvec[:, u] * nvec[:, v] - t * (u == v)
+        kab = pair_block(k, t, nvec, u, v)
         blk[:, a] = np.bincount(i, kab, n) + np.bincount(j, kab, n)
     trace = blk[:, 0] + blk[:, 1]
     det = blk[:, 0] * blk[:, 1] - blk[:, 2] ** 2
@@ -141,7 +141,7 @@ def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
     rows, cols, vals = [], [], []
     for a, ca in ((0, cx), (1, cy)):
         for b, cb in ((0, cx), (1, cy)):
-            kab = (k + t) * nvec[:, a] * nvec[:, b] - t * (a == b)
+            kab = pair_block(k, t, nvec, a, b)
             for p, wp in ca:
                 for q, wq in cb:
                     rows.append(p)
