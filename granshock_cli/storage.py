@@ -111,33 +111,18 @@ def publish(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def write_bytes(path: Path, data) -> None:
-    """``data`` (bytes or a buffer) at ``path``: a temporary sibling, fsync, rename; a
-    failed write (a full disk) is a :func:`write_failure` with nothing left behind."""
-    path = Path(path)
-    tmp = temporary_sibling(path)
-    try:
-        with open(tmp, "wb") as out:
-            out.write(data)
-            out.flush()
-            os.fsync(out.fileno())
-        publish(tmp, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise write_failure(path, exc) from None
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 @contextlib.contextmanager
 def atomic_path(path: Path):
     """A temporary sibling of ``path`` to write (by any library), renamed to ``path``
     when the block completes; on any exception it is removed, so nothing is left
     half-written, and an OSError (a full disk) is a :func:`write_failure`."""
-    path = check_writable(path)
+    with _published(check_writable(path)) as tmp:
+        yield tmp
+
+
+@contextlib.contextmanager
+def _published(path: Path):
+    """:func:`atomic_path` without the up-front check of ``path``."""
     tmp = temporary_sibling(path)
     try:
         yield tmp
@@ -150,6 +135,15 @@ def atomic_path(path: Path):
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def write_bytes(path: Path, data) -> None:
+    """``data`` (bytes or a buffer) at ``path``: a temporary sibling, fsync, rename; a
+    failed write (a full disk) is a :func:`write_failure` with nothing left behind."""
+    with _published(Path(path)) as tmp, open(tmp, "wb") as out:
+        out.write(data)
+        out.flush()
+        os.fsync(out.fileno())
 
 
 def _memory_file(name: str, mode: str) -> h5py.File:
