@@ -252,7 +252,7 @@ def relax(system: System, pressure: float, box_mode: str, force_tol: float,
         for _ in range(MAX_HALVINGS):
             apply(system, t * dq)
             new = measure(system, pressure, mode)
-            g_new = tmap.T @ new[1] if mode != "isotropic" else box_map(system, mode).T @ new[1]
+            g_new = box_map(system, mode).T @ new[1]  # isotropic: the scaled box
             if float(g_new @ g_new) < (1.0 - 1e-4 * t) * phi0:
                 pairs, g, residual, err = new
                 break
