@@ -133,6 +133,19 @@ class System:
         if self.nl.n_builds > 0:  # the current list was made for the old skin
             self.rebuild(self.nl.n_rows)
 
+    def reorder(self, order: np.ndarray) -> None:
+        """Renumber the grains: grain k becomes the old ``order[k]``. The list is
+        dropped (the next force evaluation builds one for the new numbering).
+        The packing protocol sorts large systems by x so that a grain's
+        neighbours sit near it in memory (scenes/disordered.py)."""
+        order = np.asarray(order, dtype=np.int64)
+        if order.shape != (self.n,):
+            raise ValueError("order must be a permutation of the grains")
+        for name in ("pos", "vel", "force", "radius", "mass", "inv_mass", "wall_eps"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+        self.nl = neighbors.empty_list(self.n, self.skin)
+        self.pair_force = np.zeros((len(self.nl.index), 2))
+
     def rebuild(self, n_rows: int | None = None) -> None:
         self.wrap()
         neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows)

@@ -54,6 +54,13 @@ PRESSURE_PER_OVERLAP = 1.05
 STAGE_TOL = 1e-2  # force and stress tolerance of the intermediate pressure stages
 ROUND_TOL = 1e-5  # force tolerance while hunting a target overlap
 STAGE_START = 1e-2  # highest stage pressure [E*]
+# From this many grains on, each minimisation starts from the grains renumbered
+# in x order, so that a grain's neighbours are near it in memory (the random
+# start's numbering misses the cache on every neighbour once the arrays outgrow
+# it). Measured per FIRE iteration (Intel Xeon, one thread, x order against the
+# random numbering): 1.06x faster at N = 2000, 1.12x at 4096, 1.16x at 10^4,
+# 2.3-2.7x at 10^5. Smaller packings keep their numbering, and so their bits.
+SORT_MIN = 4096
 
 
 def law_from(cfg: PackConfig) -> ContactLaw:
@@ -164,6 +171,8 @@ class Relaxer:
         report = self.progress
         skin = system.skin
         wide = self.iterations == 0 and self.first_skin is not None and self.first_skin != skin
+        if system.n >= SORT_MIN:
+            system.reorder(np.argsort(system.pos[:, 0], kind="stable"))
         if wide:
             system.set_skin(self.first_skin)
         res = minimize(

@@ -132,3 +132,29 @@ def test_copy_is_independent():
     c.vel += 1.0
     assert not np.shares_memory(c.pos, s.pos) and not np.shares_memory(c.force, s.force)
     assert c.nl is not s.nl
+
+
+def test_reorder_renumbers_every_grain_array():
+    """Forces after a renumbering are the old forces renumbered (to rounding: the
+    sums run in another order); a permutation applied to some arrays only (here the
+    radii left behind) changes them."""
+    s = random_system(300, seed=5)
+    s.vel[:] = np.random.default_rng(1).normal(size=s.vel.shape)
+    s.compute_forces()
+    before = s.force.copy()
+    order = np.random.default_rng(2).permutation(s.n)
+    moved = s.copy()
+    moved.reorder(order)
+    moved.compute_forces()
+    scale = np.abs(before).max()
+    np.testing.assert_allclose(moved.force, before[order], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_array_equal(moved.vel, s.vel[order])
+    np.testing.assert_array_equal(moved.wall_eps, s.wall_eps[order])
+    wrong = s.copy()
+    wrong.reorder(order)
+    wrong.radius = np.ascontiguousarray(s.radius)  # not renumbered
+    wrong.rebuild()
+    wrong.compute_forces()
+    assert np.abs(wrong.force - before[order]).max() > 1e-3 * scale
+    with pytest.raises(ValueError):
+        s.reorder(order[:-1])

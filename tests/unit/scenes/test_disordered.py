@@ -222,3 +222,30 @@ def test_the_stall_keys_at_their_defaults_change_no_hash():
     assert cfgmod.config_hash(pack_config(minimize__stall_accept_factor=3.0)) == plain
     assert cfgmod.config_hash(pack_config(minimize__stall_accept_factor=10.0)) != plain
     assert cfgmod.config_hash(pack_config(minimize__push_off_skin=0.5)) != plain
+
+
+def test_large_packings_are_renumbered_by_x_and_still_pass(monkeypatch):
+    """From SORT_MIN grains on every minimisation starts from the grains in x order
+    (memory locality); the packing still meets the protocol's targets, checked by
+    the naive O(N^2) code, and below SORT_MIN nothing is renumbered."""
+    from granshock_cli.md.system import System
+
+    calls = []
+    original = System.reorder
+
+    def spy(self, order):
+        calls.append(bool(np.all(np.diff(self.pos[order, 0]) >= 0)))
+        original(self, order)
+
+    monkeypatch.setattr(System, "reorder", spy)
+    build(pack_config(target__delta0=1e-3))
+    assert calls == []  # 300 grains: below SORT_MIN
+    monkeypatch.setattr(disordered, "SORT_MIN", 100)
+    p = build(pack_config(target__delta0=1e-3))
+    assert len(calls) >= 3 and all(calls)  # every minimisation, each in x order
+    d = p.diagnostics
+    assert d["delta0"] == pytest.approx(1e-3, rel=5e-3)
+    f, _, _ = forces_energy_virial(p.pos, p.radius, p.box.ly, p.box.x_lo, p.box.x_hi, 2.5,
+                                   "hertz")
+    assert np.hypot(f[:, 0], f[:, 1]).max() / d["mean_contact_force"] <= 1.01e-9
+    assert d["stress_anisotropy"] <= 0.02
