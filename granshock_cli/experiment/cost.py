@@ -17,9 +17,10 @@ The parts of the model that are not geometry are empirical and stated here:
   boundary sits ``reach`` ahead of max(v_S, c0) t; unless the packing's
   residual forces set the grains inside the boundary drifting faster than the
   activation threshold (activation.velocity_threshold x u_P) within the run:
-  then every record finds a "moving" grain at the boundary and moves it on by
-  ``reach`` (measured: 95 % of a weak shock's grains integrated at delta0 =
-  1e-4, 60 % of a strong one's at 2e-3).
+  then every record finds a "moving" grain at the boundary, and the boundary
+  runs with the signal cone v_signal t, which bounds it (measured before the
+  bound: 95 % of a weak shock's grains integrated at delta0 = 1e-4, 60 % of a
+  strong one's at 2e-3; with it, 77 % for a weak shock at 1e-3).
 """
 
 from __future__ import annotations
@@ -158,7 +159,7 @@ def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, packing, c0: float, step_ns: f
         reach = cfg.activation.margin + plan.v_signal * interval
         v_edge = max(v_s, c0)
         if drift_speed(packing, t_end) > cfg.activation.velocity_threshold * plan.u_p:
-            v_edge = reach / interval + plan.v_signal  # the boundary runs on every record
+            v_edge = plan.v_signal  # the boundary runs with the signal cone
         frac = active_fraction(reach, v_edge, t_end, box.lx)
     else:
         frac = 1.0

@@ -16,8 +16,8 @@ Pseudocode (HOOMD-style: the order of one run written out)::
                    :meth:`ShockRun.check_energy`); the kernels stop on an
                    overlap beyond the divergence limit or a grain that moves
                    farther than the skin in one step (RunFailure, exit 1)
-        boundary = max(boundary, farthest grain with |v| > threshold u_P
-                       + margin + v_signal * record interval)
+        boundary = max(boundary, min(farthest grain with |v| > threshold u_P,
+                                     x_lo + v_signal t) + margin + v_signal * record interval)
         checkpoint if checkpoint.every seconds have passed
         stop: duration reached; or (duration: auto) the front is within
               front_margin of the far wall, or max_duration
@@ -117,6 +117,18 @@ class ShockRun:
         return int(np.searchsorted(self.x_initial, self.boundary, side="right"))
 
     def _advance_boundary(self) -> None:
+        """Move the boundary to the farthest disturbed grain plus the reach, but
+        never past the signal cone x_lo + v_signal t plus the reach.
+
+        v_signal is an upper bound on the speed of any disturbance (1.5 x the 1D
+        theory's, itself ~1.6 x a disordered packing's: experiment.plan), so a
+        grain beyond the cone moves only by the packing's own residual forces:
+        a drift of ~1e-13 d/t from the 1e-9 residuals of a packing, above a weak
+        piston's threshold of 1e-9 u_P. Following it, the boundary ran on by its
+        reach every record and a weak run integrated 91 % of the particle-steps
+        of a run without the front (issue 15; 77 % with the cone, the same
+        records to 1e-11).
+        """
         if not self.activation:
             return
         s = self.vv.sys
@@ -125,7 +137,8 @@ class ShockRun:
         thr = (self.cfg.activation.velocity_threshold * self.plan.u_p) ** 2
         moving = np.nonzero(speed2 > thr)[0]
         far = s.pos[moving, 0].max() if len(moving) else s.box.x_lo
-        self.boundary = max(self.boundary, far + self.reach)
+        cone = self.packing.box.x_lo + self.plan.v_signal * self.vv.step * self.plan.dt
+        self.boundary = max(self.boundary, min(far, cone) + self.reach)
 
     # -- the loop -------------------------------------------------------------
 
@@ -267,6 +280,7 @@ class ShockRun:
         arrays = dict(arrays)
         arrays.update({f"rec/{k}": v for k, v in self.recorder.state().items()})
         attrs = {"config_hash": self.config_hash, "boundary": self.boundary,
+
                  "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
                  **provenance.versions(), **attrs}
         storage.write_state(path, arrays, attrs)

@@ -166,6 +166,37 @@ def test_activation_front_changes_nothing(packing_file, tmp_path):
     assert du[:third].max() < 1e-8
 
 
+def test_activation_boundary_stays_inside_the_signal_cone(packing_file, tmp_path):
+    """A packing with large residual forces (positions jittered by 1e-7 d: residuals
+    ~1e-4 of the mean contact force) sets every integrated grain drifting above the
+    threshold. The boundary must still stay within the signal cone plus its reach:
+    the integrated share is at most the cone's, where following the drift (the
+    boundary moved on by its reach every record, issue 15) integrates far more."""
+    from granshock_cli.experiment.cost import active_fraction
+    from granshock_cli.experiment.plan import make_plan
+    from granshock_cli.storage import read_packing, write_packing
+
+    p = read_packing(packing_file)
+    p.pos = p.pos + np.random.default_rng(3).normal(0.0, 1e-7, p.pos.shape)
+    jittered = tmp_path / "jittered.h5"
+    write_packing(jittered, p, {})
+    cfg = shock_cfg(jittered, **{"piston.speed": 2e-3, "analysis.c0": "theory"})
+    s = execute(cfg, tmp_path / "r.h5")
+    plan = make_plan(cfg, read_packing(jittered))
+    interval = plan.record_every * plan.dt
+    reach = cfg.activation.margin + plan.v_signal * interval
+    t_end = s["n_steps"] * plan.dt
+    cone = active_fraction(reach, plan.v_signal, t_end, p.box.lx)
+    runaway = active_fraction(reach, reach / interval + plan.v_signal, t_end, p.box.lx)
+    assert cone + 0.1 < runaway  # the two can be told apart on this run
+    assert s["integrated_fraction"] <= cone + 0.02
+    run = read_run(tmp_path / "r.h5")
+    x0 = np.sort(p.pos[:, 0])
+    bound = np.searchsorted(x0, p.box.x_lo + plan.v_signal * run.series["time"] + 2 * reach,
+                            side="right")
+    assert np.all(run.series["n_active"] <= bound)
+
+
 def files_equal(a: Path, b: Path) -> None:
     """Every dataset identical (provenance and timings excepted)."""
     with h5py.File(a) as fa, h5py.File(b) as fb:
