@@ -69,3 +69,22 @@ def test_the_length_check_sees_a_long_function(tmp_path):
         assert [s.split()[1] for s in long_functions(src)] == ["f"]
     finally:
         PACKAGE = saved
+
+
+def test_the_cli_imports_no_scipy_solver_until_one_is_used():
+    """scipy's sparse, optimize, interpolate and integrate packages cost every command
+    ~0.6 s of start-up; they are imported where an analysis or a packing uses them
+    (issue 15). A fresh interpreter that imports the CLI must not have them, and
+    one that builds the Hessian must (so the check can say no)."""
+    code = ("import sys, granshock_cli.cli; "
+            "print(sorted(m for m in ('scipy.sparse', 'scipy.optimize', 'scipy.interpolate', "
+            "'scipy.integrate') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"
+    code = ("import sys, granshock_cli.cli; from granshock_cli.scenes import moduli; "
+            "from tests.conftest import random_system; moduli.hessian(random_system(50)); "
+            "print('scipy.sparse' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=PACKAGE.parent).stdout.strip()
+    assert out == "True"

@@ -84,10 +84,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.linalg import splu
+
+# scipy.sparse is imported in the functions that use it: a shock from a stored
+# packing never does, and it is 0.3 s of every command's start-up.
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattlers
@@ -163,6 +167,7 @@ def hessian(system: System) -> sp.csr_matrix:
     (i, j), (j, i); wall contacts add k_w on (x_i, x_i). Units [E* d] (force
     per length).
     """
+    import scipy.sparse as sp
     n = system.n
     i, j, delta, f = contact_pairs(system)
     d = system.pos[i] - system.pos[j]
@@ -208,6 +213,7 @@ class LinearRelaxer:
     """
 
     def __init__(self, hess: sp.csr_matrix, dofs: np.ndarray):
+        from scipy.sparse.linalg import splu
         self.dofs = dofs
         self.n_total = hess.shape[0]
         self.h = hess[dofs][:, dofs].tocsc()

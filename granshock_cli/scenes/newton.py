@@ -38,10 +38,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.linalg import splu
+
+# scipy.sparse is imported in the functions that use it: a shock from a stored
+# packing never does, and it is 0.3 s of every command's start-up.
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes.moduli import pair_block, wall_stiffness
@@ -120,6 +124,7 @@ def generalized_forces(system: System, pressure: float, pairs) -> np.ndarray:
 
 def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
     """d^2 H / dq^2 (2N + 2, 2N + 2), see the module doc."""
+    import scipy.sparse as sp
     n = system.n
     i, j, f, k, nvec, r, s, loose = pairs
     # A rattler's contacts are unstable across their normal (the tension term
@@ -163,6 +168,7 @@ def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
 
 def box_map(system: System, box_mode: str) -> sp.csr_matrix:
     """T: reduced DOFs -> q (grains, then none, mu, or Lx and Ly)."""
+    import scipy.sparse as sp
     n2 = 2 * system.n
     eye = sp.identity(n2, format="csr")
     if box_mode == "independent":
@@ -203,6 +209,8 @@ def apply(system: System, dq: np.ndarray) -> None:
 
 def factor(tmap, hess):
     """Sparse LU of T^T H T + mu D (None if exactly singular)."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
     h = (tmap.T @ hess @ tmap).tocsc()
     diag = np.abs(h.diagonal())
     scale = diag.max() if diag.size else 1.0
