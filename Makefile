@@ -8,7 +8,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench lint install clean clean-cache sweep-smoke fig5 accuracy extremes
+.PHONY: test demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -73,6 +73,13 @@ $(REF_STAMP): benchmarks/reference/requirements-reference.txt
 
 bench: $(STAMP) $(REF_STAMP)
 	$(BIN)/python -m benchmarks.run
+
+# N = 10^6 end to end: pack, then one strong shock to the far wall, each stage's
+# wall time and peak memory in benchmarks/results/large.json (hours at 10^6 today:
+# see the README; LARGE_N=100000 for a smaller run, large_100000.json).
+LARGE_N ?= 1000000
+bench-large: $(STAMP)
+	$(BIN)/python -m benchmarks.bench_large --n $(LARGE_N)
 
 # ruff, and the layers rule of ARCHITECTURE.md (import-linter; also a test)
 lint: $(STAMP)
