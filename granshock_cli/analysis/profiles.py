@@ -16,7 +16,11 @@ and density under the same names (resolution ~ one grain per bin, ~1 %).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from granshock_cli.md.jit import serial
 
 # Profile fields, in storage order, with units.
 FIELDS = {
@@ -73,7 +77,8 @@ def area_split(x, radius, edges) -> tuple[np.ndarray, np.ndarray]:
     x, radius ((N,)) [d]: centres and radii; m is the largest number of bins one
     disk spans. The parts of a disk beyond the first or last edge count in the end
     bin (as :func:`bin_index` clips centres), so each row sums to pi R^2 for any
-    edges. Unused slots have area 0 (and a valid index).
+    edges. Unused slots have area 0 (and a valid index). The recorder uses
+    :func:`split_totals`, which sums the same slots in the same order in one pass.
     """
     x = np.asarray(x, float)
     r = np.asarray(radius, float)
@@ -89,6 +94,42 @@ def area_split(x, radius, edges) -> tuple[np.ndarray, np.ndarray]:
     left = disk_area_below(inner[idx] - x[:, None], r[:, None])
     right = disk_area_below(inner[idx + 1] - x[:, None], r[:, None])
     return idx, np.where(used, right - left, 0.0)
+
+
+@serial
+def _segment(s, r):
+    """:func:`disk_area_below` for one disk and one line (scalars)."""
+    c = min(max(s, -r), r)
+    return r * r * (0.5 * math.pi + math.asin(c / r)) + c * math.sqrt(max(r * r - c * c, 0.0))
+
+
+@serial
+def _split_totals(x, radius, mass, lo, hi, inner, area, mass_out):
+    for i in range(len(x)):
+        r = radius[i]
+        per_area = mass[i] / (math.pi * r * r)
+        below = _segment(inner[lo[i]] - x[i], r)
+        for b in range(lo[i], hi[i] + 1):
+            above = _segment(inner[b + 1] - x[i], r)  # a bin's right edge is the next's left
+            a = above - below
+            below = above
+            area[b] += a
+            mass_out[b] += a * per_area
+
+
+def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
+    """Disk area and mass per bin, each disk split exactly between the bins it
+    overlaps (:func:`area_split`, summed per bin in one compiled pass: at N = 10^4
+    the (N, m) arrays of the split were 8 % of a weak shock run, issue 15)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    r = np.ascontiguousarray(radius, dtype=np.float64)
+    n = len(edges) - 1
+    inner = np.concatenate([[-np.inf], np.asarray(edges[1:-1], float), [np.inf]])
+    area = np.zeros(n)
+    mass_out = np.zeros(n)
+    _split_totals(x, r, np.ascontiguousarray(mass, dtype=np.float64), bin_index(x - r, edges),
+                  bin_index(x + r, edges), inner, area, mass_out)
+    return area, mass_out
 
 
 def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
@@ -109,8 +150,7 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
 
     area = np.diff(edges) * ly
     count = np.bincount(idx, minlength=n).astype(float)
-    split_bin, split_area = area_split(pos[:, 0], radius, edges)
-    split_mass = split_area * (mass / (np.pi * radius**2))[:, None]
+    split_area, split_mass = split_totals(pos[:, 0], radius, mass, edges)
     m = total(mass)
     has = m > 0
     safe_m = np.where(has, m, 1.0)
@@ -127,9 +167,8 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     syy = total(grain[:, 2]) / area
     return {
         "count": count,
-        "packing_fraction": np.bincount(split_bin.ravel(), weights=split_area.ravel(),
-                                        minlength=n) / area,
-        "density": np.bincount(split_bin.ravel(), weights=split_mass.ravel(), minlength=n) / area,
+        "packing_fraction": split_area / area,
+        "density": split_mass / area,
         "u_x": ux,
         "u_y": uy,
         "temperature": temperature,

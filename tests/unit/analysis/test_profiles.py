@@ -193,3 +193,30 @@ def test_temperature_of_a_thermal_gas():
                     bin_edges(0, 10, 10.0), 10.0)
     assert prof["temperature"][0] == pytest.approx(0.5 * s**2, rel=0.01)
     assert prof["kinetic_xx"][0] == pytest.approx(n * s**2 / 100.0, rel=0.01)
+
+
+def test_split_totals_sum_the_area_split_per_bin():
+    """The recorder's one-pass split equals the per-slot split of area_split summed
+    per bin (to rounding of asin), conserves every disk's area and mass, and is
+    not fooled by a disk spanning several bins (a radius larger than a bin)."""
+    from granshock_cli.analysis.profiles import split_totals
+
+    rng = np.random.default_rng(4)
+    n = 3000
+    x = np.sort(rng.uniform(-1.0, 61.0, n))  # some beyond the end edges
+    r = rng.uniform(0.4, 1.7, n)
+    m = rng.uniform(0.5, 2.0, n)
+    edges = np.linspace(0.0, 60.0, 121)  # bins of 0.5: disks span up to 8
+    idx, a = area_split(x, r, edges)
+    nb = len(edges) - 1
+    want_a = np.bincount(idx.ravel(), weights=a.ravel(), minlength=nb)
+    want_m = np.bincount(idx.ravel(), weights=(a * (m / (np.pi * r**2))[:, None]).ravel(),
+                         minlength=nb)
+    got_a, got_m = split_totals(x, r, m, edges)
+    np.testing.assert_allclose(got_a, want_a, rtol=1e-13, atol=1e-13 * want_a.max())
+    np.testing.assert_allclose(got_m, want_m, rtol=1e-13, atol=1e-13 * want_m.max())
+    assert got_a.sum() == pytest.approx(np.pi * np.sum(r**2), rel=1e-12)
+    assert got_m.sum() == pytest.approx(m.sum(), rel=1e-12)
+    # the same disks on edges shifted by a quarter bin give other totals
+    shifted, _ = split_totals(x, r, m, edges + 0.125)
+    assert np.abs(shifted - want_a).max() > 1e-3 * want_a.max()
