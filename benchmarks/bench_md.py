@@ -8,6 +8,12 @@ data file, with the same dt, skin and steps, in the same benchmark run. So does
 the project's reference deck (``in.frozen``: walls made of frozen grain layers,
 LAMMPS's cheapest walls, 10-25 % faster than its flat walls here); the headline
 ratios are against the faster of the two decks.
+
+The bare loop (``benchmarks/bare.py``: a plain Numba velocity Verlet over a
+static, cell-sorted half list of the same packing, no walls, no piston, no
+bookkeeping) runs in the same repeats: ``ratio_to_bare`` is granshock's
+one-thread throughput as a fraction of it, the distance to this machine's
+limit (the CPU is in ``environment``). Target: >= 0.85.
 """
 
 from __future__ import annotations
@@ -45,8 +51,9 @@ def lammps_data(packing_path, name):
 def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> dict:
     pack = ensure_packing("disordered_10k", PACK_SETS)
     common = ["--nsteps", str(nsteps), "--nwarm", str(nwarm), "--dt", "0.01", "--skin", "0.1"]
-    samples = {k: [] for k in ("granshock_1", "granshock_2", "lammps_serial", "lammps_omp2",
-                               "lammps_mpi2", "lammps_frozen_serial", "lammps_frozen_mpi2")}
+    samples = {k: [] for k in ("granshock_1", "granshock_2", "bare_1", "lammps_serial",
+                               "lammps_omp2", "lammps_mpi2", "lammps_frozen_serial",
+                               "lammps_frozen_mpi2")}
     finals = {}
     ref = reference_available()
     data = lammps_data(pack, "disordered_10k") if ref else None
@@ -55,6 +62,9 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
             r = granshock_worker("md", str(pack), *common, "--up", "1e-3", threads=th)
             samples[f"granshock_{th}"].append(r["particle_steps_per_second"])
             finals[f"granshock_{th}"] = r
+        r = granshock_worker("bare", str(pack), *common, threads=1)
+        samples["bare_1"].append(r["particle_steps_per_second"])
+        finals["bare_1"] = r
         if ref:
             for mode in ("serial", "omp2", "mpi2"):
                 r = lammps("run", str(data), "--mode", mode, *common, "--uP", "1e-3")
@@ -67,7 +77,11 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
             f"{k} {v[-1]:.3g}" for k, v in samples.items() if v))
     med = {k: median(v) for k, v in samples.items()}
     out = {"scene": "disordered N=1e4 delta0=1e-3, dt 0.01, skin 0.1, u_P 1e-3",
-           "nsteps": nsteps, "nwarm": nwarm, "samples": samples, "median": med}
+           "nsteps": nsteps, "nwarm": nwarm, "samples": samples, "median": med,
+           "ratio_to_bare": med["granshock_1"] / med["bare_1"], "target_to_bare": 0.85,
+           "ratio_to_bare_samples": [g / b for g, b in zip(samples["granshock_1"],
+                                                           samples["bare_1"], strict=True)],
+           "bare_max_displacement": finals["bare_1"]["max_displacement"]}
     if ref:
         best1 = max(med["lammps_serial"], med["lammps_frozen_serial"])
         best2 = max(med["lammps_omp2"], med["lammps_mpi2"], med["lammps_frozen_mpi2"])

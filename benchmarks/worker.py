@@ -1,6 +1,7 @@
 """Measurements of granshock run in a fresh process each (see benchmarks/common.py).
 
     python -m benchmarks.worker md PACKING --nsteps S --nwarm W --dt DT --skin K --up U
+    python -m benchmarks.worker bare PACKING --nsteps S --nwarm W --dt DT --skin K
     python -m benchmarks.worker tile PACKING --copies C -o OUT
     python -m benchmarks.worker pack --n N --pressure P [--force-tol T]
     python -m benchmarks.worker fire PACKING --iters I
@@ -38,6 +39,36 @@ def md(ns) -> dict:
         "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
         "piston_force": float(totals[0]), "far_wall_force": float(-totals[1]),
         "piston_position": vv.piston_position(), "pairs": s.nl.n_pairs,
+    }
+
+
+def bare(ns) -> dict:
+    """The bare loop of benchmarks/bare.py on the same packing, same dt, skin, steps."""
+    from benchmarks import bare as b
+    from granshock_cli.storage import read_packing
+
+    p = read_packing(ns.packing)
+    ly = p.box.ly
+    order = b.cell_order(p.pos, p.radius, ns.skin, ly)
+    pos = np.ascontiguousarray(p.pos[order])
+    pos[:, 1] = np.mod(pos[:, 1], ly)
+    radius = np.ascontiguousarray(p.radius[order])
+    inv_mass = 1.0 / p.mass[order]
+    start, index, eps = b.half_list(pos, radius, ns.skin, ly, p.law.pair_eps)
+    vel = np.zeros_like(pos)
+    force = np.zeros_like(pos)
+    pos0 = pos.copy()
+    b.prime(pos, radius, force, start, index, eps, ly)
+    b.run_steps(pos, vel, force, radius, inv_mass, start, index, eps, ly, ns.dt, ns.nwarm)
+    t = time.perf_counter()
+    b.run_steps(pos, vel, force, radius, inv_mass, start, index, eps, ly, ns.dt, ns.nsteps)
+    el = time.perf_counter() - t
+    moved = float(np.sqrt(np.max(np.sum((pos - pos0) ** 2, axis=1))))
+    return {
+        "n": len(radius), "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
+        "particle_steps_per_second": len(radius) * ns.nsteps / el, "pairs": int(start[-1]),
+        "max_displacement": moved, "skin": ns.skin,
+        "kinetic_energy": float(0.5 * np.sum(p.mass[order][:, None] * vel**2)),
     }
 
 
@@ -91,6 +122,12 @@ def main() -> None:
     a.add_argument("--dt", type=float, default=0.01)
     a.add_argument("--skin", type=float, default=0.1)
     a.add_argument("--up", type=float, default=1e-3)
+    e = sub.add_parser("bare")
+    e.add_argument("packing")
+    e.add_argument("--nsteps", type=int, default=2000)
+    e.add_argument("--nwarm", type=int, default=200)
+    e.add_argument("--dt", type=float, default=0.01)
+    e.add_argument("--skin", type=float, default=0.1)
     b = sub.add_parser("tile")
     b.add_argument("packing")
     b.add_argument("--copies", type=int, required=True)
@@ -100,13 +137,13 @@ def main() -> None:
     c.add_argument("--pressure", type=float, required=True)
     c.add_argument("--force-tol", type=float, default=1e-9)
     c.add_argument("--seed", type=int, default=0)
-    for p in (a, b, c):
+    for p in (a, b, c, e):
         p.add_argument("--threads", type=int, default=1)
     ns = ap.parse_args()
     from granshock_cli.md.jit import set_threads
 
     set_threads(ns.threads)
-    out = {"md": md, "tile": tile, "pack": pack}[ns.cmd](ns)
+    out = {"md": md, "bare": bare, "tile": tile, "pack": pack}[ns.cmd](ns)
     out["threads"] = ns.threads
     print(json.dumps(out))
 
