@@ -98,14 +98,20 @@ def add_terms(tot, r):
 
 
 @inline
-def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, law, stats):
-    """Pass 1 for the pairs of row i; returns the row's contributions.
+def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, n_active, ly, law,
+               stats, scatter):
+    """The pairs of row i; returns (x force, y force) of the row's pairs on i and
+    the terms of :func:`add_terms` (the virial and force statistics only with
+    ``stats``).
 
     Takes the arrays of the bundles, not the bundles: see :func:`row_chunk`.
-    Returns the terms of :func:`add_terms`; the virial and force statistics
-    only with ``stats``. With ``eta > 0`` a normal dashpot acts on every
-    overlapping pair. Sums stay in registers: accumulating into an array here
-    would force a store per contact (the arrays may alias).
+    The reaction of each pair on its j goes to its slot ``pair_force[k]`` (the
+    column pass gathers it), or with ``scatter`` (a literal: the other branch
+    is compiled out) is subtracted from ``force[j]`` at once if j < n_active
+    (the serial Verlet pass, :func:`scatter_chunk`). With ``eta > 0`` a normal
+    dashpot acts on every overlapping pair. The row's sums stay in registers:
+    accumulating into ``force[i]`` here would force a store per contact (the
+    arrays may alias).
     """
     half = 0.5 * ly
     xi = pos[i, 0]
@@ -133,16 +139,19 @@ def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, ly, la
                 fsum += fm
             px = f * dx
             py = f * dy
-            pair_force[k, 0] = px
-            pair_force[k, 1] = py
+            if scatter:
+                if j < n_active:
+                    force[j, 0] -= px
+                    force[j, 1] -= py
+            else:
+                pair_force[k, 0] = px
+                pair_force[k, 1] = py
             fx += px
             fy += py
-        else:
+        elif not scatter:
             pair_force[k, 0] = 0.0
             pair_force[k, 1] = 0.0
-    force[i, 0] = fx
-    force[i, 1] = fy
-    return wxx, wyy, ncont, fsum, diss, dmax
+    return fx, fy, (wxx, wyy, ncont, fsum, diss, dmax)
 
 
 @inline
@@ -216,8 +225,10 @@ def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
     start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
     rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, walls.ly,
-                           law, stats)
+        fx, fy, terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, 0,
+                                   walls.ly, law, stats, False)
+        force[i, 0] = fx
+        force[i, 1] = fy
         rows = add_terms(rows, terms)
     wlo, whi, w = wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats)
     acc[A_WALL_LO] = wlo
@@ -228,6 +239,79 @@ def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
     acc[A_FSUM] = rows[3] + w[3]
     acc[A_DISS] = rows[4] + w[4]
     acc[A_MAXDELTA] = max(rows[5], w[5])
+
+
+@loop_body
+def scatter_chunk(lo, hi, n_active, g, pl, walls, law, stats, acc):
+    """The serial force pass over rows [lo, hi): each pair once, its reaction
+    subtracted from ``force[j]`` at once (no pair-force slots, no column pass).
+
+    ``force[:n_active]`` must be zero before the first chunk, and the chunks
+    taken in increasing order. Grain i then ends with (its reactions, in slot
+    order, subtracted from 0) + ((its row's sum + its left wall) + its right
+    wall): the same operations in the same order as :func:`row_chunk` followed
+    by :func:`column_first`, so the serial and the parallel Verlet step give
+    the same bits. The chunk's totals go to ``acc`` as in :func:`row_chunk`.
+    """
+    pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
+    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
+    rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    w = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    wlo = whi = 0.0
+    for i in range(lo, hi):
+        fx, fy, terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force,
+                                   n_active, walls.ly, law, stats, True)
+        rows = add_terms(rows, terms)
+        for side in range(2):  # as wall_forces, grain by grain
+            plane, normal = wall_plane(walls, side)
+            u_wall = walls.u_lo if side == LEFT else 0.0
+            touch, fw, wterms = wall_force(pos[i, 0], vel[i, 0], radius[i], wall_eps[i], plane,
+                                           normal, u_wall, law, stats)
+            if touch:
+                fx += fw
+                if side == LEFT:
+                    wlo += fw
+                else:
+                    whi += fw
+                w = add_terms(w, wterms)
+        force[i, 0] += fx
+        force[i, 1] += fy
+    acc[A_WALL_LO] = wlo
+    acc[A_WALL_HI] = whi
+    acc[A_WXX] = rows[0] + w[0]
+    acc[A_WYY] = rows[1]
+    acc[A_NCONTACT] = rows[2] + w[2]
+    acc[A_FSUM] = rows[3] + w[3]
+    acc[A_DISS] = rows[4] + w[4]
+    acc[A_MAXDELTA] = max(rows[5], w[5])
+
+
+@loop_body
+def clear_forces(n, g):
+    """Zero ``g.force[:n]`` (before the chunks of :func:`scatter_chunk`)."""
+    force = g.force
+    for j in range(n):
+        force[j, 0] = 0.0
+        force[j, 1] = 0.0
+
+
+@inline
+def column_first(j, tr_start, tr_slot, pair_force, force):
+    """The parallel Verlet column pass for column j: its reactions, in slot
+    order, subtracted from 0, then added to the row's forces in ``force[j]``.
+
+    The order of :func:`scatter_chunk` (not of :func:`column_forces`, which
+    starts from the row's forces): compute_forces and FIRE keep theirs, so
+    packings keep their bits.
+    """
+    cx = 0.0
+    cy = 0.0
+    for m in range(tr_start[j], tr_start[j + 1]):
+        k = tr_slot[m]
+        cx -= pair_force[k, 0]
+        cy -= pair_force[k, 1]
+    force[j, 0] = cx + force[j, 0]
+    force[j, 1] = cy + force[j, 1]
 
 
 @inline

@@ -1,23 +1,23 @@
 """Velocity Verlet, fused with the force passes.
 
-One call of the kernel advances many steps. The column pass of step n (which
-completes the forces) also finishes step n (second half kick) and starts
-step n+1 (first half kick and drift); the row pass of step n+1 follows. The
-kernel returns early when a grain has moved far enough that the neighbour
-list must be rebuilt; the state is then *mid-step* (drifted, half-kicked,
-rows stale), the caller rebuilds and re-enters with ``start_mid``.
+One call of the kernel advances many steps. The pass that completes the
+forces of step n also finishes step n (second half kick) and starts step n+1
+(first half kick and drift); the force pass of step n+1 follows. The kernel
+returns early when a grain has moved far enough that the neighbour list must
+be rebuilt; the state is then *mid-step* (drifted, half-kicked, forces
+stale), the caller rebuilds and re-enters with ``start_mid``.
 
 Pseudocode of one call (h = dt / 2)::
 
     if not start_mid:                       # state (x_n, v_n, F_n)
         v += h F/m; x += dt v               # -> (x_n+1, v_n+1/2)
         if moved > skin/2: return mid-step  (moved > skin: return runaway)
-    rows: pair forces at x_n+1, piston at (step+1) dt
+    forces at x_n+1, piston at (step+1) dt
     repeat n_steps:
         accumulate piston work and dissipation (trapezoid in time)
         if overlap > delta_limit: return diverged
-        columns: complete F_n+1; v += h F/m        -> (x_n+1, v_n+1, F_n+1)
-        if more steps: v += h F/m; x += dt v; rows at the new x
+        (parallel: columns complete F_n+1); v += h F/m  -> (x_n+1, v_n+1, F_n+1)
+        if more steps: v += h F/m; x += dt v; forces at the new x
         if moved > skin/2: return mid-step  (moved > skin: return runaway)
 
 "moved" is the displacement since the list was built. Checked after every
@@ -25,13 +25,18 @@ drift, it reaches the skin only in a step longer than skin/2: a grain that fast
 crosses a contact's whole range of overlaps (1e-3 d typical) in one step, so
 its forces are not resolved; the run stops instead of writing numbers.
 
-Serially (``fused``) the columns and rows are one sweep over chunks taken
-from the last to the first: a chunk's rows need the new positions of larger
-indices only (the list is a half list, j > i), which are already drifted, and
-its columns read only slots of smaller rows, which are not yet overwritten.
-In parallel they are two passes. Either way every value is computed by the
-same operations in the same order, so results do not depend on the thread
-count. The two half kicks are applied as two additions (never as one ``dt``
+The force pass differs with the thread count, the arithmetic does not.
+Serially (``serial``) it takes each pair of the half list once and subtracts
+its reaction from ``force[j]`` at once (:func:`forces.scatter_chunk`). In
+parallel the rows store each pair's force in its slot and the columns gather
+the reactions of each grain through the transposed index
+(:func:`forces.column_first`), because two threads may not write one grain.
+Both end with, for grain i, (its reactions in slot order, subtracted from 0)
++ ((its row's sum + its left wall) + its right wall): the same operations in
+the same order, so results do not depend on the thread count. (The order
+differs from :func:`forces.column_forces`, which the force evaluation of a
+packing and FIRE keep: the Verlet forces agree with theirs to round-off.)
+The two half kicks are applied as two additions (never as one ``dt``
 kick), so stopping and restarting at any step gives bit-identical runs.
 """
 
@@ -50,9 +55,11 @@ from granshock_cli.md.forces import (
     A_MAXDELTA,
     A_WALL_LO,
     any_set,
-    column_forces,
+    clear_forces,
+    column_first,
     n_chunks,
     row_chunk,
+    scatter_chunk,
 )
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.system import Box
@@ -132,14 +139,16 @@ def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2, runaway_d2):
 
 
 @loop_body
-def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, runaway_d2, more):
-    """Complete the forces of grains [lo, hi), finish the step, start the next.
+def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, runaway_d2, more, gather):
+    """Complete the forces of grains [lo, hi) (with ``gather``: the column pass;
+    the serial pass leaves them complete), finish the step, start the next.
     Returns the largest flag of :func:`_kick_drift` over them (0 if not ``more``)."""
     pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
     tr_start, tr_slot, pair_force, ref_pos = pl.tr_start, pl.tr_slot, pl.pair_force, pl.ref_pos
     flag = 0
     for j in range(lo, hi):
-        column_forces(j, tr_start, tr_slot, pair_force, force)
+        if gather:
+            column_first(j, tr_start, tr_slot, pair_force, force)
         ax = force[j, 0] * inv_mass[j]
         ay = force[j, 1] * inv_mass[j]
         vel[j, 0] += h * ax
@@ -196,14 +205,24 @@ def _drift_status(flags, nch):
     return STATUS_REBUILD
 
 
-def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
+@inline
+def _scatter_pass(n_active, nch, g, pl, w, law, acc):
+    """The serial force pass: every pair once, reactions scattered (see
+    forces.scatter_chunk), chunk by chunk in increasing order."""
+    clear_forces(n_active, g)
+    for ch in range(nch):
+        lo = ch * CHUNK
+        scatter_chunk(lo, min(n_active, lo + CHUNK), n_active, g, pl, w, law, False, acc[ch])
+
+
+def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):
     """The loop of the module docstring for grains [0, n_active).
 
     g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
     walls (Walls): ``x_lo`` is the piston at step 0; steps (Steps); acc,
     flags ((n_chunks, ACC_WIDTH) float64, (n_chunks,) int64): scratch;
-    totals ((1,) TOTALS): the running totals, updated in place; fused: the
-    serial one-sweep order. Returns (steps done, STATUS_*).
+    totals ((1,) TOTALS): the running totals, updated in place; serial: the
+    one-thread force pass (reactions scattered). Returns (steps done, STATUS_*).
     """
     h = 0.5 * steps.dt
     dt = steps.dt
@@ -218,26 +237,28 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, fused):
         if any_set(flags, nch):
             return 0, _drift_status(flags, nch)
     w = _walls_at(walls, steps, 1)
-    for ch in numba.prange(nch):
-        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False, acc[ch])
+    if serial:
+        _scatter_pass(n_active, nch, g, pl, w, law, acc)
+    else:
+        for ch in numba.prange(nch):
+            row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False, acc[ch])
     for s in range(steps.n_steps):
         if _close_step(acc, nch, tot, walls.u_lo, h) > steps.delta_limit:
             return s, STATUS_DIVERGED
         more = s < steps.n_steps - 1
         w = _walls_at(walls, steps, s + 2)
-        if fused:
-            for c in range(nch):
-                ch = nch - 1 - c
+        if serial:
+            for ch in range(nch):
                 lo = ch * CHUNK
-                hi = min(n_active, lo + CHUNK)
-                flags[ch] = _columns_and_drift(lo, hi, g, pl, h, dt, d2, r2, more)
-                if more:
-                    row_chunk(lo, hi, g, pl, w, law, False, acc[ch])
+                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
+                                               r2, more, False)
+            if more:
+                _scatter_pass(n_active, nch, g, pl, w, law, acc)
         else:
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
                 flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
-                                               r2, more)
+                                               r2, more, True)
             if more:
                 for ch in numba.prange(nch):
                     row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from granshock_cli.md.integrate import Diverged, Piston, VelocityVerlet
-from tests.naive import pairs_within
+from tests.naive import forces_energy_virial, pairs_within
 
 
 def total_energy(s):
@@ -85,6 +85,36 @@ def test_verlet_is_thread_independent(jammed):
     set_threads(1)
     for a, b in zip(out[0], out[1], strict=True):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_verlet_forces_of_an_active_prefix_match_naive(jammed, threads):
+    """After a run of the prefix [0, k) with the piston pushed in, the kernel's
+    forces on the prefix are the naive O(N^2) forces at the final positions
+    (pairs with the grains at rest beyond k included, walls at the piston's
+    position), and the forces on the grains at rest are untouched, bit for bit:
+    the serial pass scatters reactions only into the prefix (drop its guard
+    and the last check fails; scatter a pair twice, or miss one, and the first).
+    """
+    from granshock_cli.md.jit import set_threads
+
+    set_threads(threads)
+    s = jammed.system()
+    s.vel[:] = np.random.default_rng(3).normal(scale=1e-3, size=s.vel.shape)
+    vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 5e-3))
+    vv.prime()
+    k = 2 * s.n // 3
+    rest = s.force[k:].copy()
+    vv.n_active = k
+    vv.run(120)
+    set_threads(1)
+    f, _, _ = forces_energy_virial(s.pos, s.radius, s.box.ly, vv.piston_position(), s.box.x_hi,
+                                   s.law.alpha, s.law.prefactor)
+    scale = np.abs(f[:k]).max()
+    np.testing.assert_allclose(s.force[:k], f[:k], rtol=0, atol=1e-13 * scale)
+    wall = f[:k][s.pos[:k, 0] - s.radius[:k] < vv.piston_position()]
+    assert len(wall) > 0  # the piston touches the prefix: its force is in the check
+    assert np.array_equal(s.force[k:], rest)
 
 
 def test_piston_work_balances_energy_and_dissipation(jammed):
