@@ -13,7 +13,10 @@ The bare loop (``benchmarks/bare.py``: a plain Numba velocity Verlet over a
 static, cell-sorted half list of the same packing, no walls, no piston, no
 bookkeeping) runs in the same repeats: ``ratio_to_bare`` is granshock's
 one-thread throughput as a fraction of it, the distance to this machine's
-limit (the CPU is in ``environment``). Target: >= 0.85.
+limit (the CPU is in ``environment``). Target: >= 0.85. On a shared machine
+the one-thread figures are also taken in the thread's CPU time
+(``cpu_median``, ``ratio_to_bare_cpu``), which a neighbour's jobs slow less
+than the wall clock; LAMMPS reports wall time only.
 """
 
 from __future__ import annotations
@@ -54,6 +57,7 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
     samples = {k: [] for k in ("granshock_1", "granshock_2", "bare_1", "lammps_serial",
                                "lammps_omp2", "lammps_mpi2", "lammps_frozen_serial",
                                "lammps_frozen_mpi2")}
+    cpu = {"granshock_1": [], "bare_1": []}  # particle-steps per CPU second, one thread
     finals = {}
     ref = reference_available()
     data = lammps_data(pack, "disordered_10k") if ref else None
@@ -62,8 +66,11 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
             r = granshock_worker("md", str(pack), *common, "--up", "1e-3", threads=th)
             samples[f"granshock_{th}"].append(r["particle_steps_per_second"])
             finals[f"granshock_{th}"] = r
+            if th == 1:
+                cpu["granshock_1"].append(r["particle_steps_per_cpu_second"])
         r = granshock_worker("bare", str(pack), *common, threads=1)
         samples["bare_1"].append(r["particle_steps_per_second"])
+        cpu["bare_1"].append(r["particle_steps_per_cpu_second"])
         finals["bare_1"] = r
         if ref:
             for mode in ("serial", "omp2", "mpi2"):
@@ -81,6 +88,8 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
            "ratio_to_bare": med["granshock_1"] / med["bare_1"], "target_to_bare": 0.85,
            "ratio_to_bare_samples": [g / b for g, b in zip(samples["granshock_1"],
                                                            samples["bare_1"], strict=True)],
+           "cpu_samples": cpu, "cpu_median": {k: median(v) for k, v in cpu.items()},
+           "ratio_to_bare_cpu": median(cpu["granshock_1"]) / median(cpu["bare_1"]),
            "bare_max_displacement": finals["bare_1"]["max_displacement"]}
     if ref:
         best1 = max(med["lammps_serial"], med["lammps_frozen_serial"])

@@ -30,12 +30,15 @@ def md(ns) -> dict:
     vv.run(ns.nwarm)
     builds0 = s.nl.n_builds
     t = time.perf_counter()
+    c = time.thread_time()
     vv.run(ns.nsteps)
+    cpu = time.thread_time() - c
     el = time.perf_counter() - t
     _, totals = s.grain_observables()
     return {
         "n": s.n, "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
         "particle_steps_per_second": s.n * ns.nsteps / el, "rebuilds": s.nl.n_builds - builds0,
+        "cpu_seconds": cpu, "particle_steps_per_cpu_second": s.n * ns.nsteps / cpu,
         "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
         "piston_force": float(totals[0]), "far_wall_force": float(-totals[1]),
         "piston_position": vv.piston_position(), "pairs": s.nl.n_pairs,
@@ -61,12 +64,15 @@ def bare(ns) -> dict:
     b.prime(pos, radius, force, start, index, eps, ly)
     b.run_steps(pos, vel, force, radius, inv_mass, start, index, eps, ly, ns.dt, ns.nwarm)
     t = time.perf_counter()
+    c = time.thread_time()
     b.run_steps(pos, vel, force, radius, inv_mass, start, index, eps, ly, ns.dt, ns.nsteps)
+    cpu = time.thread_time() - c
     el = time.perf_counter() - t
     moved = float(np.sqrt(np.max(np.sum((pos - pos0) ** 2, axis=1))))
     return {
         "n": len(radius), "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
         "particle_steps_per_second": len(radius) * ns.nsteps / el, "pairs": int(start[-1]),
+        "cpu_seconds": cpu, "particle_steps_per_cpu_second": len(radius) * ns.nsteps / cpu,
         "max_displacement": moved, "skin": ns.skin,
         "kinetic_energy": float(0.5 * np.sum(p.mass[order][:, None] * vel**2)),
     }
