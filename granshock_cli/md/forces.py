@@ -9,7 +9,16 @@ The force evaluation is two conflict-free passes over the half list:
    transposed index) are subtracted, in slot order.
 
 Each pass writes only its own rows, so it can run in parallel; every sum is
-formed in an order that does not depend on the thread count. Per-chunk
+formed in an order that does not depend on the thread count.
+
+The velocity-Verlet step has a third form (:mod:`granshock_cli.md.integrate`):
+on one thread, :func:`scatter_chunk` takes each pair once and subtracts its
+reaction from ``force[j]`` at once, with no slot stores and no gather (the
+two passes cost 1.3x a scatter loop on the same list, N = 10^4); in parallel,
+rows and then :func:`column_first`, which adds in the scatter's order (the
+reactions first), so the step's bits do not depend on the thread count. The
+force evaluation of a packing and FIRE keep :func:`column_forces` (the row
+first), so packings keep their bits. Per-chunk
 accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.

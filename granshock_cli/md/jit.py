@@ -9,6 +9,13 @@ few microseconds to enter, which dominates for small systems.
 
 ``fastmath`` stays off: it would let LLVM reassociate sums and break both the
 thread-count independence and bit-identical restarts.
+
+The on-disk cache of a kernel holds the machine code of everything it calls
+or inlines, but is invalidated only by a change to the kernel's own file
+(Numba does not track callees in other modules): after editing, say,
+``forces.py`` alone, ``integrate``'s cached Verlet kernel still runs the old
+forces. Set ``GRANSHOCK_NO_JIT_CACHE=1`` when trying kernel changes (a
+mutation test of the Verlet forces passed on the stale cache, failed without).
 """
 
 from __future__ import annotations
