@@ -57,7 +57,8 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
     samples = {k: [] for k in ("granshock_1", "granshock_2", "bare_1", "lammps_serial",
                                "lammps_omp2", "lammps_mpi2", "lammps_frozen_serial",
                                "lammps_frozen_mpi2")}
-    cpu = {"granshock_1": [], "bare_1": []}  # particle-steps per CPU second, one thread
+    # particle-steps per CPU second, one thread (LAMMPS: from its "% CPU use")
+    cpu = {"granshock_1": [], "bare_1": [], "lammps_serial": [], "lammps_frozen_serial": []}
     finals = {}
     ref = reference_available()
     data = lammps_data(pack, "disordered_10k") if ref else None
@@ -77,9 +78,13 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
                 r = lammps("run", str(data), "--mode", mode, *common, "--uP", "1e-3")
                 samples[f"lammps_{mode}"].append(r["particle_steps_per_second"])
                 finals[f"lammps_{mode}"] = r
+                if mode == "serial":
+                    cpu["lammps_serial"].append(r["particle_steps_per_cpu_second"])
             for mode in ("serial", "mpi2"):  # omp2 is the slowest two-core mode of both decks
                 r = lammps("frozen", str(data), "--mode", mode, *common, "--uP", "1e-3")
                 samples[f"lammps_frozen_{mode}"].append(r["particle_steps_per_second"])
+                if mode == "serial":
+                    cpu["lammps_frozen_serial"].append(r["particle_steps_per_cpu_second"])
         log(f"  md repeat {rep + 1}/{repeats}: " + ", ".join(
             f"{k} {v[-1]:.3g}" for k, v in samples.items() if v))
     med = {k: median(v) for k, v in samples.items()}
@@ -88,7 +93,7 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
            "ratio_to_bare": med["granshock_1"] / med["bare_1"], "target_to_bare": 0.85,
            "ratio_to_bare_samples": [g / b for g, b in zip(samples["granshock_1"],
                                                            samples["bare_1"], strict=True)],
-           "cpu_samples": cpu, "cpu_median": {k: median(v) for k, v in cpu.items()},
+           "cpu_samples": cpu, "cpu_median": {k: median(v) for k, v in cpu.items() if v},
            "ratio_to_bare_cpu": median(cpu["granshock_1"]) / median(cpu["bare_1"]),
            "bare_max_displacement": finals["bare_1"]["max_displacement"]}
     if ref:
@@ -96,6 +101,8 @@ def run(repeats: int = 3, nsteps: int = 4000, nwarm: int = 200, log=print) -> di
         best2 = max(med["lammps_omp2"], med["lammps_mpi2"], med["lammps_frozen_mpi2"])
         out["ratio_1_thread"] = med["granshock_1"] / best1
         out["ratio_2_threads"] = med["granshock_2"] / best2
+        out["ratio_1_thread_cpu"] = median(cpu["granshock_1"]) / max(
+            median(cpu["lammps_serial"]), median(cpu["lammps_frozen_serial"]))
         out["ratio_1_thread_same_scene"] = med["granshock_1"] / med["lammps_serial"]
         out["ratio_2_threads_same_scene"] = med["granshock_2"] / max(med["lammps_omp2"],
                                                                      med["lammps_mpi2"])

@@ -45,6 +45,7 @@ MODES = ("serial", "omp2", "mpi2")
 _LOOP_RE = re.compile(
     r"Loop time of (?P<t>\S+) on (?P<p>\d+) procs for (?P<s>\d+) steps with (?P<n>\d+) atoms"
 )
+_CPU_RE = re.compile(r"(?P<c>[\d.]+)% CPU use with")
 _VERSION_RE = re.compile(r"^LAMMPS \((?P<v>[^)]*)\)", re.MULTILINE)
 _DONE_RE = re.compile(r"^FLATWALL_DONE (?P<kv>.*)$", re.MULTILINE)
 
@@ -265,6 +266,18 @@ def lammps_command(mode: str) -> tuple[list[str], dict[str, str]]:
     return cmd, env
 
 
+def cpu_rate(timed: str, rate: float) -> dict:
+    """LAMMPS's "% CPU use" of the timed run and the particle-steps per CPU second
+    it implies (the wall-clock rate over the fraction of the loop the process
+    ran: comparable with granshock's one-thread CPU-time rate on a shared
+    machine; for one process and one thread only)."""
+    m = _CPU_RE.search(timed)
+    if m is None or float(m.group("c")) <= 0:
+        return {"cpu_use_percent": None, "particle_steps_per_cpu_second": None}
+    c = float(m.group("c"))
+    return {"cpu_use_percent": c, "particle_steps_per_cpu_second": rate * 100.0 / c}
+
+
 def parse_lammps_output(text: str) -> dict:
     """Timing of the timed run, version and final diagnostics from LAMMPS's screen."""
     if "FLATWALL_TIMED_RUN" not in text:
@@ -286,6 +299,7 @@ def parse_lammps_output(text: str) -> dict:
         "n_atoms": n_atoms,
         "nsteps": steps,
         "particle_steps_per_second": n_atoms * steps / t_loop if t_loop > 0 else math.inf,
+        **cpu_rate(timed, n_atoms * steps / t_loop if t_loop > 0 else math.inf),
         "final_step": int(kv["step"]),
         "final_time": float(kv["time"]),
         "piston_position": float(kv["xpist"]),
@@ -409,15 +423,17 @@ def run_frozen(data_path, nsteps: int, dt: float, skin: float, u_piston: float, 
         tail = "\n".join((out + proc.stderr).splitlines()[-20:])
         raise RuntimeError(f"LAMMPS (in.frozen) failed (exit {proc.returncode}) in mode {mode}:"
                            f"\n{tail}")
-    loop = _LOOP_RE.search(out.split("FROZEN_TIMED_RUN", 1)[1])
+    timed = out.split("FROZEN_TIMED_RUN", 1)[1]
+    loop = _LOOP_RE.search(timed)
     if loop is None:
         raise RuntimeError("LAMMPS output lacks the timed run's Loop time")
     t_loop = float(loop.group("t"))
     n_atoms = int(loop.group("n"))
     steps = int(loop.group("s"))
+    rate = n_atoms * steps / t_loop if t_loop > 0 else math.inf
     return {"deck": "in.frozen", "mode": mode, "loop_time_s": t_loop, "n_atoms": n_atoms,
             "nsteps": steps, "procs": int(loop.group("p")),
-            "particle_steps_per_second": n_atoms * steps / t_loop if t_loop > 0 else math.inf,
+            "particle_steps_per_second": rate, **cpu_rate(timed, rate),
             "command": " ".join(cmd + args)}
 
 
