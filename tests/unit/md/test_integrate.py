@@ -64,8 +64,10 @@ def test_overlap_limit_raises(jammed):
 
 
 def test_verlet_is_thread_independent(jammed):
-    """The serial build fuses columns and rows into one sweep, the parallel one
-    runs two passes: every value must still come out bit for bit the same."""
+    """The serial build takes each pair once and scatters its reaction, the
+    parallel one runs rows and then columns: every value must still come out
+    bit for bit the same (it does not if the column pass adds in another
+    order, checked)."""
     import numba
 
     from granshock_cli.md.jit import set_threads
