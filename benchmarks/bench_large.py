@@ -50,8 +50,10 @@ def measured(cmd: list[str], env: dict) -> dict:
     err_path.unlink()
     if code != 0:
         raise RuntimeError(f"{' '.join(map(str, cmd))} failed (exit {code}):\n{errors[-3000:]}")
+    # the summary's scalars (its profiles and series are the run file's business)
+    result = {k: v for k, v in json.loads(text).items() if not isinstance(v, (list, dict))}
     return {"wall_seconds": wall, "peak_rss_mb": usage.ru_maxrss / 1024.0,
-            "cpu_seconds": usage.ru_utime + usage.ru_stime, "result": json.loads(text)}
+            "cpu_seconds": usage.ru_utime + usage.ru_stime, "result": result}
 
 
 def run(n: int = 1_000_000, threads: int = 2, ratio: float = 10.0, fresh: bool = False,
