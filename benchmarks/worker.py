@@ -121,19 +121,14 @@ def pack(ns) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd", required=True)
-    a = sub.add_parser("md")
-    a.add_argument("packing")
-    a.add_argument("--nsteps", type=int, default=2000)
-    a.add_argument("--nwarm", type=int, default=200)
-    a.add_argument("--dt", type=float, default=0.01)
-    a.add_argument("--skin", type=float, default=0.1)
-    a.add_argument("--up", type=float, default=1e-3)
-    e = sub.add_parser("bare")
-    e.add_argument("packing")
-    e.add_argument("--nsteps", type=int, default=2000)
-    e.add_argument("--nwarm", type=int, default=200)
-    e.add_argument("--dt", type=float, default=0.01)
-    e.add_argument("--skin", type=float, default=0.1)
+    runs = [sub.add_parser(name) for name in ("md", "bare")]  # the same run, two codes
+    for a in runs:
+        a.add_argument("packing")
+        a.add_argument("--nsteps", type=int, default=2000)
+        a.add_argument("--nwarm", type=int, default=200)
+        a.add_argument("--dt", type=float, default=0.01)
+        a.add_argument("--skin", type=float, default=0.1)
+    runs[0].add_argument("--up", type=float, default=1e-3)
     b = sub.add_parser("tile")
     b.add_argument("packing")
     b.add_argument("--copies", type=int, required=True)
@@ -143,7 +138,7 @@ def main() -> None:
     c.add_argument("--pressure", type=float, required=True)
     c.add_argument("--force-tol", type=float, default=1e-9)
     c.add_argument("--seed", type=int, default=0)
-    for p in (a, b, c, e):
+    for p in (*runs, b, c):
         p.add_argument("--threads", type=int, default=1)
     ns = ap.parse_args()
     from granshock_cli.md.jit import set_threads
