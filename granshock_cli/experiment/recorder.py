@@ -99,11 +99,12 @@ class Recorder:
                 self.frames.append((int(arrays["frames/step"][i]), float(arrays["frames/time"][i]),
                                     arrays["frames/position"][i], arrays["frames/velocity"][i]))
 
-    def energy_balance_error(self) -> float:
-        """|W - dE_kin - dE_el - E_diss| / W since the first record."""
+    def energy_balance_error(self, since: int = 0) -> float:
+        """|W - dE_kin - dE_el - E_diss| / W from record ``since`` (the first) to the last."""
         ser = self.series
-        w = ser["work"][-1] - ser["work"][0]
-        de = (ser["kinetic_energy"][-1] - ser["kinetic_energy"][0]
-              + ser["elastic_energy"][-1] - ser["elastic_energy"][0]
-              + ser["dissipated"][-1] - ser["dissipated"][0])
+        k = since
+        w = ser["work"][-1] - ser["work"][k]
+        de = (ser["kinetic_energy"][-1] - ser["kinetic_energy"][k]
+              + ser["elastic_energy"][-1] - ser["elastic_energy"][k]
+              + ser["dissipated"][-1] - ser["dissipated"][k])
         return abs(w - de) / abs(w) if w != 0 else float("nan")

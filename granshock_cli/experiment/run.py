@@ -234,10 +234,20 @@ class ShockRun:
         return values
 
     def check_energy(self) -> None:
-        """RunFailure if the energy balance error since the first record exceeds
+        """RunFailure if the energy balance error exceeds
         ``integration.max_energy_error``, judged once the work means something:
-        from the second record and 5 contact times on (the start-up impulse),
-        and with the work far above the elastic energy's rounding."""
+        from the second record and 5 contact times on, over the work done since
+        the first record judged, and with that work far above the elastic
+        energy's rounding.
+
+        The window leaves out the start-up impulse, an energy offset that a
+        dashpot makes large: at 10 eta_c the error since the first record is
+        2.1e-3 at 5 contact times and falls as 1/t to its first-order plateau
+        (1.5e-4), while over the window it is 1.8e-4 at most (chain and
+        disordered packing, the extremes grid); undamped runs, below 4e-5 either
+        way. A step too long for its contacts shows in the window as it does
+        since the start.
+        """
         rec = self.recorder
         bound = self.cfg.integration.max_energy_error
         if rec.n_records <= ENERGY_GUARD_RECORD:
@@ -245,19 +255,25 @@ class ShockRun:
         if self.vv.step * self.plan.dt < ENERGY_GUARD_CONTACT_TIMES * self.plan.contact_time:
             return
         ser = rec.series
-        work = abs(ser["work"][-1] - ser["work"][0])
+        start = ENERGY_GUARD_CONTACT_TIMES * self.plan.contact_time
+        ref = next(k for k in range(ENERGY_GUARD_RECORD, rec.n_records)
+                   if ser["time"][k] >= start)
+        if ref == rec.n_records - 1:
+            return  # the window opens here
+        work = abs(ser["work"][-1] - ser["work"][ref])
         delta = max(self.plan.delta0, self.plan.delta_s_theory, 1e-300)
         rounding = (2.0**-52 * self.packing.law.alpha * self.packing.box.lx / delta
                     * max(abs(ser["elastic_energy"][0]), abs(ser["elastic_energy"][-1])))
         if work * bound <= ENERGY_GUARD_ROUNDING * rounding:
             return
-        err = rec.energy_balance_error()
+        err = rec.energy_balance_error(ref)
         if not err > bound:  # a NaN error is the kinetic-energy check's to report
             return
         raise RunFailure(
-            f"the energy balance error {err:.3g} (|W - dE| / W since the first record, at "
-            f"step {self.vv.step}) exceeds its bound integration.max_energy_error = "
-            f"{bound:.3g}: the integration does not conserve energy to the accuracy asked",
+            f"the energy balance error {err:.3g} (|W - dE| / W from step "
+            f"{ser['step'][ref]}, at step {self.vv.step}) exceeds its bound "
+            f"integration.max_energy_error = {bound:.3g}: the integration does not conserve "
+            "energy to the accuracy asked",
             hint="lower integration.dt (or integration.dt_factor for dt: auto) or use a "
             "slower piston; or raise integration.max_energy_error if this accuracy is enough",
         )

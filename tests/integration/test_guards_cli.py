@@ -97,3 +97,19 @@ def test_a_normal_run_is_not_stopped_and_its_guards_were_judged(jammed_path, tmp
     plan = make_plan(cfg, read_packing(jammed_path))
     judged = np.asarray(run.series["time"]) >= ENERGY_GUARD_CONTACT_TIMES * plan.contact_time
     assert judged.mean() > 0.5
+
+
+def test_a_strongly_damped_run_is_judged_after_its_start_up_impulse(tmp_path):
+    """A chain at 10 eta_c at the default step: the dashpot's start-up impulse makes
+    the error since the first record 3.6e-3 early on (over the 1e-3 bound; the guard
+    stopped this run before it judged a window), 1.5e-4 at the end. Judged over the
+    work since its first judged record, it runs to the end, and its final error is
+    still the whole run's."""
+    from benchmarks.extremes import damping_points
+    from granshock_cli.experiment.pipeline import shock as execute
+
+    point = next(p for p in damping_points() if p.name == "eta10c_chain")
+    cfg = cfgmod.validate(cfgmod.ShockConfig, point.config, "test")
+    s = execute(cfg, tmp_path / "r.h5")
+    assert s["stop_reason"] == "front_reached_far_wall"
+    assert 1e-5 < s["energy_balance_error"] < 1e-3
