@@ -76,7 +76,9 @@ bench: $(STAMP) $(REF_STAMP)
 
 # N = 10^6 end to end: pack, then one strong shock to the far wall, each stage's
 # wall time and peak memory in benchmarks/results/large.json (hours at 10^6 today:
-# see the README; LARGE_N=100000 for a smaller run, large_100000.json).
+# see the README; LARGE_N=100000 for a smaller run, large_100000.json; the shock
+# alone at 10^6 on copies of a 10^5 packing: python -m benchmarks.bench_large
+# --tile-from 100000).
 LARGE_N ?= 1000000
 bench-large: $(STAMP)
 	$(BIN)/python -m benchmarks.bench_large --n $(LARGE_N)
