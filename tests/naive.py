@@ -63,3 +63,32 @@ def forces_energy_virial(pos, radius, ly, x_lo, x_hi, alpha, kind, eps=1.0):
                 energy += e / alpha * delta**alpha
                 virial += np.outer(np.array([pos[i, 0] - plane, 0.0]), f)
     return force, energy, virial
+
+
+def disk_area_below(s, radius):
+    """Area of a disk of ``radius`` left of the line ``s`` from its centre, numpy
+    broadcast (the circular-segment integral; the package's is a compiled scalar)."""
+    s = np.asarray(s, float)
+    r = np.asarray(radius, float)
+    c = np.clip(s, -r, r)
+    return r * r * (0.5 * np.pi + np.arcsin(c / r)) + c * np.sqrt(np.maximum(r * r - c * c, 0.0))
+
+
+def area_split(x, radius, edges):
+    """Each disk's area on each bin it overlaps, as (bin index, area) arrays of shape
+    (N, m), m the most bins one disk spans; the parts beyond the end edges count in
+    the end bins. The per-disk form the recorder's one-pass split is checked
+    against (it was the package's until issue 15)."""
+    x = np.asarray(x, float)
+    r = np.asarray(radius, float)
+    n = len(edges) - 1
+    lo = np.clip(np.searchsorted(edges, x - r, side="right") - 1, 0, n - 1)
+    hi = np.clip(np.searchsorted(edges, x + r, side="right") - 1, 0, n - 1)
+    span = int((hi - lo).max()) + 1 if len(x) else 1
+    inner = np.concatenate([[-np.inf], np.asarray(edges[1:-1], float), [np.inf]])
+    idx = lo[:, None] + np.arange(span)[None, :]
+    used = idx <= hi[:, None]
+    idx = np.minimum(idx, n - 1)
+    left = disk_area_below(inner[idx] - x[:, None], r[:, None])
+    right = disk_area_below(inner[idx + 1] - x[:, None], r[:, None])
+    return idx, np.where(used, right - left, 0.0)

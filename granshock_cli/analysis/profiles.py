@@ -59,46 +59,14 @@ def binned(x, weights, edges, idx=None) -> np.ndarray:
     return np.bincount(idx, weights=weights, minlength=len(edges) - 1)
 
 
-def disk_area_below(s, radius):
-    """Area of the part of a disk of ``radius`` left of a line ``s`` from its centre.
+@serial
+def disk_area_below(s, r):
+    """Area of the part of a disk of radius ``r`` left of a line ``s`` from its centre
+    (scalars; compiled, called by the split's kernel).
 
     The circular-segment integral: R^2 (pi/2 + asin(s/R)) + s sqrt(R^2 - s^2) for
-    |s| <= R, 0 below -R and pi R^2 above R (s may be +-inf). Broadcasts.
+    |s| <= R, 0 below -R and pi R^2 above R (s may be +-inf).
     """
-    s = np.asarray(s, float)
-    r = np.asarray(radius, float)
-    c = np.clip(s, -r, r)
-    return r * r * (0.5 * np.pi + np.arcsin(c / r)) + c * np.sqrt(np.maximum(r * r - c * c, 0.0))
-
-
-def area_split(x, radius, edges) -> tuple[np.ndarray, np.ndarray]:
-    """Each disk's area on each bin it overlaps: (bin index, area), both (N, m).
-
-    x, radius ((N,)) [d]: centres and radii; m is the largest number of bins one
-    disk spans. The parts of a disk beyond the first or last edge count in the end
-    bin (as :func:`bin_index` clips centres), so each row sums to pi R^2 for any
-    edges. Unused slots have area 0 (and a valid index). The recorder uses
-    :func:`split_totals`, which sums the same slots in the same order in one pass.
-    """
-    x = np.asarray(x, float)
-    r = np.asarray(radius, float)
-    n = len(edges) - 1
-    lo = bin_index(x - r, edges)
-    hi = bin_index(x + r, edges)
-    span = int((hi - lo).max()) + 1 if len(x) else 1
-    # the end bins reach to infinity, so no area is lost at the box ends
-    inner = np.concatenate([[-np.inf], np.asarray(edges[1:-1], float), [np.inf]])
-    idx = lo[:, None] + np.arange(span)[None, :]
-    used = idx <= hi[:, None]
-    idx = np.minimum(idx, n - 1)
-    left = disk_area_below(inner[idx] - x[:, None], r[:, None])
-    right = disk_area_below(inner[idx + 1] - x[:, None], r[:, None])
-    return idx, np.where(used, right - left, 0.0)
-
-
-@serial
-def _segment(s, r):
-    """:func:`disk_area_below` for one disk and one line (scalars)."""
     c = min(max(s, -r), r)
     return r * r * (0.5 * math.pi + math.asin(c / r)) + c * math.sqrt(max(r * r - c * c, 0.0))
 
@@ -108,9 +76,9 @@ def _split_totals(x, radius, mass, lo, hi, inner, area, mass_out):
     for i in range(len(x)):
         r = radius[i]
         per_area = mass[i] / (math.pi * r * r)
-        below = _segment(inner[lo[i]] - x[i], r)
+        below = disk_area_below(inner[lo[i]] - x[i], r)
         for b in range(lo[i], hi[i] + 1):
-            above = _segment(inner[b + 1] - x[i], r)  # a bin's right edge is the next's left
+            above = disk_area_below(inner[b + 1] - x[i], r)  # right edge = next's left
             a = above - below
             below = above
             area[b] += a
@@ -119,8 +87,10 @@ def _split_totals(x, radius, mass, lo, hi, inner, area, mass_out):
 
 def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
     """Disk area and mass per bin, each disk split exactly between the bins it
-    overlaps (:func:`area_split`, summed per bin in one compiled pass: at N = 10^4
-    the (N, m) arrays of the split were 8 % of a weak shock run, issue 15)."""
+    overlaps (the parts beyond the first or last edge count in the end bin, as
+    :func:`bin_index` clips centres, so the totals are the disks' whatever the
+    edges), in one compiled pass over the disks and their bins (at N = 10^4 the
+    (N, m) arrays of a numpy split were 8 % of a weak shock run, issue 15)."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     r = np.ascontiguousarray(radius, dtype=np.float64)
     n = len(edges) - 1
@@ -139,7 +109,7 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     :func:`granshock_cli.md.forces.grain_observables` (energy, W_xx, W_yy, W_xy,
     contacts, wall contacts, overlap sum); ly: the period in y [d].
     ``packing_fraction`` and ``density`` split each disk between the bins it
-    overlaps (:func:`area_split`; mass in a bin = grain mass x area fraction);
+    overlaps (:func:`split_totals`; mass in a bin = grain mass x area fraction);
     the other fields bin grains by centre.
     """
     idx = bin_index(pos[:, 0], edges)

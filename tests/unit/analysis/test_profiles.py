@@ -9,13 +9,14 @@ import pytest
 from scipy.integrate import quad
 
 from granshock_cli.analysis.profiles import (
-    area_split,
     bin_edges,
     bin_index,
     disk_area_below,
     profiles,
+    split_totals,
     strip_velocity,
 )
+from tests.naive import area_split
 
 
 def chord(x, r):
@@ -48,13 +49,13 @@ def test_a_disk_straddling_a_bin_edge():
     with d = 0.2 (the textbook form, not the module's asin form); the rest is in bin 2."""
     r, d = 0.5, 0.2
     segment = r * r * math.acos(d / r) - d * math.sqrt(r * r - d * d)
-    idx, area = area_split(np.array([2.0 + d]), np.array([r]), np.arange(0.0, 6.0))
-    per_bin = np.bincount(idx.ravel(), weights=area.ravel(), minlength=5)
+    per_bin, _ = split_totals(np.array([2.0 + d]), np.array([r]), np.array([1.0]),
+                              np.arange(0.0, 6.0))
     np.testing.assert_allclose(per_bin, [0.0, segment, math.pi * r * r - segment, 0.0, 0.0],
                                rtol=1e-13, atol=1e-16)
 
 
-def test_area_split_on_uneven_bins_matches_quadrature_and_conserves_area():
+def test_the_split_on_uneven_bins_matches_quadrature_and_conserves_area():
     """300 disks, random centres and radii (some beyond the edges, the end bins take
     those parts), uneven bins down to 0.05 d so one disk spans up to ~25 bins: each
     bin's area against quad, each disk's total against pi R^2 to rounding."""
@@ -62,13 +63,14 @@ def test_area_split_on_uneven_bins_matches_quadrature_and_conserves_area():
     edges = np.cumsum(np.r_[0.0, rng.uniform(0.05, 1.5, 30)])
     x = rng.uniform(-0.5, edges[-1] + 0.5, 300)
     r = rng.uniform(0.4, 0.6, 300)
-    idx, area = area_split(x, r, edges)
-    np.testing.assert_allclose(area.sum(axis=1), math.pi * r**2, rtol=1e-13)
     inner = np.r_[-np.inf, edges[1:-1], np.inf]
-    for i in range(0, 300, 15):
-        per_bin = np.bincount(idx[i], weights=area[i], minlength=30)
+    for i in range(0, 300, 15):  # one disk at a time: its own split
+        per_bin, _ = split_totals(x[i:i + 1], r[i:i + 1], np.ones(1), edges)
+        assert per_bin.sum() == pytest.approx(math.pi * r[i] ** 2, rel=1e-13)
         expected = [quad_area(inner[j], inner[j + 1], x[i], r[i]) for j in range(30)]
         np.testing.assert_allclose(per_bin, expected, rtol=1e-10, atol=1e-13)
+    total, _ = split_totals(x, r, np.ones(300), edges)
+    assert total.sum() == pytest.approx(math.pi * np.sum(r**2), rel=1e-13)
 
 
 def test_packing_fraction_and_density_sum_to_the_grains_whatever_the_bins():
@@ -199,8 +201,6 @@ def test_split_totals_sum_the_area_split_per_bin():
     """The recorder's one-pass split equals the per-slot split of area_split summed
     per bin (to rounding of asin), conserves every disk's area and mass, and is
     not fooled by a disk spanning several bins (a radius larger than a bin)."""
-    from granshock_cli.analysis.profiles import split_totals
-
     rng = np.random.default_rng(4)
     n = 3000
     x = np.sort(rng.uniform(-1.0, 61.0, n))  # some beyond the end edges
