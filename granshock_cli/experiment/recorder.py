@@ -102,9 +102,8 @@ class Recorder:
     def energy_balance_error(self, since: int = 0) -> float:
         """|W - dE_kin - dE_el - E_diss| / W from record ``since`` (the first) to the last."""
         ser = self.series
-        k = since
-        w = ser["work"][-1] - ser["work"][k]
-        de = (ser["kinetic_energy"][-1] - ser["kinetic_energy"][k]
-              + ser["elastic_energy"][-1] - ser["elastic_energy"][k]
-              + ser["dissipated"][-1] - ser["dissipated"][k])
+        w = ser["work"][-1] - ser["work"][since]
+        de = (ser["kinetic_energy"][-1] - ser["kinetic_energy"][since]
+              + ser["elastic_energy"][-1] - ser["elastic_energy"][since]
+              + ser["dissipated"][-1] - ser["dissipated"][since])
         return abs(w - de) / abs(w) if w != 0 else float("nan")

@@ -250,12 +250,10 @@ class ShockRun:
         """
         rec = self.recorder
         bound = self.cfg.integration.max_energy_error
-        if rec.n_records <= ENERGY_GUARD_RECORD:
-            return
-        if self.vv.step * self.plan.dt < ENERGY_GUARD_CONTACT_TIMES * self.plan.contact_time:
-            return
         ser = rec.series
         start = ENERGY_GUARD_CONTACT_TIMES * self.plan.contact_time
+        if rec.n_records <= ENERGY_GUARD_RECORD or ser["time"][-1] < start:
+            return
         ref = next(k for k in range(ENERGY_GUARD_RECORD, rec.n_records)
                    if ser["time"][k] >= start)
         if ref == rec.n_records - 1:
@@ -296,7 +294,6 @@ class ShockRun:
         arrays = dict(arrays)
         arrays.update({f"rec/{k}": v for k, v in self.recorder.state().items()})
         attrs = {"config_hash": self.config_hash, "boundary": self.boundary,
-
                  "particle_steps": self.particle_steps, "wall_seconds": self.wall_seconds,
                  **provenance.versions(), **attrs}
         storage.write_state(path, arrays, attrs)
