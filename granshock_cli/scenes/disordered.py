@@ -21,8 +21,7 @@ restarted by FIRE a few times with a shorter step; if it still stalls, its
 state is accepted with a warning (``fire_warning`` in the diagnostics and the
 packing file) when its residual is within ``minimize.stall_accept_factor`` of
 the tolerance, and is a RunFailure otherwise. The first minimisation, from
-random positions, may use a wider
-neighbour skin (``minimize.push_off_skin``).
+random positions, may use a wider neighbour skin (``minimize.push_off_skin``).
 """
 
 from __future__ import annotations
@@ -134,7 +133,7 @@ class Relaxer:
     """
 
     def __init__(self, system: System, cfg: PackConfig, progress=None, log=None,
-                 first_skin: float | None = None):
+                 first_skin: float | None = None, stall_tol: float = 0.0):
         mz = cfg.minimize
         self.system = system
         self.box_mode = mz.box
@@ -145,12 +144,12 @@ class Relaxer:
                                  max_iter=mz.max_iter, dt_max=mz.dt_max,
                                  stall_near=max(STALL_NEAR, mz.stall_accept_factor))
         self.progress = progress
-        # Stalls are judged only at the final force tolerance, where float64 can
-        # be the limit (set by build). The loose stages and the overlap hunt
+        # Stalls are judged only at force tolerances down to ``stall_tol``, the
+        # final one, where float64 can be the limit. The loose stages and the overlap hunt
         # plateau for up to 92,000 iterations within 10x of their tolerance and
         # then converge by themselves (make fig5, delta0 = 1e-5; FIRE's
         # STALL_WINDOW): there a stall is left to max_iter, as before.
-        self.stall_tol = 0.0
+        self.stall_tol = stall_tol
         self.log = log or (lambda msg: None)
         self.first_skin = first_skin
         self.iterations = 0
@@ -311,9 +310,9 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     by_pressure = cfg.target.pressure is not None
     p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
     delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
-    relax = Relaxer(system, cfg, progress, log, first_skin=push_off_skin(cfg, system))
     force_tol = effective_force_tol(system, delta_est, cfg.minimize.force_tol, log)
-    relax.stall_tol = force_tol
+    relax = Relaxer(system, cfg, progress, log, first_skin=push_off_skin(cfg, system),
+                    stall_tol=force_tol)
     for p in stage_pressures(p_target):
         relax(p, STAGE_TOL, f"P = {p:.3g}", stress_tol=STAGE_TOL)
         log(f"stage P = {p:.3g}: {relax.iterations} FIRE iterations so far")
