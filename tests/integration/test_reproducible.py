@@ -41,20 +41,21 @@ def assert_same_bits(a: Path, b: Path) -> None:
     assert differ == []
 
 
+def invoke(command: str, config: Path, text: str, output: Path, threads: int) -> None:
+    """Write ``text`` to ``config`` and run ``granshock COMMAND`` on it."""
+    config.write_text(text)
+    res = runner.invoke(app, [command, str(config), "-o", str(output), "-q", "--threads",
+                              str(threads)])
+    assert res.exit_code == 0, res.output
+
+
 def pack_and_shock(tmp: Path, threads: int, tag: str) -> tuple[Path, Path]:
     pack, run = tmp / f"p{tag}.h5", tmp / f"r{tag}.h5"
-    cfg = tmp / "pack.yaml"
-    cfg.write_text(f"scene: {{kind: disordered, n_particles: {N}, aspect_ratio: 8.0, "
-                   "seed: 7}\ntarget: {delta0: 1.0e-3}\n")
-    res = runner.invoke(app, ["pack", str(cfg), "-o", str(pack), "-q", "--threads",
-                              str(threads)])
-    assert res.exit_code == 0, res.output
-    shock = tmp / "shock.yaml"
-    shock.write_text(f"packing: {pack}\npiston: {{speed_ratio: 10.0}}\nanalysis: {{c0: theory}}"
-                     "\ncheckpoint: {every: 0}\nrecord: {every: 10}\n")
-    res = runner.invoke(app, ["shock", str(shock), "-o", str(run), "-q", "--threads",
-                              str(threads)])
-    assert res.exit_code == 0, res.output
+    invoke("pack", tmp / "pack.yaml", f"scene: {{kind: disordered, n_particles: {N}, "
+           "aspect_ratio: 8.0, seed: 7}\ntarget: {delta0: 1.0e-3}\n", pack, threads)
+    invoke("shock", tmp / "shock.yaml", f"packing: {pack}\npiston: {{speed_ratio: 10.0}}\n"
+           "analysis: {c0: theory}\ncheckpoint: {every: 0}\nrecord: {every: 10}\n", run,
+           threads)
     return pack, run
 
 
@@ -68,10 +69,7 @@ def test_the_comparison_sees_a_different_seed(tmp_path):
     """The check can fail: another seed is another packing, dataset by dataset."""
     pa, _ = pack_and_shock(tmp_path, 1, "a")
     cfg = tmp_path / "pack.yaml"
-    cfg.write_text(cfg.read_text().replace("seed: 7", "seed: 8"))
-    res = runner.invoke(app, ["pack", str(cfg), "-o", str(tmp_path / "p8.h5"), "-q",
-                              "--threads", "1"])
-    assert res.exit_code == 0, res.output
+    invoke("pack", cfg, cfg.read_text().replace("seed: 7", "seed: 8"), tmp_path / "p8.h5", 1)
     with pytest.raises(AssertionError):
         assert_same_bits(pa, tmp_path / "p8.h5")
 
