@@ -194,6 +194,30 @@ def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
 
 
 @inline
+def grain_walls(x, v, r, eps, fx, wlo, whi, tot, walls, law, stats):
+    """Both walls on one disk (centre x, x velocity v, radius r, wall prefactor
+    eps): returns (touching either, fx plus the left then the right wall's
+    force, the walls' running x forces wlo and whi, the running terms ``tot``
+    of :func:`add_terms`). Scalars in, scalars out (see :func:`wall_force`);
+    shared by :func:`wall_forces` and :func:`scatter_chunk`, so the walls add
+    in the same order in both."""
+    hit = False
+    for side in range(2):
+        plane, normal = wall_plane(walls, side)
+        u_wall = walls.u_lo if side == LEFT else 0.0
+        touch, fw, terms = wall_force(x, v, r, eps, plane, normal, u_wall, law, stats)
+        if touch:
+            hit = True
+            fx += fw
+            if side == LEFT:
+                wlo += fw
+            else:
+                whi += fw
+            tot = add_terms(tot, terms)
+    return hit, fx, wlo, whi, tot
+
+
+@inline
 def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
     """Add the wall forces on grains [lo, hi) to ``force``.
 
@@ -205,21 +229,10 @@ def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
     wlo = whi = 0.0
     tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        xi = pos[i, 0]
-        vi = vel[i, 0]
-        ri = radius[i]
-        ei = wall_eps[i]
-        for side in range(2):
-            plane, normal = wall_plane(walls, side)
-            u_wall = walls.u_lo if side == LEFT else 0.0
-            touch, fw, terms = wall_force(xi, vi, ri, ei, plane, normal, u_wall, law, stats)
-            if touch:  # rare: sums off the path of the grains away from walls (~25 us at 10^4)
-                force[i, 0] += fw
-                if side == LEFT:
-                    wlo += fw
-                else:
-                    whi += fw
-                tot = add_terms(tot, terms)
+        hit, fx, wlo, whi, tot = grain_walls(pos[i, 0], vel[i, 0], radius[i], wall_eps[i],
+                                             force[i, 0], wlo, whi, tot, walls, law, stats)
+        if hit:  # rare: the store off the path of the grains away from walls
+            force[i, 0] = fx
     return wlo, whi, tot
 
 
@@ -271,18 +284,8 @@ def scatter_chunk(lo, hi, n_active, g, pl, walls, law, stats, acc):
         fx, fy, terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force,
                                    n_active, walls.ly, law, stats, True)
         rows = add_terms(rows, terms)
-        for side in range(2):  # as wall_forces, grain by grain
-            plane, normal = wall_plane(walls, side)
-            u_wall = walls.u_lo if side == LEFT else 0.0
-            touch, fw, wterms = wall_force(pos[i, 0], vel[i, 0], radius[i], wall_eps[i], plane,
-                                           normal, u_wall, law, stats)
-            if touch:
-                fx += fw
-                if side == LEFT:
-                    wlo += fw
-                else:
-                    whi += fw
-                w = add_terms(w, wterms)
+        _, fx, wlo, whi, w = grain_walls(pos[i, 0], vel[i, 0], radius[i], wall_eps[i], fx, wlo,
+                                         whi, w, walls, law, stats)
         force[i, 0] += fx
         force[i, 1] += fy
     acc[A_WALL_LO] = wlo
