@@ -266,6 +266,18 @@ def lammps_command(mode: str) -> tuple[list[str], dict[str, str]]:
     return cmd, env
 
 
+def loop_timing(loop: re.Match, timed: str) -> dict:
+    """The timed run's figures from its "Loop time" line (``loop``) and the
+    timed run's screen text ``timed``: loop time, procs, atoms, steps, the
+    particle-steps per second and per CPU second (:func:`cpu_rate`)."""
+    t_loop = float(loop.group("t"))
+    n_atoms = int(loop.group("n"))
+    steps = int(loop.group("s"))
+    rate = n_atoms * steps / t_loop if t_loop > 0 else math.inf
+    return {"loop_time_s": t_loop, "procs": int(loop.group("p")), "n_atoms": n_atoms,
+            "nsteps": steps, "particle_steps_per_second": rate, **cpu_rate(timed, rate)}
+
+
 def cpu_rate(timed: str, rate: float) -> dict:
     """LAMMPS's "% CPU use" of the timed run and the particle-steps per CPU second
     it implies (the wall-clock rate over the fraction of the loop the process
@@ -289,17 +301,9 @@ def parse_lammps_output(text: str) -> dict:
         raise RuntimeError("LAMMPS output lacks the timed run's Loop time or FLATWALL_DONE")
     kv = dict(item.split("=", 1) for item in done.group("kv").split())
     version = _VERSION_RE.search(text)
-    t_loop = float(loop.group("t"))
-    n_atoms = int(loop.group("n"))
-    steps = int(loop.group("s"))
     return {
         "lammps_version": version.group("v") if version else "unknown",
-        "loop_time_s": t_loop,
-        "procs": int(loop.group("p")),
-        "n_atoms": n_atoms,
-        "nsteps": steps,
-        "particle_steps_per_second": n_atoms * steps / t_loop if t_loop > 0 else math.inf,
-        **cpu_rate(timed, n_atoms * steps / t_loop if t_loop > 0 else math.inf),
+        **loop_timing(loop, timed),
         "final_step": int(kv["step"]),
         "final_time": float(kv["time"]),
         "piston_position": float(kv["xpist"]),
@@ -427,13 +431,7 @@ def run_frozen(data_path, nsteps: int, dt: float, skin: float, u_piston: float, 
     loop = _LOOP_RE.search(timed)
     if loop is None:
         raise RuntimeError("LAMMPS output lacks the timed run's Loop time")
-    t_loop = float(loop.group("t"))
-    n_atoms = int(loop.group("n"))
-    steps = int(loop.group("s"))
-    rate = n_atoms * steps / t_loop if t_loop > 0 else math.inf
-    return {"deck": "in.frozen", "mode": mode, "loop_time_s": t_loop, "n_atoms": n_atoms,
-            "nsteps": steps, "procs": int(loop.group("p")),
-            "particle_steps_per_second": rate, **cpu_rate(timed, rate),
+    return {"deck": "in.frozen", "mode": mode, **loop_timing(loop, timed),
             "command": " ".join(cmd + args)}
 
 
