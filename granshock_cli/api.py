@@ -26,13 +26,13 @@ import numba
 from granshock_cli import config as cfgmod
 from granshock_cli import interrupts, storage
 from granshock_cli.config import printer
-from granshock_cli.errors import InputError
+from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment import pipeline
 from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 
-__all__ = ["analyze", "config_schema", "config_text", "export", "info", "pack", "report",
-           "shock", "sweep"]
+__all__ = ["InputError", "RunFailure", "analyze", "config_schema", "config_text", "export",
+           "info", "pack", "report", "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,

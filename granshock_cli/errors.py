@@ -1,4 +1,4 @@
-"""Errors that the command line turns into exit codes (DESIGN.md section 3)."""
+"""Errors that the command line turns into exit codes (docs/reference/cli.md)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """HDF5 files (the only module that imports h5py).
 
-Layout (DESIGN.md section 5): particle data follow H5MD 1.1 under
+Layout (docs/reference/files.md): particle data follow H5MD 1.1 under
 ``particles/all`` (box with ``edges`` and boundary ["none", "periodic"],
 ``position`` and ``velocity`` as time-dependent elements, ``radius``,
 ``mass`` and ``id`` as time-independent datasets), so OVITO, MDAnalysis or a

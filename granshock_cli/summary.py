@@ -1,4 +1,4 @@
-"""The summary keys (DESIGN.md section 3) and the plain-data form summaries take.
+"""The summary keys (docs/reference/summary.md) and the plain-data form summaries take.
 
 Every command's summary, the Python API's return values and the sweep table
 use these lists: they are a public contract, so keys are added, never renamed.

@@ -1,7 +1,7 @@
 """Naive O(N^2) references for the MD kernels: slow, obvious, independent.
 
 Nothing here shares code with :mod:`granshock_cli.md`: contact prefactors,
-minimum images and wall terms are written out again from DESIGN.md section 1.
+minimum images and wall terms are written out again from the model of docs/model.md.
 """
 
 from __future__ import annotations

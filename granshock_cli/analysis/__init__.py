@@ -1,1 +1,1 @@
-"""Pure analysis functions: arrays in, arrays or numbers out (DESIGN.md section 4)."""
+"""Pure analysis functions: arrays in, arrays or numbers out (docs/analysis.md)."""

@@ -1,4 +1,4 @@
-"""Transverse-averaged profiles on x bins (DESIGN.md section 4).
+"""Transverse-averaged profiles on x bins (docs/analysis.md).
 
 Packing fraction and mass density split each disk's area exactly between the
 bins it overlaps (:func:`disk_area_below`, the circular-segment integral), so

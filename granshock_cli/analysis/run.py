@@ -228,7 +228,7 @@ def mach_number(v_s: float, c0: float | None, c0_err: float | None, summary: dic
 
 def analyze(run, c0: float | None, options, c0_source: str = "",
             c0_err: float | None = None) -> dict:
-    """All shock summary keys (DESIGN.md section 3) and the details behind them.
+    """All shock summary keys (docs/reference/summary.md) and the details behind them.
 
     run: :class:`granshock_cli.storage.RunData`; c0: the packing's sound speed
     (None if unknown; 0 for a sonic vacuum) and c0_err its standard error (None if

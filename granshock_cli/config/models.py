@@ -1,7 +1,7 @@
 """The config models: one pydantic model per section, with units in the descriptions.
 
 Every key has a default except ``scene.kind``. Unknown keys are errors. The
-key paths listed in DESIGN.md section 3 are a public contract.
+key paths listed in docs/reference/cli.md are a public contract.
 """
 
 from __future__ import annotations

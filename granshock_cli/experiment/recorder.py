@@ -1,4 +1,4 @@
-"""What a shock run records, every ``record.every`` steps (DESIGN.md section 4)."""
+"""What a shock run records, every ``record.every`` steps (docs/analysis.md)."""
 
 from __future__ import annotations
 

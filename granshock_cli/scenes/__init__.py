@@ -1,4 +1,4 @@
-"""Scene builders for ``granshock pack`` (DESIGN.md section 2)."""
+"""Scene builders for ``granshock pack`` (docs/packing.md)."""
 
 from __future__ import annotations
 

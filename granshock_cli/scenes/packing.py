@@ -21,7 +21,7 @@ class Packing:
 
     pos ((N, 2) float64): positions [d]; radius, mass ((N,) float64) [d], [rho d^3].
     box: walls at x_lo (= 0) and x_hi, period ly in y [d].
-    diagnostics: the pack summary (DESIGN.md section 3) and more.
+    diagnostics: the pack summary (docs/reference/summary.md) and more.
     config, config_hash: the resolved pack config and its hash (set by
     :func:`granshock_cli.scenes.build`, read back from the file).
     mass_model: "disk" or "sphere", how the masses were made from the radii.

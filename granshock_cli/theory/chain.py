@@ -37,7 +37,7 @@ DEFAULT_EPS = material.prefactor(material.HERTZ, material.reduced_radius(DEFAULT
 def chain_parameters(
     alpha=2.5, prefactor="hertz", eps=1.0, mass="disk", *, R=DEFAULT_R, e_star=1.0, density=1.0
 ):
-    """(R, m, eps) of a chain of mean-size grains under a DESIGN.md sec. 1 contact law.
+    """(R, m, eps) of a chain of mean-size grains under a contact law of docs/model.md.
 
     Parameters
     ----------

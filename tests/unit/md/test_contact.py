@@ -1,4 +1,4 @@
-"""Two-disk and disk-wall contacts against the closed forms of DESIGN.md section 1."""
+"""Two-disk and disk-wall contacts against the closed forms of docs/model.md."""
 
 from __future__ import annotations
 
