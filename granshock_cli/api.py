@@ -19,73 +19,105 @@ for a bar of one's own. Example::
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-import numba
-
-from granshock_cli import config as cfgmod
-from granshock_cli import interrupts, storage
-from granshock_cli.config import printer
 from granshock_cli.errors import InputError, RunFailure
-from granshock_cli.experiment import pipeline
-from granshock_cli.md.jit import set_threads
 from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
+
+# The pipeline (numba, scipy, h5py) is imported by the functions that run it, so
+# that `granshock config`, `info` and `--help` do not pay for it.
 
 __all__ = ["InputError", "RunFailure", "analyze", "config_schema", "config_text", "export",
            "info", "pack", "report", "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
-         progress=None) -> dict:
-    """Build a packing (disordered, hexagonal or chain) into ``output``; the pack summary."""
+         progress=None, force=False) -> dict:
+    """Build a packing (disordered, hexagonal or chain) into ``output``; the pack summary.
+
+    An existing ``output`` is an InputError unless ``force`` (then it is replaced).
+    """
+    from granshock_cli import config as cfgmod
+    from granshock_cli import storage
+    from granshock_cli.experiment import pipeline
+
     cfg, _ = cfgmod.coerce(cfgmod.PackConfig, config, overrides)
-    output = storage.check_writable(Path(output))
+    output = storage.check_writable(Path(output), force)
     return plain(pipeline.pack(cfg, output, log=log, progress=progress, threads=threads))
 
 
 def shock(config, output="run.h5", resume=False, *, overrides=None, cache_dir=None,
-          threads=None, log=None, progress=None, dry_run=False) -> dict:
+          threads=None, log=None, progress=None, dry_run=False, force=False) -> dict:
     """Run one piston experiment into ``output`` and analyse it; the shock summary.
 
-    ``resume`` continues from ``OUTPUT.ckpt`` if it is there. A config without
-    ``packing:`` builds its packing into ``cache_dir`` (default ``$GRANSHOCK_CACHE``
-    or ``~/.cache/granshock``) once, keyed by the pack config's hash.
+    ``resume`` continues from the checkpoint ``OUTPUT.ckpt`` an interrupted run
+    left (and starts afresh without one). An existing ``output``, or a checkpoint
+    when ``resume`` is not given, is an InputError unless ``force``: then the run
+    starts again and replaces them. A config without ``packing:`` builds its
+    packing into ``cache_dir`` (default ``$GRANSHOCK_CACHE`` or
+    ``~/.cache/granshock``) once, keyed by the pack config's hash.
     ``dry_run``: build, run and write nothing; return the plan (dt, steps,
     particle-steps, where the packing comes from) and its predicted wall time.
     """
+    from granshock_cli import config as cfgmod
+    from granshock_cli import storage
+    from granshock_cli.experiment import pipeline
+
     cfg, base_dir = cfgmod.coerce(cfgmod.ShockConfig, config, overrides)
-    output = storage.check_writable(Path(output))
+    output = Path(output)
     if dry_run:
+        import numba
+
         from granshock_cli.experiment import calibration, dryrun
 
+        storage.check_writable(output)
         cal = calibration.load(cache_dir, log=log)
         n_threads = threads or numba.config.NUMBA_NUM_THREADS
         return plain(dryrun.shock_plan(cfg, cal, cache_dir=cache_dir, base_dir=base_dir,
                                        threads=n_threads))
+    storage.check_writable(output)
+    pipeline.check_checkpoint(output, resume=resume, force=force)
     return plain(pipeline.shock(cfg, output, resume=resume, log=log, progress=progress,
                                 cache_dir=cache_dir, base_dir=base_dir, threads=threads))
 
 
-def analyze(run_path, overrides=None, *, c0=None, threads=None, log=None) -> dict:
-    """Analyse a finished run file again (stored in it); the shock summary.
+def analyze(run_path, overrides=None, *, c0=None, threads=None, log=None,
+            save=False) -> dict:
+    """Analyse a finished run file again; the shock summary.
 
     ``overrides`` may change only ``analysis.*`` keys; ``c0`` [d/t] replaces the
-    run's analysis.c0 rule.
+    run's analysis.c0 rule. The file is not touched unless ``save``: then this
+    analysis replaces the stored one, with the analysis config it came from.
     """
+    from granshock_cli.experiment import pipeline
+    from granshock_cli.md.jit import set_threads
+
     set_threads(threads)
-    return plain(pipeline.analyze(Path(run_path), overrides, c0, log=log))
+    return plain(pipeline.analyze(Path(run_path), overrides, c0, log=log, save=save))
 
 
 def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=False,
-          overrides=None, log=None, progress=None, dry_run=False) -> dict:
+          overrides=None, log=None, progress=None, dry_run=False, threads=None) -> dict:
     """Run every point of a sweep into ``out_dir`` (default ``results/<name>``).
 
     ``workers`` local processes (default: the core count), or the Dask cluster at
-    ``scheduler`` (``tcp://host:port``). Runs that fail are counted in
-    ``failed`` (the summary's ``first_error`` quotes one), not raised.
+    ``scheduler`` (``tcp://host:port``). ``threads``: Numba threads in each local
+    worker (default 1; a Dask worker takes ``GRANSHOCK_WORKER_THREADS`` from its
+    own environment). Runs that fail are counted in ``failed`` (the summary's
+    ``first_error`` quotes one), not raised. A rerun into the same folder skips the
+    finished runs and resumes the interrupted ones.
     ``dry_run``: run and write nothing; return every point's plan and status,
     the packings and c0 runs to do, and the predicted CPU and wall time.
     """
+    if threads is not None:
+        if threads < 1:
+            raise InputError(f"threads {threads}: must be at least 1")
+        if scheduler:
+            raise InputError("--threads sets the threads of local workers; a Dask worker "
+                             "takes GRANSHOCK_WORKER_THREADS from its own environment")
+        os.environ["GRANSHOCK_WORKER_THREADS"] = str(int(threads))
+    from granshock_cli import interrupts
     from granshock_cli.sweep import grid
     from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
     from granshock_cli.sweep.lock import SweepLock
@@ -124,8 +156,6 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
 
 
 def _sweep_dry_run(sw, out: Path, workers, scheduler, retry_failed, source, log) -> dict:
-    import os
-
     from granshock_cli.experiment import calibration
     from granshock_cli.sweep.dryrun import sweep_plan
     from granshock_cli.sweep.executor import DaskExecutor
@@ -141,14 +171,15 @@ def _sweep_dry_run(sw, out: Path, workers, scheduler, retry_failed, source, log)
                       source=source)
 
 
-def report(inputs, out_dir=None, *, log=None) -> dict:
+def report(inputs, out_dir=None, *, log=None, force=False) -> dict:
     """The paper's figures and report.html / report.md from sweep folders and run files.
 
     ``out_dir`` defaults to ``INPUT/report`` for a sweep folder and
     ``INPUT_report`` beside a run file. Figures without data are skipped (listed
     under ``skipped`` with the reason). A run with trajectory frames gets a movie
     (``movie``: MP4 with ffmpeg on the path, else GIF; ``movie_frames``,
-    ``movie_bytes``); without one, ``movie_skipped`` says why.
+    ``movie_bytes``); without one, ``movie_skipped`` says why. A folder that holds
+    a report already is an InputError unless ``force`` (then it is rewritten).
     """
     from granshock_cli.report import data as rdata
     from granshock_cli.report import figures, html, movie
@@ -156,10 +187,15 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
     inputs = [Path(p) for p in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
     if not inputs:
         raise InputError("report: no inputs (give sweep folders and/or run files)")
-    data = rdata.load(inputs, log=log)
     first = inputs[0]
     out = Path(out_dir) if out_dir is not None else (
         first / "report" if first.is_dir() else first.with_name(first.stem + "_report"))
+    if not force and (out / "report.html").exists():
+        raise InputError(f"{out}: holds a report already; give another output (-o) or "
+                         "--force to rewrite it")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: is a file, not a report folder")
+    data = rdata.load(inputs, log=log)
     out.mkdir(parents=True, exist_ok=True)
     figs = figures.build_all(data, out)
     mov = movie.build(data, out, log=log)
@@ -175,15 +211,19 @@ def report(inputs, out_dir=None, *, log=None) -> dict:
                   "movie_skipped": mov.skipped, "skipped": skipped})
 
 
-def export(source, output, fmt=None) -> dict:
+def export(source, output, fmt=None, *, force=False) -> dict:
     """Write a packing or run file as ``fmt`` (gsd, xyz or lammps-data; default: from
     the output's suffix): every stored frame of a run, the packing's one frame.
 
     Returns what was written: output, format, source, kind (packing or run),
     frames, n_particles, bytes. InputError for a source that is not a packing or
-    run file, an unknown format, or a run asked for lammps-data.
+    run file, an unknown format, a run asked for lammps-data, or an existing
+    ``output`` without ``force``.
     """
     from granshock_cli import export as exporting
+    from granshock_cli import storage
+
+    storage.check_writable(Path(output), force)
 
     return plain(exporting.export(Path(source), Path(output), fmt))
 
@@ -212,6 +252,8 @@ CONFIG_KINDS = ("pack", "shock", "sweep")
 
 def _config_model(kind: str):
     """(the model printed for a ``kind`` of config, its class)."""
+    from granshock_cli import config as cfgmod
+    from granshock_cli.config import printer
     from granshock_cli.sweep import grid
 
     if kind == "sweep":
@@ -226,6 +268,8 @@ def config_text(kind: str) -> str:
     """The complete default ``kind`` config (pack, shock or sweep) as YAML, every key
     after a comment with its meaning, unit and accepted values, generated from the
     config models; it loads back to the same config."""
+    from granshock_cli.config import printer
+
     model, _ = _config_model(kind)
     return printer.commented_yaml(model, printer.header(kind))
 
@@ -233,6 +277,7 @@ def config_text(kind: str) -> str:
 def config_schema(kind: str) -> dict:
     """The JSON Schema (draft 2020-12) of a ``kind`` config, for editors and validators;
     a sweep's ``base`` is checked as a shock config."""
+    from granshock_cli.config import printer
     from granshock_cli.sweep import grid
 
     _, cls = _config_model(kind)

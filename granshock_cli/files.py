@@ -73,6 +73,7 @@ def _run(path: Path, layout: dict, par: dict) -> dict:
         "packing_source": par.get("packing_source"),
         "summary": ordered(run.summary, SHOCK_KEYS),
         "analysed": run.analysis is not None,
+        "analysis_config": storage.analysis_config(path),
         "frames": {"count": len(frames["step"]), "trajectory": trajectory,
                    "step": frames["step"], "time": frames["time"],
                    "note": "the initial and final states, and a frame every "

@@ -24,7 +24,7 @@ import h5py
 import numpy as np
 
 from granshock_cli import __version__
-from granshock_cli.config import config_hash, to_yaml
+from granshock_cli.config import config_hash, parse_yaml, to_yaml
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.system import Box
@@ -61,12 +61,16 @@ UNITS = {
 }
 
 
-def check_writable(path: Path) -> Path:
+def check_writable(path: Path, force: bool = True) -> Path:
     """Fail early (InputError) if ``path`` cannot be an output file, before any work:
-    not a directory, in a directory that exists and takes a new file."""
+    not a directory, in a directory that exists and takes a new file, and (unless
+    ``force``) not a file that is already there: work is never replaced silently."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"{path}: is a directory, not an output file")
+    if not force and path.exists():
+        raise InputError(f"{path}: exists already; give another output (-o) or --force "
+                         "to replace it")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"{path}: the directory {parent} does not exist")
@@ -253,10 +257,37 @@ def write_packing(path, packing: Packing, provenance: dict) -> None:
                       {k: v for k, v in packing.diagnostics.items() if k not in PACK_TEXT})
 
 
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def what_file(path: Path) -> str:
+    """What a file that is not HDF5 looks like, for a message: a YAML config (a
+    mapping with a config's sections), some other text, or binary data."""
+    head = Path(path).read_bytes()[:4096]
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        return "binary data that is not HDF5"
+    sections = {"scene", "target", "contact", "piston", "packing", "base", "axes", "record",
+                "integration", "analysis", "minimize"}
+    keys = {line.split(":", 1)[0].strip() for line in text.splitlines()
+            if ":" in line and not line.startswith((" ", "\t", "#"))}
+    if keys & sections:
+        return "a YAML config"
+    return "a text file"
+
+
 def _open(path) -> h5py.File:
     p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a directory, not a granshock packing or run file")
     if not p.is_file():
         raise InputError(f"{p}: file not found")
+    with p.open("rb") as fh:
+        signature = fh.read(8)
+    if signature != HDF5_SIGNATURE:
+        raise InputError(f"{p}: {what_file(p)}, not a granshock packing or run file "
+                         "(HDF5); a config goes to granshock pack, shock or sweep")
     try:
         return h5py.File(p, "r")
     except OSError as exc:
@@ -506,8 +537,8 @@ def file_kind(path) -> str:
     if p.is_dir():
         raise InputError(f"{p}: is a directory, not a granshock file")
     if p.is_file() and not h5py.is_hdf5(p):
-        raise InputError(f"{p}: not an HDF5 file, so not a granshock packing, run or "
-                         "checkpoint")
+        raise InputError(f"{p}: {what_file(p)}, not an HDF5 file, so not a granshock "
+                         "packing, run or checkpoint")
     with _open(p) as f:
         kind = f.attrs.get("granshock_file")
     if kind is None:
@@ -591,9 +622,12 @@ def write_c0(packing_path, key: str, result: dict) -> None:
     _rewrite(packing_path, edit)
 
 
-def write_analysis(run_path, analysis: dict) -> None:
+def write_analysis(run_path, analysis: dict, options: dict | None = None) -> None:
     """Store an analysis in the run file: group ``observables/analysis`` (scalars,
-    with units where known) and the attribute ``analysis_json`` (everything)."""
+    with units where known) and the attribute ``analysis_json`` (everything).
+    ``options``: the analysis config that produced it (plain data), stored as the
+    attributes ``analysis_config`` (YAML) and ``analysis_config_hash`` of that group,
+    so the file says which analysis its summary comes from."""
     def edit(f):
         obs = f["observables"]
         if "analysis" in obs:
@@ -604,12 +638,26 @@ def write_analysis(run_path, analysis: dict) -> None:
         for k, v in analysis.items():
             if isinstance(v, bool):
                 grp.attrs[k] = v
+        if options is not None:
+            grp.attrs["analysis_config"] = to_yaml({"analysis": options})
+            grp.attrs["analysis_config_hash"] = config_hash(options)
         f.attrs["analysis_json"] = json.dumps(analysis, sort_keys=True)
         summary = json.loads(f.attrs["summary_json"])
         summary.update({k: v for k, v in analysis.items() if not isinstance(v, (dict, list))})
         f.attrs["summary_json"] = json.dumps(summary, sort_keys=True)
 
     _rewrite(run_path, edit)
+
+
+def analysis_config(path) -> dict | None:
+    """The analysis config that produced a run file's stored analysis (plain data), or
+    None for a file written before it was recorded."""
+    with _open(path) as f:
+        grp = f.get("observables/analysis")
+        text = grp.attrs.get("analysis_config") if grp is not None else None
+    if text is None:
+        return None
+    return parse_yaml(str(text), f"{path}: analysis_config")["analysis"]
 
 
 @contextlib.contextmanager

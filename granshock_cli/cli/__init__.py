@@ -1,11 +1,16 @@
-"""The ``granshock`` command line (one thin module per command)."""
+"""The ``granshock`` command line (one thin module per command).
+
+The command modules import the pipeline (numba, scipy, h5py) only when a
+command runs, so ``--help`` costs typer alone; ``main`` answers ``--version``
+before typer is imported at all.
+"""
 
 from __future__ import annotations
 
 import typer
 
 from granshock_cli import __version__
-from granshock_cli.cli import common
+from granshock_cli.cli import common, helpstyle
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.config import config
 from granshock_cli.cli.export import export
@@ -22,8 +27,12 @@ Units: mean grain diameter d, grain density 1, effective Young's modulus E* = 1.
 
 Example:
 
-    granshock pack configs/pack_disordered.yaml -o packing.h5
+    granshock pack configs/pack_disordered.yaml -o results/packing.h5
+    granshock shock configs/shock.yaml -o results/run.h5
+    granshock analyze results/run.h5
 """
+
+helpstyle.apply()
 
 # Help texts are Markdown: paragraphs reflow to the terminal's width (the source's
 # line breaks are not kept), examples are indented code blocks, and units in

@@ -7,38 +7,53 @@ from typing import Annotated, Optional
 
 import typer
 
-from granshock_cli import api
 from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
-    SetOption,
     ThreadsOption,
     emit_summary,
     handle_errors,
+    set_option,
+    threads_value,
 )
-from granshock_cli.cli.display import logger
+from granshock_cli.cli.display import logger, print_headline
+
+SetOption = set_option("analysis", "analysis.c0=theory")
 
 
 @handle_errors
 def analyze(
-    run: Annotated[Path, typer.Argument(help="A finished run file (granshock shock -o RUN.h5).")],
+    run: Annotated[Path, typer.Argument(
+        metavar="RUN.h5", help="A finished run file (granshock shock -o RUN.h5).")],
     overrides: SetOption = None,
     c0: Annotated[Optional[float], typer.Option(  # noqa: UP045
-        "--c0", help="Use this sound speed [d/t] instead of analysis.c0 of the run's config.")]
-    = None,
+        "--c0", metavar="C0", help="Use this sound speed [d/t] instead of analysis.c0 of "
+        "the run's config.")] = None,
+    save: Annotated[bool, typer.Option(
+        "--save", help="Store this analysis in the run file, replacing the one there (the "
+        "file records the analysis config it came from).")] = False,
     as_json: JsonOption = False,
     threads: ThreadsOption = None,
     quiet: QuietOption = False,
 ) -> None:
-    """Front speed, c0 and Mach number, shock state, fits, width and roughness of a run.
+    """Front speed, c0 and Mach number, shocked state, width and roughness of a run.
 
-    Also the jump residuals, the profile fits and the asymmetry; stored in the
-    run file (observables/analysis) and printed. --set analysis.KEY=VALUE
-    changes how the run is read. Exit 2 if the file is not a finished run.
+    Prints a headline (everything with --json: the jump residuals, the profile
+    fits, the asymmetry, ...). --set analysis.KEY=VALUE or --c0 reads the run
+    another way: a second opinion, printed; only --save writes it into the file.
+    Exit 2 if the file is not a finished run.
 
     Example:
 
-        granshock analyze run.h5 --set analysis.c0=theory --json
+        granshock analyze results/run.h5
+        granshock analyze results/run.h5 --set analysis.c0=theory --json
     """
-    summary = api.analyze(run, overrides, c0=c0, threads=threads, log=logger(quiet))
-    emit_summary(summary, as_json, f"analysis of {run}")
+    from granshock_cli import api
+
+    summary = api.analyze(run, overrides, c0=c0, threads=threads_value(threads),
+                          log=logger(quiet), save=save)
+    if as_json:
+        emit_summary(summary, True, "")
+        return
+    state = "stored in the file" if save else "not stored (--save stores it)"
+    print_headline(summary, f"analysis of {run}, {state}")

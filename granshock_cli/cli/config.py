@@ -9,7 +9,6 @@ from typing import Annotated
 
 import typer
 
-from granshock_cli import api
 from granshock_cli.cli.common import handle_errors
 
 
@@ -21,7 +20,8 @@ class Kind(enum.StrEnum):
 
 @handle_errors
 def config(
-    kind: Annotated[Kind, typer.Argument(help="Which config: pack, shock or sweep.")],
+    kind: Annotated[Kind, typer.Argument(metavar="KIND", help="Which config: pack, shock or "
+                                                              "sweep.")],
     schema: Annotated[bool, typer.Option(
         "--schema", help="Print the config's JSON Schema instead, for editors with a YAML "
         "language server (they check and complete the keys).")] = False,
@@ -39,6 +39,8 @@ def config(
         granshock config shock > my_shock.yaml
         granshock config shock --schema > shock.schema.json
     """
+    from granshock_cli import api
+
     if schema:
         sys.stdout.write(json.dumps(api.config_schema(kind.value), indent=2) + "\n")
     else:

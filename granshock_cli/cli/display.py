@@ -1,10 +1,12 @@
-"""What the commands show on stderr while they work: rich bars fed by the
-pipeline's :class:`~granshock_cli.progress.Progress` reports."""
+"""What the commands show a person: rich bars on stderr fed by the pipeline's
+:class:`~granshock_cli.progress.Progress` reports while they work, and the
+headline of a run or a plan on stdout when they are done."""
 
 from __future__ import annotations
 
 import contextlib
 
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -13,7 +15,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from granshock_cli.cli.common import err_console
+from granshock_cli.cli.common import console, err_console
 
 
 def logger(quiet: bool):
@@ -101,9 +103,7 @@ def sweep_bar(quiet: bool):
 
 def print_sweep_plan(plan: dict) -> None:
     """A dry run's plan for a person: one line per point, then the totals."""
-    from rich.console import Console
-
-    out = Console(highlight=False)
+    out = console()
     out.print(f"[bold]plan of the sweep into {plan['output']} (dry run: nothing written)[/]")
     for row in plan["points"]:
         vals = ", ".join(f"{k}={_fmt(v)}" for k, v in row["values"].items())
@@ -119,3 +119,113 @@ def print_sweep_plan(plan: dict) -> None:
     out.print(f"  {'cpu_seconds':<24} {plan['cpu_seconds']:.0f}")
     out.print(f"  {'predicted_wall_seconds':<24} {plan['predicted_wall_seconds']:.0f}")
     out.print(f"  ({plan['prediction']})")
+
+
+def _num(v, fmt=".4g") -> str | None:
+    return None if v is None or isinstance(v, bool) else format(v, fmt)
+
+
+def _pm(v, err, unit="", fmt=".5g") -> str:
+    """``v +- err unit``, or ``n/a`` for a value the run could not measure."""
+    if v is None:
+        return "n/a"
+    text = format(v, fmt) + (f" +- {err:.2g}" if err is not None else "")
+    return text + (f" {unit}" if unit else "")
+
+
+def headline(s: dict) -> list[str]:
+    """The lines that say what a shock run measured (a person's summary: every
+    number and the arrays are in --json and in the run file)."""
+    lines = []
+    v_s = _pm(s.get("v_S"), s.get("v_S_err"), "d/t")
+    window = ""
+    if s.get("window_start_time") is not None and s.get("window_end_time") is not None:
+        window = (f" (front fitted over t = {s['window_start_time']:.4g} to "
+                  f"{s['window_end_time']:.4g}, {s.get('n_records_used', '?')} records)")
+    lines.append(f"shock speed    v_S = {v_s}{window}")
+    mach = s.get("mach")
+    lines.append("Mach number    " + (f"M = v_S / c0 = {mach:.4f}" if mach is not None
+                                      else "M = n/a (no c0)"))
+    c0_src = s.get("c0_source") or "unknown source"
+    lines.append(f"sound speed    c0 = {_pm(s.get('c0'), s.get('c0_err'), 'd/t')} ({c0_src})")
+    u_p, ratio, u_star = s.get("piston_speed"), s.get("speed_ratio"), s.get("u_star")
+    piston = f"u_P = {_num(u_p)} d/t"
+    if ratio is not None and u_star:
+        piston += f" = {ratio:.4g} u_P* (u_P* = {u_star:.3g} d/t, the 1D theory's crossover)"
+    lines.append(f"piston         {piston}")
+    if s.get("delta0") is not None:
+        n = f", N = {s['n_particles']}" if s.get("n_particles") is not None else ""
+        lines.append(f"packing        {s.get('scene_kind', '')}{n}, delta0 = "
+                     f"{s['delta0']:.4g} d (mean overlap)")
+    behind = [f"u = {_num(s.get('u_behind'))} d/t"]
+    if s.get("rho_S") is not None:
+        behind.append(f"rho_S = {s['rho_S']:.5g} rho")
+    if s.get("P_S") is not None:
+        behind.append(f"P_S = {s['P_S']:.4g} E*")
+    lines.append("behind front   " + ", ".join(behind))
+    if s.get("width") is not None:
+        lines.append(f"front shape    width {s['width']:.3g} d ({s.get('width_source', '')}), "
+                     f"asymmetry {_num(s.get('asymmetry'), '.3g')}, roughness "
+                     f"{_num(s.get('roughness'), '.3g')} d")
+    if "steady" in s:
+        drift, scale = s.get("steady_drift"), s.get("steady_scale")
+        basis = {"M - 1": "abs(v_S - c0)"}.get(s.get("steady_basis"), "v_S")
+        how = (f": the speed changed by {drift:.2g} d/t between the halves of the fit "
+               f"window (tolerance {s.get('steady_tol', 0):.2g} x {basis} = "
+               f"{s.get('steady_tol', 0) * scale:.2g} d/t)"
+               if drift is not None and scale is not None else "")
+        lines.append(f"steady         {'yes' if s['steady'] else 'no'}{how}")
+    if s.get("energy_balance_error") is not None:
+        lines.append(f"energy         |W - dE| / W = {s['energy_balance_error']:.2g}")
+    if s.get("n_steps") is not None and s.get("dt") is not None:
+        lines.append(f"integration    {s['n_steps']} steps of dt = {s['dt']:.3g} t, "
+                     f"{s.get('n_records', '?')} records")
+    if s.get("wall_seconds") is not None:
+        lines.append(f"wall time      {s['wall_seconds']:.1f} s (the run itself)")
+    return lines
+
+
+def print_headline(summary: dict, title: str) -> None:
+    """The headline of a shock or an analysis on stdout, and where the rest is."""
+    out = console()
+    out.print(f"[bold]{escape(title)}[/]")
+    for line in headline(summary):
+        out.print(f"  {escape(line)}")
+    where = summary.get("output")
+    more = f"; every quantity and the profiles: granshock info {where}" if where else ""
+    out.print(f"  (the whole summary: --json{escape(more)})")
+
+
+def plan_lines(p: dict) -> list[str]:
+    """A shock dry run's plan, each number said with what it is."""
+    status = {"file": "read from the packing file", "cached": "found in the packing cache",
+              "to build": "to be built first"}.get(p.get("packing_status"), "")
+    where = p.get("packing") or "(not built yet)"
+    lines = [f"packing        {p['scene_kind']}, N = {p['n_particles']}, delta0 = "
+             f"{p['delta0']:.4g} d: {status} {where}"]
+    if p.get("pack_seconds"):
+        lines.append(f"               building it: ~{p['pack_seconds']:.0f} s (estimated)")
+    ratio = p.get("speed_ratio")
+    lines.append(f"piston         u_P = {p['piston_speed']:.4g} d/t"
+                 + (f" = {ratio:.4g} u_P*" if ratio else ""))
+    lines.append(f"time step      dt = {p['dt']:.4g} t")
+    lines.append(f"length         ~{p['steps']} steps, until the front nears the far wall "
+                 f"at the assumed v_S = {p['v_s_assumed']:.4g} d/t")
+    lines.append(f"records        ~{p['records']}, one every {p['record_every']} steps "
+                 "(record.every, from record.n_records)")
+    lines.append(f"work           {p['particle_steps']:.3g} particle-steps (grains x steps "
+                 "integrated, the activation front included)")
+    if p.get("c0_run"):
+        lines.append(f"c0             a weak-piston run measures it first: ~"
+                     f"{p['c0_seconds']:.1f} s")
+    lines.append(f"predicted      ~{p['predicted_seconds']:.1f} s wall in all (start-up "
+                 f"{p['startup_seconds']:.1f} s included)")
+    lines.append(f"               ({p['prediction']})")
+    return lines
+
+
+def print_shock_plan(plan: dict, title: str) -> None:
+    out = console()
+    out.print(f"[bold]{escape(title)}[/]")
+    for line in plan_lines(plan):
+        out.print(f"  {escape(line)}")

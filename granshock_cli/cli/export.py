@@ -8,8 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from granshock_cli import api
-from granshock_cli.cli.common import JsonOption, emit_summary, handle_errors
+from granshock_cli.cli.common import ForceOption, JsonOption, emit_summary, handle_errors
 
 
 class Format(enum.StrEnum):
@@ -20,12 +19,16 @@ class Format(enum.StrEnum):
 
 @handle_errors
 def export(
-    source: Annotated[Path, typer.Argument(help="A packing or run file (HDF5).")],
+    source: Annotated[Path, typer.Argument(metavar="FILE", help="A packing or run file "
+                                                               "(HDF5).")],
     output: Annotated[Path, typer.Option(
-        "-o", "--output", help="The file to write: .gsd, .xyz (or .extxyz), .data (or .lmp) "
+        "-o", "--output", metavar="OUT", help="The file to write: .gsd, .xyz (or .extxyz), "
+        ".data (or .lmp) "
         "for lammps-data.")],
     fmt: Annotated[Optional[Format], typer.Option(  # noqa: UP045
-        "--format", help="The format, instead of the output's suffix.")] = None,
+        "--format", metavar="FORMAT", help="gsd, xyz or lammps-data: the format, instead "
+        "of the output's suffix.")] = None,
+    force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """Write a packing or run as GSD, extended XYZ or a LAMMPS data file.
@@ -43,5 +46,7 @@ def export(
         granshock export run.h5 -o run.gsd
         granshock export packing.h5 -o packing.data
     """
-    summary = api.export(source, output, fmt.value if fmt is not None else None)
+    from granshock_cli import api
+
+    summary = api.export(source, output, fmt.value if fmt is not None else None, force=force)
     emit_summary(summary, as_json, f"{summary['kind']} exported to {summary['output']}")

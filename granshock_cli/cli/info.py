@@ -8,18 +8,15 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 
-from granshock_cli import api
-from granshock_cli.cli.common import handle_errors
-from granshock_cli.config import to_yaml
+from granshock_cli.cli.common import console, handle_errors
 
 
 @handle_errors
 def info(
-    path: Annotated[Path, typer.Argument(help="A packing, run or checkpoint file, or a "
-                                              "sweep folder.")],
+    path: Annotated[Path, typer.Argument(
+        metavar="PATH", help="A packing, run or checkpoint file, or a sweep folder.")],
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print everything as one JSON object on stdout.")] = False,
 ) -> None:
@@ -37,11 +34,13 @@ def info(
         granshock info run.h5
         granshock info results/sweep_smoke --json
     """
+    from granshock_cli import api
+
     data = api.info(path)
     if as_json:
         sys.stdout.write(json.dumps(data, allow_nan=False) + "\n")
         return
-    out = Console(highlight=False)
+    out = console()
     out.print(f"[bold]{data['kind']}[/] {escape(data['path'])}", soft_wrap=True)
     for line in headline(data):
         out.print(f"  {escape(line)}", soft_wrap=True)
@@ -49,6 +48,12 @@ def info(
         out.print(f"[bold]{escape(title)}[/]")
         for line in body:
             out.print(f"  {escape(line)}", soft_wrap=True)
+
+
+def _yaml(data) -> str:
+    from granshock_cli.config import to_yaml
+
+    return to_yaml(data)
 
 
 def _range(values: list) -> str:
@@ -82,6 +87,9 @@ def headline(d: dict) -> list[str]:
         lines.append(f"frames: {f['count']} at t = {_range(f['time'])} ({f['note']})")
         lines.append(f"records: {r['count']} at t = {_range(r['time'])}, {r['n_bins']} x bins")
         lines.append(f"packing: {d['packing_source']}; analysed: {d['analysed']}")
+        if d.get("analysis_config"):
+            opts = ", ".join(f"{k} {v}" for k, v in d["analysis_config"].items())
+            lines.append(f"its summary comes from the analysis config: {opts}")
     if d["kind"] == "checkpoint":
         lines.append(f"step {d['state'].get('step')} of {d['run_file']}: {d['note']}")
     return lines
@@ -115,5 +123,5 @@ def sections(d: dict) -> list[tuple[str, list[str]]]:
         out.append(("summary", _pairs(d["summary"])))
     if d.get("config"):
         out.append(("config (resolved)" if d["kind"] != "sweep" else "sweep.yaml",
-                    to_yaml(d["config"]).rstrip("\n").splitlines()))
+                    _yaml(d["config"]).rstrip("\n").splitlines()))
     return out

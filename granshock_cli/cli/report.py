@@ -7,17 +7,24 @@ from typing import Annotated, Optional
 
 import typer
 
-from granshock_cli import api
-from granshock_cli.cli.common import JsonOption, QuietOption, emit_summary, handle_errors
+from granshock_cli.cli.common import (
+    ForceOption,
+    JsonOption,
+    QuietOption,
+    emit_summary,
+    handle_errors,
+)
 from granshock_cli.cli.display import logger
 
 
 @handle_errors
 def report(
-    inputs: Annotated[list[Path], typer.Argument(help="Sweep directories and/or run files.")],
+    inputs: Annotated[list[Path], typer.Argument(
+        metavar="INPUT", help="Sweep directories and/or run files.")],
     output: Annotated[Optional[Path], typer.Option(  # noqa: UP045
-        "-o", "--output", help="Report directory (default: INPUT/report, or "
+        "-o", "--output", metavar="DIR", help="Report directory (default: INPUT/report, or "
         "INPUT_report beside a run file).")] = None,
+    force: ForceOption = False,
     as_json: JsonOption = False,
     quiet: QuietOption = False,
 ) -> None:
@@ -33,5 +40,7 @@ def report(
 
         granshock report results/smoke run.h5 -o report
     """
-    summary = api.report(inputs, output, log=logger(quiet))
+    from granshock_cli import api
+
+    summary = api.report(inputs, output, log=logger(quiet), force=force)
     emit_summary(summary, as_json, f"report written to {summary['report']}")

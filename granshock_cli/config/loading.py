@@ -3,9 +3,11 @@ that name the key path, the resolved form and its content hash."""
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import re
+import typing
 from pathlib import Path
 from typing import Any
 
@@ -56,14 +58,27 @@ def parse_yaml(text: str, source: str) -> Any:
         raise InputError(f"{source}: not valid YAML (only plain data is accepted): {exc}") from exc
 
 
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
 def read_yaml(path: str | Path) -> dict:
     p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a directory, not a config file (YAML)")
     if not p.is_file():
         raise InputError(f"{p}: config file not found")
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read config: {exc}") from exc
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read config: {exc.strerror}") from None
+    if raw.startswith(HDF5_SIGNATURE):
+        raise InputError(f"{p}: an HDF5 file (a granshock packing or run?), not a YAML "
+                         "config; a run file goes to granshock analyze, report, export or "
+                         "info, a packing to a shock config's packing: key")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: binary data, not a YAML config (text)") from None
     data = parse_yaml(text, str(p))
     if data is None:
         data = {}
@@ -79,11 +94,14 @@ EXCLUSIVE = {
 }
 
 
-def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
+def apply_overrides(data: dict, overrides: list[str] | None,
+                    replace_exclusive: bool = False) -> dict:
     """Apply ``key.path=value`` overrides (value parsed as YAML) to a nested dict.
 
-    Setting one of a pair of exclusive keys (:data:`EXCLUSIVE`) drops the other,
-    so ``--set target.pressure=1e-4`` works on a config that gives delta0.
+    Setting one of a pair of exclusive keys (:data:`EXCLUSIVE`) while ``data``
+    gives the other is refused, as a config giving both is: the user says which
+    one goes (``--set piston.speed_ratio=null``). ``replace_exclusive``: drop the
+    other instead (a sweep's axis over a base that gives its alternative).
     """
     data = json.loads(json.dumps(data))  # deep copy of plain data
     for item in overrides or []:
@@ -104,7 +122,13 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
         node[keys[-1]] = value
         other = EXCLUSIVE.get(".".join(keys[-2:]))
         if other is not None and value is not None:
-            node.pop(other.split(".")[1], None)
+            name = other.split(".")[1]
+            if replace_exclusive or node.get(name) is None:
+                node.pop(name, None)
+            elif not any(o.split("=", 1)[0].strip().endswith(other) for o in overrides):
+                raise InputError(
+                    f"--set {path}: the config gives {other} = {node[name]!r}, and only one "
+                    f"of the two may be given; add --set {other}=null to replace it")
     return data
 
 
@@ -135,13 +159,54 @@ def _message(err: dict) -> tuple[str, str]:
     return loc or "(top level)", msg
 
 
-def format_validation_error(exc: ValidationError, source: str) -> str:
+def section_model(ann):
+    """The config model inside an annotation (``Piston``, ``Piston | None``), or None."""
+    if isinstance(ann, type) and issubclass(ann, BaseModel):
+        return ann
+    for arg in typing.get_args(ann):
+        found = section_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def section_keys(model: type[BaseModel], parts: list[str]) -> list[str] | None:
+    """The keys of the section at key path ``parts`` of ``model`` (None: not a section)."""
+    cls = model
+    for part in parts:
+        field = cls.model_fields.get(part)
+        cls = section_model(field.annotation) if field is not None else None
+        if cls is None:
+            return None
+    return list(cls.model_fields)
+
+
+def suggestion(model: type[BaseModel] | None, loc: str) -> str:
+    """For an unknown key: the nearest valid key of its section, or the keys it takes."""
+    if model is None:
+        return ""
+    *parent, name = loc.split(".")
+    keys = section_keys(model, parent)
+    if not keys:
+        return ""
+    where = ".".join(parent)
+    near = difflib.get_close_matches(name, keys, n=1, cutoff=0.6)
+    if near:
+        return f" (did you mean {where + '.' if where else ''}{near[0]}?)"
+    return f"; {where or 'a config'} takes " + ", ".join(keys)
+
+
+def format_validation_error(exc: ValidationError, source: str,
+                            model: type[BaseModel] | None = None) -> str:
     """One line per offending key, ``source: key.path: message``; the branches of a
-    union (a number or 'auto') are joined into one line with the value given."""
+    union (a number or 'auto') are joined into one line with the value given; an
+    unknown key is told the nearest valid one of ``model``."""
     by_key: dict[str, list[str]] = {}
     given: dict[str, object] = {}
     for err in exc.errors():
         loc, msg = _message(err)
+        if err["type"] == "extra_forbidden":
+            msg += suggestion(model, loc)
         by_key.setdefault(loc, [])
         if msg not in by_key[loc]:
             by_key[loc].append(msg)
@@ -162,7 +227,7 @@ def validate(model: type[BaseModel], data: dict, source: str):
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise InputError(format_validation_error(exc, source)) from None
+        raise InputError(format_validation_error(exc, source, model)) from None
 
 
 def load(model: type[BaseModel], path: str | Path, overrides: list[str] | None = None):
@@ -180,7 +245,10 @@ def coerce(model: type[BaseModel], config, overrides: list[str] | None = None):
     if isinstance(config, model):
         if not overrides:
             return config, None
-        config = resolved(config)
+        # a resolved model has defaults filled in (piston.speed 1e-3 when neither speed
+        # was given): an override of the alternative replaces what nobody chose
+        data = apply_overrides(resolved(config), overrides, replace_exclusive=True)
+        return validate(model, data, "config"), None
     if not isinstance(config, dict):
         raise InputError(f"config: expected a path, a mapping or a {model.__name__}, got "
                          f"{type(config).__name__}")

@@ -337,7 +337,9 @@ class Record(Section):
     every: Count | Literal["auto"] = Field(
         "auto", description="steps between records; auto: about n_records over the run"
     )
-    n_records: int = Field(200, ge=10, le=100_000, description="records per run for every: auto")
+    n_records: int = Field(
+        200, ge=10, le=100_000, description="records per run for every: auto (about: the "
+        "run's length is predicted from the packing's sound speed before it starts)")
     bin_width: float = Field(1.0, gt=0.0, description="width of the x bins of profiles [d]")
     strips: Count | Literal["auto"] = Field(
         "auto", description="y strips for the front roughness; auto: strips ~5 d high"

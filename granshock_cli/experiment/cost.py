@@ -10,7 +10,8 @@ The parts of the model that are not geometry are empirical and stated here:
   FIRE iterations ``FIRE_ITERATIONS * (N/1000)^FIRE_N_EXPONENT *
   (delta0/1e-3)^FIRE_DELTA_EXPONENT`` (measured at N = 10^3-10^5, delta0 =
   1e-5-1e-2; one random start to the next scatters by up to 2x);
-* the 2D packing's sound speed is :data:`C0_RATIO_DISORDERED` of the 1D chain's
+* the 2D packing's sound speed is its measured c_longitudinal, or
+  :data:`granshock_cli.experiment.plan.C0_RATIO_DISORDERED` of the 1D chain's
   unless the packing file has a measured c0, and a shock's speed is the 1D
   theory's v_S scaled by the same ratio;
 * disturbances run ahead of the front at the sound speed, so the activation
@@ -42,10 +43,6 @@ OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
 FIRE_N_EXPONENT = 0.55
 FIRE_DELTA_EXPONENT = -0.42
-# c0 of the disordered packings over the 1D chain's (measured 0.61-0.65 at alpha = 2.5,
-# delta0 = 1e-5-2e-3, and 0.68 at alpha = 3)
-C0_RATIO_DISORDERED = 0.63
-C0_RATIO_HEXAGONAL = math.sqrt(9.0 / 8.0)  # triangular lattice / chain, long waves
 
 
 @dataclass
@@ -88,11 +85,6 @@ def fire_iterations(n: int, delta0: float) -> float:
     """Expected FIRE iterations of the disordered protocol (see the module docstring)."""
     return (FIRE_ITERATIONS * (n / 1000.0) ** FIRE_N_EXPONENT
             * (max(delta0, 1e-9) / 1e-3) ** FIRE_DELTA_EXPONENT)
-
-
-def c0_ratio(kind: str) -> float:
-    """The packing's sound speed over the 1D chain's, when not measured."""
-    return {"chain": 1.0, "hexagonal": C0_RATIO_HEXAGONAL}.get(kind, C0_RATIO_DISORDERED)
 
 
 @dataclass(frozen=True)
@@ -141,9 +133,9 @@ def run_cost(cfg: cfgmod.ShockConfig, plan: Plan, packing, c0: float, step_ns: f
              record_ns: float) -> RunCost:
     """Steps, records, integrated particle-steps and seconds of a run under ``plan``.
 
-    packing: the Packing or PackingEstimate; c0: its sound speed [d/t] (measured,
-    or the 1D value times :func:`c0_ratio`); step_ns, record_ns: the calibrated
-    costs per particle.
+    packing: the Packing or PackingEstimate; c0: its sound speed [d/t] (measured, or
+    the 1D value times :func:`granshock_cli.experiment.plan.sound_ratio`); step_ns,
+    record_ns: the calibrated costs per particle.
     """
     n, box = packing.n, packing.box
     ratio = c0 / plan.c0_theory if plan.c0_theory > 0 else 1.0

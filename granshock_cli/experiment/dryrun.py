@@ -19,7 +19,7 @@ from granshock_cli import storage
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import cost, sound, source
 from granshock_cli.experiment.calibration import Calibration
-from granshock_cli.experiment.plan import make_plan
+from granshock_cli.experiment.plan import make_plan, sound_ratio
 from granshock_cli.md.jit import PARALLEL_MIN
 from granshock_cli.scenes import build
 
@@ -71,7 +71,7 @@ def packing_c0(src: Source, cfg: cfgmod.ShockConfig, c0_theory: float) -> tuple[
         got = storage.read_c0(src.path, sound.c0_key(cfg.analysis, cfg))
         if got is not None and got.get("c0"):
             return float(got["c0"]), False
-    return c0_theory * cost.c0_ratio(src.packing.kind), cfg.analysis.c0 == "measure"
+    return c0_theory * sound_ratio(src.packing, c0_theory), cfg.analysis.c0 == "measure"
 
 
 def shock_plan(cfg: cfgmod.ShockConfig, cal: Calibration, *, cache_dir: Path | None = None,

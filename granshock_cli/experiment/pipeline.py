@@ -40,6 +40,26 @@ def pack(cfg: cfgmod.PackConfig, output: Path, *, log=None, progress=None,
     return summary
 
 
+def check_checkpoint(output: Path, *, resume: bool, force: bool) -> None:
+    """Refuse (InputError) to replace work without being told: a finished ``output``
+    unless ``force``; a checkpoint ``OUTPUT.ckpt`` of an interrupted run unless
+    ``resume`` (continue it) or ``force`` (discard it: it is removed here)."""
+    output = Path(output)
+    ckpt = shock_mod.checkpoint_path(output)
+    if force:
+        ckpt.unlink(missing_ok=True)
+        return
+    if ckpt.exists():
+        if resume:
+            return
+        raise InputError(f"{ckpt}: an interrupted run of {output} left this checkpoint; "
+                         "--resume continues it, --force starts again and discards it")
+    if output.exists():
+        finished = "the run finished; nothing to resume. " if resume else ""
+        raise InputError(f"{output}: exists already; {finished}give another output (-o) "
+                         "or --force to replace it")
+
+
 def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
           progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
           threads: int | None = None) -> dict:
@@ -72,18 +92,22 @@ def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=No
 
 
 def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None = None,
-            log=None) -> dict:
+            log=None, save: bool = False) -> dict:
     """Analyse a finished run again, with ``analysis.*`` overrides or a given c0.
 
     The run's own stored config is the base: only the analysis section can change
     (the run is done). ``analysis.c0 = measure`` needs the run's packing file.
+    ``save``: store this analysis in the run file (replacing the one there, and
+    recording its analysis config); otherwise the file is not touched.
     """
     run_path = Path(run_path)
     data = storage.read_run(run_path)  # InputError (exit 2) for anything but a finished run
+    for item in overrides or []:
+        key = item.split("=", 1)[0].strip()
+        if key.split(".")[0] != "analysis":
+            raise InputError(f"--set {key}: analyze changes only analysis.* keys (the run "
+                             "is done; rerun granshock shock to change it)")
     raw = cfgmod.apply_overrides(data.config, overrides)
-    extra = [k for k in raw if k not in data.config]
-    if extra or any(o.split("=", 1)[0].split(".")[0] != "analysis" for o in overrides or []):
-        raise InputError("--set: analyze changes only analysis.* keys (the run is done)")
     if c0 is not None:
         raw["analysis"]["c0"] = c0
     cfg = cfgmod.validate(cfgmod.ShockConfig, raw, f"{run_path} (stored config)")
@@ -97,7 +121,12 @@ def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None
                        "the packing", log)
     c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
                                            log=log)
-    result = analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis)
+    result = analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis, save=save)
+    result["saved"] = save
+    for key in ("scene_kind", "n_particles", "speed_ratio", "u_star", "n_records"):
+        if key not in result and key in data.summary:  # the run's own, for the headline
+            result[key] = data.summary[key]
+    result["output"] = str(run_path)
     return ordered({k: result.get(k) for k in SHOCK_KEYS} | result, SHOCK_KEYS,
                    scalars_only=True)
 

@@ -42,6 +42,27 @@ __all__ = ["Plan", "chain_of", "config_refusal", "make_plan", "refusal"]
 SIGNAL_SAFETY = 1.5
 DIVERGENCE_OVERLAP = 0.45  # [d]: an overlap this large means the integration blew up
 DAMPING_RESOLUTION = 0.1  # dt <= this x m_red / eta
+# A packing's sound speed over the 1D chain's, when its file carries no measured
+# c_longitudinal: disordered packings 0.61-0.65 at alpha = 2.5 (delta0 = 1e-5-2e-3),
+# the triangular lattice's long waves sqrt(9/8)
+C0_RATIO_DISORDERED = 0.63
+C0_RATIO_HEXAGONAL = math.sqrt(9.0 / 8.0)
+
+
+def c0_ratio(kind: str) -> float:
+    """The packing's sound speed over the 1D chain's, when not measured."""
+    return {"chain": 1.0, "hexagonal": C0_RATIO_HEXAGONAL}.get(kind, C0_RATIO_DISORDERED)
+
+
+def sound_ratio(packing, c0_theory: float) -> float:
+    """How much faster than the 1D theory's a disturbance runs in this packing: its
+    measured c_longitudinal over the chain's c0 when the file carries one (a
+    disordered packing), else :func:`c0_ratio`. It scales the predicted front
+    speed, so that ``record.n_records`` is about the number of records a run makes."""
+    c_l = (getattr(packing, "diagnostics", None) or {}).get("c_longitudinal")
+    if packing.kind == "disordered" and c_l and c0_theory > 0 and math.isfinite(c_l):
+        return float(c_l) / c0_theory
+    return c0_ratio(packing.kind)
 
 
 @dataclass(frozen=True)
@@ -139,8 +160,10 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     crossing = (stop_front - box.x_lo) / v_s
     longest = max_duration(integ, lx, v_s)
     duration = None if integ.duration == "auto" else float(integ.duration)
-    # written as before limits.simulated_time existed (same rounding: same step counts)
-    expected = (duration if duration is not None else min(crossing, longest)) / dt
+    # the front's real speed: the 1D theory's scaled by the packing's sound speed, so
+    # that records follow n_records (the theory alone gave ~1.55 x as many in 2D)
+    crossing_real = crossing / sound_ratio(packing, c0) if v_s > 0 else crossing
+    expected = (duration if duration is not None else min(crossing_real, longest)) / dt
     rec = cfg.record
     every = max(1, round(expected / rec.n_records)) if rec.every == "auto" else int(rec.every)
     strips = record_strips(cfg, packing)

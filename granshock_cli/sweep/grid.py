@@ -70,7 +70,10 @@ class SweepConfig(BaseModel):
         for key, spec in axes.items():
             if not all(part.isidentifier() for part in key.split(".")):
                 raise ValueError(f"{key}: not a key path")
-            vals = spec.values() if isinstance(spec, Range) else spec
+            try:
+                vals = spec.values() if isinstance(spec, Range) else spec
+            except ValueError as exc:  # the Range's own check, named by its axis
+                raise ValueError(f"{key}: {exc}") from None
             if len(vals) == 0:
                 raise ValueError(f"{key}: an axis needs at least one value")
         return axes
@@ -110,7 +113,9 @@ def expand(sweep: SweepConfig, source: str = "sweep") -> list[Point]:
         sets = [f"{k}={cfgmod.to_yaml(v).strip()}" if not isinstance(v, str) else f"{k}={v}"
                 for k, v in values.items()]
         where = ", ".join(f"{k}={v}" for k, v in values.items()) or "the base"
-        data = cfgmod.apply_overrides(sweep.base, sets)  # speed_ratio replaces speed
+        # an axis of speed_ratio over a base that gives speed replaces it: the grid
+        # says so for every point
+        data = cfgmod.apply_overrides(sweep.base, sets, replace_exclusive=True)
         try:
             cfg = cfgmod.validate(cfgmod.ShockConfig, data, f"{source} point {i} ({where})")
         except InputError as exc:
