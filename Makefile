@@ -34,9 +34,9 @@ validate: $(STAMP) $(VSTAMP)
 demo: sweep-smoke
 	$(BIN)/granshock sweep configs/sweep_crystal.yaml -o results/sweep_crystal
 	$(BIN)/granshock shock configs/shock_movie.yaml -o results/shock_movie.h5 -q --json \
-		> results/shock_movie.json
+		--force > results/shock_movie.json
 	$(BIN)/granshock report results/sweep_smoke results/sweep_crystal results/shock_movie.h5 \
-		-o results/demo_report
+		-o results/demo_report --force
 	@echo "report: $(CURDIR)/results/demo_report/report.html"
 
 sweep-smoke: $(STAMP)
@@ -46,7 +46,7 @@ sweep-smoke: $(STAMP)
 # benchmarks/results/fig5.json.
 fig5: $(STAMP)
 	$(BIN)/python -m benchmarks.fig5 results/sweep_fig5
-	$(BIN)/granshock report results/sweep_fig5 -o results/sweep_fig5/report
+	$(BIN)/granshock report results/sweep_fig5 -o results/sweep_fig5/report --force
 	@echo "report: $(CURDIR)/results/sweep_fig5/report/report.html"
 
 # Speed against accuracy: presets and a converged reference on weak and strong

@@ -67,7 +67,7 @@ def packing(cfg: dict, log) -> Path:
     if not path.exists():
         DIR.mkdir(parents=True, exist_ok=True)
         t = time.perf_counter()
-        s = api.pack(cfg, path, threads=1)
+        s = api.pack(cfg, path, threads=1, force=True)
         log(f"  packed {cfg['target']} alpha={cfg['contact']['alpha']} N={s['n_particles']}: "
             f"{time.perf_counter() - t:.0f} s, {s['fire_iterations']} FIRE iterations")
     return path
@@ -88,7 +88,7 @@ def shock(pack: Path, ratio: float, extra: dict, tag: str) -> dict:
     cfg = {"packing": str(pack), "piston": {"speed_ratio": ratio}, "checkpoint": {"every": 0},
            **extra}
     t, c = time.perf_counter(), time.process_time()
-    s = api.shock(cfg, DIR / f"{tag}.h5", threads=1)
+    s = api.shock(cfg, DIR / f"{tag}.h5", threads=1, force=True)
     s["command_seconds"] = time.perf_counter() - t
     s["command_cpu_seconds"] = time.process_time() - c  # the c0 run and analysis included
     return s

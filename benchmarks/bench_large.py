@@ -82,7 +82,7 @@ def pack_stage(n: int, threads: int, fresh: bool, log) -> tuple[Path, dict]:
                 "scene.seed=1"]
         st = measured([*CLI, "pack", ROOT / "configs/pack_disordered.yaml", "-o", packing,
                        *(a for s in sets for a in ("--set", s)), "--threads", str(threads),
-                       "-q", "--json"], env)
+                       "-q", "--json", "--force"], env)
         (where / "pack.json").write_text(json.dumps(st, indent=1))
     log(f"  pack: {st['wall_seconds']:.0f} s wall, peak {st['peak_rss_mb']:.0f} MB, "
         f"{st['result'].get('fire_iterations')} FIRE iterations")
@@ -119,7 +119,7 @@ def run(n: int = 1_000_000, threads: int = 2, ratio: float = 10.0, fresh: bool =
     log(f"  shock u_P = {ratio:g} u_P* to the far wall ...")
     plan = run_json([*CLI, "shock", cfg, "-o", where / "run.h5", "--dry-run", "--json"], env)
     st = measured([*CLI, "shock", cfg, "-o", where / "run.h5", "--threads", str(threads),
-                   "-q", "--json"], env)
+                   "-q", "--json", "--force"], env)
     st["plan"] = plan
     out["stages"]["shock"] = st
     res = st["result"]

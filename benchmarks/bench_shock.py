@@ -30,7 +30,7 @@ def shock_once(pack, ratio, activation, threads, tmp):
                    "analysis: {c0: theory}\ncheckpoint: {every: 0}\n")
     t = time.perf_counter()
     r = run_json([sys.executable, "-m", "granshock_cli", "shock", str(cfg), "-o",
-                  str(tmp / "r.h5"), "--json", "-q", "--threads", str(threads)])
+                  str(tmp / "r.h5"), "--json", "-q", "--threads", str(threads), "--force"])
     r["command_seconds"] = time.perf_counter() - t
     return r
 

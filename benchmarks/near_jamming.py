@@ -40,7 +40,7 @@ def pack(n: int, delta0: float, seed: int, log) -> tuple[Path | None, dict]:
     path = DIR / f"pack_N{n}_d{delta0:g}_s{seed}.h5"
     t, c = time.perf_counter(), time.process_time()
     try:
-        s = api.pack(pack_config(n, delta0, seed), path, threads=1)
+        s = api.pack(pack_config(n, delta0, seed), path, threads=1, force=True)
     except RunFailure as exc:
         log(f"  N={n} delta0={delta0:g} seed {seed}: RunFailure after "
             f"{time.perf_counter() - t:.0f} s: {exc}")
@@ -66,7 +66,7 @@ def shock(path: Path, tag: str, log) -> dict:
     cfg = {"packing": str(path), "piston": {"speed_ratio": RATIO}, "checkpoint": {"every": 0}}
     t = time.perf_counter()
     try:
-        s = api.shock(cfg, DIR / f"{tag}.h5", threads=1)
+        s = api.shock(cfg, DIR / f"{tag}.h5", threads=1, force=True)
     except (InputError, RunFailure) as exc:
         log(f"    shock {tag}: {type(exc).__name__}: {exc}")
         return {"status": type(exc).__name__, "reason": str(exc)}

@@ -43,8 +43,8 @@ def export(
 
     Example:
 
-        granshock export run.h5 -o run.gsd
-        granshock export packing.h5 -o packing.data
+        granshock export results/run.h5 -o results/run.gsd
+        granshock export results/packing.h5 -o results/packing.data
     """
     from granshock_cli import api
 

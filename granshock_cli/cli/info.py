@@ -31,7 +31,7 @@ def info(
 
     Example:
 
-        granshock info run.h5
+        granshock info results/run.h5
         granshock info results/sweep_smoke --json
     """
     from granshock_cli import api

@@ -38,7 +38,7 @@ def report(
 
     Example:
 
-        granshock report results/smoke run.h5 -o report
+        granshock report results/sweep_smoke results/run.h5 -o results/report
     """
     from granshock_cli import api
 
