@@ -1,0 +1,366 @@
+"""MkDocs hook: the reference pages generated from the code at build time.
+
+A page asks for a generated block with a marker line of its own:
+
+    <!-- granshock:cli -->             every command of the typer app: help, arguments, options
+    <!-- granshock:config KIND -->     every key of a pack, shock or sweep config (pydantic models)
+    <!-- granshock:config-yaml KIND --> what `granshock config KIND` prints
+    <!-- granshock:summary -->         the public summary keys (granshock_cli.summary), with units
+    <!-- granshock:presets -->         the presets' values (granshock_cli.config.presets)
+
+The blocks are built from the same objects the program uses (the typer app's
+click command, the config models through granshock_cli.config.printer,
+granshock_cli.summary's key lists with storage.UNITS), so the pages cannot
+drift from the code. A public summary key without a meaning below fails the
+build (mkdocs build --strict), so a new key must be documented here.
+"""
+
+from __future__ import annotations
+
+import inspect
+import logging
+import re
+
+log = logging.getLogger("mkdocs.plugins.granshock")
+
+MARKER = re.compile(r"^<!-- granshock:([a-z-]+)(?: (\w+))? -->$", re.MULTILINE)
+
+
+try:
+    from mkdocs.exceptions import PluginError as _Base
+except ImportError:  # imported outside mkdocs
+    _Base = Exception
+
+
+class DocsError(_Base):
+    """A generated page could not be built (fails the build)."""
+
+
+def on_page_markdown(markdown, page, config, files):  # noqa: ARG001 - mkdocs hook signature
+    def replace(match):
+        what, arg = match.group(1), match.group(2)
+        try:
+            return BLOCKS[what](arg) if arg else BLOCKS[what]()
+        except KeyError:
+            raise DocsError(f"{page.file.src_path}: unknown generated block {what!r}") from None
+
+    return MARKER.sub(replace, markdown)
+
+
+# ---------------------------------------------------------------------------
+# helpers
+
+
+def _cell(text) -> str:
+    """Text for a Markdown table cell."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def _code(value) -> str:
+    return f"`{value}`" if value not in ("", None) else ""
+
+
+# ---------------------------------------------------------------------------
+# the command line
+
+
+def _param_row(param) -> str:
+
+    if param.param_type_name == "argument":
+        name = f"`{param.name.upper()}`"
+        kind = "argument" + (" (one or more)" if param.nargs == -1 else "")
+    else:
+        flags = [*param.opts, *param.secondary_opts]
+        name = ", ".join(f"`{f}`" for f in flags)
+        kind = "flag" if getattr(param, "is_flag", False) else (
+            "option" + (" (repeatable)" if param.multiple else ""))
+    type_name = "" if getattr(param, "is_flag", False) else _type_text(param)
+    default = param.default
+    if getattr(param, "is_flag", False):
+        default = "off" if not default else "on"
+    elif callable(default) or default is None or default == ():
+        default = "required" if param.required else ""
+    else:
+        default = _code(default)
+    help_text = getattr(param, "help", None) or ""
+    return f"| {name} | {kind} | {_cell(type_name)} | {_cell(default)} | {_cell(help_text)} |"
+
+
+def _type_text(param) -> str:
+    """What a parameter accepts; typer >= 0.2x describes its parameters by their Python
+    annotation (type_descriptor), older typer through click's types."""
+    import enum
+
+    td = getattr(param, "type_descriptor", None)
+    ann = getattr(td, "annotation", None)
+    if ann is not None:
+        if isinstance(ann, type) and issubclass(ann, enum.Enum):
+            return " | ".join(str(m.value) for m in ann)
+        name = getattr(ann, "__name__", str(ann))
+        args = getattr(ann, "__args__", ())
+        if args:
+            name = getattr(args[0], "__name__", str(args[0]))
+    else:
+        t = getattr(param, "type", None)
+        if hasattr(t, "choices"):
+            return " | ".join(str(c) for c in t.choices)
+        name = getattr(t, "name", str(t))
+    low = getattr(param, "min", None)
+    if low is None:
+        low = getattr(getattr(param, "type", None), "min", None)
+    text = {"Path": "path", "path": "path", "int": "integer", "integer": "integer",
+            "float": "number", "str": "text", "text": "text"}.get(name, name)
+    return text + (f" >= {low}" if low is not None else "")
+
+
+def _params_table(params) -> str:
+    rows = [_param_row(p) for p in params if not getattr(p, "hidden", False)]
+    if not rows:
+        return ""
+    return "\n".join(["| name | kind | accepts | default | meaning |",
+                      "|---|---|---|---|---|", *rows])
+
+
+def _usage(name: str, cmd) -> str:
+
+    parts = [f"granshock {name}"]
+    for p in cmd.params:
+        if p.param_type_name == "argument":
+            parts.append(p.name.upper() + ("..." if p.nargs == -1 else ""))
+    parts.append("[OPTIONS]")
+    return " ".join(parts)
+
+
+def cli_block() -> str:
+    import typer
+
+    from granshock_cli.cli import app
+
+    group = typer.main.get_command(app)
+    out = ["## granshock", "", "```text", "granshock [GLOBAL OPTIONS] COMMAND [ARGS] [OPTIONS]",
+           "```", "", inspect.cleandoc(group.help or ""), "", "Global options (before the "
+           "command):", "", _params_table(group.params), ""]
+    for name, cmd in group.commands.items():
+        out += [f"## granshock {name}", "", "```text", _usage(name, cmd), "```", "",
+                inspect.cleandoc(cmd.help or ""), "", _params_table(cmd.params), ""]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------
+# configs
+
+UNIT = re.compile(r"\[([A-Za-z*/^0-9 .\-]+)\]")
+
+
+def _unit(text: str) -> str:
+    found = [u for u in UNIT.findall(text) if "," not in u]
+    return found[-1] if found else ""
+
+
+def _yaml_inline(value) -> str:
+    from granshock_cli.config.loading import to_yaml
+
+    text = to_yaml(value).removesuffix("\n...\n").strip()
+    return " ".join(text.split())
+
+
+def _config_rows(model, prefix: str, governed: frozenset, rows: list) -> None:
+    from pydantic import BaseModel
+
+    from granshock_cli.config import printer
+
+    cls = type(model)
+    props = cls.model_json_schema()["properties"]
+    for name, field in cls.model_fields.items():
+        value = getattr(model, name)
+        path = f"{prefix}{name}"
+        if isinstance(value, BaseModel):
+            doc = printer._section_doc(field, type(value))
+            rows.append(f"| **`{path}`** | | | | section: {_cell(doc)} |")
+            _config_rows(value, f"{path}.", governed, rows)
+            continue
+        text = " ".join((field.description or "").split())
+        if field.is_required():
+            default = "required"
+        elif field.default is None:
+            default = "null" + (f" (resolves to `{_yaml_inline(value)}` here)"
+                                if value is not None else "")
+        else:
+            default = _code(_yaml_inline(value))
+        if path in governed:
+            default += " (preset)"
+        rows.append(f"| `{path}` | {_cell(default)} | {_cell(printer.allowed(props[name]))} | "
+                    f"{_cell(_unit(text))} | {_cell(text)} |")
+
+
+HEAD = ["| key | default | accepts | unit | meaning |", "|---|---|---|---|---|"]
+
+
+def config_block(kind: str) -> str:
+    from granshock_cli import api
+    from granshock_cli.config import printer
+
+    if kind == "sweep":
+        from granshock_cli.sweep import grid
+
+        rows = list(HEAD)
+        props = grid.SweepConfig.model_json_schema()["properties"]
+        for name, field in grid.SweepConfig.model_fields.items():
+            default = "`{}`" if name in ("base", "axes") else "null"
+            text = " ".join((field.description or "").split())
+            rows.append(f"| `{name}` | {default} | {_cell(printer.allowed(props[name]))} | | "
+                        f"{_cell(text)} |")
+        for name, field in grid.Range.model_fields.items():
+            rows.append(f"| `axes.KEY.{name}` | | [start, stop, n] | | "
+                        f"{_cell(field.description)} |")
+        return "\n".join(rows)
+    model, _ = api._config_model(kind)
+    rows = list(HEAD)
+    _config_rows(model, "", printer.preset_keys(), rows)
+    return "\n".join(rows)
+
+
+def config_yaml_block(kind: str) -> str:
+    from granshock_cli import api
+
+    text = api.config_text(kind)
+    body = "\n".join("    " + line if line else "" for line in text.splitlines())
+    return (f'??? example "`granshock config {kind}` prints"\n\n    ```yaml\n'
+            + body + "\n    ```\n")
+
+
+def presets_block() -> str:
+    from granshock_cli.config import presets
+
+    keys = sorted({f"{s}.{k}" for knobs in presets.PRESETS.values()
+                   for s, vals in knobs.items() for k in vals})
+    default = _defaults(keys)
+    rows = ["| preset | " + " | ".join(f"`{k}`" for k in keys) + " |",
+            "|---|" + "---|" * len(keys)]
+    for name, knobs in presets.PRESETS.items():
+        vals = []
+        for key in keys:
+            s, k = key.split(".")
+            vals.append(_yaml_inline(knobs.get(s, {}).get(k, default[key])))
+        rows.append(f"| `{name}` | " + " | ".join(vals) + " |")
+    return "\n".join(rows)
+
+
+def _defaults(keys) -> dict:
+    from granshock_cli.config import ShockConfig, printer
+
+    model = printer.default_config(ShockConfig)
+    out = {}
+    for key in keys:
+        s, k = key.split(".")
+        out[key] = getattr(getattr(model, s), k)
+    return out
+
+
+# ---------------------------------------------------------------------------
+# summary keys: (unit where storage.UNITS has none, meaning)
+
+MEANINGS = {
+    # pack
+    "n_particles": ("1", "number of grains"),
+    "delta0": (None, "mean overlap over the contacts of the force network (rattlers "
+               "excluded); in a shock summary, the packing's"),
+    "pressure": (None, "pressure of the relaxed packing, (sigma_xx + sigma_yy) / 2"),
+    "packing_fraction": ("1", "area fraction of the grains in the box"),
+    "contact_number": ("1", "mean number of grain-grain contacts per grain"),
+    "contact_number_no_rattlers": ("1", "mean contact number with rattlers (grains with "
+                                   "fewer than 3 contacts) removed"),
+    "rattler_fraction": ("1", "fraction of grains that are rattlers"),
+    "force_residual": ("1", "largest net force on a grain over the mean contact force"),
+    "stress_anisotropy": ("1", "|sigma_xx - sigma_yy| / P of the relaxed box"),
+    "wall_seconds": (None, "wall-clock time of the command"),
+    "bulk_modulus": (None, "2D bulk modulus B from small strains relaxed by a Newton step on "
+                     "the sparse Hessian, measured on the bulk away from the walls"),
+    "shear_modulus": (None, "2D shear modulus G, measured the same way"),
+    "c_longitudinal": (None, "longitudinal sound speed sqrt((B + G) / rho) of the bulk"),
+    "excess_contacts": (None, "contacts above the isostatic count, walls included"),
+    # shock
+    "piston_speed": (None, "u_P, the piston's speed"),
+    "v_S": (None, "shock front speed: slope of a linear fit of the half-height front over "
+            "the data-driven window"),
+    "v_S_err": (None, "standard error of v_S, corrected for correlated residuals"),
+    "c0": (None, "the packing's sound speed the Mach number uses (source in c0_source)"),
+    "mach": ("1", "Mach number M = v_S / c0 (null when c0 is 0 or unknown)"),
+    "u_behind": (None, "mean particle velocity u_x in the shocked region"),
+    "rho_S": (None, "density of the shocked region"),
+    "P_S": (None, "pressure of the shocked region"),
+    "delta_S": (None, "mean overlap in the shocked region"),
+    "width": (None, "width of the averaged co-moving profile (three-term fit if it "
+              "converged, else the data's u_P / max|du/dX|; width_source says which)"),
+    "asymmetry": ("1", "asymmetry Q of the front profile (fit or data, asymmetry_source)"),
+    "roughness": (None, "plateau of the spread of the front positions over y strips"),
+    "energy_balance_error": ("1", "|W - dE| / W: the piston's work against the change of "
+                             "energy"),
+    "steady": ("true/false", "the front speed's drift over the window is within steady_tol "
+               "of |v_S - c0| (steady_basis says what it was judged on)"),
+    "dt": (None, "time step"),
+    "n_steps": ("1", "number of time steps"),
+    # sweep
+    "output": ("path", "the sweep folder"),
+    "runs": ("1", "points of the grid"),
+    "finished": ("1", "runs finished (this time or before)"),
+    "failed": ("1", "runs that failed (runs/ID.failed.json; rerun with --retry-failed)"),
+    "refused": ("1", "points refused before their first step (the reason in the table)"),
+    "pending": ("1", "points not run (an interrupted sweep)"),
+    # collapse
+    "c0_exponent": ("1", "exponent of c0 ~ delta0^a over the sweep's delta0"),
+    "c0_exponent_err": ("1", "its standard error"),
+    "ustar_exponent": ("1", "exponent b of the crossover u_P* ~ delta0^b (the paper: 5/4)"),
+    "ustar_exponent_err": ("1", "its statistical error"),
+    "ustar_exponent_syst": ("1", "its systematic error: the largest spread of another "
+                            "estimator beyond its own statistical error"),
+    "ustar_method": ("text", "the estimator of ustar_exponent"),
+    "strong_exponent": ("1", "exponent of v_S ~ u_P^g on the strong branch (asymptotically "
+                        "1/5 for Hertz)"),
+    "strong_exponent_err": ("1", "its standard error"),
+    "strong_exponent_template": ("1", "the apparent slope of the chain's master curve on the "
+                                 "same u_P / u_P* window"),
+    "collapse_residual": ("1", "rms residual of M against the master curve after the "
+                          "collapse"),
+    "dyakov_stable": ("true/false", "the Dyakov stability test passes on the data"),
+    "dyakov_margin": ("1", "its smallest margin"),
+    "c0_weak_ratio": ("1", "the slowest runs extrapolated to u_P -> 0, over the weak-piston "
+                      "c0"),
+}
+
+
+def _summary_table(keys) -> str:
+    from granshock_cli import storage
+
+    rows = ["| key | unit | meaning |", "|---|---|---|"]
+    missing = [k for k in keys if k not in MEANINGS]
+    if missing:
+        raise DocsError(f"docs/hooks.py MEANINGS: no meaning for the public summary keys "
+                        f"{missing}")
+    for key in keys:
+        unit, meaning = MEANINGS[key]
+        unit = storage.UNITS.get(key, unit)
+        if unit is None:
+            raise DocsError(f"summary key {key}: no unit in storage.UNITS or docs/hooks.py")
+        rows.append(f"| `{key}` | {_cell(unit)} | {_cell(meaning)} |")
+    return "\n".join(rows)
+
+
+def summary_block() -> str:
+    from granshock_cli import summary
+
+    return "\n".join([
+        "## granshock pack", "", _summary_table(summary.PACK_KEYS), "",
+        "## granshock shock and granshock analyze", "", _summary_table(summary.SHOCK_KEYS), "",
+        "## granshock sweep", "", _summary_table(summary.SWEEP_KEYS), "",
+        "Beside these, when the sweep has enough points for the collapse, the entries of "
+        "`collapse.json` it repeats:", "", _summary_table(summary.SWEEP_COLLAPSE_KEYS), ""])
+
+
+BLOCKS = {
+    "cli": cli_block,
+    "config": config_block,
+    "config-yaml": config_yaml_block,
+    "summary": summary_block,
+    "presets": presets_block,
+}
