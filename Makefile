@@ -8,7 +8,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes
+.PHONY: test demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes docs
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -82,6 +82,12 @@ bench: $(STAMP) $(REF_STAMP)
 LARGE_N ?= 1000000
 bench-large: $(STAMP)
 	$(BIN)/python -m benchmarks.bench_large --n $(LARGE_N)
+
+# The documentation site (docs/, mkdocs.yml): built strictly into results/site, the
+# reference pages generated from the code by docs/hooks.py (preview while editing:
+# .venv/bin/python -m mkdocs serve).
+docs: $(STAMP)
+	$(BIN)/python -m mkdocs build --strict
 
 # ruff, and the layers rule of ARCHITECTURE.md (import-linter; also a test)
 lint: $(STAMP)

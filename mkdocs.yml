@@ -1,6 +1,7 @@
 site_name: granshock
 site_description: Piston-compression shock experiments in jammed granular packings
 docs_dir: docs
+site_dir: results/site
 strict: true
 theme:
   name: material
