@@ -7,6 +7,7 @@ A page asks for a generated block with a marker line of its own:
     <!-- granshock:config-yaml KIND --> what `granshock config KIND` prints
     <!-- granshock:summary -->         the public summary keys (granshock_cli.summary), with units
     <!-- granshock:presets -->         the presets' values (granshock_cli.config.presets)
+    <!-- granshock:figures -->         the report's figures (granshock_cli.report.figures.SPECS)
 
 The blocks are built from the same objects the program uses (the typer app's
 click command, the config models through granshock_cli.config.printer,
@@ -357,7 +358,16 @@ def summary_block() -> str:
         "`collapse.json` it repeats:", "", _summary_table(summary.SWEEP_COLLAPSE_KEYS), ""])
 
 
+def figures_block() -> str:
+    from granshock_cli.report import figures
+
+    rows = ["| file | figure |", "|---|---|"]
+    rows += [f"| `{spec.name}.png`, `.pdf` | {_cell(spec.title)} |" for spec in figures.SPECS]
+    return "\n".join(rows)
+
+
 BLOCKS = {
+    "figures": figures_block,
     "cli": cli_block,
     "config": config_block,
     "config-yaml": config_yaml_block,
