@@ -3,6 +3,9 @@ site_description: Piston-compression shock experiments in jammed granular packin
 docs_dir: docs
 site_dir: results/site
 strict: true
+validation:
+  anchors: warn
+  unrecognized_links: warn
 theme:
   name: material
   features:

@@ -8,6 +8,8 @@ A page asks for a generated block with a marker line of its own:
     <!-- granshock:summary -->         the public summary keys (granshock_cli.summary), with units
     <!-- granshock:presets -->         the presets' values (granshock_cli.config.presets)
     <!-- granshock:figures -->         the report's figures (granshock_cli.report.figures.SPECS)
+    <!-- granshock:series -->          a run's time series and units (experiment.recorder.SERIES)
+    <!-- granshock:profiles -->        a run's profile fields and units (analysis.profiles.FIELDS)
 
 The blocks are built from the same objects the program uses (the typer app's
 click command, the config models through granshock_cli.config.printer,
@@ -37,7 +39,7 @@ class DocsError(_Base):
     """A generated page could not be built (fails the build)."""
 
 
-def on_page_markdown(markdown, page, config, files):  # noqa: ARG001 - mkdocs hook signature
+def on_page_markdown(markdown, page, config, files):
     def replace(match):
         what, arg = match.group(1), match.group(2)
         try:
@@ -46,6 +48,21 @@ def on_page_markdown(markdown, page, config, files):  # noqa: ARG001 - mkdocs ho
             raise DocsError(f"{page.file.src_path}: unknown generated block {what!r}") from None
 
     return MARKER.sub(replace, markdown)
+
+
+ROLE = re.compile(r":(?:class|func|mod|meth|attr|data|exc):<code>(~?)([\w.]+)</code>")
+
+
+def on_post_page(output, page, config):
+    """The docstrings' reST roles (:class:`~a.b.C`) as plain code (C, or a.b.C without ~)
+    on the pages mkdocstrings renders, and their "Example::" as "Example:"."""
+    if "::: " not in (page.markdown or "") and "doc doc-" not in output:
+        return output
+    def plain(m):
+        name = m.group(2).rsplit(".", 1)[-1] if m.group(1) else m.group(2)
+        return f"<code>{name}</code>"
+
+    return ROLE.sub(plain, output).replace("Example::", "Example:")
 
 
 # ---------------------------------------------------------------------------
@@ -366,7 +383,26 @@ def figures_block() -> str:
     return "\n".join(rows)
 
 
+def series_block() -> str:
+    from granshock_cli.experiment.recorder import SERIES
+
+    rows = ["| series | unit |", "|---|---|"]
+    rows += [f"| `observables/{k}` | {_cell(u)} |" for k, u in SERIES.items()
+             if k not in ("step", "time")]
+    return "\n".join(rows)
+
+
+def profiles_block() -> str:
+    from granshock_cli.analysis.profiles import FIELDS
+
+    rows = ["| profile | unit |", "|---|---|"]
+    rows += [f"| `observables/profiles/{k}` | {_cell(u)} |" for k, u in FIELDS.items()]
+    return "\n".join(rows)
+
+
 BLOCKS = {
+    "series": series_block,
+    "profiles": profiles_block,
     "figures": figures_block,
     "cli": cli_block,
     "config": config_block,

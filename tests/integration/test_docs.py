@@ -68,14 +68,18 @@ def test_readme_is_a_short_guide():
 
 def readme_commands(text: str) -> list[list[str]]:
     """The ``granshock ...`` command lines of the README's sh code blocks, as tokens
-    (comments dropped, continuation lines joined)."""
+    (comments dropped), and the files ``cat > FILE <<EOF`` writes."""
     commands, block = [], None
     for line in text.splitlines():
         if line.startswith("```"):
             block = line[3:].strip() if block is None else None
             continue
-        if block in ("sh", "bash", "console") and line.strip().startswith("granshock "):
+        if block not in ("sh", "bash", "console"):
+            continue
+        if line.strip().startswith("granshock "):
             commands.append(shlex.split(line.split(" #")[0], comments=False))
+        elif line.startswith("cat > "):  # a file written by a here-document
+            commands.append(["cat", ">", shlex.split(line)[2]])
     return commands
 
 
