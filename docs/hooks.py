@@ -281,17 +281,21 @@ def _defaults(keys) -> dict:
 MEANINGS = {
     # pack
     "n_particles": ("1", "number of grains"),
-    "delta0": (None, "mean overlap over the contacts of the force network (rattlers "
-               "excluded); in a shock summary, the packing's"),
-    "pressure": (None, "pressure of the relaxed packing, (sigma_xx + sigma_yy) / 2"),
+    "delta0": (None, "mean overlap over the contacts between grains that are not rattlers "
+               "(the force network); in a shock summary, the packing's"),
+    "pressure": (None, "(sigma_xx + sigma_yy) / 2 of the relaxed packing's contact virial "
+                 "(a chain: the mean contact force)"),
     "packing_fraction": ("1", "area fraction of the grains in the box"),
-    "contact_number": ("1", "mean number of grain-grain contacts per grain"),
-    "contact_number_no_rattlers": ("1", "mean contact number with rattlers (grains with "
-                                   "fewer than 3 contacts) removed"),
+    "contact_number": ("1", "mean number of contacts per grain, wall contacts included"),
+    "contact_number_no_rattlers": ("1", "the same over the grains that are not rattlers "
+                                   "(grains with fewer than 3 contacts among non-rattlers, "
+                                   "removed iteratively; 2 on a chain)"),
     "rattler_fraction": ("1", "fraction of grains that are rattlers"),
-    "force_residual": ("1", "largest net force on a grain over the mean contact force"),
+    "force_residual": ("1", "largest net force on a grain over the mean contact force "
+                       "(wall contacts included)"),
     "stress_anisotropy": ("1", "|sigma_xx - sigma_yy| / P of the relaxed box"),
-    "wall_seconds": (None, "wall-clock time of the command"),
+    "wall_seconds": (None, "wall-clock time of the packing, of the run's loop, or of the "
+                     "sweep"),
     "bulk_modulus": (None, "2D bulk modulus B from small strains relaxed by a Newton step on "
                      "the sparse Hessian, measured on the bulk away from the walls"),
     "shear_modulus": (None, "2D shear modulus G, measured the same way"),
@@ -312,7 +316,8 @@ MEANINGS = {
               "converged, else the data's u_P / max|du/dX|; width_source says which)"),
     "asymmetry": ("1", "asymmetry Q of the front profile (fit or data, asymmetry_source)"),
     "roughness": (None, "plateau of the spread of the front positions over y strips"),
-    "energy_balance_error": ("1", "|W - dE| / W: the piston's work against the change of "
+    "energy_balance_error": ("1", "|W - dE_kin - dE_el - E_diss| / W over the run: the "
+                             "piston's work against the change of energy and the dissipated "
                              "energy"),
     "steady": ("true/false", "the front speed's drift over the window is within steady_tol "
                "of |v_S - c0| (steady_basis says what it was judged on)"),
@@ -324,7 +329,7 @@ MEANINGS = {
     "finished": ("1", "runs finished (this time or before)"),
     "failed": ("1", "runs that failed (runs/ID.failed.json; rerun with --retry-failed)"),
     "refused": ("1", "points refused before their first step (the reason in the table)"),
-    "pending": ("1", "points not run (an interrupted sweep)"),
+    "pending": ("1", "points not finished, failed or refused (an interrupted sweep)"),
     # collapse
     "c0_exponent": ("1", "exponent of c0 ~ delta0^a over the sweep's delta0"),
     "c0_exponent_err": ("1", "its standard error"),
@@ -338,10 +343,10 @@ MEANINGS = {
     "strong_exponent_err": ("1", "its standard error"),
     "strong_exponent_template": ("1", "the apparent slope of the chain's master curve on the "
                                  "same u_P / u_P* window"),
-    "collapse_residual": ("1", "rms residual of M against the master curve after the "
-                          "collapse"),
+    "collapse_residual": ("1", "rms of log(M / M_theory(u_P / u_P*)) over all points"),
     "dyakov_stable": ("true/false", "the Dyakov stability test passes on the data"),
-    "dyakov_margin": ("1", "its smallest margin"),
+    "dyakov_margin": ("1", "the smallest distance of a point to a Dyakov bound, in its "
+                      "errors (negative: beyond it)"),
     "c0_weak_ratio": ("1", "the slowest runs extrapolated to u_P -> 0, over the weak-piston "
                       "c0"),
 }
