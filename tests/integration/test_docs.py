@@ -137,3 +137,12 @@ def test_no_document_outside_the_repository():
             if name in text or shared in text:
                 hits.append(str(path.relative_to(ROOT)))
     assert not hits, f"files that refer to documents outside the repository: {hits}"
+
+
+def test_configs_named_in_the_docs_exist():
+    named = set()
+    for page in [README, *DOCS.rglob("*.md")]:
+        named |= set(re.findall(r"configs/[\w.\-]+\.yaml", page.read_text()))
+    assert named, "the docs name no example config"
+    missing = sorted(p for p in named if not (ROOT / p).is_file())
+    assert not missing, f"configs named in the docs that do not exist: {missing}"
