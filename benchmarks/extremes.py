@@ -264,7 +264,7 @@ def invoke(cfg: dict, out: Path, cache: Path):
     path = out.with_suffix(".json")
     path.write_text(json.dumps(cfg))
     res = CliRunner().invoke(app, ["shock", str(path), "-o", str(out), "--json", "--quiet",
-                                   "--threads", "1", "--cache", str(cache)])
+                                   "--threads", "1", "--cache", str(cache), "--force"])
     crash = res.exception if not isinstance(res.exception, SystemExit) else None
     return res.exit_code, res.stdout, res.stderr, crash
 

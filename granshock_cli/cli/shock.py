@@ -54,7 +54,7 @@ def shock(
 
     Example:
 
-        granshock shock configs/shock.yaml -o results/run.h5 --set piston.speed_ratio=10
+        granshock shock configs/shock.yaml -o results/run.h5 --set piston.speed=1.0e-2
     """
     from granshock_cli import api
 

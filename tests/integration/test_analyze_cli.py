@@ -81,9 +81,14 @@ def test_c0_is_measured_once_and_cached_in_the_packing(run_file):
     assert 0.4 * s["c0_theory"] < c0 < 1.1 * s["c0_theory"]
 
 
-def test_analyze_stores_results_in_the_run_file(run_file):
+def test_analyze_stores_results_in_the_run_file_with_save(run_file):
     path, _, _ = run_file
+    before = path.read_bytes()
     res = runner.invoke(app, ["analyze", str(path), "--json", "-q", "--c0", "0.1"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["c0"] == 0.1
+    assert path.read_bytes() == before  # a second opinion only: the file is untouched
+    res = runner.invoke(app, ["analyze", str(path), "--json", "-q", "--c0", "0.1", "--save"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["c0"] == 0.1 and out["c0_source"] == "config"
@@ -100,7 +105,7 @@ def test_analyze_rejects_what_is_not_a_finished_run(run_file, tmp_path):
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"not hdf5 at all")
     res = runner.invoke(app, ["analyze", str(junk)])
-    assert res.exit_code == 2 and "junk.h5: not a readable HDF5 file" in res.stderr
+    assert res.exit_code == 2 and "junk.h5: a text file, not a granshock" in res.stderr
     res = runner.invoke(app, ["analyze", str(tmp_path / "none.h5")])
     assert res.exit_code == 2 and "file not found" in res.stderr
     broken = tmp_path / "broken.h5"

@@ -118,7 +118,7 @@ CASES = [
                                                           f"packing: {f / 'run.h5'}\n")],
      "not a granshock packing file"),
     ("text-as-packing", lambda t, f: ["shock", write(t, "s.yaml", f"packing: {f / 'text.h5'}\n")],
-     "text.h5: not a readable HDF5 file"),
+     "text.h5: a text file, not a granshock packing or run file"),
     ("truncated-packing", lambda t, f: ["shock", write(
         t, "s.yaml", f"packing: {f / 'truncated.h5'}\n")], "truncated.h5"),
     ("foreign-hdf5", lambda t, f: ["shock", write(t, "s.yaml", f"packing: {f / 'foreign.h5'}\n")],

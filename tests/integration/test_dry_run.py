@@ -38,7 +38,10 @@ def test_a_shock_dry_run_plans_and_writes_nothing(cache, tmp_path):
     plan = api.shock(cfg, tmp_path / "run.h5", dry_run=True, threads=1)
     assert tree(tmp_path) == before  # no run file, no packing built into the cache
     assert plan["packing_status"] == "to build" and plan["pack_seconds"] > 0
-    assert plan["c0_run"] and plan["steps"] > plan["expected_steps"] > 0
+    # the plan's records cadence and the cost model assume the same front speed (the
+    # packing's sound speed, not the 1D chain's), so they agree on the run's length
+    assert plan["c0_run"] and abs(plan["steps"] - plan["expected_steps"]) <= 1
+    assert plan["expected_steps"] > 0
     # the cost: particle-steps at the calibrated 30 ns, records at 300 ns per grain
     run = 1e-9 * (30.0 * plan["particle_steps"] + 300.0 * 2000 * plan["records"])
     assert plan["seconds"] == pytest.approx(run, rel=1e-9)

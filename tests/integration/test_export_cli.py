@@ -129,7 +129,7 @@ def test_a_failed_write_leaves_nothing_half_written(jammed_path, tmp_path, monke
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setitem(export.WRITERS, "gsd", dies)
-    res = invoke(jammed_path, "-o", out)
+    res = invoke(jammed_path, "-o", out, "--force")
     assert res.exit_code == 1, res.output
     assert "No space left on device" in res.output
     assert out.read_text() == "the previous export\n"

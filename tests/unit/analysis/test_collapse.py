@@ -13,7 +13,8 @@ from granshock_cli import theory
 from granshock_cli.analysis.collapse import collapse
 from granshock_cli.summary import plain
 
-# The public contract (docs/reference/summary.md) and the first build: these keys keep their names and meaning
+# The public contract (docs/reference/summary.md) and the first build: these keys keep
+# their names and meaning
 OLD_KEYS = ("alpha", "c0_exponent", "c0_exponent_err", "c0_exponent_theory", "ustar_exponent",
             "ustar_exponent_err", "ustar_exponent_theory", "strong_exponent",
             "strong_exponent_err", "strong_exponent_theory", "strong_points",
