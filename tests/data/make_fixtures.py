@@ -5,7 +5,8 @@
 ``jammed_300.h5``: a jammed disordered packing, N = 300, delta0 = 1e-3, seed 3,
 the default protocol. Tests read it instead of running FIRE every session;
 tests/unit/scenes/test_disordered.py checks that rebuilding it gives the
-same packing bit for bit.
+same packing, to the tolerances of tests/data/compare.py: bit for bit only on
+the CPU that built it (docs/reproducibility.md).
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import numpy as np
@@ -19,6 +20,12 @@ from granshock_cli.scenes.disordered import (
     stage_pressures,
 )
 from tests.conftest import pack_config
+from tests.data.compare import (
+    POS_TOL_DELTA0,
+    STATE_RTOL,
+    contact_network,
+    packing_differences,
+)
 from tests.data.make_fixtures import jammed_config
 from tests.naive import forces_energy_virial
 
@@ -69,7 +76,9 @@ def test_packing_is_sorted_by_x(jammed):
     assert np.all(np.diff(jammed.pos[:, 0]) >= 0)
 
 
+@pytest.mark.portable
 def test_pack_is_thread_independent():
+    """Bit for bit on one machine (same BLAS kernels): 1 and 2 threads."""
     out = []
     for threads in (1, 2):
         set_threads(threads)
@@ -78,17 +87,54 @@ def test_pack_is_thread_independent():
     assert np.array_equal(out[0], out[1])
 
 
+@pytest.mark.portable
 def test_the_stored_fixture_is_what_the_protocol_builds(jammed):
     """tests/data/jammed_300.h5 stands in for a FIRE run in every session; if the
     protocol or the kernels change its result, this says so (rebuild it with
-    python -m tests.data.make_fixtures)."""
+    python -m tests.data.make_fixtures). The fixture was built on another CPU,
+    so the comparison is to physics tolerances (tests/data/compare.py: positions
+    to 1e-4 delta0, the same contact network, delta0 and the pressure to 1e-9),
+    not bit for bit: OpenBLAS's per-CPU kernels round the Newton polish
+    differently (docs/reproducibility.md). Bit identity is tested on one
+    machine: test_pack_is_thread_independent, tests/integration/test_reproducible.py."""
     fresh = build(jammed_config())
-    for name in ("pos", "radius", "mass"):
-        assert np.array_equal(getattr(fresh, name), getattr(jammed, name)), name
-    assert fresh.box == jammed.box and fresh.config_hash == jammed.config_hash
-    skip = {"wall_seconds"}
-    assert {k: v for k, v in fresh.diagnostics.items() if k not in skip} == {
-        k: v for k, v in jammed.diagnostics.items() if k not in skip}
+    assert packing_differences(fresh, jammed) == []
+    # the network check is well posed: no contact of the force network is within
+    # 10x the position tolerance of opening, no gap of closing (measured: 2.7e-5 d,
+    # 140x the 2e-7 d two grains may move apart within it)
+    loose = 2 * POS_TOL_DELTA0 * jammed.diagnostics["delta0"]
+    assert contact_network(jammed, loose).margin > 10 * loose
+
+
+@pytest.mark.portable
+def test_the_fixture_comparison_sees_small_changes(jammed):
+    """The tolerances can fail: one grain moved by 10x the position tolerance,
+    the pressure off by 10x STATE_RTOL, one contact of the force network opened."""
+    same = dataclasses.replace(jammed, pos=jammed.pos.copy(),
+                               diagnostics=dict(jammed.diagnostics))
+    assert packing_differences(same, jammed) == []
+    delta0 = jammed.diagnostics["delta0"]
+    moved = dataclasses.replace(same, pos=jammed.pos.copy())
+    moved.pos[150, 0] += 10 * POS_TOL_DELTA0 * delta0
+    assert [d.split(":")[0] for d in packing_differences(moved, jammed)] == ["positions"]
+    pressed = dataclasses.replace(same, diagnostics={
+        **jammed.diagnostics, "pressure": jammed.diagnostics["pressure"] * (1 + 10 * STATE_RTOL)})
+    assert [d.split(":")[0] for d in packing_differences(pressed, jammed)] == [
+        "diagnostics['pressure']"]
+    # the grain of the smallest overlap of the network (overlap_min, 0.027 delta0)
+    # pulled off its neighbour: the positions and the network say so
+    ly = jammed.box.ly
+
+    def apart(p):  # the separation of a pair, minimum image in y
+        d = jammed.pos[p[0]] - jammed.pos[p[1]]
+        return d - [0.0, ly * np.round(d[1] / ly)]
+
+    i, j = min(contact_network(jammed, 0.0).pairs,
+               key=lambda p: jammed.radius[p[0]] + jammed.radius[p[1]] - np.hypot(*apart(p)))
+    opened = dataclasses.replace(same, pos=jammed.pos.copy())
+    opened.pos[i] += apart((i, j)) * 0.03 * delta0 / np.hypot(*apart((i, j)))
+    found = [d.split(":")[0] for d in packing_differences(opened, jammed)]
+    assert found[:2] == ["positions", "force network"]
 
 
 def test_stage_pressures_descend_by_decades_to_the_target():
