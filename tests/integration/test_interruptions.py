@@ -1,5 +1,5 @@
 """Interruptions: SIGINT and SIGTERM exit cleanly (130 / 143) with a checkpoint where
-there is one and no half-written file; kill -9 at random moments of a sweep loses and
+there is one and no half-written file; kill -9 at moments of a sweep's progress loses and
 duplicates nothing; a write that fails (a full disk) says so and keeps earlier files."""
 
 from __future__ import annotations
@@ -7,7 +7,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import random
 import resource
 import signal
 import subprocess
@@ -20,6 +19,7 @@ import pytest
 
 from granshock_cli import api
 from granshock_cli.storage import read_run
+from tests.killing import Trigger, kill_when
 
 EXE = [sys.executable, "-m", "granshock_cli"]
 # columns that differ between two folders or two clocks, not between two results
@@ -101,24 +101,23 @@ def comparable(table: pd.DataFrame) -> pd.DataFrame:
     return table[cols].sort_values("run_id").reset_index(drop=True)
 
 
-def kill_group(proc: subprocess.Popen) -> None:
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-
-
-def test_kill_9_at_random_moments_loses_and_duplicates_nothing(tmp_path):
+def test_kill_9_at_moments_of_progress_loses_and_duplicates_nothing(tmp_path):
+    """Three kill -9, each when the sweep reaches a point of its progress (a packing
+    written; a checkpoint written or a run finished), each landing while the
+    sweep runs (tests/killing.py); make validate does ten on the smoke sweep."""
     cfg = tiny_sweep(tmp_path)
     env = {**os.environ, "GRANSHOCK_CACHE": str(tmp_path / "cache")}
     ref = tmp_path / "ref"
     subprocess.run([*EXE, "sweep", cfg, "-o", ref, "-q", "--workers", "2"], check=True, env=env)
     out = tmp_path / "out"
-    rng = random.Random(11)
     cmd = [*EXE, "sweep", cfg, "-o", out, "-q", "--workers", "2"]
-    for _ in range(3):  # make validate does ten on the smoke sweep
-        proc = subprocess.Popen(cmd, env=env, start_new_session=True,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(2.0, 8.0))
-        kill_group(proc)
+    # its own cache: the killed sweep builds its packing and c0 run too. 3 runs: at
+    # most 1 finished run asked for, so 2 remain at every kill (a kill whose trigger
+    # has already fired lands at the start, during the imports)
+    env["GRANSHOCK_CACHE"] = str(tmp_path / "cache_out")
+    for trigger in (Trigger(packings=1), Trigger(checkpoint=True, runs=1),
+                    Trigger(checkpoint=True, runs=1)):
+        kill_when(cmd, out, trigger, env)
     subprocess.run(cmd, check=True, env=env)
     got, want = (pd.read_parquet(d / "table.parquet") for d in (out, ref))
     pd.testing.assert_frame_equal(comparable(got), comparable(want))

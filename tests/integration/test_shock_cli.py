@@ -208,6 +208,7 @@ def files_equal(a: Path, b: Path) -> None:
             assert np.array_equal(fa[n][()], fb[n][()]), n
 
 
+@pytest.mark.portable  # bit for bit on one machine, whatever its kernels
 def test_resume_is_bit_identical(packing_file, tmp_path):
     """Stop at a checkpoint, resume: the same file as an uninterrupted run."""
     cfg = shock_cfg(packing_file, **{"piston.speed": 2e-3})
@@ -251,14 +252,16 @@ def test_kill_and_resume_from_the_command_line(packing_file, tmp_path):
     ckpt = tmp_path / "run.h5.ckpt"
     proc = subprocess.Popen([*exe, "-o", str(out)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    deadline = time.time() + 60
+    # killed by progress, not after a time: the moment its first checkpoint exists
+    # (the run deletes it when it ends, so the run is still going), and the kill
+    # must land; 120 s without a checkpoint is a hang guard, not a verdict
+    deadline = time.time() + 120
     while not ckpt.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    time.sleep(0.2)
-    if proc.poll() is not None:
-        pytest.fail("the run finished before it could be killed; make it longer")
-    os.kill(proc.pid, signal.SIGKILL)
+        time.sleep(0.005)
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run ended before its first checkpoint"
     assert not out.exists()  # nothing half-written at the output path
     assert ckpt.exists()
     res = subprocess.run([*exe, "-o", str(out), "--resume"], capture_output=True, text=True)

@@ -4,24 +4,26 @@ minutes: make validate. The fast version, three kills of a three-run sweep, is
 tests/integration/test_interruptions.py.
 
 The sweep is configs/sweep_smoke.yaml (15 runs, 3 packings, 3 c0 runs, N = 1000)
-with checkpoints every 0.5 s, so that kills also land while checkpoints, run
-files, packings, c0 results and the table are being written, the windows that
-must be atomic.
+with checkpoints every 0.5 s. Each kill waits for an event of the sweep's
+progress (tests/killing.py), not for a time: on any machine the ten kills land
+while packings are built (and their c0 measured), right after a checkpoint is
+written, and right after run files and so the table rows are written, the
+windows that must be atomic; and each of them lands (the sweep is still
+running), so the ten are ten.
 """
 
 from __future__ import annotations
 
 import os
-import random
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
+
+from tests.killing import Trigger, kill_when
 
 pytestmark = pytest.mark.slow
 
@@ -29,7 +31,13 @@ ROOT = Path(__file__).resolve().parents[2]
 EXE = [sys.executable, "-m", "granshock_cli"]
 # columns that differ between two folders or two clocks, not between two results
 TIMING = ("wall_seconds", "particle_steps_per_second", "packing", "output")
-CYCLES = 10
+RUNS = 15
+# in order: the packing phase, the first shocks, then run files all along the
+# sweep; never more than RUNS - 3 finished runs asked for, so work remains
+KILLS = (Trigger(packings=1), Trigger(packings=2), Trigger(packings=3),
+         Trigger(checkpoint=True, runs=1), Trigger(runs=2),
+         Trigger(checkpoint=True, runs=4), Trigger(runs=6),
+         Trigger(checkpoint=True, runs=8), Trigger(runs=10), Trigger(runs=RUNS - 3))
 
 
 def smoke_with_checkpoints(tmp: Path) -> Path:
@@ -50,30 +58,16 @@ def test_ten_kill_9_cycles_of_the_smoke_sweep_end_with_the_uninterrupted_table(t
     ref, out = tmp_path / "ref", tmp_path / "out"
     # separate caches: the killed sweep must build its own packings and c0 runs
     env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
-    t0 = time.perf_counter()
     subprocess.run([*EXE, "sweep", cfg, "-o", ref, "-q", "--workers", "2"], check=True,
                    env={**env, "GRANSHOCK_CACHE": str(tmp_path / "cache_ref")})
-    uninterrupted = time.perf_counter() - t0
     env["GRANSHOCK_CACHE"] = str(tmp_path / "cache_out")
     cmd = [*EXE, "sweep", cfg, "-o", out, "-q", "--workers", "2"]
-    rng = random.Random(13)
-    # kill moments uniform in [2 s, span]: the ten cycles together last about as
-    # long as an uninterrupted sweep, so kills land in every phase (packings, c0
-    # runs, shocks, the table) and the last resume still has work to do
-    span = max(4.0, 2.0 * uninterrupted / CYCLES - 2.0)
-    kills = 0
-    for _ in range(CYCLES):
-        proc = subprocess.Popen(cmd, env=env, start_new_session=True,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(2.0, span))
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            kills += 1
-        proc.wait()
-    assert kills >= CYCLES - 2, "the sweep finished before most kills: kill sooner"
+    at = [kill_when(cmd, out, trigger, env)[1] for trigger in KILLS]  # each asserts it landed
+    assert len(at) == len(KILLS)
+    assert at[-1].runs < RUNS  # the last resume still has work to do
     subprocess.run(cmd, check=True, env=env)
     got, want = (pd.read_parquet(d / "table.parquet") for d in (out, ref))
-    assert len(want) == 15 and got["run_id"].is_unique
+    assert len(want) == RUNS and got["run_id"].is_unique
     pd.testing.assert_frame_equal(comparable(got), comparable(want))
     assert sorted(p.name for p in (out / "runs").glob("*.h5")) == \
         sorted(p.name for p in (ref / "runs").glob("*.h5"))
