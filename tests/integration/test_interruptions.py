@@ -81,10 +81,16 @@ def test_a_signal_during_packing_leaves_nothing(tmp_path):
                    "target: {delta0: 1.0e-5}\n")
     proc = subprocess.Popen([*EXE, "pack", cfg, "-o", out, "--threads", "1"],
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # imports, then FIRE (minutes at this overlap)
+    # by progress, not after a time: the first stage's line says the imports are done
+    # and FIRE is under way (a signal during the imports kills Python by default,
+    # exit -15: it did after a fixed 4 s on a loaded machine); then minutes of FIRE
+    lines = []
+    while not lines or "stage" not in lines[-1]:
+        lines.append(proc.stderr.readline())
+        assert lines[-1], "pack ended before its first stage: " + "".join(lines)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143, err
+    assert proc.returncode == 143, "".join(lines) + err
     assert list(tmp_path.iterdir()) == [cfg]
 
 
