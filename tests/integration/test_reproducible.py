@@ -1,7 +1,12 @@
 """Same config and seed, same bits (issue 13): two packings, two runs, and runs
 on 1 and 2 threads above the size where the parallel kernels take over. Resume
 is checked bit for bit in test_shock_cli.py (a checkpoint, and kill -9) and
-test_interruptions.py (SIGINT / SIGTERM)."""
+test_interruptions.py (SIGINT / SIGTERM).
+
+Bit identity holds on one machine and build: two CPUs may pick other OpenBLAS
+kernels and round the packing's Newton polish differently (docs/reproducibility.md),
+so nothing here compares with a file made elsewhere; make test-portable reruns
+the tests marked portable under other kernels, where each must hold again."""
 
 from __future__ import annotations
 
@@ -59,6 +64,7 @@ def pack_and_shock(tmp: Path, threads: int, tag: str) -> tuple[Path, Path]:
     return pack, run
 
 
+@pytest.mark.portable  # make test-portable reruns it under other CPU kernels
 def test_two_runs_of_one_config_and_seed_are_bit_identical(tmp_path):
     (pa, ra), (pb, rb) = (pack_and_shock(tmp_path, 1, t) for t in "ab")
     assert_same_bits(pa, pb)
@@ -74,6 +80,7 @@ def test_the_comparison_sees_a_different_seed(tmp_path):
         assert_same_bits(pa, tmp_path / "p8.h5")
 
 
+@pytest.mark.portable
 def test_one_and_two_threads_give_the_same_bits_above_the_serial_threshold(tmp_path):
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("needs NUMBA_NUM_THREADS >= 2")

@@ -139,6 +139,7 @@ class Stop(Exception):
     pass
 
 
+@pytest.mark.portable
 @pytest.mark.parametrize("reduced", [True, False])
 def test_a_resumed_chain_run_is_bit_identical(tmp_path, reduced):
     """Stop at a checkpoint after 37 records, resume in a new run: every record
