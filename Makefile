@@ -8,7 +8,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes
+.PHONY: test test-portable demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,24 @@ install: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# The reproducibility and stored-data tests (marker portable) again under other
+# CPUs' kernels, so that an assertion that holds only with this machine's kernels
+# fails here and not on a newcomer's (docs/reproducibility.md). Pass 1: OpenBLAS's
+# Haswell (AVX2) kernels; pass 2, an AVX-only CPU: OpenBLAS's Sandybridge kernels,
+# numpy without its AVX2/AVX-512 loops, Numba code for a generic x86-64 (compiled
+# once into its own cache entries). tests.kernels fails a pass whose kernels were
+# not switched. On a CPU without AVX2 (Haswell kernels would not run):
+# make test-portable PORTABLE_PASS1=Prescott.
+PORTABLE_PASS1 ?= Haswell
+PORTABLE_OLD_CPU := OPENBLAS_CORETYPE=Sandybridge NUMBA_CPU_NAME=generic \
+	NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
+PORTABLE_TESTS := -m pytest -q -m "portable and not slow"
+test-portable: $(STAMP)
+	OPENBLAS_CORETYPE=$(PORTABLE_PASS1) $(BIN)/python -m tests.kernels
+	OPENBLAS_CORETYPE=$(PORTABLE_PASS1) $(BIN)/python $(PORTABLE_TESTS)
+	$(PORTABLE_OLD_CPU) $(BIN)/python -m tests.kernels
+	$(PORTABLE_OLD_CPU) $(BIN)/python $(PORTABLE_TESTS)
 
 VSTAMP := $(VENV)/.installed-validate
 $(VSTAMP): pyproject.toml | $(STAMP)
