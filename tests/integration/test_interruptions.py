@@ -150,6 +150,17 @@ def test_a_failed_write_says_so_and_keeps_earlier_files(packing, tmp_path):
     json.dumps(res.stderr)
 
 
+def workers(pid: int) -> list[int]:
+    """The sweep's worker processes (multiprocessing spawns them: spawn_main)."""
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    found = []
+    for child in out.split():
+        with contextlib.suppress(OSError):
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.append(int(child))
+    return found
+
+
 def test_sigterm_stops_a_sweep_and_its_workers(tmp_path):
     """The sweep passes the signal on: every process is gone within seconds, exit 143."""
     cfg = tmp_path / "sw.yaml"
@@ -157,7 +168,13 @@ def test_sigterm_stops_a_sweep_and_its_workers(tmp_path):
                    "axes: {target.delta0: [1.0e-5, 2.0e-5]}\n")  # minutes of FIRE each
     proc = subprocess.Popen([*EXE, "sweep", cfg, "-o", tmp_path / "out", "--workers", "2",
                              "-q"], stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(6.0)  # both workers in FIRE
+    # by progress, not after a time (6 s did not cover the imports on a loaded
+    # machine): both workers started, so the sweep is past its imports and its
+    # handlers are set; the workers may be importing or in FIRE, both must stop
+    deadline = time.time() + 120  # a hang guard, not a verdict
+    while len(workers(proc.pid)) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert len(workers(proc.pid)) == 2, "the sweep did not start its two workers"
     proc.send_signal(signal.SIGTERM)
     try:
         _, err = proc.communicate(timeout=60)
