@@ -26,14 +26,16 @@ test: $(STAMP)
 # The reproducibility and stored-data tests (marker portable) again under other
 # CPUs' kernels, so that an assertion that holds only with this machine's kernels
 # fails here and not on a newcomer's (docs/reproducibility.md). Pass 1: OpenBLAS's
-# Haswell (AVX2) kernels; pass 2, an AVX-only CPU: OpenBLAS's Sandybridge kernels,
-# numpy without its AVX2/AVX-512 loops, Numba code for a generic x86-64 (compiled
-# once into its own cache entries). tests.kernels fails a pass whose kernels were
-# not switched. On a CPU without AVX2 (Haswell kernels would not run):
-# make test-portable PORTABLE_PASS1=Prescott.
+# Haswell (AVX2) kernels; pass 2, an AVX-only CPU: OpenBLAS's Sandybridge kernels
+# and numpy without its AVX2/AVX-512 loops. tests.kernels fails a pass whose
+# kernels were not switched. On a CPU without AVX2 (Haswell kernels would not run):
+# PORTABLE_PASS1=Prescott. PORTABLE_NUMBA_CPU=generic also compiles Numba for a
+# generic x86-64 in pass 2 (measured: the same bits, for a minute of compiling).
 PORTABLE_PASS1 ?= Haswell
-PORTABLE_OLD_CPU := OPENBLAS_CORETYPE=Sandybridge NUMBA_CPU_NAME=generic \
-	NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
+PORTABLE_NUMBA_CPU ?=
+PORTABLE_OLD_CPU := OPENBLAS_CORETYPE=Sandybridge \
+	NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" \
+	$(if $(PORTABLE_NUMBA_CPU),NUMBA_CPU_NAME=$(PORTABLE_NUMBA_CPU))
 PORTABLE_TESTS := -m pytest -q -m "portable and not slow"
 test-portable: $(STAMP)
 	OPENBLAS_CORETYPE=$(PORTABLE_PASS1) $(BIN)/python -m tests.kernels
