@@ -1,5 +1,5 @@
 """Interruptions: SIGINT and SIGTERM exit cleanly (130 / 143) with a checkpoint where
-there is one and no half-written file; kill -9 at random moments of a sweep loses and
+there is one and no half-written file; kill -9 at moments of a sweep's progress loses and
 duplicates nothing; a write that fails (a full disk) says so and keeps earlier files."""
 
 from __future__ import annotations
@@ -7,7 +7,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import random
 import resource
 import signal
 import subprocess
@@ -20,6 +19,7 @@ import pytest
 
 from granshock_cli import api
 from granshock_cli.storage import read_run
+from tests.killing import Trigger, kill_when
 
 EXE = [sys.executable, "-m", "granshock_cli"]
 # columns that differ between two folders or two clocks, not between two results
@@ -81,10 +81,16 @@ def test_a_signal_during_packing_leaves_nothing(tmp_path):
                    "target: {delta0: 1.0e-5}\n")
     proc = subprocess.Popen([*EXE, "pack", cfg, "-o", out, "--threads", "1"],
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # imports, then FIRE (minutes at this overlap)
+    # by progress, not after a time: the first stage's line says the imports are done
+    # and FIRE is under way (a signal during the imports kills Python by default,
+    # exit -15: it did after a fixed 4 s on a loaded machine); then minutes of FIRE
+    lines = []
+    while not lines or "stage" not in lines[-1]:
+        lines.append(proc.stderr.readline())
+        assert lines[-1], "pack ended before its first stage: " + "".join(lines)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143, err
+    assert proc.returncode == 143, "".join(lines) + err
     assert list(tmp_path.iterdir()) == [cfg]
 
 
@@ -101,24 +107,23 @@ def comparable(table: pd.DataFrame) -> pd.DataFrame:
     return table[cols].sort_values("run_id").reset_index(drop=True)
 
 
-def kill_group(proc: subprocess.Popen) -> None:
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-
-
-def test_kill_9_at_random_moments_loses_and_duplicates_nothing(tmp_path):
+def test_kill_9_at_moments_of_progress_loses_and_duplicates_nothing(tmp_path):
+    """Three kill -9, each when the sweep reaches a point of its progress (a packing
+    written; a checkpoint written or a run finished), each landing while the
+    sweep runs (tests/killing.py); make validate does ten on the smoke sweep."""
     cfg = tiny_sweep(tmp_path)
     env = {**os.environ, "GRANSHOCK_CACHE": str(tmp_path / "cache")}
     ref = tmp_path / "ref"
     subprocess.run([*EXE, "sweep", cfg, "-o", ref, "-q", "--workers", "2"], check=True, env=env)
     out = tmp_path / "out"
-    rng = random.Random(11)
     cmd = [*EXE, "sweep", cfg, "-o", out, "-q", "--workers", "2"]
-    for _ in range(3):  # make validate does ten on the smoke sweep
-        proc = subprocess.Popen(cmd, env=env, start_new_session=True,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(2.0, 8.0))
-        kill_group(proc)
+    # its own cache: the killed sweep builds its packing and c0 run too. 3 runs: at
+    # most 1 finished run asked for, so 2 remain at every kill (a kill whose trigger
+    # has already fired lands at the start, during the imports)
+    env["GRANSHOCK_CACHE"] = str(tmp_path / "cache_out")
+    for trigger in (Trigger(packings=1), Trigger(checkpoint=True, runs=1),
+                    Trigger(checkpoint=True, runs=1)):
+        kill_when(cmd, out, trigger, env)
     subprocess.run(cmd, check=True, env=env)
     got, want = (pd.read_parquet(d / "table.parquet") for d in (out, ref))
     pd.testing.assert_frame_equal(comparable(got), comparable(want))
@@ -145,6 +150,17 @@ def test_a_failed_write_says_so_and_keeps_earlier_files(packing, tmp_path):
     json.dumps(res.stderr)
 
 
+def workers(pid: int) -> list[int]:
+    """The sweep's worker processes (multiprocessing spawns them: spawn_main)."""
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    found = []
+    for child in out.split():
+        with contextlib.suppress(OSError):
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.append(int(child))
+    return found
+
+
 def test_sigterm_stops_a_sweep_and_its_workers(tmp_path):
     """The sweep passes the signal on: every process is gone within seconds, exit 143."""
     cfg = tmp_path / "sw.yaml"
@@ -152,7 +168,13 @@ def test_sigterm_stops_a_sweep_and_its_workers(tmp_path):
                    "axes: {target.delta0: [1.0e-5, 2.0e-5]}\n")  # minutes of FIRE each
     proc = subprocess.Popen([*EXE, "sweep", cfg, "-o", tmp_path / "out", "--workers", "2",
                              "-q"], stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(6.0)  # both workers in FIRE
+    # by progress, not after a time (6 s did not cover the imports on a loaded
+    # machine): both workers started, so the sweep is past its imports and its
+    # handlers are set; the workers may be importing or in FIRE, both must stop
+    deadline = time.time() + 120  # a hang guard, not a verdict
+    while len(workers(proc.pid)) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert len(workers(proc.pid)) == 2, "the sweep did not start its two workers"
     proc.send_signal(signal.SIGTERM)
     try:
         _, err = proc.communicate(timeout=60)
