@@ -105,21 +105,47 @@ def plot_c0_slopes(collapse, ax=None):
     return ax
 
 
+def estimator_ratios(collapse) -> dict[str, np.ndarray]:
+    """u_P* / (c0 delta0 / 2R) per delta0 (sorted) of every estimator but the primary
+    and the definition (1 by construction), as drawn open in the u_P* figure."""
+    items = sorted((collapse.get("per_delta0") or {}).items(), key=lambda kv: kv[1]["delta0"])
+    keys = [k for k, _ in items]
+    est = collapse.get("ustar_estimators") or {}
+    definition = (est.get("definition") or {}).get("u_star") or {}
+    others = [n for n in est if n not in (collapse.get("ustar_method"), "definition")]
+    return {name: np.array([_ratio(est[name].get("u_star", {}).get(k), definition.get(k))
+                            for k in keys], float) for name in others}
+
+
+def has_ustar_ratio(collapse) -> bool:
+    """Whether the u_P* ratio panel has a point: the primary's or another estimator's."""
+    primary = _arr([g.get("ustar_over_c0_delta0") for g in _groups(collapse)])
+    return bool(np.isfinite(primary).any()
+                or any(np.isfinite(r).any() for r in estimator_ratios(collapse).values()))
+
+
+def has_alpha_eff(collapse) -> bool:
+    return bool(np.isfinite(_arr([g.get("alpha_eff") for g in _groups(collapse)])).any())
+
+
+def alpha_eff_reason(collapse) -> str:
+    """Why template_shape fitted no alpha_eff, as the estimator says."""
+    reasons = ((collapse.get("ustar_estimators") or {}).get("template_shape") or {}).get(
+        "reasons") or {}
+    return next(iter(reasons.values()), "template_shape fitted no delta0")
+
+
 def plot_ustar_ratio(collapse, ax=None):
     """u_P* / (c0 delta0 / 2R) against delta0: the primary estimator with its errors
     (filled), the others as open symbols; 1 is the chain's u_P*."""
     _, ax = style.new_axes(ax)
-    items = sorted((collapse.get("per_delta0") or {}).items(), key=lambda kv: kv[1]["delta0"])
-    keys, gs = [k for k, _ in items], [g for _, g in items]
+    gs = _groups(collapse)
     d = _arr([g["delta0"] for g in gs])
-    est = collapse.get("ustar_estimators") or {}
     primary = collapse.get("ustar_method")
-    # u_P* / (c0 delta0 / 2R) of an estimator is its u_P* over the definition's
-    definition = (est.get("definition") or {}).get("u_star") or {}
-    # the definition is 1 by construction; the primary is drawn below with its errors
-    others = [n for n in est if n not in (primary, "definition")]
-    for i, name in enumerate(others):
-        ratio = [_ratio(est[name].get("u_star", {}).get(k), definition.get(k)) for k in keys]
+    # u_P* / (c0 delta0 / 2R) of an estimator is its u_P* over the definition's; the
+    # definition is 1 by construction; the primary is drawn below with its errors
+    others = estimator_ratios(collapse)
+    for i, (name, ratio) in enumerate(others.items()):
         if not np.isfinite(ratio).any():
             continue  # it measured no delta0: the Exponents section says why
         shift = 1.0 + 0.06 * (i - (len(others) - 1) / 2)  # side by side, not on top
@@ -152,9 +178,7 @@ def plot_alpha_eff(collapse, ax=None):
                 color="k", ms=5, label=r"$\alpha_{\rm eff}$ (template_shape)")
     alpha = float(collapse.get("alpha") or 2.5)
     ax.axhline(alpha, color="C3", lw=1, label=rf"contact law $\alpha = {alpha:g}$")
-    reasons = ((collapse.get("ustar_estimators") or {}).get("template_shape") or {}).get(
-        "reasons") or {}
-    _missing(ax, a, "no alpha_eff: " + (next(iter(reasons.values()), "not fitted")))
+    _missing(ax, a, "no alpha_eff: " + alpha_eff_reason(collapse))
     _log_delta0(ax, d)
     ax.set_ylabel(r"$\alpha_{\rm eff}$")
     ax.legend(fontsize=7)

@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure as MplFigure
 
+from granshock_cli import theory
 from granshock_cli.report import crystal_figures as cf
 from granshock_cli.report import exponent_figures as ef
 from granshock_cli.report import run_figures as rf
@@ -54,9 +56,11 @@ class FigureSpec:
     """How one figure is made.
 
     select(data) returns what ``draw`` needs, or a ``Skip``; draw(chosen, axes)
-    fills the ``ncols`` axes of one row; caption and size are fixed or functions
-    of the chosen data. When ``select`` skips, ``fallback`` (a simpler figure
-    under the same name) is tried before the figure is skipped.
+    fills the ``ncols`` axes of one row. caption, size, ncols and letters (the
+    panel labels drawn, one letter per column, or "" for none) are fixed or
+    functions of the chosen data, so that a caption names exactly the panels drawn.
+    When ``select`` skips, ``fallback`` (a simpler figure under the same name) is
+    tried before the figure is skipped.
     """
 
     name: str
@@ -65,9 +69,15 @@ class FigureSpec:
     draw: Callable[[Any, Sequence[Axes]], object]
     caption: str | Callable[[Any], str]
     size: Size | Callable[[Any], Size] = (6.4, 4.4)
-    ncols: int = 1
-    letters: str = ""
+    ncols: int | Callable[[Any], int] = 1
+    letters: str | Callable[[Any], str] = ""
     fallback: FigureSpec | None = None
+
+    def layout(self, chosen: Any) -> tuple[Size, int, str, str]:
+        """(size, ncols, letters, caption) for the chosen data."""
+        def value(v):
+            return v(chosen) if callable(v) else v
+        return value(self.size), value(self.ncols), value(self.letters), value(self.caption)
 
 
 # ---- what the figures are drawn from ----
@@ -178,9 +188,136 @@ def select_roughness(data: ReportData) -> list[Run] | Skip:
     return spread(rough) if rough else Skip("no run with several y strips")
 
 
-def theory_only(data: ReportData) -> None:
-    """The theory figures need nothing from the data."""
-    return None
+@dataclass(frozen=True)
+class TheoryPick:
+    """Where Figs. 11 and 12 draw App. B's theory: at the runs' delta0 and measured Mach
+    numbers on their chain, or (``default`` says why) at the stated default."""
+
+    conditions: tuple[tf.Condition, ...]
+    chain: tf.Chain = field(default_factory=tf.Chain)
+    run: Run | None = None  # the run whose measured profile is drawn beside the theory
+    eta: float = 0.0  # its dashpot as the paper's eta = eta_dashpot/m [1/t]
+    default: str = ""
+
+
+def _chain(run: Run) -> tf.Chain:
+    r, m, eps = (float(v) for v in run.data.plan["chain"])
+    return tf.Chain(r, m, eps, float(run.data.alpha))
+
+
+def _condition(run: Run) -> tf.Condition:
+    return tf.Condition(run.get("delta0"), run.get("mach"), run.get("delta_S"),
+                        run.get("delta_S_err"), rf"$M = {run.get('mach'):.3g}$")
+
+
+def _supersonic(run: Run | None) -> bool:
+    return run is not None and run.get("mach") > tf.MIN_MACH and run.get("delta0", 0.0) > 0
+
+
+def select_potential(data: ReportData) -> TheoryPick:
+    """Fig. 11 at the Fig. 2 run's delta0, one curve per run there (at most five)."""
+    run = typical(data)
+    if not _supersonic(run):
+        return TheoryPick(tuple(tf.Condition(tf.DELTA0, m) for m in tf.DEFAULT_MACHS),
+                          default=NO_SUPERSONIC)
+    key = float(f"{run.get('delta0'):.3g}")
+    group = by_delta0([r for r in analysed(data) if _supersonic(r)]).get(key, [run])
+    group = spread(sorted(group, key=lambda r: r.get("mach")))
+    d0 = run.get("delta0")
+    return TheoryPick(tuple(replace(_condition(r), delta0=d0) for r in group), _chain(run),
+                      run)
+
+
+def select_steady(data: ReportData) -> TheoryPick:
+    """Fig. 12 at the Fig. 2 run's delta0 and Mach number, its profile beside."""
+    run = typical(data)
+    if not _supersonic(run) or not (run.data.analysis or {}).get("profile"):
+        return TheoryPick((tf.Condition(tf.DELTA0, tf.DEFAULT_MACH),), default=NO_SUPERSONIC)
+    chain = _chain(run)
+    eta = float(theory.damping_from_dashpot(
+        (run.data.config.get("dissipation") or {}).get("eta", 0.0), chain.m))
+    return TheoryPick((_condition(run),), chain, run, eta)
+
+
+NO_SUPERSONIC = "no analysed disordered run faster than sound among the inputs"
+
+
+def default_note(pick: TheoryPick, what: str) -> str:
+    return (f" There is {pick.default}, so the theory is drawn at a default: {what}; it "
+            "is not compared with any run.")
+
+
+def fig11_caption(pick: TheoryPick) -> str:
+    d0 = pick.conditions[0].delta0
+    machs = ", ".join(f"{c.mach:.3g}" for c in pick.conditions)
+    if pick.default:
+        at = f"delta0 = {d0:g} and v_S/c0 = {machs}"
+        head = "App. B's effective potential W(delta, v_S) of the 1D Hertz chain."
+    else:
+        n = len(pick.conditions)
+        at = ""
+        head = (f"App. B's effective potential W(delta, v_S) of the 1D Hertz chain at the "
+                f"Fig. 2 run's delta0 = {d0:.3g}, at v_S = M c0 (the chain's c0) for the "
+                f"measured Mach numbers M = {machs} of {plural(n, 'run')} there: the theory "
+                "is compared at equal M, as the master curve of Fig. 5b does.")
+    text = (head + " Each W is divided by its depth |W(delta_S)|. Above c0 the initial state "
+            "delta0 is a maximum of W (W = 0) and travelling waves exist: filled dots mark the "
+            "minimum delta_S, the shocked state of Sec. IV, open dots the solitary wave's peak "
+            "delta_sol (W = 0).")
+    if any(math.isfinite(c.delta_s) for c in pick.conditions):
+        text += " Squares: the runs' measured mean overlap behind the front, on their curves."
+    return text + (default_note(pick, at) if pick.default else "")
+
+
+def fig12_panels(pick: TheoryPick) -> str:
+    return "a" if pick.run is None else "ab"
+
+
+def draw_fig11(pick: TheoryPick, ax: Sequence[Axes]) -> None:
+    tf.plot_potential(pick.conditions, pick.chain, ax[0])
+
+
+def draw_fig12(pick: TheoryPick, ax: Sequence[Axes]) -> None:
+    c = pick.conditions[0]
+    tf.plot_steady_solutions(c, pick.chain, ax[0])
+    if pick.run is not None:
+        tf.plot_profile_vs_theory(pick.run, c, _fig12_eta(pick), pick.chain, ax[1])
+
+
+def _fig12_eta(pick: TheoryPick) -> float:
+    """The run's own friction, or eta_c for a run without a dashpot."""
+    return pick.eta if pick.eta > 0 else _fig12_eta_c(pick)
+
+
+def fig12_caption(pick: TheoryPick) -> str:
+    c = pick.conditions[0]
+    solutions = ("without friction the solitary wave, with friction eta below (0.3 eta_c, "
+                 "oscillatory) and above (2 eta_c, monotonic) the critical viscosity "
+                 "eta_c = sqrt(W''(delta_S))/6, both settling at the minimum delta_S of W "
+                 "(dotted)")
+    if pick.default:
+        return ("Steady solutions delta(t~) of App. B's wave equation for the 1D Hertz chain: "
+                + solutions + "." + default_note(pick, f"delta0 = {c.delta0:g}, v_S = "
+                                                 f"{c.mach:g} c0"))
+    if pick.eta > 0:
+        eta = (f"the run's own dashpot, eta = eta_dashpot/m = {pick.eta:.3g} = "
+               f"{pick.eta / _fig12_eta_c(pick):.2g} eta_c")
+    else:
+        eta = ("eta = eta_c: the run has no dashpot (its dissipation comes from the "
+               "disorder), and eta_c gives the chain's narrowest steady shock without "
+               "overshoot")
+    return (f"(a) Steady solutions delta(t~) of App. B's wave equation for the 1D Hertz chain "
+            f"at the Fig. 2 run's delta0 = {c.delta0:.3g} and measured Mach number M = "
+            f"{c.mach:.3g} (v_S = M c0 of the chain): {solutions}; dashed: the run's measured "
+            "mean overlap behind the front. (b) The run's co-moving mean profile u/u_P "
+            f"beside the chain's steady shock u/u_S at the same delta0 and M with {eta}; both "
+            "centred where u is half its value behind the front.")
+
+
+def _fig12_eta_c(pick: TheoryPick) -> float:
+    c = pick.conditions[0]
+    return float(theory.critical_viscosity(c.mach * pick.chain.c0(c.delta0), c.delta0,
+                                           **pick.chain.kw()))
 
 
 # ---- how they are drawn ----
@@ -192,16 +329,55 @@ def draw_fig2(pick: Pick, ax: Sequence[Axes]) -> None:
     rf.plot_front(run, ax[2])
 
 
+def panels_text(parts: dict[str, str]) -> str:
+    """A caption's panel descriptions: "(a) ...; (b) ..." for several panels, the one
+    description alone (its first letter raised) for a figure of one panel."""
+    if len(parts) == 1:
+        text = next(iter(parts.values()))
+        return text[0].upper() + text[1:]
+    return "; ".join(f"({k}) {v}" for k, v in parts.items())
+
+
+def several(panels: str) -> str:
+    """The letters drawn for these panels: none on a figure of one panel."""
+    return panels if len(panels) > 1 else ""
+
+
+PAPER_LETTERS = ("Panels are lettered as in the paper's Fig. {n}, whose panel a is a sketch "
+                 "of {what}.")
+
+
+def fig3_panels(chosen: tuple[Run | None, list[Run]]) -> str:
+    """The paper's letters of the panels the crystal runs give: b without dissipation,
+    c with a dashpot."""
+    undamped, damped = chosen
+    return ("b" if undamped is not None else "") + ("c" if damped else "")
+
+
 def draw_fig3(chosen: tuple[Run | None, list[Run]], ax: Sequence[Axes]) -> None:
     undamped, damped = chosen
+    axes = iter(ax)
     if undamped is not None:
-        cf.plot_crystal_undamped(undamped, ax[0])
-    else:
-        ax[0].set_axis_off()
+        cf.plot_crystal_undamped(undamped, next(axes))
     if damped:
-        cf.plot_crystal_damped(damped, ax[1])
-    else:
-        ax[1].set_axis_off()
+        cf.plot_crystal_damped(damped, next(axes))
+
+
+def fig3_caption(chosen: tuple[Run | None, list[Run]]) -> str:
+    undamped, damped = chosen
+    parts = {}
+    if undamped is not None:
+        parts["b"] = "u/u_P at three times without dissipation, ringing behind the front"
+    if damped:
+        ratios = [r.get("eta") / cf.critical_eta(r) for r in damped]
+        below, above = sum(q < 1 for q in ratios), sum(q > 1 for q in ratios)
+        sides = [t for t, k in (("below (thin)", below), ("above (thick)", above)) if k]
+        parts["c"] = ("the front with a normal dashpot " + " and ".join(sides)
+                      + " the critical viscosity eta_c of App. B")
+    text = "Hexagonal crystal at delta0 = 0: " + panels_text(parts) + "."
+    if len(parts) > 1:
+        text += " " + PAPER_LETTERS.format(n=3, what="the set-up")
+    return text
 
 
 def draw_fig5(chosen: tuple[list[Run], dict], ax: Sequence[Axes]) -> None:
@@ -221,9 +397,39 @@ def draw_c0(chosen: tuple[dict, dict], ax: Sequence[Axes]) -> None:
     ef.plot_c0_slopes(collapse, ax[1])
 
 
+def ustar_panels(collapse: dict) -> str:
+    """a: u_P*/(c0 delta0/2R) when some estimator has a value; b: alpha_eff when
+    template_shape fitted one."""
+    return ("a" if ef.has_ustar_ratio(collapse) else "") + \
+        ("b" if ef.has_alpha_eff(collapse) else "")
+
+
 def draw_ustar(collapse: dict, ax: Sequence[Axes]) -> None:
-    ef.plot_ustar_ratio(collapse, ax[0])
-    ef.plot_alpha_eff(collapse, ax[1])
+    axes = iter(ax)
+    panels = ustar_panels(collapse)
+    if "a" in panels:
+        ef.plot_ustar_ratio(collapse, next(axes))
+    if "b" in panels:
+        ef.plot_alpha_eff(collapse, next(axes))
+
+
+def ustar_caption(collapse: dict) -> str:
+    panels = ustar_panels(collapse)
+    parts = {}
+    if "a" in panels:
+        parts["a"] = ("u_P* over the chain's c0 delta0/(2R) with the measured c0: the primary "
+                      "estimator with its errors (filled), the other estimators open (their "
+                      "exponents and errors are in the Exponents section); a constant ratio "
+                      "would mean u_P* ~ delta0^(1 + c0's exponent), as for the chain")
+    if "b" in panels:
+        parts["b"] = ("the effective contact exponent alpha_eff when the master curve's shape "
+                      "is fitted per delta0 (template_shape), against the contact law's alpha")
+    text = panels_text(parts) + "."
+    if "b" not in panels:
+        text += f" No alpha_eff is drawn: {ef.alpha_eff_reason(collapse)}."
+    if "a" not in panels:
+        text += " No estimator measured u_P* at any delta0 (see the Exponents section)."
+    return text
 
 
 def draw_fig8(dis: list[Run], ax: Sequence[Axes]) -> None:
@@ -234,6 +440,55 @@ def draw_fig8(dis: list[Run], ax: Sequence[Axes]) -> None:
 def draw_fig7(dis: list[Run], ax: Sequence[Axes]) -> None:
     sf.plot_shape_vs_mach(dis, "width", ax[0])
     sf.plot_shape_vs_mach(dis, "asymmetry", ax[1])
+
+
+def fig7_caption(dis: list[Run]) -> str:
+    """What Fig. 7 shows, said only of the kinds of points drawn."""
+    runs = [r for r in dis if r.get("delta0", 0.0) > 0]
+    width = [sf.shape_point(r, "width") for r in runs]
+    q = [sf.shape_point(r, "asymmetry") for r in runs]
+    sources = {p[2] for p in width + q}
+    steady = [p[3] for p in width]
+    text = (f"(b) Shock width Delta = u_P / max(du/dx) in diameters and (c) asymmetry Q "
+            f"against the Mach number for {plural(len(runs), 'run')}, coloured by delta0. "
+            + PAPER_LETTERS.format(n=7, what="the two definitions"))
+    marks = []
+    if "fit3" in sources:
+        marks.append("circles: from the three-term fit")
+    if "data" in sources:
+        marks.append("squares: from the data directly (the three-term fit was not usable)")
+    if any(steady):
+        marks.append("filled: a steady width (the plateau of the sub-window widths, with its "
+                     "error)")
+    if not all(steady):
+        marks.append("open: a width still changing over the run, shown as the mean over the "
+                     "fit window, which depends on the box")
+    if any(math.isfinite(p[1]) for p in q):
+        marks.append("Q's bars: the fitted Q against the data's own integral")
+    return text + "".join(" " + m[0].upper() + m[1:] + "." for m in marks)
+
+
+def plural(n: int, word: str) -> str:
+    """"1 run", "2 runs"."""
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def fig10_caption(runs: list[Run]) -> str:
+    machs = sorted(r.get("mach") for r in runs)
+    d0 = sorted({float(f"{r.get('delta0'):.3g}") for r in runs})
+    at = " and ".join(f"{d:.3g}" for d in d0)
+    mach = (f"M = {machs[0]:.2f}" if len(runs) == 1 else
+            f"M = {machs[0]:.2f} to {machs[-1]:.2f}")
+    return (f"Delta_x(t), the spread of the front position over the y strips, for "
+            f"{plural(len(runs), 'shock')} at delta0 = {at} ({mach}); thin lines: every "
+            "record, thick: the running mean over 9 records.")
+
+
+def snapshot_caption(pick: Pick) -> str:
+    t = float(pick.run.data.frames_time[-1])
+    return (f"The last stored frame of the Fig. 2 run, at t = {t:.0f} (time unit "
+            "d sqrt(rho/E*)) after the piston started: grains coloured by u_x/u_P, the piston "
+            "and the front (dashed).")
 
 
 def fig2_caption(pick: Pick) -> str:
@@ -263,12 +518,12 @@ def fig8_caption(dis: list[Run]) -> str:
     centre = [r for r in dis if r.summary.get("density_binning") == "centre"]
     old = [r for r in dis if "V_over_V0" not in r.summary]
     if centre:
-        text += (f" {len(centre)} runs have a centre-binned density (older run files): their "
-                 "measured V/V0 is resolved to whole grains crossing the region's ends, which "
-                 "their error bars include.")
+        text += (f" {plural(len(centre), 'run')} with a density binned by grain centres: "
+                 "the measured V/V0 is resolved to whole grains crossing the region's ends, "
+                 "which the error bars include.")
     if old:
-        text += (f" {len(old)} runs predate the paired V/V0: their open symbols are rho0/rho_S "
-                 "and sigma_xx_S without errors.")
+        text += (f" {plural(len(old), 'run')} without the paired V/V0: open symbols "
+                 "rho0/rho_S and sigma_xx_S, without errors.")
     return text
 
 
@@ -294,14 +549,12 @@ SPECS: tuple[FigureSpec, ...] = (
         size=(13.0, 3.8), ncols=3, letters="abc"),
     FigureSpec(
         "snapshot", "Snapshot of the shocked packing", select_typical,
-        lambda pick, ax: rf.plot_snapshot(pick.run, ax[0]),
-        "The last frame of the Fig. 2 run: grains coloured by u_x/u_P, the piston and the "
-        "front (dashed).", size=lambda pick: rf.snapshot_size(pick.run)),
+        lambda pick, ax: rf.plot_snapshot(pick.run, ax[0]), snapshot_caption,
+        size=lambda pick: rf.snapshot_size(pick.run)),
     FigureSpec(
         "fig3", "Fig. 3: shocks in a granular crystal", select_crystal, draw_fig3,
-        "Hexagonal crystal at delta0 = 0: (b) u/u_P without dissipation, ringing behind the "
-        "front; (c) with a normal dashpot below (thin) and above (thick) the critical "
-        "viscosity of App. B.", size=(11.0, 4.0), ncols=2, letters="bc"),
+        fig3_caption, size=lambda c: (5.5 * len(fig3_panels(c)), 4.0),
+        ncols=lambda c: len(fig3_panels(c)), letters=lambda c: several(fig3_panels(c))),
     FigureSpec(
         "fig5", "Fig. 5: shock speed and the master curve", select_sweep, draw_fig5,
         "(a) v_S against u_P for each delta0 with the theory using the fitted c0 and u_P*; "
@@ -317,25 +570,15 @@ SPECS: tuple[FigureSpec, ...] = (
         "dln c0/dln delta0 between neighbouring delta0 against the leading 1/4.",
         size=(11.0, 4.2), ncols=2, letters="ab"),
     FigureSpec(
-        "ustar", "The crossover u_P* across delta0", select_ustar, draw_ustar,
-        "(a) u_P* over the chain's c0 delta0/(2R) with the measured c0: the primary "
-        "estimator with its errors (filled), the other estimators open (their exponents and "
-        "errors are in the Exponents section); a constant ratio would mean u_P* ~ "
-        "delta0^(1 + c0's exponent), as for the chain. (b) "
-        "The effective contact exponent alpha_eff when the master curve's shape is fitted "
-        "per delta0 (template_shape), against the contact law's alpha.",
-        size=(11.0, 4.2), ncols=2, letters="ab"),
+        "ustar", "The crossover u_P* across delta0", select_ustar, draw_ustar, ustar_caption,
+        size=lambda c: (5.5 * len(ustar_panels(c)), 4.2), ncols=lambda c: len(ustar_panels(c)),
+        letters=lambda c: several(ustar_panels(c))),
     FigureSpec(
         "fig6", "Fig. 6: weak and strong shock profiles", select_weak_strong, draw_fig6,
         fig6_caption, size=(11.0, 4.0), ncols=2, letters="ab", fallback=FIG6_ONE),
     FigureSpec(
         "fig7", "Fig. 7: width and asymmetry against Mach number", select_several, draw_fig7,
-        "(a) Shock width Delta = u_P / max(du/dx) in diameters and (b) asymmetry Q, coloured "
-        "by delta0. Circles: from the three-term fit, squares: from the data directly (the "
-        "fit was not usable). Filled: a steady width (the plateau of the sub-window widths, "
-        "with its error); open: a width still changing over the run, shown as the mean over "
-        "the fit window, which depends on the box. Q's bars: the fitted Q against the data's "
-        "own integral.", size=(11.0, 4.0), ncols=2, letters="bc"),
+        fig7_caption, size=(11.0, 4.0), ncols=2, letters="bc"),
     FigureSpec(
         "fig8", "Fig. 8: the Hugoniot", select_several, draw_fig8, fig8_caption,
         size=(12.0, 4.4), ncols=2, letters="ab"),
@@ -344,19 +587,14 @@ SPECS: tuple[FigureSpec, ...] = (
         lambda collapse, ax: sf.plot_dyakov(collapse, ax[0]), fig9_caption),
     FigureSpec(
         "fig10", "Fig. 10: front roughness", select_roughness,
-        lambda runs, ax: rf.plot_roughness(runs, ax[0]),
-        "Delta_x(t), the spread of the front over y strips, for shocks of several Mach "
-        "numbers at one delta0."),
+        lambda runs, ax: rf.plot_roughness(runs, ax[0]), fig10_caption),
     FigureSpec(
-        "fig11", "Fig. 11: the effective potential W(delta, v_S)", theory_only,
-        lambda _, ax: tf.plot_potential(ax=ax[0]),
-        "App. B: W for several v_S/c0 at delta0 = 1e-3; above c0 the initial state delta0 "
-        "becomes a maximum and travelling waves exist."),
+        "fig11", "Fig. 11: the effective potential W(delta, v_S)", select_potential,
+        draw_fig11, fig11_caption, size=(8.0, 4.4)),
     FigureSpec(
-        "fig12", "Fig. 12: steady solutions of the wave equation", theory_only,
-        lambda _, ax: tf.plot_steady_solutions(ax=ax[0]),
-        "App. B ODE at v_S = 1.3 c0: the solitary wave without friction, and shocks with "
-        "friction below (oscillatory) and above (monotonic) the critical viscosity."),
+        "fig12", "Fig. 12: steady solutions of the wave equation", select_steady, draw_fig12,
+        fig12_caption, size=lambda p: (6.4 * len(fig12_panels(p)), 4.4),
+        ncols=lambda p: len(fig12_panels(p)), letters=lambda p: several(fig12_panels(p))),
 )
 
 
@@ -378,15 +616,21 @@ def resolve(spec: FigureSpec, data: ReportData) -> tuple[FigureSpec, Any]:
     return spec, chosen
 
 
+def render(spec: FigureSpec, chosen: Any) -> tuple[MplFigure, str]:
+    """One figure drawn in memory, with its caption (the caller closes it)."""
+    size, ncols, letters, caption = spec.layout(chosen)
+    fig, axes = plt.subplots(1, ncols, figsize=size, squeeze=False)
+    spec.draw(chosen, axes[0])
+    for ax, lab in zip(axes[0], letters, strict=False):
+        style.letter(ax, lab)
+    style.readable_log_ticks(fig)
+    fig.tight_layout()
+    return fig, caption
+
+
 def draw(spec: FigureSpec, chosen: Any, out: Path) -> Figure:
     """Draw one figure into out/<name>.png and .pdf."""
-    size = spec.size(chosen) if callable(spec.size) else spec.size
-    caption = spec.caption(chosen) if callable(spec.caption) else spec.caption
-    fig, axes = plt.subplots(1, spec.ncols, figsize=size, squeeze=False)
-    spec.draw(chosen, axes[0])
-    for ax, lab in zip(axes[0], spec.letters, strict=False):
-        style.letter(ax, lab)
-    fig.tight_layout()
+    fig, caption = render(spec, chosen)
     return Figure(spec.name, spec.title, caption, style.save(fig, str(out / spec.name)))
 
 

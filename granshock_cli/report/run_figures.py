@@ -122,6 +122,8 @@ def plot_snapshot(run, ax=None):
     ax.axvline(d.series["piston_position"][-1], color="0.2", lw=3, label="piston")
     fig.colorbar(coll, ax=ax, label=r"$u_x/u_P$", pad=0.01, fraction=0.02, aspect=10)
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.01), ncol=2, fontsize=8)
+    ax.set_title(rf"$t = {d.frames_time[-1]:.0f}\ d\,\sqrt{{\rho/E^*}}$", loc="left",
+                 fontsize=10)
     return ax
 
 

@@ -46,9 +46,19 @@ def plot_speed(runs, collapse, ax=None):
     return ax
 
 
+# where the insets of Fig. 5 may go (axes fractions): lower right first
+# (high enough above the bottom that the inset's x label clears the panel's tick labels)
+INSET_PLACES = ((0.62, 0.13, 0.34, 0.32), (0.66, 0.13, 0.3, 0.27), (0.62, 0.58, 0.34, 0.34),
+                (0.14, 0.3, 0.3, 0.3))
+INSET_ROOM = (0.66, 0.13, 0.3, 0.27)  # cleared by extending the y range when all are taken
+
+
 def _inset_power_law(ax, per, key, exponent, title):
-    """Inset: ``key`` per delta0 with the theory's power law through the middle point."""
-    ins = ax.inset_axes([0.62, 0.1, 0.34, 0.34])
+    """Inset: ``key`` per delta0 with the theory's power law through the middle point,
+    on the first place of :data:`INSET_PLACES` where it covers none of the panel's
+    points and curves; failing all, the y range is extended downwards to make room
+    in the lower right."""
+    ins = style.free_inset(ax, INSET_PLACES, room=INSET_ROOM)
     d = np.array([g["delta0"] for g in per.values()])
     y = np.array([g[key] for g in per.values()])
     ins.loglog(d, y, "o", color="k", ms=3)
@@ -136,23 +146,31 @@ def plot_shape_vs_mach(runs, key="width", ax=None):
     _, ax = style.new_axes(ax)
     groups = _groups(runs)
     colours = style.Delta0Colours(list(groups))
+    sources, steadiness = set(), set()
     for d0, rs in groups.items():
         col = colours(d0)
         for r in rs:
             y, err, source, steady = shape_point(r, key)
+            sources.add(source)
+            steadiness.add(steady)
             ax.errorbar([r.get("mach")], [y], yerr=[err] if _finite(err) else None,
                         fmt=SOURCE_MARKER.get(source, "x"), color=col, ms=5,
                         mfc=col if steady else "none", elinewidth=0.8)
         ax.plot([], [], "o", color=col, label=style.fmt_delta(d0), ms=4)
-    ax.plot([], [], "o", color="0.4", mfc="none", ls="none", label="3-term fit")
-    ax.plot([], [], "s", color="0.4", mfc="none", ls="none", label="data")
-    ax.plot([], [], "o", color="0.4", ls="none", label="steady width")
+    # the key names only the kinds of points drawn
+    if "fit3" in sources:
+        ax.plot([], [], "o", color="0.4", mfc="none", ls="none", label="3-term fit")
+    if "data" in sources:
+        ax.plot([], [], "s", color="0.4", mfc="none", ls="none", label="data")
+    if True in steadiness:
+        ax.plot([], [], "o", color="0.4", ls="none", label="steady width")
     ax.set_xlabel(r"$M = v_S / c_0$")
     ax.set_ylabel(r"$\Delta\ [d]$" if key == "width" else r"$Q$")
     if key == "width":
         ax.set_yscale("log")
-    ax.legend(fontsize=7, title="open: still changing" if key == "width"
-              else "bar: fit against data", title_fontsize=7)
+    title = ("open: still changing" if False in steadiness else "") if key == "width" \
+        else "bar: fit against data"
+    ax.legend(fontsize=7, title=title or None, title_fontsize=7)
     return ax
 
 
@@ -261,6 +279,10 @@ def plot_dyakov(collapse, ax=None):
     return ax
 
 
+# where the zoom of Fig. 9 may go: between the two bounds on the left, else above
+DYAKOV_ZOOM_PLACES = ((0.1, 0.31, 0.4, 0.2), (0.1, 0.45, 0.42, 0.36), (0.55, 0.1, 0.4, 0.3))
+
+
 def _dyakov_zoom(ax, per, colours):
     """An inset on the data's points, where their error bars can be seen."""
     pts = [(np.array(g["dyakov"]["mach_behind"], float), np.array(g["dyakov"]["L_data"], float),
@@ -273,7 +295,7 @@ def _dyakov_zoom(ax, per, colours):
     hi = np.concatenate([p[1] + np.nan_to_num(p[2]) for p in pts])
     if not (np.isfinite(m).any() and np.isfinite(lo).any()):
         return
-    ins = ax.inset_axes([0.1, 0.45, 0.42, 0.36])
+    ins = style.free_inset(ax, DYAKOV_ZOOM_PLACES)
     for mach, lpar, err, d0 in pts:
         ins.errorbar(mach, lpar, yerr=err, fmt="x", color=colours(d0), ms=4, elinewidth=0.8)
     pad_m = 0.05 * max(np.nanmax(m) - np.nanmin(m), 0.1)

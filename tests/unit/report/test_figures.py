@@ -64,10 +64,12 @@ def test_every_figure_once_in_the_report_order():
 
 
 def test_panel_letters_fit_the_columns_and_fallbacks_keep_the_name():
+    # letters that depend on the data are checked on drawn figures (test_every_figure.py)
     for s in SPECS:
         for v in variants(s):
             assert v.name == s.name
-            assert len(v.letters) in (0, v.ncols), v.title
+            if not callable(v.letters):
+                assert len(v.letters) in (0, v.ncols), v.title
 
 
 def test_no_data_skips_every_data_figure_with_its_reason(make_data):
@@ -93,7 +95,9 @@ def test_build_all_without_data_draws_only_the_theory(make_data, tmp_path):
         else:
             assert sorted(f.files) == [str(tmp_path / f"{f.name}.{e}") for e in ("pdf", "png")]
             assert all((tmp_path / f"{f.name}.{e}").stat().st_size > 1000 for e in ("pdf", "png"))
-            assert f.caption.startswith("App. B")
+            # drawn at a default, which the caption states
+            assert "so the theory is drawn at a default: delta0 = 0.001" in f.caption
+            assert "not compared with any run" in f.caption
     assert {f.name: f.title for f in figs if f.skipped} == SKIPPED_TITLES
 
 

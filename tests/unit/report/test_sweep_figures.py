@@ -81,12 +81,12 @@ def test_fig8_measured_points_from_v_over_v0_and_the_stress_jump(make_run):
     assert h["dp_jump"][0] == 8.5e-5 and h["dp_jump_err"][0] == 5e-7
 
 
-def test_fig8_caption_says_which_runs_are_older(make_run):
+def test_fig8_caption_says_which_runs_are_measured_otherwise(make_run):
     new = hugoniot_run(make_run, V_over_V0=0.99, density_binning="area")
     centre = hugoniot_run(make_run, V_over_V0=0.99, density_binning="centre")
-    assert "centre-binned" not in figures.fig8_caption([new])
-    assert "1 runs have a centre-binned density" in figures.fig8_caption([new, centre])
-    assert "1 runs predate the paired V/V0" in figures.fig8_caption([hugoniot_run(make_run)])
+    assert "grain centres" not in figures.fig8_caption([new])
+    assert "1 run with a density binned by grain centres" in figures.fig8_caption([new, centre])
+    assert "1 run without the paired V/V0" in figures.fig8_caption([hugoniot_run(make_run)])
 
 
 def test_fig8_an_older_run_file_falls_back_to_its_densities(make_run, ax):
