@@ -64,6 +64,11 @@ WEAK_MAX = 1.0  # u_P / u_P* at most this: a weak shock (below the crossover)
 OVERSHOOT_TOL = 0.01
 
 
+def n_runs(n: int) -> str:
+    """"1 run", "2 runs": the count of runs in a note."""
+    return f"{n} run" + ("" if n == 1 else "s")
+
+
 # ---- the exponents (Fig. 5) ----
 
 def c0_claim(collapse: dict) -> Claim:
@@ -110,7 +115,8 @@ def strong_claims(collapse: dict) -> list[Claim]:
     n = collapse.get("strong_points") or 0
     where = "Sec. III.C, Fig. 5b"
     if not finite(s):
-        why = f"{n} points with u_P/u_P* >= {STRONG_MIN:g} (needs the groups + 2)"
+        why = (f"{n} points with u_P/u_P* >= {STRONG_MIN:g}: a common slope with one offset "
+               "per delta0 needs two points more than the delta0 it spans")
         return [Claim("strong_exponent", "v_S ~ u_P^(1/5) for strong shocks", where, "1/5",
                       "n/a", not_measured(why))]
     span = (f"{n} points, u_P/u_P* {win[0]:.3g} to {win[1]:.3g}"
@@ -214,7 +220,7 @@ def _bounded_width(sel, direction: str, expected: float, allowance: float):
     verdict = bound(late, late_err, limit, side)
     if verdict.agrees is not False:
         verdict = not_measured(f"still {direction} (g = {g})")
-    note = (f"{len(runs)} of {len(sel)} runs: the width is still {direction} as t^g, g = {g}; "
+    note = (f"{len(runs)} of {n_runs(len(sel))}: the width is still {direction} as t^g, g = {g}; "
             f"the last sub-window's width is a {kind} bound of the steady one")
     return runs, f"{fmt_pm(late, late_err)} d (late, {direction})", verdict, note
 
@@ -242,7 +248,7 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
     steady, v, e = _steady_widths(sel)
     if steady:
         return claim(fmt_pm(v, e) + " d (steady)", two_sided(v, e, expected, allowance),
-                     f"{len(steady)} of {len(sel)} runs with {REGIME_TEXT[which]} have a "
+                     f"{len(steady)} of {n_runs(len(sel))} with {REGIME_TEXT[which]} have a "
                      f"steady width; the paper's ~ read as +-{APPROX_REL:.0%}")
     open_ = [r for r in sel if r.get("width_verdict") in ("unresolved", "unmeasured")
              and finite(r.get("width"))]
@@ -258,7 +264,7 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
                               if finite(r.get("width_data"))] or [math.nan]))
         sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
         return claim(fmt_pm(v, stat, syst) + " d", two_sided(v, sig, expected, allowance),
-                     f"{len(open_)} of {len(sel)} runs whose width growth is not resolved: "
+                     f"{len(open_)} of {n_runs(len(sel))} whose width growth is not resolved: "
                      "the window average (syst: fit against data definition)")
     return claim("n/a", not_measured("no quotable width (every profile fit failed)"))
 
@@ -297,7 +303,7 @@ def asymmetry_claims(runs: Sequence[dict], per_delta0: dict | None) -> list[Clai
         q_range = _range([number(r, "asymmetry") for r in sel])
         out.append(Claim(
             f"asymmetry_{which}", what, where, exp_text, fmt_pm(v, stat, syst), verdict,
-            f"{len(sel)} runs with {REGIME_TEXT[which]}, Q = {q_range}; "
+            f"{n_runs(len(sel))} with {REGIME_TEXT[which]}, Q = {q_range}; "
             "syst: the fitted Q against the data's integral"
             + (f"; the paper's ~ read as +-{APPROX_REL:.0%}" if which == "weak" else "")))
     return out
@@ -335,11 +341,11 @@ def pooled_claim(key: str, statement: str, where: str, runs: Sequence[dict], val
     if n:
         verdict = Verdict(True, "agrees", k) if k <= AGREE_SIGMA else \
             Verdict(False, f"differs by {k:.1f} sigma", k)
-        test = f"chi2 = {chi2:.3g} for {n} runs against {expected:g}, the verdict its p-value"
+        test = f"chi2 = {chi2:.3g} for {n_runs(n)} against {expected:g}, the verdict its p-value"
     else:
         verdict, test = two_sided(v, e, expected), "no run has an error: the mean is judged"
     return Claim(key, statement, where, expected_text, fmt_pm(v, e), verdict,
-                 f"{len(values)} runs, weighted mean (error scaled by sqrt(chi2/dof) when they "
+                 f"{n_runs(len(values))}, weighted mean (error scaled by sqrt(chi2/dof) when they "
                  f"scatter); {test}; {note}" + _worst(runs, values, errs, expected))
 
 
@@ -382,7 +388,7 @@ def steady_claim(runs: Sequence[dict]) -> Claim:
         [number(r, "steady_drift_err") / s for r, s in zip(runs, v, strict=True)], 0.0,
         "drift 0",
         "drift = (slope of the second half of the fit window - the first's)/v_S; "
-        f"{n_steady} of {len(runs)} runs steady on their own scale (drift <= tol x |v_S - c0|)")
+        f"{n_steady} of {n_runs(len(runs))} steady on their own scale (drift <= tol x |v_S - c0|)")
 
 
 # ---- roughness (Fig. 10) ----
@@ -427,7 +433,7 @@ def roughness_claim(runs: Sequence[dict], limit: float = 6.0) -> Claim:
     return Claim("roughness", what, where, f"< {limit:g} d",
                  fmt_pm(top["roughness"], err) + " d (largest)",
                  bound(top["roughness"], err, limit, "upper"),
-                 f"largest plateau of {len(sel)} runs ({_label(top)}), the upper end of the "
+                 f"largest plateau of {n_runs(len(sel))} ({_label(top)}), the upper end of the "
                  "paper's 5-6; error from the late records' correlated scatter"
                  + _less_rough_when_stronger(sel))
 
@@ -471,7 +477,7 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
         return Claim("thermal", what, where, "0.5 to 1", "n/a",
                      not_measured(f"no run with {REGIME_TEXT['strong']} and a thermal ratio"))
     v, e = pool([r["thermal_ratio"] for r in sel], [thermal_ratio_error(r, alpha) for r in sel])
-    note = (f"{len(sel)} runs with {REGIME_TEXT['strong']}: fluctuation kinetic energy per "
+    note = (f"{n_runs(len(sel))} with {REGIME_TEXT['strong']}: fluctuation kinetic energy per "
             "grain over the paper's U_thermal per grain at the measured delta_S (1/2 under "
             "equipartition, 1 if all kinetic); U_thermal is the chain's, one contact per "
             "grain, where a grain of a 2D packing has about z/2 = 2")

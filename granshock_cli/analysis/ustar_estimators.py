@@ -246,7 +246,7 @@ def template_shape(curves: list[Curve], alpha: float, r: float, win: Window,
 
 def template_all(curves: list[Curve], alpha: float, r: float) -> dict:
     """The one-parameter template fit on every point of each delta0."""
-    e = _entry("chain master curve fitted to every point (the first build's method)")
+    e = _entry("chain master curve fitted to every point of each delta0")
     for c in curves:
         f = fit_ustar(c.u_p, c.mach, alpha, c.delta0, r)
         if not math.isfinite(f["u_star"]):

@@ -42,8 +42,15 @@ if TYPE_CHECKING:
     from granshock_cli.report.figures import Figure
     from granshock_cli.report.movie import Movie
 
-DELTA_HEAD = ("delta0", "c0", "u_P* (fit)", "estimator", "u_P* (theory)",
-              "u_P*/(c0 delta0/2R)", "alpha_eff", "collapse rms", "Dyakov (min margin)")
+# Units of every quantity in a table heading (the report's first paragraph defines them):
+# [d] length, [d/t] speed, [E*] stress, [-] a pure number; a column of words has none.
+UNITS = ("Units: lengths in d, the mean grain diameter; times in t = d sqrt(rho/E*); speeds "
+         "in d/t = sqrt(E*/rho); pressures and stresses in E*, the grains' effective Young's "
+         "modulus; densities in rho, the grains' density. [-] marks a pure number.")
+
+DELTA_HEAD = ("delta0 [d]", "c0 [d/t]", "u_P* (fit) [d/t]", "estimator", "u_P* (theory) [d/t]",
+              "u_P*/(c0 delta0/2R) [-]", "alpha_eff [-]", "collapse rms ln(M/M_theory) [-]",
+              "Dyakov stable (min margin)")
 
 
 # ---- numbers as text ----
@@ -119,21 +126,21 @@ def _width_cell(run: Run) -> str:
 
 RUN_COLUMNS: tuple[tuple[str, Callable[[Run], str]], ...] = (
     ("delta0 [d]", lambda r: _f(r.summary.get("delta0"), 3)),
-    ("u_P", lambda r: _f(r.summary.get("piston_speed"), 3)),
-    ("u_P/u_P*", lambda r: _f(r.summary.get("speed_ratio"), 3)),
-    ("v_S", lambda r: _pm(r.summary.get("v_S"), r.summary.get("v_S_err"))),
-    ("M", lambda r: _f(r.summary.get("mach"))),
+    ("u_P [d/t]", lambda r: _f(r.summary.get("piston_speed"), 3)),
+    ("u_P/u_P* [-]", lambda r: _f(r.summary.get("speed_ratio"), 3)),
+    ("v_S [d/t]", lambda r: _pm(r.summary.get("v_S"), r.summary.get("v_S_err"))),
+    ("M [-]", lambda r: _f(r.summary.get("mach"))),
     ("steady (basis)", _steady_cell),
     ("width [d]", lambda r: _f(r.summary.get("width"), 3)),
     ("width in time", _width_cell),
-    ("Q", lambda r: _f(r.summary.get("asymmetry"), 3)),
+    ("Q [-]", lambda r: _f(r.summary.get("asymmetry"), 3)),
     ("3-term fit", lambda r: _f(r.summary.get("fit3_status"))),
-    ("1 - V/V0 measured", lambda r: _compression(r, "V_over_V0")),
-    ("1 - V/V0 jump", lambda r: _compression(r, "V_over_V0_jump")),
-    ("mass res.", lambda r: _f(r.summary.get("mass_residual"), 2)),
-    ("mom. res.", lambda r: _f(r.summary.get("momentum_residual"), 2)),
+    ("1 - V/V0 measured [-]", lambda r: _compression(r, "V_over_V0")),
+    ("1 - V/V0 jump [-]", lambda r: _compression(r, "V_over_V0_jump")),
+    ("mass res. [-]", lambda r: _f(r.summary.get("mass_residual"), 2)),
+    ("mom. res. [-]", lambda r: _f(r.summary.get("momentum_residual"), 2)),
     ("rough. [d]", lambda r: _f(r.summary.get("roughness"), 3)),
-    ("s", lambda r: _f(r.summary.get("wall_seconds"), 3)),
+    ("wall time [s]", lambda r: _f(r.summary.get("wall_seconds"), 3)),
 )
 
 
@@ -151,8 +158,13 @@ def _per_delta0(runs: list[Run]) -> str:
     return "; ".join(f"delta0 = {_f(d, 3)}: {len(rs)}" for d, rs in by_delta0(runs).items())
 
 
+def runs_text(n: int, word: str = "run") -> str:
+    """"1 run", "3 runs"."""
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
 def unsteady_warnings(data: ReportData) -> list[str]:
-    """What "not steady" means now, once, with the runs it concerns counted."""
+    """Which runs' fronts are not steady, what the test is, and how far they are from it."""
     judged = [r for r in data.runs if r.summary.get("steady") is not None]
     not_steady = [r for r in judged if r.summary.get("steady") is False]
     if not not_steady:
@@ -162,12 +174,12 @@ def unsteady_warnings(data: ReportData) -> list[str]:
     unresolved = [r for r in on_scale if r.summary.get("steady_resolved") is False]
     ratio = [abs(r.get("steady_drift")) / r.get("steady_scale") for r in on_scale
              if r.get("steady_scale", 0.0) > 0]
-    out = [f"{len(not_steady)} of {len(judged)} runs not steady ({_per_delta0(not_steady)}). "
-           "Steady now means the front speed's drift between the two halves of the fit "
-           "window is at most steady_tol of |v_S - c0|, the excess over sound that M - 1 "
-           "measures (of v_S where c0 is 0 or unknown), not of v_S itself: the fronts still "
-           "accelerate or slow slightly, which leaves v_S well defined and M - 1 less so."
-           + (f" Median |drift| / |v_S - c0| = {np.median(ratio):.2g};" if ratio else "")
+    out = [f"{len(not_steady)} of {runs_text(len(judged))} not steady ({_per_delta0(not_steady)})."
+           " A front is steady when its speed over the second half of the fit window differs "
+           "from the first half's by at most steady_tol times abs(v_S - c0), the excess over "
+           "sound that M - 1 measures (times v_S where c0 is 0 or unknown): a front that still "
+           "accelerates or slows slightly has a well-defined v_S but a less certain M - 1."
+           + (f" Median abs(drift) / abs(v_S - c0) = {np.median(ratio):.2g}." if ratio else "")
            + f" {len(speed_ok)} of them have a front speed constant to steady_tol of v_S; "
            f"in {len(unresolved)} the drift's own error exceeds the tolerance, so the test "
            "could not have shown them steady (steady_resolved: no)."]
@@ -176,15 +188,15 @@ def unsteady_warnings(data: ReportData) -> list[str]:
         # the tolerance is a point test; a drift beyond two of its errors is one the data show
         shown_ = [r for r in drifting
                   if abs(r.get("steady_drift")) > 2.0 * r.get("steady_drift_err", math.inf)]
-        out.append(f"{len(drifting)} runs drift by more than steady_tol of v_S itself (their "
-                   "v_S is a mean over a changing speed): "
+        out.append(f"{runs_text(len(drifting))} drift by more than steady_tol of v_S itself "
+                   "(their v_S is a mean over a changing speed): "
                    + ", ".join(r.path.name for r in drifting)
                    + f"; {len(shown_)} of them by more than two errors of the drift"
                    + (" (" + ", ".join(r.path.name for r in shown_) + ")" if shown_ else ""))
     legacy = [r for r in not_steady if not r.summary.get("steady_basis")]
     if legacy:
-        out.append("not steady (judged relative to v_S, an older run file): "
-                   + ", ".join(r.path.name for r in legacy))
+        out.append("not steady against v_S alone (the run file does not say against which "
+                   "scale its drift was judged): " + ", ".join(r.path.name for r in legacy))
     return out
 
 
@@ -194,7 +206,8 @@ def width_warnings(data: ReportData) -> list[str]:
         return []
     g = [r.get("width_growth_exponent") for r in growing]
     g = [x for x in g if math.isfinite(x)]
-    return [f"the width still grows in {len(growing)} of {len(data.disordered)} disordered runs"
+    return [f"the width still grows in {len(growing)} of "
+            f"{runs_text(len(data.disordered), 'disordered run')}"
             + (f" (as t^g, g = {min(g):.2f} to {max(g):.2f})" if g else "")
             + ": their width is a mean over the fit window and depends on the box length"]
 
@@ -221,7 +234,7 @@ def warnings(data: ReportData) -> list[str]:
     out = version_warnings(data) + unsteady_warnings(data) + width_warnings(data)
     energy = [r for r in data.runs if (r.summary.get("energy_balance_error") or 0.0) > 1e-3]
     if energy:
-        out.append(f"energy balance error above 1e-3 in {len(energy)} runs: " + ", ".join(
+        out.append(f"energy balance error above 1e-3 in {runs_text(len(energy))}: " + ", ".join(
             f"{r.path.name} ({r.summary['energy_balance_error']:.2g})" for r in energy))
     refused = [f for f in data.failed if f["status"] == "refused"]
     for f in data.failed:
@@ -229,7 +242,8 @@ def warnings(data: ReportData) -> list[str]:
             continue
         out.append(f"{f['status']}: {_point(f)}: {f.get('error', '')}")
     if refused:
-        out.append(f"{len(refused)} grid points refused before running: the 1D theory predicts "
+        out.append(f"{runs_text(len(refused), 'grid point')} refused before running: the 1D "
+                   "theory predicts "
                    "a shocked overlap above integration.max_overlap (Hertz contacts need "
                    "overlaps small against the radius): " + "; ".join(_point(f) for f in refused))
     return out
@@ -250,7 +264,8 @@ def title() -> Section:
               Em("Uniform shock waves in disordered granular matter"),
               ", Phys. Rev. E 86, 041302 (2012)."], only=HTML),
         Para(["Piston-compression shocks in jammed granular packings, against Gomez, Turner & "
-              "Vitelli, PRE 86, 041302 (2012)."], only=MD)], level=1)
+              "Vitelli, PRE 86, 041302 (2012)."], only=MD),
+        Para([UNITS])], level=1)
 
 
 def provenance(data: ReportData) -> Section:
@@ -304,7 +319,7 @@ def runs_section(data: ReportData) -> Section:
 
 
 def sweep_configs(data: ReportData) -> list[Section]:
-    # on the page only, as before: report.md stays a summary short enough to read
+    # on the page only: report.md stays a summary short enough to read
     return [Section(f"Sweep config: {src}", [Pre(cfg, only=HTML)])
             for src, cfg in data.sweep_configs.items()]
 

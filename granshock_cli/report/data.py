@@ -174,11 +174,11 @@ TIERS = {
 
 
 def speed_defined(run: Run) -> bool:
-    """The front speed is constant to steady_tol of v_S itself (the first build's steady).
+    """The front speed is constant to steady_tol of v_S itself.
 
     The drift of the two half-window slopes against tol x v_S, where ``steady``
-    now takes tol x |v_S - c0|: a weak front can fail that and still have a
-    well-defined v_S. False for summaries without the drift (older run files).
+    takes tol x |v_S - c0|: a weak front can fail that and still have a
+    well-defined v_S. False for summaries without the drift.
     """
     drift, tol, v = run.get("steady_drift"), run.get("steady_tol"), run.get("v_S")
     if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in (drift, tol, v)):

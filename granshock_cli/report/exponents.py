@@ -14,12 +14,13 @@ from granshock_cli.analysis.paper import fmt_pm
 from granshock_cli.report.data import ReportData, by_delta0
 from granshock_cli.report.document import Para, Section, Table
 
-SUMMARY_HEAD = ("exponent", "granshock (+- stat +- syst)", "reference",
-                "(granshock - reference)/err")
-ESTIMATOR_HEAD = ("estimator", "b in u_P* ~ delta0^b", "delta0 used", "b - b_primary",
-                  "beyond its error", "what it is / why it has none")
-C0_HEAD = ("delta0", "c0 (weak piston)", "v_S(u_P -> 0)", "ratio", "c_longitudinal",
-           "c_longitudinal / c0")
+# units as content.UNITS defines them; exponents are pure numbers
+SUMMARY_HEAD = ("exponent", "granshock (+- stat +- syst) [-]", "reference [-]",
+                "(granshock - reference)/err [sigma]")
+ESTIMATOR_HEAD = ("estimator", "b in u_P* ~ delta0^b [-]", "number of delta0",
+                  "b - b_primary [-]", "beyond its error [-]", "what it is / why it has none")
+C0_HEAD = ("delta0 [d]", "c0 (weak piston) [d/t]", "v_S(u_P -> 0) [d/t]", "ratio [-]",
+           "c_longitudinal [d/t]", "c_longitudinal / c0 [-]")
 
 
 def _num(d: dict | None, key: str) -> float:

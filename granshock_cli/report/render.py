@@ -116,8 +116,9 @@ def md_inline(text: Sequence[Inline]) -> str:
 
 
 def md_cell(text: str) -> str:
-    """A table cell that cannot end its row or split into two cells."""
-    return text.replace("|", "/").replace("\n", " ")
+    """A table cell that cannot end its row or split into two cells: "|" escaped
+    (Markdown shows it as "|", as in abs(v_S - c0) written |v_S - c0|)."""
+    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
 
 
 def md_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:

@@ -86,35 +86,37 @@ def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, m
               {"run_id": "y", "status": "failed", "target.delta0": 2e-3, "error": "boom"},
               {"run_id": "z", "status": "refused", "target.delta0": 4e-3, "error": ""}]
     warns = content.warnings(make_data(runs, failed=failed))
-    assert warns[0].startswith("2 of 3 runs not steady (delta0 = 0.001: 2). Steady now means "
-                               "the front speed's drift")
+    assert warns[0].startswith("2 of 3 runs not steady (delta0 = 0.001: 2). A front is steady "
+                               "when its speed over the second half of the fit window")
     # |drift| / |v_S - c0| of the two: 0.2 and 2, median 1.1; slow drifts 2 % of v_S
-    assert "Median |drift| / |v_S - c0| = 1.1; 1 of them have a front speed constant" in warns[0]
+    assert ("Median abs(drift) / abs(v_S - c0) = 1.1. 1 of them have a front speed constant"
+            in warns[0])
     assert "in 2 the drift's own error exceeds the tolerance" in warns[0]
     assert warns[1:] == [
-        "1 runs drift by more than steady_tol of v_S itself (their v_S is a mean over a "
+        "1 run drift by more than steady_tol of v_S itself (their v_S is a mean over a "
         "changing speed): wobbly.h5; 1 of them by more than two errors of the drift "
         "(wobbly.h5)",
         "the width still grows in 1 of 3 disordered runs (as t^g, g = 0.50 to 0.50): their "
         "width is a mean over the fit window and depends on the box length",
-        "energy balance error above 1e-3 in 1 runs: wobbly.h5 (0.0025)",
+        "energy balance error above 1e-3 in 1 run: wobbly.h5 (0.0025)",
         "failed: target.delta0 = 0.002: boom",
         "2 grid points refused before running: the 1D theory predicts a shocked overlap above "
         "integration.max_overlap (Hertz contacts need overlaps small against the radius): "
         "target.delta0 = 0.001; target.delta0 = 0.004"]
 
 
-def test_an_older_run_file_is_judged_as_it_was(make_run, make_data):
+def test_a_run_file_without_the_steady_basis_is_judged_as_it_was(make_run, make_data):
     old = make_run("old", delta0=1e-3, piston_speed=0.01, steady=False)
     assert content.warnings(make_data([old])) == [
-        "1 of 1 runs not steady (delta0 = 0.001: 1). Steady now means the front speed's drift "
-        "between the two halves of the fit window is at most steady_tol of |v_S - c0|, the "
-        "excess over sound that M - 1 measures (of v_S where c0 is 0 or unknown), not of v_S "
-        "itself: the fronts still accelerate or slow slightly, which leaves v_S well defined "
-        "and M - 1 less so. 0 of them have a front speed constant to steady_tol of v_S; in 0 "
-        "the drift's own error exceeds the tolerance, so the test could not have shown them "
-        "steady (steady_resolved: no).",
-        "not steady (judged relative to v_S, an older run file): old.h5"]
+        "1 of 1 run not steady (delta0 = 0.001: 1). A front is steady when its speed over the "
+        "second half of the fit window differs from the first half's by at most steady_tol "
+        "times abs(v_S - c0), the excess over sound that M - 1 measures (times v_S where c0 "
+        "is 0 or unknown): a front that still accelerates or slows slightly has a "
+        "well-defined v_S but a less certain M - 1. 0 of them have a front speed constant to "
+        "steady_tol of v_S; in 0 the drift's own error exceeds the tolerance, so the test "
+        "could not have shown them steady (steady_resolved: no).",
+        "not steady against v_S alone (the run file does not say against which scale its "
+        "drift was judged): old.h5"]
 
 
 def test_the_runs_table_shows_compression_steadiness_and_width_in_time(make_run, make_data):
@@ -126,11 +128,11 @@ def test_the_runs_table_shows_compression_steadiness_and_width_in_time(make_run,
                  momentum_residual=-0.00328, roughness=0.602, wall_seconds=1.4)
     (row,) = content.run_rows(make_data([r]))
     cells = dict(zip([h for h, _ in content.RUN_COLUMNS], row, strict=True))
-    assert cells["v_S"] == "0.0709 +- 0.0010"
+    assert cells["v_S [d/t]"] == "0.0709 +- 0.0010"
     assert cells["steady (basis)"] == "no (M - 1)"
     assert cells["width in time"] == "growing t^0.61"
-    assert cells["1 - V/V0 measured"] == "(4.31 +- 0.13)e-05"
-    assert cells["1 - V/V0 jump"] == "(4.774 +- 0.070)e-05"
+    assert cells["1 - V/V0 measured [-]"] == "(4.31 +- 0.13)e-05"
+    assert cells["1 - V/V0 jump [-]"] == "(4.774 +- 0.070)e-05"
     assert cells["3-term fit"] == "converged"
     # a run file without the new keys leaves their cells empty
     (row,) = content.run_rows(make_data([make_run("old", delta0=1e-4, piston_speed=1.0)]))

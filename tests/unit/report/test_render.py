@@ -116,7 +116,7 @@ def test_markdown_table_keeps_its_columns_when_a_cell_has_a_bar_or_a_newline():
     lines = table.split("\n")
     assert len(lines) == 4  # head, rule, two rows
     assert [cells(line) for line in lines] == [2, 2, 2, 2]
-    assert "x / y" in lines[2]
+    assert "x \\| y" in lines[2]  # shown as "x | y"
 
 
 def test_markdown_layout_heading_blocks_and_empty_lines():
