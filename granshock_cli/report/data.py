@@ -165,11 +165,12 @@ def by_delta0(runs: list[Run]) -> dict[float, list[Run]]:
 # How reliable a run's front speed is, best first: the runs a figure of single
 # runs prefers (see :func:`reliable`).
 TIERS = {
-    "steady": "steady on its own scale",
-    "speed": "too few runs steady on the M - 1 scale: chosen among the runs whose front "
-             "speed drifts by at most steady_tol of v_S (v_S well defined, M - 1 less so)",
-    "all": "too few runs with a front speed constant even to steady_tol of v_S: chosen "
-           "among all analysed runs",
+    "steady": "Steady on its own scale",
+    "speed": "Too few runs are steady on the scale of M - 1, so the runs shown are chosen "
+             "among those whose front speed is constant to steady_tol of v_S (their v_S is "
+             "well defined, their M - 1 less so)",
+    "all": "Too few runs have a front speed constant even to steady_tol of v_S, so the runs "
+           "shown are chosen among all analysed runs",
 }
 
 

@@ -102,7 +102,7 @@ class Pick:
 
 def tier_note(tier: str) -> str:
     """The caption's sentence on how the runs were chosen ("" for steady runs)."""
-    return "" if tier == "steady" else f" ({TIERS[tier]}.)"
+    return "" if tier == "steady" else f" {TIERS[tier]}."
 
 
 def typical(data: ReportData) -> Run | None:
@@ -513,8 +513,11 @@ def fig8_caption(dis: list[Run]) -> str:
             "rho0 u_P v_S (filled) and measured (open): V/V0 from the density of the shocked "
             "bins against the same bins at record 0, P = sigma_xx0 + the measured normal-stress "
             "jump (contact + kinetic), with error bars. (a) The P-V plane with Rayleigh lines "
-            "from the initial state; (b) P - P0 against 1 - V/V0 on log axes, where the weak "
-            "shocks' compressions of 1e-5 and their errors can be seen.")
+            "from the initial state; (b) P - P0 against 1 - V/V0 on log axes")
+    compression = [1.0 - r.get("V_over_V0_jump") for r in dis]
+    compression = [c for c in compression if math.isfinite(c) and c > 0]
+    text += (f", where the compressions from {min(compression):.1g} to {max(compression):.1g} "
+             "and their errors can be seen." if compression else ".")
     centre = [r for r in dis if r.summary.get("density_binning") == "centre"]
     old = [r for r in dis if "V_over_V0" not in r.summary]
     if centre:

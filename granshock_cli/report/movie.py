@@ -35,6 +35,9 @@ FPS = 8  # frames per second
 MAX_WIDTH, MAX_HEIGHT = 800, 600  # [px]
 COLOURS = 64  # of the GIF's one palette
 ENCODER_TIMEOUT = 120  # [s]
+# each frame's title: the time in the unit d sqrt(rho/E*) and the front's position
+TITLE = r"$t = {t:.0f}\ d\,\sqrt{{\rho/E^*}}$, front at $x = {x:.1f}\,d$"
+
 NO_FRAMES = ("no run has trajectory frames: give one record.trajectory: true (frames every "
              "record.trajectory_every records) and run it again")
 
@@ -108,7 +111,7 @@ def frames_rgb(run: Run, indices: list[int]):
     piston = ax.axvline(src.box.x_lo, color="0.15", lw=3)
     ax.axvline(src.box.x_hi, color="0.15", lw=1.5)  # the far wall
     front = ax.axvline(src.box.x_lo, color="k", lw=1.2, ls="--")
-    title = ax.set_title(r"$t = 0$, front at $x = 0.0\,d$")
+    title = ax.set_title(TITLE.format(t=0.0, x=0.0))
     fig.canvas.draw()
     fig.set_layout_engine("none")  # laid out once: the frames do not jitter
     try:
@@ -118,7 +121,7 @@ def frames_rgb(run: Run, indices: list[int]):
             piston.set_xdata([frame.piston_x] * 2)
             x_front = _front_at(run, frame.step)
             front.set_xdata([x_front] * 2)
-            title.set_text(rf"$t = {frame.time:.0f}$, front at $x = {x_front:.1f}\,d$")
+            title.set_text(TITLE.format(t=frame.time, x=x_front))
             fig.canvas.draw()
             yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     finally:

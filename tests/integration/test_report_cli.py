@@ -128,6 +128,41 @@ def test_figures_from_a_single_run(report_dir, tmp_path):
     assert "not measured: needs a sweep over delta0 and u_P (collapse.json)" in page
 
 
+def test_every_figure_of_a_real_sweep_passes_the_figure_check(report_dir):
+    """The checks of tests/unit/report/figcheck.py on the figures of real runs: data in
+    every panel, labelled axes, the caption's letters those drawn, clear insets."""
+    import matplotlib.pyplot as plt
+
+    from granshock_cli.report import data as rdata
+    from granshock_cli.report import figures
+    from tests.unit.report.figcheck import problems
+
+    _, _, dis = report_dir
+    d = rdata.load([dis, dis.parent / "cry"])
+    for spec in figures.SPECS:
+        variant, chosen = figures.resolve(spec, d)
+        assert not isinstance(chosen, figures.Skip), spec.name
+        fig, caption = figures.render(variant, chosen)
+        assert problems(fig, caption) == [], spec.name
+        plt.close(fig)
+
+
+def test_the_theory_figures_follow_the_runs(report_dir, tmp_path):
+    """Figs. 11 and 12 of two reports of different runs differ, and say where they stand."""
+    from granshock_cli.report import data as rdata
+
+    out, _, dis = report_dir
+    md = (out / "report.md").read_text()
+    assert "at the Fig. 2 run's delta0" in md and "drawn at a default" not in md
+    shown = rdata.pick_typical(rdata.load([dis]).disordered).path
+    run = next(p for p in sorted((dis / "runs").glob("*.h5")) if p.name != shown.name)
+    res = runner.invoke(app, ["report", str(run), "-o", str(tmp_path / "one"), "--json", "-q"])
+    assert res.exit_code == 0, res.output
+    for name in ("fig11", "fig12"):
+        assert (out / f"{name}.png").read_bytes() != (tmp_path / "one" / f"{name}.png"
+                                                       ).read_bytes(), name
+
+
 def test_report_of_nothing_is_an_input_error(tmp_path):
     res = runner.invoke(app, ["report", str(tmp_path)])
     assert res.exit_code == 2 and "not a sweep directory" in res.stderr

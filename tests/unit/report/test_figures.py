@@ -108,7 +108,7 @@ def test_fig2_caption_names_the_chosen_run_and_how_it_was_chosen(make_run):
                            "pressure")
     assert text.endswith("its linear fit.")
     text = figures.fig2_caption(figures.Pick((run,), "speed"))
-    assert text.endswith("its linear fit. (" + TIERS["speed"] + ".)")
+    assert text.endswith("its linear fit. " + TIERS["speed"] + ".")
 
 
 def test_runs_without_a_shock_speed_count_as_no_data(make_run, make_data):
