@@ -198,6 +198,7 @@ class TheoryPick:
     run: Run | None = None  # the run whose measured profile is drawn beside the theory
     eta: float = 0.0  # its dashpot as the paper's eta = eta_dashpot/m [1/t]
     default: str = ""
+    whose: str = "the Fig. 2 run's"  # how the captions name the run the theory is drawn at
 
 
 def _chain(run: Run) -> tf.Chain:
@@ -214,29 +215,38 @@ def _supersonic(run: Run | None) -> bool:
     return run is not None and run.get("mach") > tf.MIN_MACH and run.get("delta0", 0.0) > 0
 
 
+def theory_run(data: ReportData) -> tuple[Run | None, str]:
+    """The run the theory figures are drawn at, and how their captions name it: the
+    Fig. 2 run, or when it is not faster than sound, the typical one of those that are."""
+    run = typical(data)
+    if _supersonic(run):
+        return run, "the Fig. 2 run's"
+    run = pick_typical([r for r in analysed(data) if _supersonic(r)])
+    return (run, "a supersonic run's") if run is not None else (None, "")
+
+
 def select_potential(data: ReportData) -> TheoryPick:
     """Fig. 11 at the Fig. 2 run's delta0, one curve per run there (at most five)."""
-    run = typical(data)
-    if not _supersonic(run):
-        return TheoryPick(tuple(tf.Condition(tf.DELTA0, m) for m in tf.DEFAULT_MACHS),
-                          default=NO_SUPERSONIC)
+    run, whose = theory_run(data)
+    if run is None:
+        return TheoryPick(tf.default_conditions(), default=NO_SUPERSONIC)
     key = float(f"{run.get('delta0'):.3g}")
     group = by_delta0([r for r in analysed(data) if _supersonic(r)]).get(key, [run])
     group = spread(sorted(group, key=lambda r: r.get("mach")))
     d0 = run.get("delta0")
     return TheoryPick(tuple(replace(_condition(r), delta0=d0) for r in group), _chain(run),
-                      run)
+                      run, whose=whose)
 
 
 def select_steady(data: ReportData) -> TheoryPick:
     """Fig. 12 at the Fig. 2 run's delta0 and Mach number, its profile beside."""
-    run = typical(data)
-    if not _supersonic(run) or not (run.data.analysis or {}).get("profile"):
+    run, whose = theory_run(data)
+    if run is None or not (run.data.analysis or {}).get("profile"):
         return TheoryPick((tf.Condition(tf.DELTA0, tf.DEFAULT_MACH),), default=NO_SUPERSONIC)
     chain = _chain(run)
     eta = float(theory.damping_from_dashpot(
         (run.data.config.get("dissipation") or {}).get("eta", 0.0), chain.m))
-    return TheoryPick((_condition(run),), chain, run, eta)
+    return TheoryPick((_condition(run),), chain, run, eta, whose=whose)
 
 
 NO_SUPERSONIC = "no analysed disordered run faster than sound among the inputs"
@@ -256,8 +266,8 @@ def fig11_caption(pick: TheoryPick) -> str:
     else:
         n = len(pick.conditions)
         at = ""
-        head = (f"App. B's effective potential W(delta, v_S) of the 1D Hertz chain at the "
-                f"Fig. 2 run's delta0 = {d0:.3g}, at v_S = M c0 (the chain's c0) for the "
+        head = (f"App. B's effective potential W(delta, v_S) of the 1D Hertz chain at "
+                f"{pick.whose} delta0 = {d0:.3g}, at v_S = M c0 (the chain's c0) for the "
                 f"measured Mach numbers M = {machs} of {plural(n, 'run')} there: the theory "
                 "is compared at equal M, as the master curve of Fig. 5b does.")
     text = (head + " Each W is divided by its depth |W(delta_S)|. Above c0 the initial state "
@@ -307,7 +317,7 @@ def fig12_caption(pick: TheoryPick) -> str:
                "disorder), and eta_c gives the chain's narrowest steady shock without "
                "overshoot")
     return (f"(a) Steady solutions delta(t~) of App. B's wave equation for the 1D Hertz chain "
-            f"at the Fig. 2 run's delta0 = {c.delta0:.3g} and measured Mach number M = "
+            f"at {pick.whose} delta0 = {c.delta0:.3g} and measured Mach number M = "
             f"{c.mach:.3g} (v_S = M c0 of the chain): {solutions}; dashed: the run's measured "
             "mean overlap behind the front. (b) The run's co-moving mean profile u/u_P "
             f"beside the chain's steady shock u/u_S at the same delta0 and M with {eta}; both "

@@ -58,13 +58,20 @@ class Chain:
         return float(theory.sound_speed(delta0, **self.kw()))
 
 
-def plot_potential(conditions, chain=Chain(), ax=None):
+def default_conditions() -> tuple[Condition, ...]:
+    """Fig. 11's default states: :data:`DELTA0` at :data:`DEFAULT_MACHS`."""
+    return tuple(Condition(DELTA0, m) for m in DEFAULT_MACHS)
+
+
+def plot_potential(conditions=None, chain=Chain(), ax=None):
     """W(delta, v_S) at v_S = M c0 for each condition (one delta0), normalised by its
     depth |W(delta_S)| so that weak and strong shocks share one axis: delta0 is a
     maximum (W = 0), delta_S the minimum (-1, filled dot), the solitary wave's peak
     delta_sol the next zero (open dot); a measured delta_S is marked on its curve
-    (square, with its error). delta/delta0 on a log axis."""
+    (square, with its error). delta/delta0 on a log axis. Without ``conditions``, the
+    default ones (:func:`default_conditions`)."""
     _, ax = style.new_axes(ax)
+    conditions = conditions or default_conditions()
     kw = chain.kw()
     d0 = conditions[0].delta0
     sol = [float(theory.solitary_overlap(c.mach * chain.c0(d0), d0, **kw)) for c in conditions]
@@ -104,11 +111,13 @@ def plot_potential(conditions, chain=Chain(), ax=None):
 FRICTIONS = ((0.3, "C0", "oscillatory"), (2.0, "C3", "monotonic"))  # eta / eta_c, colour
 
 
-def plot_steady_solutions(condition, chain=Chain(), ax=None):
+def plot_steady_solutions(condition=None, chain=Chain(), ax=None):
     """delta(t~)/delta0 at v_S = M c0: the solitary wave (no friction) and the shocks
     with friction below (0.3 eta_c, oscillatory) and above (2 eta_c, monotonic) the
-    critical viscosity, all settling at the minimum delta_S of W."""
+    critical viscosity, all settling at the minimum delta_S of W. Without
+    ``condition``: :data:`DELTA0` at :data:`DEFAULT_MACH`."""
     _, ax = style.new_axes(ax)
+    condition = condition or Condition(DELTA0, DEFAULT_MACH)
     kw = chain.kw()
     d0 = condition.delta0
     v = condition.mach * chain.c0(d0)

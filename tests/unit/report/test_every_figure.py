@@ -210,3 +210,16 @@ def test_the_snapshot_shows_its_time(realistic, grain_velocities):
     (ax,) = panels(fig)
     assert f"t = {t:.0f}" in ax.get_title(loc="left")
     plt.close(fig)
+
+
+def test_the_theory_is_drawn_at_a_supersonic_run_when_the_fig2_one_is_not(make_run,
+                                                                          make_data):
+    def run(name, d0, mach):
+        return make_run(name, delta0=d0, piston_speed=1e-4, mach=mach, v_S=mach * 0.1)
+
+    runs = [run("fast", 1e-4, 1.3), run("sonic", 1e-3, 1.0005), run("sonic2", 1e-2, 1.0002)]
+    data = make_data(runs)
+    assert figures.typical(data).path.stem == "sonic"  # the Fig. 2 run: v_S ~ c0
+    chosen, whose = figures.theory_run(data)
+    assert chosen.path.stem == "fast" and whose == "a supersonic run's"
+    assert figures.theory_run(make_data(runs[1:])) == (None, "")
