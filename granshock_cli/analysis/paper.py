@@ -382,7 +382,7 @@ def steady_claim(runs: Sequence[dict]) -> Claim:
         [number(r, "steady_drift_err") / s for r, s in zip(runs, v, strict=True)], 0.0,
         "drift 0",
         "drift = (slope of the second half of the fit window - the first's)/v_S; "
-        f"{n_steady} of {len(runs)} runs steady on their own scale (drift <= tol x |v_S - c0|)")
+        f"{n_steady} of {len(runs)} runs steady (drift <= tol x v_S)")
 
 
 # ---- roughness (Fig. 10) ----

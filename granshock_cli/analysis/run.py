@@ -247,7 +247,7 @@ def analyze(run, c0: float | None, options, c0_source: str = "",
                  "delta0": float(run.packing_diagnostics.get("delta0", NAN)),
                  "n_records_used": 0, "window_end_record": end, "c0_source": c0_source}
     if fit is None:
-        out.update({"v_S": NAN, "v_S_err": NAN, "steady": False,
+        out.update({"v_S": NAN, "v_S_err": NAN, "steady": False, "mach_excess_resolved": None,
                     "warning": "too few records with the front away from piston and wall"})
         return _nan_to_none(out)
     window = steady_window(t, end, fit)

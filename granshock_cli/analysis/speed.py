@@ -25,7 +25,7 @@ class SpeedFit:
     slope_second: float
     slope_first_err: float  # their errors from the late-half noise model
     slope_second_err: float
-    steady: bool  # judged relative to v_S (see steadiness() for the run's verdict)
+    steady: bool  # drift within steady_tol x v_S (as steadiness() judges it)
     residual_rms: float  # [d]
     autocorrelation: float  # lag-1 autocorrelation of the residuals
 
@@ -107,7 +107,7 @@ def fit_front_speed(t: np.ndarray, x: np.ndarray, x_min: float, x_max: float,
        noise of the late half of the records (:func:`noise_model`); if no start
        qualifies, the second half of the records is used;
     3. ``steady``: the two half-window slopes differ by at most ``steady_tol``
-       of v_S (:func:`steadiness` judges against M - 1 when c0 is known).
+       of v_S (the run's verdict, with M - 1's own question, is :func:`steadiness`).
 
     v_S_err is the slope error corrected for the lag-1 correlation of the
     window's residuals. Returns None when fewer than :data:`MIN_POINTS` records
@@ -153,37 +153,32 @@ def fit_trajectory(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 
 
 def steadiness(fit: SpeedFit, c0: float | None, tol: float) -> dict:
-    """Is the front speed constant, judged on the quantity the run measures?
+    """Does the front move at constant speed, and is its excess over sound resolved?
 
     The drift is the difference of the two half-window slopes, b2 - b1, with its
-    error from the late-half noise (:func:`noise_model`). It is compared with
-    ``tol`` times a scale:
+    error from the late-half noise (:func:`noise_model`).
 
-    * c0 known and > 0: |v_S - c0|, the excess over sound that the Mach number
-      M - 1 measures (basis ``"M - 1"``). For a weak shock at M = 1.01 a drift of
-      5 % of v_S is five times the whole excess, so a test relative to v_S would
-      pass a front whose M - 1 is meaningless. M <= 1 is judged the same way on
-      |M - 1| (the run then measures how far below c0 the front is, just as
-      sensitively), so the rule does not jump at M = 1;
-    * c0 = 0 (sonic vacuum): the excess is v_S itself (basis ``"v_S"``);
-    * c0 unknown (None or NaN): v_S (basis ``"v_S"``, as in :func:`fit_front_speed`).
-
-    ``steady`` iff v_S > 0 and |drift| <= tol x scale: a point test, so when the
-    drift's error exceeds the tolerance the verdict is mostly no (steadiness not
-    shown) and a yes is luck; ``steady_resolved`` (2 x drift error <= tol x scale)
-    says whether the data could show a steady front steady.
+    * ``steady``: v_S > 0 and |drift| <= tol x v_S over the fit window: the front
+      moves at constant speed (basis ``"v_S"``, scale v_S). ``steady_resolved``:
+      2 x drift error <= tol x v_S, the data could show a steady front steady;
+    * ``mach_excess_resolved``: |drift| <= tol x |v_S - c0|, the drift small
+      against the excess over sound that M - 1 measures (for a weak shock at
+      M = 1.01 a drift of 5 % of v_S is five times that excess: the front is
+      steady, but its M - 1 is not resolved). c0 = 0 (sonic vacuum): the excess
+      is v_S itself; c0 unknown (None or NaN): None. ``mach_excess_scale`` is
+      |v_S - c0|.
     """
     v = fit.v_s
-    known = c0 is not None and math.isfinite(c0)
-    if known and c0 > 0:
-        scale, basis = abs(v - c0), "M - 1"
-    else:
-        scale, basis = abs(v), "v_S"
     drift = fit.slope_second - fit.slope_first
     drift_err = math.hypot(fit.slope_first_err, fit.slope_second_err)
+    scale = abs(v)
+    known = c0 is not None and math.isfinite(c0)
+    excess = (abs(v - c0) if c0 > 0 else abs(v)) if known else math.nan
     return {
         "steady": bool(v > 0 and abs(drift) <= tol * scale),
-        "steady_basis": basis, "steady_scale": scale, "steady_drift": drift,
+        "steady_basis": "v_S", "steady_scale": scale, "steady_drift": drift,
         "steady_drift_err": drift_err, "steady_tol": tol,
         "steady_resolved": bool(2.0 * drift_err <= tol * scale),
+        "mach_excess_resolved": bool(v > 0 and abs(drift) <= tol * excess) if known else None,
+        "mach_excess_scale": excess,
     }

@@ -69,10 +69,11 @@ def test_speed_summary_carries_the_verdict_and_what_it_was_judged_on():
     summary = runmod.speed_summary(fit, [1, 2, 3], 0.2, 0.05)
     assert summary["steady"] is False and summary["n_records_used"] == 3
     assert summary["speed_fit"]["slope_second"] > summary["speed_fit"]["slope_first"]
-    assert summary["steady_basis"] == "M - 1"
-    assert summary["steady_scale"] == pytest.approx(abs(fit.v_s - 0.2))
+    assert summary["steady_basis"] == "v_S" and summary["steady_scale"] == fit.v_s
+    assert summary["mach_excess_resolved"] is False
+    assert summary["mach_excess_scale"] == pytest.approx(abs(fit.v_s - 0.2))
     assert summary["window_start_time"] == fit.t_start
-    assert runmod.speed_summary(fit, [1], None, 0.05)["steady_basis"] == "v_S"
+    assert runmod.speed_summary(fit, [1], None, 0.05)["mach_excess_resolved"] is None
 
 
 # --- steady profile and shape ----------------------------------------------------------
@@ -256,8 +257,9 @@ def test_analyze_recovers_a_synthetic_shock():
     assert out["v_S_momentum"] == pytest.approx(s["v_s"], rel=1e-12)
     assert out["v_S_difference"] == pytest.approx(0.0, abs=1e-12)
     assert out["front_offset_momentum"] == pytest.approx(0.0, abs=1e-9)
-    # judged on |M - 1| = 0.2: exact, so steady; fits and widths say what they are
-    assert out["steady_basis"] == "M - 1" and out["steady_drift"] == pytest.approx(0, abs=1e-12)
+    # exact, so steady and M - 1 = 0.2 resolved; fits and widths say what they are
+    assert out["steady"] is True and out["mach_excess_resolved"] is True
+    assert out["steady_drift"] == pytest.approx(0, abs=1e-12)
     assert out["fit1_status"] == "converged" and out["width_source"] == "fit3"
     assert out["width_verdict"] == "steady" and out["width_steady"] is True
 
@@ -289,17 +291,19 @@ def test_analyze_sees_the_momentum_front_fall_behind_a_spreading_tail():
     assert out["width_verdict"] == "growing"
 
 
-def test_analyze_judges_a_weak_shock_on_its_excess():
+def test_analyze_judges_a_weak_shock_steady_but_its_excess_unresolved():
     """The accelerating front of test_analyze_flags_an_accelerating_front at a tenth of
-    the acceleration: steady to 5 % of v_S, but not to 5 % of v_S - c0 for c0 just
-    below v_S; with c0 unknown it is judged on v_S."""
+    the acceleration: steady to 5 % of v_S whatever c0, but for c0 just below v_S
+    its drift is more than 5 % of v_S - c0 (M - 1 not resolved); with c0 unknown
+    that question has no answer."""
     run = synthetic_run(front_of_t=lambda t: 10.0 + 0.2 * t + 1e-5 * t**2)
     unknown = runmod.analyze(run, None, OPTIONS)
     assert unknown["steady"] is True and unknown["steady_basis"] == "v_S"
+    assert unknown.get("mach_excess_resolved") is None
     v = unknown["v_S"]
     weak = runmod.analyze(run, v / 1.01, OPTIONS)
-    assert weak["steady"] is False and weak["steady_basis"] == "M - 1"
-    assert abs(weak["steady_drift"]) > 0.05 * weak["steady_scale"]
+    assert weak["steady"] is True and weak["mach_excess_resolved"] is False
+    assert abs(weak["steady_drift"]) > 0.05 * weak["mach_excess_scale"]
 
 
 def test_analyze_without_enough_records():

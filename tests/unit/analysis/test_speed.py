@@ -157,22 +157,41 @@ def quadratic_fit(a, v=0.2):
     return fit_front_speed(t, v * t + a * t**2, x_min=-1e9, x_max=1e9)
 
 
-def test_steadiness_is_judged_on_the_excess_over_sound():
+def test_steady_is_the_fronts_constancy_and_m_minus_1_its_own_question():
     """A drift of 1.9 % of v_S (a = 3e-5; the window starts at t = 70, the half
-    mid-times 102 and 167 apart by 64): on the v_S basis (c0 unknown) inside 5 %;
-    for M = 1.01 it is twice the excess v_S - c0, so the same front is not steady;
-    at M = 2 it is 3.7 % of the excess v_S / 2."""
+    mid-times 102 and 167 apart by 64): steady on v_S (within 5 %) whatever c0;
+    for M = 1.01 it is twice the excess v_S - c0, so M - 1 is not resolved; at
+    M = 2 it is 3.7 % of the excess v_S / 2, resolved; c0 unknown: no answer."""
     fit = quadratic_fit(3e-5)
     drift = fit.slope_second - fit.slope_first
     assert drift / fit.v_s == pytest.approx(0.019, rel=0.05)
     unknown = steadiness(fit, None, 0.05)
     assert unknown["steady"] and unknown["steady_basis"] == "v_S"
     assert unknown["steady_scale"] == fit.v_s and unknown["steady_drift"] == drift
+    assert unknown["mach_excess_resolved"] is None
     weak = steadiness(fit, fit.v_s / 1.01, 0.05)
-    assert not weak["steady"] and weak["steady_basis"] == "M - 1"
-    assert weak["steady_scale"] == pytest.approx(fit.v_s * (1 - 1 / 1.01), rel=1e-12)
-    assert steadiness(fit, fit.v_s / 2.0, 0.05)["steady"]
-    assert steadiness(fit, math.nan, 0.05)["steady_basis"] == "v_S"  # NaN: unknown
+    assert weak["steady"] is True and weak["steady_basis"] == "v_S"
+    assert weak["mach_excess_resolved"] is False
+    assert weak["mach_excess_scale"] == pytest.approx(fit.v_s * (1 - 1 / 1.01), rel=1e-12)
+    assert steadiness(fit, fit.v_s / 2.0, 0.05)["mach_excess_resolved"] is True
+    assert steadiness(fit, math.nan, 0.05)["mach_excess_resolved"] is None  # NaN: unknown
+    # the same front at 2 x the acceleration drifts by 3.8 % of v_S: still steady;
+    # at 4 x (7.6 %) it is not, whatever c0
+    assert steadiness(quadratic_fit(6e-5), None, 0.05)["steady"]
+    fast = quadratic_fit(1.2e-4)
+    assert (fast.slope_second - fast.slope_first) / fast.v_s > 0.05
+    assert not steadiness(fast, fast.v_s / 2.0, 0.05)["steady"]
+
+
+def test_a_weak_front_at_constant_speed_is_steady():
+    """The issue's case: a front at exactly constant speed with M = 1.006 (a weak
+    run at delta0 = 1e-3) is steady, whether or not its excess is resolved; the
+    old rule (drift against |v_S - c0|) could not call it steady."""
+    t = np.arange(0.0, 200.0)
+    rng = np.random.default_rng(5)
+    fit = fit_front_speed(t, 0.3 * t + 0.05 * rng.normal(size=len(t)), -1e9, 1e9)
+    s = steadiness(fit, fit.v_s / 1.006, 0.05)
+    assert s["steady"] is True and s["steady_resolved"] is True
 
 
 def test_steadiness_below_sound_and_in_a_sonic_vacuum():
@@ -180,10 +199,10 @@ def test_steadiness_below_sound_and_in_a_sonic_vacuum():
     vacuum) on v_S, whose excess over c0 it is."""
     fit = quadratic_fit(3e-5)
     below = steadiness(fit, fit.v_s / 0.99, 0.05)
-    assert not below["steady"] and below["steady_basis"] == "M - 1"
-    assert below["steady_scale"] == pytest.approx(fit.v_s * (1 / 0.99 - 1), rel=1e-12)
+    assert below["steady"] and below["mach_excess_resolved"] is False
+    assert below["mach_excess_scale"] == pytest.approx(fit.v_s * (1 / 0.99 - 1), rel=1e-12)
     vacuum = steadiness(fit, 0.0, 0.05)
-    assert vacuum["steady"] and vacuum["steady_basis"] == "v_S"
+    assert vacuum["mach_excess_resolved"] is True and vacuum["mach_excess_scale"] == fit.v_s
 
 
 def test_steadiness_says_no_to_a_receding_front():
@@ -201,10 +220,8 @@ def test_drift_error_matches_the_scatter_of_the_drift(rho):
     drift = np.array([f.slope_second - f.slope_first for f in fits])
     err = np.array([steadiness(f, None, 0.05)["steady_drift_err"] for f in fits])
     assert 0.75 <= drift.std() / err.mean() <= 1.4
-    # resolved on v_S (drift error ~2 % of v_S against a 5 % tolerance), not on the
-    # excess of a shock at M = 1.01
+    # resolved on v_S (drift error ~2 % of v_S against a 5 % tolerance)
     assert all(steadiness(f, None, 0.05)["steady_resolved"] for f in fits)
-    assert not any(steadiness(f, V_TRUE / 1.01, 0.05)["steady_resolved"] for f in fits)
 
 
 def test_fit_trajectory_slope_and_error():
