@@ -8,10 +8,9 @@ can say no:
 
 * a number the paper gives (an exponent): ``agrees`` when the measurement is
   within :data:`AGREE_SIGMA` combined errors of it, else ``differs by k sigma``;
-* a number the paper gives as approximate ("~50 grains", "Q ~ 1"): the same,
-  the paper's value read with a relative allowance :data:`APPROX_REL` added in
-  quadrature to the errors (without one, any precise measurement of an
-  approximate statement would differ);
+* a number the paper gives as approximate ("~50 grains", "Q ~ 1"): the band
+  it states, the paper's value +- :data:`APPROX_REL` (:func:`approximately`):
+  inside agrees, beyond an edge by more than :data:`AGREE_SIGMA` errors differs;
 * a bound ("below 5-6 grains", "Q < 1"): ``differs`` only when the data lie
   beyond it by more than :data:`AGREE_SIGMA` errors;
 * a behaviour (oscillating / monotonic, stable): ``agrees`` or ``differs``, the
@@ -40,6 +39,7 @@ from granshock_cli.analysis.verdicts import (  # the verdicts, re-exported for t
     NOT,
     Claim,
     Verdict,
+    approximately,
     bound,
     consistency,
     finite,
@@ -52,7 +52,8 @@ from granshock_cli.analysis.verdicts import (  # the verdicts, re-exported for t
     two_sided,
 )
 
-__all__ = ["AGREE_SIGMA", "APPROX_REL", "HEAD", "NOT", "Claim", "Verdict", "bound", "claims",
+__all__ = ["AGREE_SIGMA", "APPROX_REL", "HEAD", "NOT", "Claim", "Verdict", "approximately",
+           "bound", "claims",
            "consistency", "fmt_pm", "interval", "not_measured", "pool", "two_sided"]
 
 WEAK_MAX = 1.0  # u_P / u_P* at most this: a weak shock (below the crossover)
@@ -241,9 +242,9 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
         return claim("n/a", not_measured(f"no run with {REGIME_TEXT[which]}"))
     steady, v, e = _steady_widths(sel)
     if steady:
-        return claim(fmt_pm(v, e) + " d (steady)", two_sided(v, e, expected, allowance),
+        return claim(fmt_pm(v, e) + " d (steady)", approximately(v, e, expected),
                      f"{len(steady)} of {len(sel)} runs with {REGIME_TEXT[which]} have a "
-                     f"steady width; the paper's ~ read as +-{APPROX_REL:.0%}")
+                     f"steady width; the paper's ~ read as the band +-{APPROX_REL:.0%}")
     open_ = [r for r in sel if r.get("width_verdict") in ("unresolved", "unmeasured")
              and finite(r.get("width"))]
     bounded = [b for b in (_bounded_width(sel, d, expected, allowance)
@@ -257,7 +258,7 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
         syst = float(np.mean([abs(r["width"] - r["width_data"]) for r in open_
                               if finite(r.get("width_data"))] or [math.nan]))
         sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
-        return claim(fmt_pm(v, stat, syst) + " d", two_sided(v, sig, expected, allowance),
+        return claim(fmt_pm(v, stat, syst) + " d", approximately(v, sig, expected),
                      f"{len(open_)} of {len(sel)} runs whose width growth is not resolved: "
                      "the window average (syst: fit against data definition)")
     return claim("n/a", not_measured("no quotable width (every profile fit failed)"))
@@ -292,14 +293,15 @@ def asymmetry_claims(runs: Sequence[dict], per_delta0: dict | None) -> list[Clai
             continue
         v, stat, syst = _asymmetries(sel)
         sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
-        verdict = (two_sided(v, sig, 1.0, APPROX_REL) if which == "weak"
+        verdict = (approximately(v, sig, 1.0) if which == "weak"
                    else bound(v, sig, 1.0, "upper"))
         q_range = _range([number(r, "asymmetry") for r in sel])
         out.append(Claim(
             f"asymmetry_{which}", what, where, exp_text, fmt_pm(v, stat, syst), verdict,
             f"{len(sel)} runs with {REGIME_TEXT[which]}, Q = {q_range}; "
             "syst: the fitted Q against the data's integral"
-            + (f"; the paper's ~ read as +-{APPROX_REL:.0%}" if which == "weak" else "")))
+            + (f"; the paper's ~ read as the band +-{APPROX_REL:.0%}" if which == "weak"
+               else "")))
     return out
 
 
@@ -456,12 +458,21 @@ def thermal_ratio_error(run: dict, alpha: float) -> float:
     return abs(ratio) * math.hypot(rel_t, rel_u)
 
 
+NO_2D_THEORY = "no 2D theory"
+
+
 def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -> Claim:
     """The fluctuation energy behind strong shocks against the paper's U_thermal.
 
     thermal_ratio is the fluctuation *kinetic* energy per grain over U_thermal,
     which is all of the thermal energy: under equipartition the kinetic share is
-    1/2, if it were all kinetic 1, so the statement is 1/2 <= ratio <= 1.
+    1/2, if it were all kinetic 1, so for the chain the statement is
+    1/2 <= ratio <= 1. That U_thermal is the chain's, one contact per grain; a
+    grain of a 2D packing has z/2 ~ 2 contacts whose overlaps do not all jump
+    from delta0 to the mean delta_S, and the paper gives no 2D form, so the
+    disordered runs' ratio is quoted with the verdict ``no 2D theory`` (None):
+    the [1/2, 1] interval would judge a 2D measurement against a 1D number.
+    Runs marked ``chain: True`` (a 1D chain) are judged on the interval.
     """
     what = "The thermal energy behind strong shocks is U_thermal (energy jump condition)"
     where = "Sec. IV, Eq. (U_thermal)"
@@ -471,14 +482,20 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
         return Claim("thermal", what, where, "0.5 to 1", "n/a",
                      not_measured(f"no run with {REGIME_TEXT['strong']} and a thermal ratio"))
     v, e = pool([r["thermal_ratio"] for r in sel], [thermal_ratio_error(r, alpha) for r in sel])
+    chain = all(r.get("chain") is True for r in sel)
     note = (f"{len(sel)} runs with {REGIME_TEXT['strong']}: fluctuation kinetic energy per "
             "grain over the paper's U_thermal per grain at the measured delta_S (1/2 under "
             "equipartition, 1 if all kinetic); U_thermal is the chain's, one contact per "
-            "grain, where a grain of a 2D packing has about z/2 = 2")
+            "grain")
+    if chain:
+        verdict = interval(v, e, 0.5, 1.0)
+    else:
+        verdict = Verdict(None, f"{NO_2D_THEORY}: the paper's U_thermal is the chain's")
+        note += (", where a grain of a 2D packing has about z/2 = 2 contacts and the paper "
+                 "gives no 2D form: no verdict")
     if any(finite(w) for w in weak):
         note += f"; weak shocks ({REGIME_TEXT['weak']}): {_range(weak, '{:.3g}')}"
-    return Claim("thermal", what, where, "0.5 to 1", fmt_pm(v, e), interval(v, e, 0.5, 1.0),
-                 note)
+    return Claim("thermal", what, where, "0.5 to 1 (chain)", fmt_pm(v, e), verdict, note)
 
 
 # ---- the crystal (Fig. 3) ----

@@ -15,7 +15,7 @@ import numpy as np
 from scipy import stats
 
 AGREE_SIGMA = 2.0  # two-sided 95 %: a measurement this close to the paper agrees
-APPROX_REL = 0.2  # the paper's "~": its value read as +- 20 %
+APPROX_REL = 0.2  # the paper's "~": its value read as the band +- 20 % (see approximately)
 NOT = "not measured"
 
 
@@ -107,6 +107,18 @@ def interval(value, err, lo, hi, n_sigma=AGREE_SIGMA) -> Verdict:
         return not_measured("no value")
     return bound(value, err, hi, "upper", n_sigma) if value > hi else \
         bound(value, err, lo, "lower", n_sigma)
+
+
+def approximately(value, err, expected, rel=APPROX_REL, n_sigma=AGREE_SIGMA) -> Verdict:
+    """The statement value ~ expected, read as the band expected (1 -+ rel).
+
+    Judged as :func:`interval` on that band: inside it agrees, outside it
+    differs when beyond the nearer edge by more than ``n_sigma`` of the
+    measurement's own error (with no error, any point outside differs). The
+    band is the one stated, +-rel: not rel added in quadrature to the error
+    and then widened to n_sigma (which read "~50" as 30-70 at zero error).
+    """
+    return interval(value, err, expected * (1.0 - rel), expected * (1.0 + rel), n_sigma)
 
 
 # ---- one row ----

@@ -173,14 +173,31 @@ def test_regime_uses_the_measured_u_star_of_the_runs_delta0():
     assert [r["piston_speed"] for r in paper.regime(runs, per, "strong")] == []
 
 
-def test_steady_widths_agree_or_differ_with_the_allowance():
+def test_steady_widths_agree_or_differ_with_the_stated_band():
     steady = [run(0.5, width_steady=True, width_plateau=w, width_plateau_err=1.0)
               for w in (48.0, 52.0)]
     c = paper.width_claim(steady, None, "weak", 50.0)
     assert c.verdict.agrees is True and c.measured.endswith("d (steady)")
+    assert "band +-20%" in c.note
     narrow = [run(0.5, width_steady=True, width_plateau=15.0, width_plateau_err=1.0)]
-    # 35 from 50 against hypot(1, 0.2 x 50) = 10.05
-    assert paper.width_claim(narrow, None, "weak", 50.0).verdict.text == "differs by 3.5 sigma"
+    # 15 is 25 below the band's edge 40, in errors of 1
+    assert paper.width_claim(narrow, None, "weak", 50.0).verdict.text == "differs by 25.0 sigma"
+    # 35 +- 1 is outside 40-60 by 5 errors: the old rule (0.2 x 50 in quadrature,
+    # then 2 sigma) passed everything from 30 to 70
+    just_out = [run(0.5, width_steady=True, width_plateau=35.0, width_plateau_err=1.0)]
+    assert paper.width_claim(just_out, None, "weak", 50.0).verdict.text == "differs by 5.0 sigma"
+
+
+def test_approximately_is_the_band_it_states():
+    """~50 read as 40-60: with no error 39 differs and 41 agrees; with an error of 1,
+    61.9 is 1.9 errors beyond the edge (agrees) and 62.1 is 2.1 (differs)."""
+    assert verdicts.approximately(41.0, 0.0, 50.0).agrees is True
+    assert verdicts.approximately(39.0, 0.0, 50.0).text == "differs (no error estimate)"
+    assert verdicts.approximately(61.0, None, 50.0).agrees is False
+    assert verdicts.approximately(61.9, 1.0, 50.0).agrees is True
+    assert verdicts.approximately(62.1, 1.0, 50.0).text == "differs by 2.1 sigma"
+    assert verdicts.approximately(0.5, 0.01, 1.0).agrees is False  # Q ~ 1: 0.8-1.2
+    assert verdicts.approximately(math.nan, 0.01, 1.0).agrees is None
 
 
 def test_a_growing_width_is_a_lower_bound():
@@ -213,6 +230,11 @@ def test_asymmetry_weak_near_one_and_strong_below_one():
     symmetric = [run(20.0, asymmetry=q, asymmetry_source="data") for q in (1.30, 1.32)]
     w, s = paper.asymmetry_claims(lopsided + symmetric, None)
     assert w.verdict.agrees is False and s.verdict.agrees is False
+    # Q = 0.75 +- 0.01 is outside the band 0.8-1.2 by 5 errors (the old rule, 0.2 in
+    # quadrature and 2 sigma, let it agree at 1.25 sigma)
+    mild = [run(0.5, asymmetry=q, asymmetry_source="data") for q in (0.74, 0.76)]
+    (w, _) = paper.asymmetry_claims(mild, None)
+    assert w.verdict.text == "differs by 5.0 sigma"
 
 
 def test_roughness_below_six_grains():
@@ -262,11 +284,24 @@ def thermal_run(ratio, u_p=20.0):
                delta_S=2e-3, delta_S_err=1e-6, delta0=1e-3)
 
 
-def test_thermal_ratio_between_half_and_one():
-    assert paper.thermal_claim([thermal_run(0.7)], None, 2.5).verdict.agrees is True
-    c = paper.thermal_claim([thermal_run(2.4), thermal_run(0.3, u_p=0.5)], None, 2.5)
+def test_thermal_ratio_between_half_and_one_for_a_chain():
+    chain = [{**thermal_run(0.7), "chain": True}]
+    assert paper.thermal_claim(chain, None, 2.5).verdict.agrees is True
+    c = paper.thermal_claim([{**thermal_run(2.4), "chain": True}, thermal_run(0.3, u_p=0.5)],
+                            None, 2.5)
     assert c.verdict.agrees is False and "weak shocks" in c.note
+    low = paper.thermal_claim([{**thermal_run(0.2), "chain": True}], None, 2.5)
+    assert low.verdict.agrees is False
     assert paper.thermal_claim([thermal_run(0.7, u_p=0.5)], None, 2.5).verdict.agrees is None
+
+
+def test_thermal_ratio_of_2d_runs_has_no_theory_to_agree_with():
+    """Disordered runs: the chain's one-contact U_thermal is not a 2D theory, so a
+    ratio inside [1/2, 1] does not agree and one outside does not differ."""
+    for ratio in (0.7, 2.4):
+        c = paper.thermal_claim([thermal_run(ratio)], None, 2.5)
+        assert c.verdict.agrees is None and c.verdict.text.startswith("no 2D theory")
+        assert c.measured != "n/a" and "z/2 = 2" in c.note
 
 
 def test_thermal_ratio_error_propagates_the_overlap_jump():
