@@ -3,9 +3,10 @@
 * c0(delta0): pure power law, the delta0^(1/2)-corrected law, local slopes, and
   each packing's weak-piston c0 against the sweep's slowest runs
   (:mod:`~granshock_cli.analysis.c0`);
-* u_P*(delta0) by several estimators, ``ustar_exponent`` from the primary one,
-  the systematic error from their spread (:mod:`~granshock_cli.analysis.ustar`,
-  :mod:`~granshock_cli.analysis.ustar_estimators`);
+* u_P*(delta0) by several estimators, ``ustar_exponent`` from the primary one
+  (template_shape, chosen by validation), the systematic error and the
+  clusters of the others; per-delta0 ``u_star`` on the chain template's scale
+  (:mod:`~granshock_cli.analysis.ustar`, :mod:`~granshock_cli.analysis.ustar_estimators`);
 * the strong branch against the template's own slope on the same points
   (:mod:`~granshock_cli.analysis.strong`);
 * the collapse residual: rms of log(M / M_theory(u_P / u_P*)) over all points;
@@ -99,8 +100,9 @@ def read_group(d0, grp) -> Group:
 
 
 def _primary_u_star(est: dict, key: str) -> tuple[str, float, float]:
-    """(estimator, u_P*, error) for one delta0: the primary, else the all-points fit."""
-    for name in (ustar_estimators.PRIMARY, "template_all"):
+    """(estimator, u_P*, error) for one delta0: the chain template's scale on the common
+    window (SCALE_ESTIMATOR), else the all-points fit."""
+    for name in (ustar_estimators.SCALE_ESTIMATOR, "template_all"):
         us = est[name]["u_star"].get(key, math.nan)
         if math.isfinite(us):
             return name, us, est[name]["u_star_err"][key]
@@ -191,9 +193,12 @@ def ustar_keys(est: dict) -> dict:
         "ustar_exponent_syst": syst["syst"], "ustar_syst_farthest": syst["farthest"],
         "ustar_syst_rule": ustar_estimators.SYST_RULE,
         "ustar_syst_deviations": syst["deviations"],
+        "ustar_syst_clusters": syst["clusters"], "ustar_syst_split": syst["split"],
+        "ustar_syst_validation": syst["validation"],
         "ustar_method": ustar_estimators.PRIMARY,
         "ustar_method_reason": ustar_estimators.PRIMARY_REASON,
-        "ustar_window": prim.get("window"),
+        "ustar_scale_method": ustar_estimators.SCALE_ESTIMATOR,
+        "ustar_window": est["estimators"]["template_window"].get("window"),
         "ustar_estimators": est["estimators"],
     }
 

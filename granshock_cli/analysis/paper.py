@@ -84,15 +84,39 @@ def c0_claim(collapse: dict) -> Claim:
                  f"{lead:.3g}" if finite(lead) else "1/4", fmt_pm(b, err), verdict, note)
 
 
+def _other_clusters(collapse: dict) -> str:
+    """The clusters of estimators away from the primary, as text ('' if none)."""
+    parts = []
+    dev = collapse.get("ustar_syst_deviations") or {}
+    for cl in (collapse.get("ustar_syst_clusters") or [])[1:]:
+        names = cl.get("estimators") or []
+        vals = ", ".join(f"{n} {b:.3f} ({number(dev.get(n), 'sigma'):.1f} sigma)"
+                         for n, b in zip(names, cl.get("exponents") or [], strict=False))
+        parts.append(vals)
+    return "; ".join(parts)
+
+
 def ustar_claim(collapse: dict) -> Claim:
-    """u_P* ~ delta0^(5/4) (Fig. 5b inset), judged on stat and syst in quadrature."""
+    """u_P* ~ delta0^(5/4) (Fig. 5b inset), judged on stat and syst in quadrature.
+
+    The syst (:func:`granshock_cli.analysis.ustar_estimators.systematic`) holds
+    the spread of the estimators in the primary's cluster and the validated
+    bound on its bias; estimators in other clusters are named in the note with
+    their distance in the spread of their difference, not folded into the error
+    (which would let any primary agree with a paper value between clusters).
+    """
     b, stat, syst, lead = (number(collapse, k) for k in (
         "ustar_exponent", "ustar_exponent_err", "ustar_exponent_syst", "ustar_exponent_theory"))
     method = collapse.get("ustar_method") or "?"
     note = (f"method {method}; stat and syst combined in quadrature for the verdict; syst: "
-            "the largest spread of the other estimators beyond their own errors")
+            "the spread of the estimators that agree with it beyond their errors, and the "
+            "validated bound on its bias")
     if not finite(syst):
         note = f"method {method}; no systematic error (fewer than two estimators measured it)"
+    others = _other_clusters(collapse)
+    if others:
+        note += ("; estimators apart from it (not in the syst; the distance in the spread of "
+                 f"each difference): {others}")
     errs = present_errors(stat, syst)
     err = math.hypot(*errs) if errs else math.nan
     verdict = (two_sided(b, err, lead) if finite(b)

@@ -29,22 +29,48 @@ from granshock_cli.analysis.ustar import (
 
 MAX_WINDOW_ITER = 20
 ESTIMATORS = ("definition", "template_all", "template_window", "template_shape", "crossing")
-PRIMARY = "template_window"
-# The spread that defines the systematic error. template_all is left out: its
-# bias from how far each delta0's grid reaches is what template_window removes.
-SYST_ESTIMATORS = ("definition", "template_window", "template_shape", "crossing")
+# The exponent's estimator, chosen by the validation on 2D-like synthetic sweeps
+# (benchmarks/ustar_validation.py, benchmarks/results/ustar_validation.json):
+# on the fig5 grid with alpha_eff drifting as fig5 measured it (2.54 to 2.82),
+# 1 % noise on v_S and c0, 20 realisations, the biases from 5/4 are
+# template_shape -0.016 +- 0.016 (quoted error 0.077, coverage 0.95),
+# template_window -0.101 +- 0.004 (0.020, 0.00), crossing -0.085 +- 0.005
+# (0.022, 0.00), template_all -0.105 +- 0.003 (0.028, 0.00); with
+# alpha = 2.5 + 2 delta0^(1/2): -0.012 +- 0.017, -0.076, -0.076, -0.074.
+# Only the shape-free fit is unbiased when the shape drifts; definition follows
+# c0's delta0^(1/2) correction (+0.018 or -0.022 with it at +1.5 or -1.5).
+PRIMARY = "template_shape"
+# per-delta0 u_P* (regimes, the collapse residual, the strong branch, Dyakov):
+# the chain template's scale, the same u_P/u_P* for every delta0
+SCALE_ESTIMATOR = "template_window"
+# The estimators the systematic compares with the primary. Left out: definition
+# (its exponent is 1 + c0's, another measured exponent) and template_all (its
+# bias from how far each delta0's grid reaches is what template_window removes).
+SYST_ESTIMATORS = ("template_window", "template_shape", "crossing")
+# Correlation of each estimator's exponent with the primary's over the
+# realisations of the fig5-like family (ustar_validation.json, fig5_plus):
+# the estimators share the points and c0, so a difference has the spread
+# sqrt(s0^2 + si^2 - 2 rho s0 si), not their quadrature sum.
+CORRELATION = {"definition": 0.62, "template_all": 0.33, "template_window": 0.57,
+               "crossing": 0.75}
+# What the validation cannot exclude of the primary's own bias: its largest
+# |bias| over the 2D-like families in quadrature with that bias's error
+# (-0.016 +- 0.016, fig5_plus).
+VALIDATION_SYST = 0.023
 PRIMARY_REASON = (
-    "template_window: u_P* as the paper defines it in Fig. 5b (the scale that puts M on the "
-    "chain's master curve), fitted on the same u_P/u_P* window for every delta0 so that a "
-    "shape mismatch biases every delta0 alike; 'definition' only restates c0's exponent, "
-    "'crossing' rests on two points per delta0 and 'template_shape' trades u_P* against "
-    "alpha_eff, so they serve as the check of the method")
+    "template_shape: u_P* and alpha_eff of the master curve fitted together per delta0 on a "
+    "u_P/u_P* window common to every delta0, so that the shape may change with delta0 as "
+    "it does in 2D (alpha_eff 2.54 to 2.82 in fig5); on synthetic sweeps with that drift "
+    "it is the only estimator without a bias beyond its statistical error (-0.016 +- "
+    "0.016 against template_window's -0.101, crossing's -0.085; "
+    "benchmarks/results/ustar_validation.json); 'definition' only restates c0's exponent")
 SYST_RULE = (
-    "max over the estimators " + ", ".join(SYST_ESTIMATORS) + " of "
-    "sqrt(max(0, (b_i - b_primary)^2 - sigma_i^2)): how far another estimator puts the "
-    "exponent beyond what its own statistical error explains (the raw distances alone "
-    "would count the noise of the imprecise estimators, template_shape and crossing, as "
-    "a systematic); the distances with their errors are in ustar_syst_deviations")
+    "the estimators " + ", ".join(k for k in SYST_ESTIMATORS if k != PRIMARY) + " against "
+    "the primary, each difference in its own spread sqrt(s0^2 + si^2 - 2 rho s0 si) (the "
+    "estimators share the data; rho from the validation): those within 2 of it are the "
+    "primary's cluster and add their excess sqrt(max(0, d^2 - s_d^2)); those beyond form "
+    "other clusters, quoted beside the value and not folded into it; in quadrature the "
+    "validation's bound on the primary's own bias")
 
 # fit(curve, mask) -> dict with u_star, u_star_err (and whatever else the fit gives)
 WindowFit = Callable[[Curve, np.ndarray], dict]
@@ -287,26 +313,59 @@ def add_exponent(entry: dict, curves: list[Curve]) -> dict:
     return entry
 
 
-def systematic(estimators: dict, primary: str = PRIMARY) -> dict:
-    """ustar_exponent_syst: the largest distance from the primary exponent not due to noise.
+def _difference_spread(b0_err: float, name: str, err: float) -> float:
+    """The spread of b_name - b_primary for estimators on the same data (rho = CORRELATION)."""
+    rho = CORRELATION.get(name, 0.0)
+    return math.sqrt(max(b0_err**2 + err**2 - 2.0 * rho * b0_err * err, 0.0))
 
-    For each estimator i of SYST_ESTIMATORS, d_i = b_i - b_primary and its
-    excess sqrt(max(0, d_i^2 - sigma_i^2)) over its own statistical error; the
-    systematic error is the largest excess. ``deviations`` keeps every d_i with
-    sigma_i.
+
+def systematic(estimators: dict, primary: str = PRIMARY, n_sigma: float = 2.0,
+               validation: float = VALIDATION_SYST) -> dict:
+    """ustar_exponent_syst and the clusters the estimators fall into.
+
+    For each estimator i of SYST_ESTIMATORS (not the primary) with an
+    exponent: d_i = b_i - b_primary and its spread s_d (:func:`_difference_spread`:
+    the estimators share points and c0, correlations from the validation),
+    ``sigma`` = |d_i| / s_d. Within ``n_sigma`` the estimator is in the
+    primary's cluster and adds its excess sqrt(max(0, d_i^2 - s_d^2)); beyond,
+    it is in another cluster (``split``), whose exponent is quoted beside the
+    primary's, not folded into a symmetric error that would cover whatever
+    lies between. syst = the largest in-cluster excess in quadrature with
+    ``validation`` (the validated bound on the primary's own bias); ``farthest``
+    names the estimator of that excess (None if there is none).
     """
     b0 = estimators[primary]["exponent"]
-    dev = {k: {"deviation": estimators[k]["exponent"] - b0,
-               "exponent_err": estimators[k]["exponent_err"]}
-           for k in SYST_ESTIMATORS
-           if k != primary and math.isfinite(estimators[k]["exponent"])}
-    if not math.isfinite(b0) or not dev:
-        return {"syst": math.nan, "farthest": None, "deviations": dev}
-    for d in dev.values():
-        sig = d["exponent_err"] if math.isfinite(d["exponent_err"]) else 0.0
-        d["excess"] = math.sqrt(max(0.0, d["deviation"] ** 2 - sig**2))
-    far = max(dev, key=lambda k: dev[k]["excess"])
-    return {"syst": dev[far]["excess"], "farthest": far, "deviations": dev}
+    s0 = estimators[primary]["exponent_err"]
+    s0 = s0 if math.isfinite(s0) else 0.0
+    dev = {}
+    for k in SYST_ESTIMATORS:
+        if k == primary or not math.isfinite(estimators[k]["exponent"]):
+            continue
+        err = estimators[k]["exponent_err"]
+        err = err if math.isfinite(err) else 0.0
+        d = estimators[k]["exponent"] - b0
+        sd = _difference_spread(s0, k, err)
+        dev[k] = {"deviation": d, "exponent_err": err, "difference_err": sd,
+                  "sigma": abs(d) / sd if sd > 0 else (0.0 if d == 0 else math.inf)}
+    if not math.isfinite(b0):
+        return {"syst": math.nan, "farthest": None, "deviations": dev, "clusters": [],
+                "split": False, "validation": validation}
+    inside = {k: v for k, v in dev.items() if v["sigma"] <= n_sigma}
+    for k, v in dev.items():
+        v["cluster"] = "primary" if k in inside else "other"
+        v["excess"] = math.sqrt(max(0.0, v["deviation"] ** 2 - v["difference_err"] ** 2))
+    far = max(inside, key=lambda k: inside[k]["excess"]) if inside else None
+    excess = inside[far]["excess"] if far else 0.0
+    clusters = [{"estimators": [primary, *inside], "exponents": [b0] + [
+        estimators[k]["exponent"] for k in inside]}]
+    out = sorted((k for k in dev if k not in inside), key=lambda k: estimators[k]["exponent"])
+    for side in (-1, 1):
+        names = [k for k in out if side * dev[k]["deviation"] > 0]
+        if names:
+            clusters.append({"estimators": names,
+                             "exponents": [estimators[k]["exponent"] for k in names]})
+    return {"syst": math.hypot(excess, validation), "farthest": far, "deviations": dev,
+            "clusters": clusters, "split": len(clusters) > 1, "validation": validation}
 
 
 def estimate(curves: list[Curve], alpha: float, r: float = 0.5) -> dict:

@@ -22,7 +22,8 @@ OLD_KEYS = ("alpha", "c0_exponent", "c0_exponent_err", "c0_exponent_theory", "us
 OLD_GROUP_KEYS = ("delta0", "delta0_target", "c0", "c0_err", "u_star", "u_star_err",
                   "u_star_theory", "collapse_residual", "u_p", "v_s", "mach", "hugoniot")
 NEW_KEYS = ("ustar_estimators", "ustar_exponent_syst", "ustar_method", "ustar_method_reason",
-            "ustar_syst_rule", "ustar_syst_deviations", "ustar_window",
+            "ustar_syst_rule", "ustar_syst_deviations", "ustar_window", "ustar_syst_clusters",
+            "ustar_syst_split", "ustar_syst_validation", "ustar_scale_method",
             "strong_exponent_template", "strong_window", "c0_prefactor", "c0_corrected",
             "c0_corrected_free", "c0_local_slopes", "c0_weak_ratio", "c0_weak_ratio_err",
             "dyakov_margin", "dyakov_sigma", "dyakov_unstable_points", "dyakov_stable_theory")
@@ -57,11 +58,16 @@ def unusual():
 
 def test_collapse_of_synthetic_sweep_with_unusual_exponents(unusual):
     out = unusual
-    # four delta0 decades, 1 % noise: c0's exponent error is ~0.005; u_P*'s ~0.02
-    # (c0's 1 % enters u_P* amplified 7-fold through the normalisation of M)
+    # four delta0 decades, 1 % noise: c0's exponent error is ~0.005; u_P*'s ~0.02 with
+    # the chain's shape (c0's 1 % enters u_P* amplified 7-fold through the
+    # normalisation of M), ~0.03 by the primary, which fits alpha_eff beside it
     assert out["c0_exponent"] == pytest.approx(0.3, abs=0.01)
+    assert out["ustar_method"] == "template_shape"
     assert out["ustar_exponent"] == pytest.approx(1.1, abs=3 * out["ustar_exponent_err"])
-    assert out["ustar_exponent_err"] < 0.03
+    assert out["ustar_exponent_err"] < 0.045
+    window = out["ustar_estimators"]["template_window"]
+    assert window["exponent"] == pytest.approx(1.1, abs=3 * window["exponent_err"])
+    assert window["exponent_err"] < 0.03
     assert out["strong_exponent"] == pytest.approx(out["strong_exponent_template"], abs=0.015)
     assert out["collapse_residual"] < 0.02  # the 1 % noise
     assert out["dyakov_stable"]

@@ -5,8 +5,9 @@ true u_P* ~ delta0^(5/4):
 * the chain's master curve exactly, c0 ~ delta0^(1/4): every estimator must
   find 5/4 and its errors must be honest;
 * 2D-like: c0 with the delta0^(1/2) correction and the curve's alpha drifting
-  as 2.5 + 2 delta0^(1/2): the estimators must disagree, and the systematic
-  error must cover the truth.
+  as 2.5 + 2 delta0^(1/2): the estimators must disagree, and the primary
+  (template_shape, chosen by benchmarks/results/ustar_validation.json) must
+  find 5/4 on its own, without a systematic that restates another exponent.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ import numpy as np
 import pytest
 
 from granshock_cli import theory
+from granshock_cli.analysis import paper
 from granshock_cli.analysis.collapse import collapse
 from granshock_cli.analysis.ustar import Curve
 from granshock_cli.analysis.ustar_estimators import (
     ESTIMATORS,
     PRIMARY,
+    VALIDATION_SYST,
     common_window,
     estimate,
     systematic,
@@ -103,7 +106,10 @@ def test_every_estimator_is_exact_on_noise_free_chain_data():
         assert out["ustar_estimators"][name]["exponent"] == pytest.approx(1.25, abs=1e-3), name
     assert out["c0_exponent"] == pytest.approx(0.25, abs=1e-9)
     assert out["ustar_exponent"] == out["ustar_estimators"][PRIMARY]["exponent"]
-    assert out["ustar_exponent_syst"] < 1e-3
+    # nothing between the estimators: the syst is the validated bound alone (with no
+    # noise the crossing's 1e-3 of interpolation is resolved: a cluster of its own)
+    assert out["ustar_exponent_syst"] == pytest.approx(VALIDATION_SYST, abs=1e-3)
+    assert all(abs(d["deviation"]) < 1e-3 for d in out["ustar_syst_deviations"].values())
     assert out["ustar_window"]["converged"]
 
 
@@ -139,9 +145,11 @@ def test_c0_exponent_on_every_seed(chain_runs):
 
 
 def test_the_systematic_of_chain_data_is_the_noise_of_the_imprecise_estimators(chain_runs):
-    """On chain data there is no systematic to find: the excess over the statistical
-    errors is small (mean 0.03 over 60 seeds, from template_shape's 0.12 scatter)."""
+    """On chain data there is no systematic to find: beyond the validated 0.023 the
+    excess of the estimators over their difference's spread is small (template_shape,
+    the primary, scatters by 0.12 per seed: the differences are noise)."""
     syst = np.array([o["ustar_exponent_syst"] for o in chain_runs])
+    assert np.all(syst >= VALIDATION_SYST - 1e-12)
     assert np.mean(syst) < 0.06
 
 
@@ -171,14 +179,36 @@ def test_2d_like_data_split_the_estimators(runs_2d):
     assert mean_b["template_shape"] == pytest.approx(1.25, abs=0.07)
 
 
-def test_2d_like_systematic_covers_the_truth(runs_2d):
-    """ustar_exponent +- syst (with 2 sigma of stat) holds 5/4 on every seed, while
-    the statistical error alone does not."""
+def test_2d_like_primary_finds_the_truth_without_restating_c0(runs_2d):
+    """The primary, template_shape, on the 2D-like data: no bias beyond its own error
+    (validation over 20 realisations: -0.012 +- 0.017, quoted error 0.086), its
+    error holds 5/4 within 2 sigma on at least 7 of 8 seeds (binomial at 95 %:
+    P(<= 6 of 8) = 0.06), and the paper's row agrees on those seeds. 'definition'
+    never enters the systematic."""
+    b = np.array([o["ustar_exponent"] for o in runs_2d])
+    stat = np.array([o["ustar_exponent_err"] for o in runs_2d])
+    syst = np.array([o["ustar_exponent_syst"] for o in runs_2d])
+    assert abs(np.mean(b) - 1.25) < np.mean(stat)
+    assert abs(np.mean(b) - 1.25) < 3.0 * np.std(b, ddof=1) / math.sqrt(len(b))
+    assert np.sum(np.abs(b - 1.25) <= 2.0 * np.hypot(stat, syst)) >= 7
+    assert sum(paper.ustar_claim(o).verdict.agrees is True for o in runs_2d) >= 7
     for o in runs_2d:
-        b, stat, syst = o["ustar_exponent"], o["ustar_exponent_err"], o["ustar_exponent_syst"]
-        assert abs(b - 1.25) <= syst + 2.0 * stat
-        assert abs(b - 1.25) > 2.0 * stat
-        assert syst > 0.04
+        assert "definition" not in o["ustar_syst_deviations"]
+        assert o["ustar_syst_farthest"] != "definition"
+
+
+def test_the_old_primary_on_2d_like_data_would_be_told_it_differs(runs_2d):
+    """template_window, pulled to ~1.175 by the shape drift (validation: -0.076 +-
+    0.004 with a quoted error of 0.028), judged with its own errors and the new rule
+    (no 'definition' to lift the syst): the paper's 5/4 is rejected on the average
+    seed, which the old rule (syst from definition, |b - 1.269|) could never do."""
+    far = []
+    for o in runs_2d:
+        est = o["ustar_estimators"]
+        s = systematic(est, primary="template_window", validation=0.0)
+        b, e = est["template_window"]["exponent"], est["template_window"]["exponent_err"]
+        far.append(abs(b - 1.25) / math.hypot(e, s["syst"]))
+    assert np.median(far) > 2.0
 
 
 def test_shape_fit_sees_the_drift_of_alpha():
@@ -209,17 +239,63 @@ def test_an_estimator_the_data_do_not_constrain_says_why():
     assert cross["exponent"] == pytest.approx(1.25, abs=2e-3)
 
 
-def test_systematic_takes_the_excess_over_the_statistical_error():
-    est = {"template_window": {"exponent": 1.20, "exponent_err": 0.01},
-           "definition": {"exponent": 1.27, "exponent_err": 0.005},
-           "template_shape": {"exponent": 1.40, "exponent_err": 0.25},
-           "crossing": {"exponent": math.nan, "exponent_err": math.nan}}
+def fig5_estimators(primary_b, primary_err=0.025):
+    """The estimators as `make fig5` (AMD) measured them, the primary moved to primary_b."""
+    e = {"template_window": (1.200, 0.020), "crossing": (1.186, 0.016),
+         "template_all": (1.186, 0.007), "definition": (1.265, 0.004),
+         "template_shape": (primary_b, primary_err)}
+    return {k: {"exponent": b, "exponent_err": s} for k, (b, s) in e.items()}
+
+
+def fig5_row(primary_b, primary_err=0.025):
+    est = fig5_estimators(primary_b, primary_err)
     s = systematic(est)
-    # definition: sqrt(0.07^2 - 0.005^2); template_shape: 0.2 < 0.25, no excess
-    assert s["syst"] == pytest.approx(math.sqrt(0.07**2 - 0.005**2))
-    assert s["farthest"] == "definition"
-    assert s["deviations"]["template_shape"]["excess"] == 0.0
-    assert "crossing" not in s["deviations"]
+    return paper.ustar_claim({"ustar_exponent": primary_b, "ustar_exponent_err": primary_err,
+                              "ustar_exponent_syst": s["syst"], "ustar_exponent_theory": 1.25,
+                              "ustar_method": PRIMARY, "ustar_syst_clusters": s["clusters"],
+                              "ustar_syst_deviations": s["deviations"]})
+
+
+def test_the_rule_can_go_either_way_on_fig5s_numbers():
+    """Through systematic() and ustar_claim(): a primary at 1.10 with fig5's errors
+    differs (the other estimators form clusters apart from it and the syst is the
+    validated 0.023: 0.15 / hypot(0.025, 0.023) = 4.4 sigma); at 1.25 it agrees.
+    Scanning the primary over [0.5, 2.0] (the issue's scan, where the old rule never
+    passed 0.98 sigma), the distance passes 2 sigma, and more so with a smaller stat."""
+    low = fig5_row(1.10)
+    assert low.verdict.text == f"differs by {0.15 / math.hypot(0.025, VALIDATION_SYST):.1f} sigma"
+    assert "template_window 1.200" in low.note and "crossing 1.186" in low.note
+    assert fig5_row(1.25).verdict.agrees is True
+    sig = [fig5_row(b).verdict.sigma for b in np.linspace(0.5, 2.0, 31)]
+    assert max(sig) > 10.0
+    assert fig5_row(1.10, 1e-4).verdict.sigma > fig5_row(1.10).verdict.sigma
+
+
+def test_systematic_counts_the_primarys_cluster_in_the_differences_own_spread():
+    """Primary 1.235 +- 0.025. template_window 1.200 +- 0.020 (rho 0.57): the
+    difference -0.035 has the spread sqrt(0.025^2 + 0.020^2 - 2 0.57 0.025 0.020) =
+    0.02133 (not their quadrature sum 0.032): 1.64 of it, in the cluster, excess
+    sqrt(0.035^2 - 0.02133^2) = 0.02775. crossing 1.186 +- 0.016 (rho 0.75): -0.049
+    in 0.01676 is 2.9: another cluster, not folded in. definition (1.265, restating
+    c0) and template_all are never compared."""
+    s = systematic(fig5_estimators(1.235))
+    sd = math.sqrt(0.025**2 + 0.020**2 - 2 * 0.57 * 0.025 * 0.020)
+    tw = s["deviations"]["template_window"]
+    assert tw["difference_err"] == pytest.approx(sd, rel=1e-12)
+    assert tw["excess"] == pytest.approx(math.sqrt(0.035**2 - sd**2), rel=1e-9)
+    assert tw["cluster"] == "primary" and s["farthest"] == "template_window"
+    cr = s["deviations"]["crossing"]
+    assert cr["cluster"] == "other" and cr["sigma"] == pytest.approx(
+        0.049 / math.sqrt(0.025**2 + 0.016**2 - 2 * 0.75 * 0.025 * 0.016), rel=1e-9)
+    assert s["syst"] == pytest.approx(math.hypot(tw["excess"], VALIDATION_SYST), rel=1e-12)
+    assert s["split"] and s["clusters"][1]["estimators"] == ["crossing"]
+    assert set(s["deviations"]) == {"template_window", "crossing"}
+    # a noisy estimator far off is not averaged away: it is a cluster of its own
+    est = fig5_estimators(1.235)
+    est["crossing"] = {"exponent": 1.6, "exponent_err": 0.2}
+    s = systematic(est)
+    assert s["deviations"]["crossing"]["cluster"] == "other"
+    assert s["clusters"][-1]["exponents"] == [1.6]
 
 
 def test_estimate_runs_on_curves_directly():
