@@ -218,6 +218,23 @@ def test_unresolved_widths_use_the_window_average():
             for w in (45.0, 55.0)]
     c = paper.width_claim(runs, None, "weak", 50.0)
     assert c.measured == "50.0 +- 5.0 +- 2.0 d" and c.verdict.agrees is True
+    # 21 +- 1 +- 2 is 19 below the band's edge 40 in hypot(1, 2) = 2.24: differs
+    narrow = [run(0.5, width_verdict="unresolved", width=w, width_data=w + 2.0)
+              for w in (20.0, 22.0)]
+    assert paper.width_claim(narrow, None, "weak", 50.0).verdict.text == \
+        f"differs by {19.0 / math.hypot(1.0, 2.0):.1f} sigma"
+
+
+def test_a_shrinking_width_is_an_upper_bound():
+    """Still shrinking at 3.1 d: the steady width is below that, so it cannot be ~10 d
+    (band 8-12): differs by (8 - 3.1) / 0.1; at 11 d it is not measured."""
+    small = [run(20.0, width_verdict="shrinking", width_late=w, width_growth_exponent=-0.2)
+             for w in (3.0, 3.2)]
+    c = paper.width_claim(small, None, "strong", 10.0)
+    assert c.verdict.text == "differs by 49.0 sigma" and "upper bound" in c.note
+    wide = [run(20.0, width_verdict="shrinking", width_late=w, width_growth_exponent=-0.2)
+            for w in (10.9, 11.1)]
+    assert paper.width_claim(wide, None, "strong", 10.0).verdict.agrees is None
 
 
 def test_asymmetry_weak_near_one_and_strong_below_one():
@@ -257,6 +274,10 @@ def test_grains_behind_move_at_u_p_or_not():
     assert paper.behind_claim(good).verdict.agrees is True
     slow = [run(1e-3, u_behind=0.9e-3, u_behind_err=1e-5)]
     assert paper.behind_claim(slow).verdict.text == "differs by 10.0 sigma"
+    # no run with an error: the runs' mean in their spread, 0.905 +- 0.005, differs
+    bare = [run(1e-3, u_behind=u) for u in (0.90e-3, 0.91e-3)]
+    c = paper.behind_claim(bare)
+    assert c.verdict.text == "differs by 19.0 sigma" and "the mean is judged" in c.note
 
 
 def test_jump_residuals_zero_or_not():
