@@ -225,4 +225,3 @@ def total_error(u_star: float, fit_rel: float, sens: float, curve: Curve) -> flo
     norm = curve.c0_err_norm if math.isfinite(curve.c0_err_norm) else 0.0
     ens = curve.c0_err_ensemble if math.isfinite(curve.c0_err_ensemble) else 0.0
     return u_star * math.sqrt(fit_rel**2 + (sens * norm) ** 2 + ens**2)
-
