@@ -165,20 +165,21 @@ def by_delta0(runs: list[Run]) -> dict[float, list[Run]]:
 # How reliable a run's front speed is, best first: the runs a figure of single
 # runs prefers (see :func:`reliable`).
 TIERS = {
-    "steady": "steady on its own scale",
-    "speed": "too few runs steady on the M - 1 scale: chosen among the runs whose front "
-             "speed drifts by at most steady_tol of v_S (v_S well defined, M - 1 less so)",
-    "all": "too few runs with a front speed constant even to steady_tol of v_S: chosen "
-           "among all analysed runs",
+    "steady": "Steady on its own scale",
+    "speed": "Too few runs are steady on the scale of M - 1, so the runs shown are chosen "
+             "among those whose front speed is constant to steady_tol of v_S (their v_S is "
+             "well defined, their M - 1 less so)",
+    "all": "Too few runs have a front speed constant even to steady_tol of v_S, so the runs "
+           "shown are chosen among all analysed runs",
 }
 
 
 def speed_defined(run: Run) -> bool:
-    """The front speed is constant to steady_tol of v_S itself (the first build's steady).
+    """The front speed is constant to steady_tol of v_S itself.
 
     The drift of the two half-window slopes against tol x v_S, where ``steady``
-    now takes tol x |v_S - c0|: a weak front can fail that and still have a
-    well-defined v_S. False for summaries without the drift (older run files).
+    takes tol x |v_S - c0|: a weak front can fail that and still have a
+    well-defined v_S. False for summaries without the drift.
     """
     drift, tol, v = run.get("steady_drift"), run.get("steady_tol"), run.get("v_S")
     if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in (drift, tol, v)):
