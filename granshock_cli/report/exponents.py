@@ -84,8 +84,20 @@ def ustar_line(c: dict) -> Para | None:
     text = (f"u_P* ~ delta0^b: b = {fmt_pm(b, stat, syst, labels=True)} by {method} "
             f"(paper: {ref:g}). ")
     if math.isfinite(syst):
-        text += (f"The systematic error is {syst:.3g}, set by {c.get('ustar_syst_farthest')}: "
+        far, val = c.get("ustar_syst_farthest"), _num(c, "ustar_syst_validation")
+        by = f"set by {far}" if far else "set"
+        if math.isfinite(val) and val > 0:
+            by += (" and" if far else " by") + (f" the validated bound on {method}'s bias "
+                                                f"({val:.3g})")
+        text += (f"The systematic error is {syst:.3g}, {by}: "
                  + (c.get("ustar_syst_rule") or "") + ".")
+        apart = [cl for cl in (c.get("ustar_syst_clusters") or [])[1:]
+                 if cl.get("estimators")]
+        if apart:
+            text += (" Apart from it, not folded into the error: " + "; ".join(
+                ", ".join(f"{n} {x:.3f}" for n, x in zip(cl["estimators"], cl["exponents"],
+                                                         strict=False)) for cl in apart)
+                     + " (see the estimator table).")
     else:
         text += "No systematic error: fewer than two estimators measured the exponent."
     return Para([text])
@@ -115,6 +127,8 @@ def estimator_rows(c: dict) -> list[list[str]]:
             f"{d['deviation']:+.3f}" if math.isfinite(_num(d, "deviation")) else "")
         excess = f"{d['excess']:.3f}" if math.isfinite(_num(d, "excess")) else (
             "" if name == primary else "not in the syst")
+        if d.get("cluster") == "other":
+            excess = f"other cluster ({_num(d, 'sigma'):.1f} sigma_d), not in the syst"
         rows.append([name, fmt_pm(b, b_err) if math.isfinite(b) else "none",
                      str(e.get("n", "")), shift, excess, _estimator_note(e)])
     return rows

@@ -16,8 +16,9 @@ from granshock_cli.report.document import Para, Section, Table
 INTRO = (
     "Each quantitative statement of Sec. III and IV beside what these runs measure. A value "
     f"agrees when it is within {paper.AGREE_SIGMA:g} combined errors of the paper's "
-    f"(stat and syst added in quadrature), an approximate one (\"~\") with +-"
-    f"{paper.APPROX_REL:.0%} allowed for the paper's own looseness; a bound is broken only "
+    f"(stat and syst added in quadrature), an approximate one (\"~\") when within the "
+    f"band +-{paper.APPROX_REL:.0%} it states (beyond an edge by more than "
+    f"{paper.AGREE_SIGMA:g} errors it differs); a bound is broken only "
     f"beyond {paper.AGREE_SIGMA:g} errors. Weak shocks are those with u_P/u_P* <= "
     f"{paper.WEAK_MAX:g}, strong ones u_P/u_P* >= {paper.STRONG_MIN:g}, with each delta0's "
     "measured u_P*. \"not measured\" says why the data cannot decide.")

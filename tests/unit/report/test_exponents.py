@@ -61,6 +61,16 @@ def test_the_u_star_line_names_value_stat_syst_and_method():
     assert text.startswith("u_P* ~ delta0^b: b = 1.159 +- 0.063 (stat) +- 0.269 (syst) by "
                            "template_window (paper: 1.25). The systematic error is 0.269, set "
                            "by template_shape: the rule.")
+    # the rule of issue 22: the other clusters beside the value, the validated bound named
+    split = exponents.ustar_line({
+        **COLLAPSE, "ustar_method": "template_shape", "ustar_syst_farthest": None,
+        "ustar_exponent_syst": 0.023, "ustar_syst_validation": 0.023,
+        "ustar_syst_clusters": [{"estimators": ["template_shape"], "exponents": [1.255]},
+                                {"estimators": ["crossing", "template_window"],
+                                 "exponents": [1.186, 1.2]}]}).text[0]
+    assert "0.023, set by the validated bound on template_shape's bias (0.023)" in split
+    assert "not folded into the error: crossing 1.186, template_window 1.200" in split
+    assert "None" not in split
     no_syst = exponents.ustar_line({**COLLAPSE, "ustar_exponent_syst": None})
     assert "No systematic error" in no_syst.text[0]
     assert exponents.ustar_line({}) is None
@@ -73,6 +83,10 @@ def test_every_estimator_side_by_side_the_primary_first():
     assert rows[1][1] == "none"
     assert rows[1][5] == "u_P* measured at 1 delta0, needs 2 (delta0 0.002: M never reaches 1.2)"
     assert rows[2][1:5] == ["1.47 +- 0.16", "3", "+0.311", "0.269"]
+    other = {**COLLAPSE, "ustar_syst_deviations": {"template_shape": {
+        "deviation": 0.311, "excess": 0.2, "exponent_err": 0.156, "cluster": "other",
+        "sigma": 4.2}}}
+    assert exponents.estimator_rows(other)[2][4] == "other cluster (4.2 sigma_d), not in the syst"
 
 
 def test_strong_and_c0_lines():

@@ -3,6 +3,7 @@ development history, plurals right, tables whose cells survive Markdown."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import re
 
@@ -54,7 +55,11 @@ def unescaped_bars(line: str) -> int:
 @pytest.fixture
 def one_run(realistic):
     """A report of one run, not steady: where "1 runs" used to be written."""
-    run = next(r for r in realistic.disordered if r.summary.get("steady") is False)
+    # the synthetic fronts move at constant speed, so all are steady (issue 22: steady is
+    # the front's constancy): one is made to drift by 10 % of v_S
+    run = copy.copy(realistic.disordered[0])  # keeps its analysed file data
+    v = run.summary["v_S"]
+    run.summary = {**run.summary, "steady": False, "steady_drift": 0.1 * v, "steady_scale": v}
     return dataclasses.replace(realistic, runs=[run], collapse=None)
 
 
@@ -77,6 +82,5 @@ def test_the_report_is_physics_prose(which, request):
         if block:
             assert {unescaped_bars(b) for b in block} == {unescaped_bars(block[0])}, block[0]
             block = []
-    if which == "realistic":
-        assert "abs(v_S - c0)" in md
-        assert "\\|v_S - c0\\|" in md  # the statements table's tolerance, shown as |v_S - c0|
+    if which == "one_run":
+        assert "abs(v_S - c0)" in md  # "|" written abs() in prose
