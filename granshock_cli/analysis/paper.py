@@ -8,10 +8,9 @@ can say no:
 
 * a number the paper gives (an exponent): ``agrees`` when the measurement is
   within :data:`AGREE_SIGMA` combined errors of it, else ``differs by k sigma``;
-* a number the paper gives as approximate ("~50 grains", "Q ~ 1"): the same,
-  the paper's value read with a relative allowance :data:`APPROX_REL` added in
-  quadrature to the errors (without one, any precise measurement of an
-  approximate statement would differ);
+* a number the paper gives as approximate ("~50 grains", "Q ~ 1"): the band
+  it states, the paper's value +- :data:`APPROX_REL` (:func:`approximately`):
+  inside agrees, beyond an edge by more than :data:`AGREE_SIGMA` errors differs;
 * a bound ("below 5-6 grains", "Q < 1"): ``differs`` only when the data lie
   beyond it by more than :data:`AGREE_SIGMA` errors;
 * a behaviour (oscillating / monotonic, stable): ``agrees`` or ``differs``, the
@@ -40,6 +39,7 @@ from granshock_cli.analysis.verdicts import (  # the verdicts, re-exported for t
     NOT,
     Claim,
     Verdict,
+    approximately,
     bound,
     consistency,
     finite,
@@ -52,7 +52,8 @@ from granshock_cli.analysis.verdicts import (  # the verdicts, re-exported for t
     two_sided,
 )
 
-__all__ = ["AGREE_SIGMA", "APPROX_REL", "HEAD", "NOT", "Claim", "Verdict", "bound", "claims",
+__all__ = ["AGREE_SIGMA", "APPROX_REL", "HEAD", "NOT", "Claim", "Verdict", "approximately",
+           "bound", "claims",
            "consistency", "fmt_pm", "interval", "not_measured", "pool", "two_sided"]
 
 WEAK_MAX = 1.0  # u_P / u_P* at most this: a weak shock (below the crossover)
@@ -88,15 +89,39 @@ def c0_claim(collapse: dict) -> Claim:
                  f"{lead:.3g}" if finite(lead) else "1/4", fmt_pm(b, err), verdict, note)
 
 
+def _other_clusters(collapse: dict) -> str:
+    """The clusters of estimators away from the primary, as text ('' if none)."""
+    parts = []
+    dev = collapse.get("ustar_syst_deviations") or {}
+    for cl in (collapse.get("ustar_syst_clusters") or [])[1:]:
+        names = cl.get("estimators") or []
+        vals = ", ".join(f"{n} {b:.3f} ({number(dev.get(n), 'sigma'):.1f} sigma)"
+                         for n, b in zip(names, cl.get("exponents") or [], strict=False))
+        parts.append(vals)
+    return "; ".join(parts)
+
+
 def ustar_claim(collapse: dict) -> Claim:
-    """u_P* ~ delta0^(5/4) (Fig. 5b inset), judged on stat and syst in quadrature."""
+    """u_P* ~ delta0^(5/4) (Fig. 5b inset), judged on stat and syst in quadrature.
+
+    The syst (:func:`granshock_cli.analysis.ustar_estimators.systematic`) holds
+    the spread of the estimators in the primary's cluster and the validated
+    bound on its bias; estimators in other clusters are named in the note with
+    their distance in the spread of their difference, not folded into the error
+    (which would let any primary agree with a paper value between clusters).
+    """
     b, stat, syst, lead = (number(collapse, k) for k in (
         "ustar_exponent", "ustar_exponent_err", "ustar_exponent_syst", "ustar_exponent_theory"))
     method = collapse.get("ustar_method") or "?"
     note = (f"method {method}; stat and syst combined in quadrature for the verdict; syst: "
-            "the largest spread of the other estimators beyond their own errors")
+            "the spread of the estimators that agree with it beyond their errors, and the "
+            "validated bound on its bias")
     if not finite(syst):
         note = f"method {method}; no systematic error (fewer than two estimators measured it)"
+    others = _other_clusters(collapse)
+    if others:
+        note += ("; estimators apart from it (not in the syst; the distance in the spread of "
+                 f"each difference): {others}")
     errs = present_errors(stat, syst)
     err = math.hypot(*errs) if errs else math.nan
     verdict = (two_sided(b, err, lead) if finite(b)
@@ -247,9 +272,9 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
         return claim("n/a", not_measured(f"no run with {REGIME_TEXT[which]}"))
     steady, v, e = _steady_widths(sel)
     if steady:
-        return claim(fmt_pm(v, e) + " d (steady)", two_sided(v, e, expected, allowance),
+        return claim(fmt_pm(v, e) + " d (steady)", approximately(v, e, expected),
                      f"{len(steady)} of {n_runs(len(sel))} with {REGIME_TEXT[which]} have a "
-                     f"steady width; the paper's ~ read as +-{APPROX_REL:.0%}")
+                     f"steady width; the paper's ~ read as the band +-{APPROX_REL:.0%}")
     open_ = [r for r in sel if r.get("width_verdict") in ("unresolved", "unmeasured")
              and finite(r.get("width"))]
     bounded = [b for b in (_bounded_width(sel, d, expected, allowance)
@@ -263,7 +288,7 @@ def width_claim(runs: Sequence[dict], per_delta0: dict | None, which: str,
         syst = float(np.mean([abs(r["width"] - r["width_data"]) for r in open_
                               if finite(r.get("width_data"))] or [math.nan]))
         sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
-        return claim(fmt_pm(v, stat, syst) + " d", two_sided(v, sig, expected, allowance),
+        return claim(fmt_pm(v, stat, syst) + " d", approximately(v, sig, expected),
                      f"{len(open_)} of {n_runs(len(sel))} whose width growth is not resolved: "
                      "the window average (syst: fit against data definition)")
     return claim("n/a", not_measured("no quotable width (every profile fit failed)"))
@@ -298,14 +323,15 @@ def asymmetry_claims(runs: Sequence[dict], per_delta0: dict | None) -> list[Clai
             continue
         v, stat, syst = _asymmetries(sel)
         sig = math.hypot(*(present_errors(stat, syst) or [math.nan]))
-        verdict = (two_sided(v, sig, 1.0, APPROX_REL) if which == "weak"
+        verdict = (approximately(v, sig, 1.0) if which == "weak"
                    else bound(v, sig, 1.0, "upper"))
         q_range = _range([number(r, "asymmetry") for r in sel])
         out.append(Claim(
             f"asymmetry_{which}", what, where, exp_text, fmt_pm(v, stat, syst), verdict,
             f"{n_runs(len(sel))} with {REGIME_TEXT[which]}, Q = {q_range}; "
             "syst: the fitted Q against the data's integral"
-            + (f"; the paper's ~ read as +-{APPROX_REL:.0%}" if which == "weak" else "")))
+            + (f"; the paper's ~ read as the band +-{APPROX_REL:.0%}" if which == "weak"
+               else "")))
     return out
 
 
@@ -388,7 +414,7 @@ def steady_claim(runs: Sequence[dict]) -> Claim:
         [number(r, "steady_drift_err") / s for r, s in zip(runs, v, strict=True)], 0.0,
         "drift 0",
         "drift = (slope of the second half of the fit window - the first's)/v_S; "
-        f"{n_steady} of {n_runs(len(runs))} steady on their own scale (drift <= tol x |v_S - c0|)")
+        f"{n_steady} of {n_runs(len(runs))} steady (drift <= tol x v_S)")
 
 
 # ---- roughness (Fig. 10) ----
@@ -462,12 +488,21 @@ def thermal_ratio_error(run: dict, alpha: float) -> float:
     return abs(ratio) * math.hypot(rel_t, rel_u)
 
 
+NO_2D_THEORY = "no 2D theory"
+
+
 def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -> Claim:
     """The fluctuation energy behind strong shocks against the paper's U_thermal.
 
     thermal_ratio is the fluctuation *kinetic* energy per grain over U_thermal,
     which is all of the thermal energy: under equipartition the kinetic share is
-    1/2, if it were all kinetic 1, so the statement is 1/2 <= ratio <= 1.
+    1/2, if it were all kinetic 1, so for the chain the statement is
+    1/2 <= ratio <= 1. That U_thermal is the chain's, one contact per grain; a
+    grain of a 2D packing has z/2 ~ 2 contacts whose overlaps do not all jump
+    from delta0 to the mean delta_S, and the paper gives no 2D form, so the
+    disordered runs' ratio is quoted with the verdict ``no 2D theory`` (None):
+    the [1/2, 1] interval would judge a 2D measurement against a 1D number.
+    Runs marked ``chain: True`` (a 1D chain) are judged on the interval.
     """
     what = "The thermal energy behind strong shocks is U_thermal (energy jump condition)"
     where = "Sec. IV, Eq. (U_thermal)"
@@ -477,14 +512,20 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
         return Claim("thermal", what, where, "0.5 to 1", "n/a",
                      not_measured(f"no run with {REGIME_TEXT['strong']} and a thermal ratio"))
     v, e = pool([r["thermal_ratio"] for r in sel], [thermal_ratio_error(r, alpha) for r in sel])
+    chain = all(r.get("chain") is True for r in sel)
     note = (f"{n_runs(len(sel))} with {REGIME_TEXT['strong']}: fluctuation kinetic energy per "
             "grain over the paper's U_thermal per grain at the measured delta_S (1/2 under "
             "equipartition, 1 if all kinetic); U_thermal is the chain's, one contact per "
-            "grain, where a grain of a 2D packing has about z/2 = 2")
+            "grain")
+    if chain:
+        verdict = interval(v, e, 0.5, 1.0)
+    else:
+        verdict = Verdict(None, f"{NO_2D_THEORY}: the paper's U_thermal is the chain's")
+        note += (", where a grain of a 2D packing has about z/2 = 2 contacts and the paper "
+                 "gives no 2D form: no verdict")
     if any(finite(w) for w in weak):
         note += f"; weak shocks ({REGIME_TEXT['weak']}): {_range(weak, '{:.3g}')}"
-    return Claim("thermal", what, where, "0.5 to 1", fmt_pm(v, e), interval(v, e, 0.5, 1.0),
-                 note)
+    return Claim("thermal", what, where, "0.5 to 1 (chain)", fmt_pm(v, e), verdict, note)
 
 
 # ---- the crystal (Fig. 3) ----
