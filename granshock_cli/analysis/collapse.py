@@ -55,6 +55,7 @@ class Group:
     p0: float
     rho_s: np.ndarray
     p_s: np.ndarray
+    hug: dict  # the measured Hugoniot with its errors (:func:`measured_hugoniot`)
 
     @property
     def mach(self) -> np.ndarray:
@@ -73,6 +74,33 @@ def _mean(values) -> float:
     v = np.asarray(values, float)
     v = v[np.isfinite(v)]
     return float(v.mean()) if len(v) else math.nan
+
+
+def _point_err(grp, name: str, n: np.ndarray) -> np.ndarray:
+    """The larger of a column's seed spread (``_sem``) and its runs' errors over sqrt(n)."""
+    return np.fmax(_col(grp, f"{name}_err") / np.sqrt(n), _col(grp, f"{name}_sem"))
+
+
+def measured_hugoniot(grp, n: np.ndarray, v: np.ndarray, v_err: np.ndarray) -> dict:
+    """The Hugoniot the runs measured, for Dyakov's test (:mod:`~granshock_cli.analysis.dyakov`).
+
+    V/V0: the paired ``V_over_V0`` (rho0/rho_S for tables without it, no error);
+    P: the normal-stress jump ``sigma_jump`` (sigma_xx_total_S - sigma_xx0, else
+    P_S - P0, for tables without it); errors from :func:`_point_err`.
+    """
+    if np.isfinite(_col(grp, "V_over_V0")).any():
+        vv0, vv0_err = _col(grp, "V_over_V0"), _point_err(grp, "V_over_V0", n)
+    else:
+        vv0, vv0_err = _col(grp, "rho0") / _col(grp, "rho_S"), np.full(len(grp), np.nan)
+    if np.isfinite(_col(grp, "sigma_jump")).any():
+        p, p_err = _col(grp, "sigma_jump"), _point_err(grp, "sigma_jump", n)
+    elif np.isfinite(_col(grp, "sigma_xx_total_S")).any():
+        p, p_err = _col(grp, "sigma_xx_total_S") - _col(grp, "sigma_xx0"), _point_err(
+            grp, "sigma_xx_S", n)
+    else:
+        p, p_err = _col(grp, "P_S") - _col(grp, "P0"), _point_err(grp, "P_S", n)
+    return {"V_over_V0": vv0, "V_over_V0_err": vv0_err, "P": p, "P_err": p_err, "v_s": v,
+            "v_s_err": v_err, "rho0": _mean(_col(grp, "rho0"))}
 
 
 def read_group(d0, grp) -> Group:
@@ -95,7 +123,8 @@ def read_group(d0, grp) -> Group:
         c0_norm_rel=c0_fit / c0 / math.sqrt(n_seeds),
         c0_ens_rel=c0_sem / c0 if n_seeds > 1 else math.nan,
         rho0=_mean(_col(grp, "rho0")), p0=_mean(_col(grp, "P0")),
-        rho_s=_col(grp, "rho_S"), p_s=_col(grp, "P_S"))
+        rho_s=_col(grp, "rho_S"), p_s=_col(grp, "P_S"),
+        hug=measured_hugoniot(grp, n, v, np.fmax(fit_rel, seed_rel) * v))
 
 
 def _primary_u_star(est: dict, key: str) -> tuple[str, float, float]:
@@ -147,10 +176,10 @@ def group_entry(g: Group, est: dict, alpha: float, r: float) -> dict:
                                     c0_rel_err=g.c0_norm_rel, u_star=us, alpha=alpha,
                                     delta0=g.delta0, r=r),
     }
-    if len(g.u_p) >= 3 and np.all(np.diff(g.u_p) > 0):
-        entry["dyakov"] = dyakov_curve(g.u_p, g.v_s, g.v_rel_err * g.v_s, c0=g.c0,
-                                       c0_rel_err=g.c0_norm_rel, alpha=alpha,
-                                       delta0=g.delta0, u_star=us, r=r)
+    measured = np.isfinite(g.hug["V_over_V0"]).all() and np.isfinite(g.hug["P"]).all()
+    if len(g.u_p) >= 3 and np.all(np.diff(g.u_p) > 0) and measured:
+        entry["dyakov"] = dyakov_curve(g.u_p, g.hug, c0=g.c0, c0_rel_err=g.c0_norm_rel,
+                                       alpha=alpha, delta0=g.delta0, u_star=us, r=r)
     return entry
 
 
@@ -210,20 +239,35 @@ def strong_keys(groups: list[Group], per: dict, alpha: float, r: float) -> dict:
 
 
 def dyakov_keys(per: dict) -> dict:
-    """The overall Dyakov verdict from every delta0's points (None if none was judged)."""
+    """The overall Dyakov verdict on the measured Hugoniot from every delta0's points.
+
+    ``dyakov_stable``: every point of every delta0 stable (True), some point not
+    shown stable (False: unstable or unresolved, ``dyakov_verdict`` says which),
+    None if nothing was judged; ``dyakov_margin``: the smallest distance to a
+    bound in bootstrap sigma (:mod:`granshock_cli.analysis.dyakov`).
+    """
     dys = {k: g["dyakov"] for k, g in per.items() if "dyakov" in g}
     margins = [d["margin_min"] for d in dys.values() if math.isfinite(d["margin_min"])]
-    bad = []
+    bad, unresolved = [], []
     for k, d in dys.items():
-        for i, ok in enumerate(d["stable_points"]):
-            if not ok:
-                bad.append({"delta0": k, "u_p": per[k]["u_p"][i], "L": float(d["L_data"][i]),
-                            "L_err": float(d["L_data_err"][i]), "violation": d["violation"][i]})
+        for i, what in enumerate(d["point_verdict"]):
+            point = {"delta0": k, "u_p": per[k]["u_p"][i], "L": float(d["L_data"][i]),
+                     "L_err": float(d["L_data_err"][i]), "margin": float(d["margin"][i]),
+                     "violation": d["violation"][i]}
+            if what == "unstable":
+                bad.append(point)
+            elif what == "unresolved":
+                unresolved.append(point)
+    verdict = None
+    if dys:
+        verdict = "unstable" if bad else "unresolved" if unresolved else "stable"
     theory_ok = [d["stable_theory"] for d in dys.values() if d["stable_theory"] is not None]
     # with no delta0 of 3 points or more nothing was judged: say so (null), not "stable"
     return {"dyakov_stable": all(d["stable"] for d in dys.values()) if dys else None,
             "dyakov_margin": min(margins) if margins else math.nan,
             "dyakov_sigma": DYAKOV_SIGMA, "dyakov_unstable_points": bad,
+            "dyakov_verdict": verdict, "dyakov_unresolved_points": unresolved,
+            "dyakov_method": "measured Hugoniot, bootstrap",
             "dyakov_stable_theory": all(theory_ok) if theory_ok else None}
 
 
@@ -232,7 +276,9 @@ def collapse(table, alpha: float, r: float = 0.5) -> dict:
 
     table columns: delta0_group, delta0, piston_speed, v_S, v_S_err, c0, c0_err,
     rho0, P0, rho_S, P_S (one row per delta0 and u_P, seeds averaged); used
-    when present: n_seeds, v_S_sem, mach, mach_sem, c0_sem.
+    when present: n_seeds, v_S_sem, mach, mach_sem, c0_sem, and for Dyakov's test
+    the measured Hugoniot V_over_V0, sigma_jump with their _err and _sem
+    (:func:`measured_hugoniot`).
     """
     groups = [read_group(d0, grp) for d0, grp in table.groupby("delta0_group")]
     groups = sorted((g for g in groups if len(g.u_p) and g.c0 > 0), key=lambda g: g.delta0)

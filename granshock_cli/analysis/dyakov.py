@@ -1,23 +1,53 @@
-"""Dyakov's stability test judged on the measured Hugoniot, with its uncertainty (Fig. 9).
+"""Dyakov's stability test judged on the measured Hugoniot, with bootstrap errors (Fig. 9).
 
-L = j^2 dV/dP = -(1 - k)/(1 + k), k = dlog v_S/dlog u_P by finite differences
-of the measured v_S(u_P) (the identity of :func:`granshock_cli.theory.dyakov_parameter`),
-must lie in -1 < L < 1 + 2 M_S. The error of L is propagated linearly from the
-errors of v_S through the finite-difference weights; the bounds are judged in
-units of that error.
+L = j^2 (dV/dP)_H must lie in -1 < L < 1 + 2 M_S (splitting below, corrugation
+above; M_S the Mach number behind the front). It is evaluated on the Hugoniot
+the runs measure, not on v_S(u_P): per point (one delta0, one u_P, seeds
+averaged) V/V0 from the shocked density (the paired ``V_over_V0``) and P - P0
+the normal-stress jump (``sigma_jump``, contact + kinetic, from the bins or the
+coarse-grained fields, whichever the runs used), j = rho0 v_S the mass flux.
+With V = V0 (V/V0) the specific volume,
 
-How many sigma make a violation: weak shocks sit at the linear limit L = -1
-by construction (the Hugoniot is tangent to the Rayleigh line as u_P -> 0), so
-noise alone puts half of them below -1. A point violates a bound when it lies
-beyond it by more than :data:`DYAKOV_SIGMA` = 3 errors: a weak shock exactly at
-the limit is then called unstable with probability 0.13 % (one-sided normal),
-about 1 % over the handful of weakest points of a fig5 sweep, while a real
-violation (v_S falling with u_P gives L < -1 by tens of errors) still says no.
-``margin`` is the smallest distance to a bound in errors (negative = beyond it).
+    L = j^2 dV/dP = rho0 v_S^2 d(V/V0)/dP,
 
-L is unchanged when every v_S is scaled by one factor (it depends on
-dlog v_S / dlog u_P only), so a packing-to-packing spread of c0 common to all
-u_P does not enter it; the relative errors passed in should be those of M.
+dV/dP along the Hugoniot taken parametrically in log u_P: with e = 1 - V/V0
+and P = P_S - P0, L = -[rho0 v_S^2 e/P] (de/e)/(dP/P), the logarithmic
+derivatives by second-order differences on the sweep's grid
+(:func:`hugoniot_L`). The bracket is j^2 over the Rayleigh line's slope (1
+when the mass and momentum jump conditions hold); on the jump conditions
+(e = u_P/v_S, P = rho0 v_S u_P) L is the identity -(1 - k)/(1 + k),
+k = dlog v_S/dlog u_P, with the same differences (:func:`dyakov_from_v`, kept
+as ``L_vs`` for comparison), exact on power laws.
+
+Why not from v_S alone, with linear errors (the first build): for k > -1 the
+identity gives L < 1 <= 1 + 2 M_S, so only dv_S/du_P > 0 was tested, and the
+linear error, through dL/dk = 2/(1 + k)^2, diverges at k = -1: with 1 % errors
+every v_S ~ u_P^k with k in [-1.04, -0.96] was called stable. Here the errors
+come from a bootstrap: each of :data:`N_BOOT` replicates redraws every point's
+V/V0, P and v_S (normal, with the larger of the seed spread and the runs' own
+errors over sqrt(n_seeds); the table holds seed means, so the seeds enter
+through their spread) and c0 (the normalisation of M_S), and recomputes L and
+1 + 2 M_S. The spread s of a quantity is the half-width of its central 68 % of
+replicates: robust where L is a ratio whose denominator dP can cross 0 (there
+the replicates of L run to +-infinity and the band crosses a bound). A
+replicate whose e or P is not positive has no L and counts against the point
+(:func:`quantiles`).
+
+Verdicts, per point, with margin_lo = (L + 1)/s_L and margin_hi = (U - L)/s_(U-L),
+U = 1 + 2 M_S (L and U - L the replicates' medians: the point's own values when
+it is well resolved, finite where dP = 0 makes the point's own L infinite);
+``margin`` the smaller, the distance to the nearer bound in sigma:
+
+* ``stable``: margin > :data:`DYAKOV_SIGMA` (the 3-sigma band inside both bounds);
+* ``unstable``: a margin < -DYAKOV_SIGMA (beyond a bound by more than 3 sigma;
+  ``violation`` says which);
+* ``unresolved``: in between (the band crosses a bound). Weak shocks tend to
+  the linear limit L = -1 (the Hugoniot is tangent to the Rayleigh line), so
+  the weakest pistons are the first to be unresolved: a sweep whose weakest
+  point is unresolved has not shown dv_S/du_P > 0 there.
+
+A point without errors (all zero or NaN) is judged on the bounds alone and its
+margin is NaN.
 """
 
 from __future__ import annotations
@@ -29,6 +59,9 @@ import numpy as np
 from granshock_cli import theory
 
 DYAKOV_SIGMA = 3.0
+N_BOOT = 4000  # replicates: the 16-84 % quantiles to ~1.5 % of the spread
+BOOT_SEED = 20121016  # fixed: collapse.json is reproducible
+_Q = (15.865525393145708, 84.13447460685429)  # the normal's +-1 sigma quantiles [%]
 
 
 def dyakov_from_fit(u_p: np.ndarray, u_star: float, alpha: float, delta0: float,
@@ -46,97 +79,177 @@ def dyakov_from_fit(u_p: np.ndarray, u_star: float, alpha: float, delta0: float,
     return -(1.0 - k) / (1.0 + k)
 
 
-def dyakov_data(u_p, v_s, v_err) -> tuple[np.ndarray, np.ndarray]:
-    """L of the data and its standard error, from v_S(u_P) and the errors of v_S.
+def _dlog(lu: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """dy/dlog u_P along the last axis, second order (one-sided at the ends)."""
+    return np.gradient(y, lu, axis=-1, edge_order=2)
 
-    L = -(1 - k)/(1 + k) with k = dlog v_S / dlog u_P, the identity of
-    :func:`granshock_cli.theory.dyakov_parameter` (k = u_P s / v_S), with k
-    from second-order finite differences in log-log: sweeps are log-spaced
-    (a factor ~2 between piston speeds), where differences in u_P itself are
-    tens of per cent off on a power-law branch and these are exact.
-    k = G log v, so dL_i/dlog v_j = 2 G_ij / (1 + k_i)^2 and
-    cov(L) = J diag((v_err / v)^2) J^T.
 
-    u_p (n,) strictly increasing, n >= 3; v_s, v_err (n,) [d/time].
+def dyakov_from_v(u_p, v_s) -> np.ndarray:
+    """L = -(1 - k)/(1 + k), k = dlog v_S/dlog u_P by differences in log-log (no errors):
+    the identity of :func:`granshock_cli.theory.dyakov_parameter`, for comparison."""
+    lu = np.log(np.asarray(u_p, float))
+    k = _dlog(lu, np.log(np.asarray(v_s, float)))
+    with np.errstate(divide="ignore"):
+        return -(1.0 - k) / (1.0 + k)
+
+
+def hugoniot_L(u_p, v_over_v0, p_jump, v_s, rho0) -> np.ndarray:
+    """L = rho0 v_S^2 d(V/V0)/dP on a measured Hugoniot, parametric in log u_P.
+
+    With e = 1 - V/V0 > 0 and P = P_S - P0 > 0, d(V/V0)/dP = -(e/P) dlog e/dlog P,
+    so L = -[rho0 v_S^2 e / P] (dlog e/dlog u_P) / (dlog P/dlog u_P): the bracket is
+    j^2 over the Rayleigh line's slope (1 when the mass and momentum jump
+    conditions hold) and the differences in log-log are exact on power laws
+    (on the jump conditions L is then -(1 - k)/(1 + k) with the same differences
+    of log v_S as :func:`dyakov_from_v`). NaN where e <= 0 or P <= 0 (no
+    compression or no stress jump resolved).
+
+    u_p (n,) increasing; v_over_v0, p_jump, v_s: (..., n) (a leading axis of
+    bootstrap replicates is allowed); rho0 scalar.
     """
     lu = np.log(np.asarray(u_p, float))
-    v = np.asarray(v_s, float)
-    g = np.gradient(np.eye(len(lu)), lu, axis=0, edge_order=2)
-    k = g @ np.log(v)
-    lpar = -(1.0 - k) / (1.0 + k)
-    jac = (2.0 / (1.0 + k) ** 2)[:, None] * g
-    rel = np.asarray(v_err, float) / v
-    cov = jac @ np.diag(rel**2) @ jac.T
-    return lpar, np.sqrt(np.clip(np.diag(cov), 0.0, None))
-
-
-def judge(lpar, l_err, upper, upper_err, n_sigma: float = DYAKOV_SIGMA) -> dict:
-    """Per point: margin to the nearer bound in errors, the verdict and what fails.
-
-    Without a usable error (nan or 0) the point is judged on the bounds alone,
-    L = -1 counting as stable (the linear limit is marginal), and its margin is nan.
-    """
-    lpar, l_err = np.asarray(lpar, float), np.asarray(l_err, float)
-    upper, upper_err = np.asarray(upper, float), np.asarray(upper_err, float)
-    has_err = np.isfinite(l_err) & (l_err > 0)
-    up_err = np.hypot(l_err, np.where(np.isfinite(upper_err), upper_err, 0.0))
+    e = 1.0 - np.asarray(v_over_v0, float)
+    p = np.asarray(p_jump, float)
+    ok = (e > 0) & (p > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        m_lo = np.where(has_err, (lpar + 1.0) / l_err, np.nan)
-        m_hi = np.where(has_err, (upper - lpar) / up_err, np.nan)
-    margin = np.fmin(m_lo, m_hi)
-    raw_lo = lpar >= -1.0 - 1e-9
-    raw_hi = lpar < upper
-    ok_lo = np.where(has_err, m_lo > -n_sigma, raw_lo)
-    ok_hi = np.where(has_err, m_hi > -n_sigma, raw_hi)
-    violation = np.where(~ok_lo, "splitting", np.where(~ok_hi, "corrugation", ""))
-    return {"margin": margin, "stable_points": ok_lo & ok_hi, "violation": violation}
+        le = np.log(np.where(ok, e, np.nan))
+        lp = np.log(np.where(ok, p, np.nan))
+        ratio = rho0 * np.asarray(v_s, float) ** 2 * e / p
+        return -ratio * _dlog(lu, le) / _dlog(lu, lp)
 
 
-def behind_mach(u_p, v_s, v_err, c0: float, c0_rel_err: float, alpha: float,
-                delta0: float, r: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    """M_S = (v_S - u_P)/c_S and its error.
+def behind_mach(u_p, v_s, c0, alpha: float, delta0: float, r: float = 0.5) -> np.ndarray:
+    """M_S = (v_S - u_P)/c_S (any shape broadcasting with u_p; c0 scalar or (..., 1)).
 
     c_S is the measured c0 scaled by the 1D theory's overlap dependence from
     delta0 to delta_S = delta0 + u_P (2R - delta0)/v_S (the 2D packing is
-    softer than the chain by about c0/c0_1D); that model is not part of the
-    error, which holds v_S's and c0's.
+    softer than the chain by about c0/c0_1D); that model is not part of the error.
     """
     u, v = np.asarray(u_p, float), np.asarray(v_s, float)
     d_s = delta0 + u * (2.0 * r - delta0) / v
-    scale = c0 / float(theory.sound_speed(delta0, alpha=alpha, R=r, exact_density=True))
+    scale = np.asarray(c0, float) / float(theory.sound_speed(delta0, alpha=alpha, R=r,
+                                                             exact_density=True))
     c_s = scale * theory.sound_speed(d_s, alpha=alpha, R=r, exact_density=True)
-    m_s = theory.downstream_mach(u, v, c_s)
-    rel = c0_rel_err if math.isfinite(c0_rel_err) else 0.0
-    return m_s, np.hypot(np.asarray(v_err, float) / c_s, m_s * rel)
+    return theory.downstream_mach(u, v, c_s)
 
 
-def dyakov_curve(u_p, v_s, v_err, *, c0: float, c0_rel_err: float, alpha: float,
-                 delta0: float, u_star: float, r: float = 0.5,
-                 n_sigma: float = DYAKOV_SIGMA) -> dict:
-    """The ``dyakov`` entry of one delta0: data's L with errors and verdicts, theory's L.
+def quantiles(samples: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """The lo and hi percentiles of the replicates (axis 0), a NaN replicate (L
+    undefined) counting against the point: below every value for the lower
+    quantile, above every value for the upper (so a point with more than 16 %
+    undefined replicates has an infinite spread)."""
+    q_lo = np.percentile(np.where(np.isnan(samples), -np.inf, samples), lo, axis=0,
+                         method="lower")
+    q_hi = np.percentile(np.where(np.isnan(samples), np.inf, samples), hi, axis=0,
+                         method="higher")
+    return q_lo, q_hi
 
-    ``stable``: every point of the data within its bounds by the n_sigma rule;
-    ``stable_theory``: the same bounds on the template's L (stable by
-    construction, kept for comparison with the first build).
+
+def _spread(samples: np.ndarray) -> np.ndarray:
+    """Half the central 68 % range of the replicates (axis 0), see :func:`quantiles`."""
+    q_lo, q_hi = quantiles(samples, *_Q)
+    with np.errstate(invalid="ignore"):
+        return 0.5 * (q_hi - q_lo)
+
+
+def _centre(samples: np.ndarray) -> np.ndarray:
+    """The replicates' median (axis 0): finite where the point's own L is not (dP = 0)."""
+    with np.errstate(invalid="ignore"):
+        return np.nanmedian(np.where(np.isfinite(samples), samples, np.nan), axis=0)
+
+
+def judge(lpar, l_err, upper, d_err, n_sigma: float = DYAKOV_SIGMA) -> dict:
+    """Per point: margins to both bounds and the nearer one in sigma, verdict, what fails.
+
+    l_err: spread of L; d_err: spread of (1 + 2 M_S - L). Without a usable error
+    (NaN or 0) a point is judged on the bounds alone (L = -1 counting as stable,
+    the linear limit is marginal) and its margins are NaN.
     """
-    l_data, l_err = dyakov_data(u_p, v_s, v_err)
-    m_s, m_s_err = behind_mach(u_p, v_s, v_err, c0, c0_rel_err, alpha, delta0, r)
-    upper, upper_err = 1.0 + 2.0 * m_s, 2.0 * m_s_err
-    verdict = judge(l_data, l_err, upper, upper_err, n_sigma)
-    out = {"L_data": l_data.tolist(), "L_data_err": l_err.tolist(),
-           "mach_behind": m_s.tolist(), "mach_behind_err": m_s_err.tolist(),
-           "upper": upper.tolist(), "upper_err": upper_err.tolist(),
-           "margin": verdict["margin"].tolist(),
-           "stable_points": verdict["stable_points"].tolist(),
-           "violation": verdict["violation"].tolist(),
-           "stable": bool(np.all(verdict["stable_points"])), "n_sigma": n_sigma}
-    finite = verdict["margin"][np.isfinite(verdict["margin"])]
+    lpar, l_err = np.asarray(lpar, float), np.asarray(l_err, float)
+    upper, d_err = np.asarray(upper, float), np.asarray(d_err, float)
+    has_err = np.isfinite(l_err) & (l_err > 0) & np.isfinite(d_err) & (d_err > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m_lo = np.where(has_err, (lpar + 1.0) / l_err, np.nan)
+        m_hi = np.where(has_err, (upper - lpar) / d_err, np.nan)
+    margin = np.fmin(m_lo, m_hi)
+    raw_lo = lpar >= -1.0 - 1e-9
+    raw_hi = lpar < upper
+    bad_lo = np.where(has_err, m_lo < -n_sigma, ~raw_lo)
+    bad_hi = np.where(has_err, m_hi < -n_sigma, ~raw_hi)
+    good = np.where(has_err, margin > n_sigma, raw_lo & raw_hi)
+    verdict = np.where(bad_lo | bad_hi, "unstable", np.where(good, "stable", "unresolved"))
+    violation = np.where(bad_lo, "splitting", np.where(bad_hi, "corrugation", ""))
+    return {"margin": margin, "margin_lower": m_lo, "margin_upper": m_hi,
+            "stable_points": good & ~bad_lo & ~bad_hi, "verdict": verdict,
+            "violation": violation}
+
+
+def bootstrap(u_p, hug: dict, *, c0: float, c0_rel_err: float, alpha: float, delta0: float,
+              r: float = 0.5, n_boot: int = N_BOOT, seed: int = BOOT_SEED) -> dict:
+    """Replicates of L and of 1 + 2 M_S - L over the points' errors (see the docstring).
+
+    hug: ``V_over_V0``, ``P`` (P - P0), ``v_s`` (n,) and their errors ``*_err``
+    (the larger of seed spread and run errors over sqrt(n_seeds); NaN counts as 0),
+    ``rho0`` (scalar). Returns the replicates ``L`` and ``D`` ((n_boot, n)).
+    """
+    rng = np.random.default_rng(seed)
+    n = len(u_p)
+
+    def draw(name):
+        err = np.nan_to_num(np.asarray(hug[f"{name}_err"], float), nan=0.0)
+        return np.asarray(hug[name], float) + err * rng.normal(size=(n_boot, n))
+
+    vv0, p, v = draw("V_over_V0"), draw("P"), draw("v_s")
+    rel = c0_rel_err if math.isfinite(c0_rel_err) else 0.0
+    c0_b = c0 * (1.0 + rel * rng.normal(size=(n_boot, 1)))
+    lpar = hugoniot_L(u_p, vv0, p, v, hug["rho0"])
+    upper = 1.0 + 2.0 * behind_mach(u_p, v, c0_b, alpha, delta0, r)
+    return {"L": lpar, "D": upper - lpar}
+
+
+def dyakov_curve(u_p, hug: dict, *, c0: float, c0_rel_err: float, alpha: float,
+                 delta0: float, u_star: float, r: float = 0.5,
+                 n_sigma: float = DYAKOV_SIGMA, n_boot: int = N_BOOT) -> dict:
+    """The ``dyakov`` entry of one delta0: the measured Hugoniot's L, bootstrap spreads,
+    margins and verdicts; the v_S-identity's L and the template's beside it.
+
+    u_p (n,) strictly increasing, n >= 3; hug as in :func:`bootstrap`.
+    ``stable``: every point stable; ``verdict``: ``stable``, ``unstable`` (some
+    point beyond a bound by more than n_sigma) or ``unresolved``.
+    """
+    u_p = np.asarray(u_p, float)
+    v = np.asarray(hug["v_s"], float)
+    lpar = hugoniot_L(u_p, hug["V_over_V0"], hug["P"], v, hug["rho0"])
+    m_s = behind_mach(u_p, v, c0, alpha, delta0, r)
+    upper = 1.0 + 2.0 * m_s
+    boot = bootstrap(u_p, hug, c0=c0, c0_rel_err=c0_rel_err, alpha=alpha, delta0=delta0, r=r,
+                     n_boot=n_boot)
+    l_err, d_err = _spread(boot["L"]), _spread(boot["D"])
+    tail = 50.0 * math.erfc(n_sigma / math.sqrt(2.0))
+    q_lo, q_hi = quantiles(boot["L"], tail, 100.0 - tail)
+    l_mid = _centre(boot["L"])
+    v_j = judge(l_mid, l_err, _centre(boot["D"]) + l_mid, d_err, n_sigma)
+    verdicts = set(v_j["verdict"].tolist())
+    overall = ("unstable" if "unstable" in verdicts
+               else "unresolved" if "unresolved" in verdicts else "stable")
+    out = {"L_data": lpar.tolist(), "L_data_err": l_err.tolist(),
+           "L_median": l_mid.tolist(), "L_band": [q_lo.tolist(), q_hi.tolist()],
+           "L_vs": dyakov_from_v(u_p, v).tolist(),
+           "mach_behind": m_s.tolist(), "upper": upper.tolist(),
+           "upper_minus_L_err": d_err.tolist(),
+           "margin": v_j["margin"].tolist(), "margin_lower": v_j["margin_lower"].tolist(),
+           "margin_upper": v_j["margin_upper"].tolist(),
+           "stable_points": v_j["stable_points"].tolist(),
+           "point_verdict": v_j["verdict"].tolist(), "violation": v_j["violation"].tolist(),
+           "stable": overall == "stable", "verdict": overall, "n_sigma": n_sigma,
+           "n_boot": n_boot, "method": "measured Hugoniot, bootstrap"}
+    finite = v_j["margin"][np.isfinite(v_j["margin"])]
     out["margin_min"] = float(finite.min()) if len(finite) else math.nan
     if math.isfinite(u_star):
         l_fit = dyakov_from_fit(u_p, u_star, alpha, delta0, r)
         out["L"] = l_fit.tolist()
         out["stable_theory"] = bool(np.all((l_fit >= -1.0 - 1e-9) & (l_fit < upper)))
     else:
-        out["L"] = [math.nan] * len(l_data)
+        out["L"] = [math.nan] * len(u_p)
         out["stable_theory"] = None
     return out

@@ -25,18 +25,26 @@ NEW_KEYS = ("ustar_estimators", "ustar_exponent_syst", "ustar_method", "ustar_me
             "ustar_syst_rule", "ustar_syst_deviations", "ustar_window",
             "strong_exponent_template", "strong_window", "c0_prefactor", "c0_corrected",
             "c0_corrected_free", "c0_local_slopes", "c0_weak_ratio", "c0_weak_ratio_err",
-            "dyakov_margin", "dyakov_sigma", "dyakov_unstable_points", "dyakov_stable_theory")
+            "dyakov_margin", "dyakov_sigma", "dyakov_unstable_points", "dyakov_stable_theory",
+            "dyakov_verdict", "dyakov_unresolved_points", "dyakov_method")
 NEW_GROUP_KEYS = ("ustar_over_c0_delta0", "ustar_over_c0_delta0_err", "alpha_eff",
                   "alpha_eff_err", "u_star_estimator", "c0_weak_limit", "v_s_err", "n_seeds")
 
 
-def sweep_table(rows_of, **extra):
+def sweep_table(rows_of, hugoniot_err=0.001, **extra):
+    """Rows of (delta0, c0, [(u_P, v_S)]); the measured Hugoniot (V_over_V0, sigma_jump)
+    is the jump conditions' for each v_S, with ``hugoniot_err`` relative errors (V/V0's
+    on the compression), the Dyakov test's input."""
     rows = []
     for d0, c0, pairs in rows_of:
         for u_p, v_s in pairs:
             rows.append({"delta0_group": d0, "delta0": d0, "piston_speed": u_p, "v_S": v_s,
                          "v_S_err": 0.01 * v_s, "c0": c0, "c0_err": 0.01 * c0, "rho0": 0.84,
-                         "P0": d0**1.5, "rho_S": 0.86, "P_S": 2 * d0**1.5, **extra})
+                         "P0": d0**1.5, "rho_S": 0.86, "P_S": 2 * d0**1.5,
+                         "V_over_V0": 1 - u_p / v_s,
+                         "V_over_V0_err": hugoniot_err * u_p / v_s,
+                         "sigma_jump": 0.84 * u_p * v_s,
+                         "sigma_jump_err": hugoniot_err * 0.84 * u_p * v_s, **extra})
     return pd.DataFrame(rows)
 
 
@@ -52,7 +60,7 @@ def unusual():
         ratios = np.geomspace(0.2, 200, 10)
         m = theory.master_curve(ratios, delta0=d0) * (1 + 0.01 * rng.normal(size=10))
         groups.append((d0, c0, list(zip(ratios * us, m * c0, strict=True))))
-    return collapse(sweep_table(groups), 2.5)
+    return collapse(sweep_table(groups, hugoniot_err=0.01), 2.5)
 
 
 def test_collapse_of_synthetic_sweep_with_unusual_exponents(unusual):
@@ -64,7 +72,12 @@ def test_collapse_of_synthetic_sweep_with_unusual_exponents(unusual):
     assert out["ustar_exponent_err"] < 0.03
     assert out["strong_exponent"] == pytest.approx(out["strong_exponent_template"], abs=0.015)
     assert out["collapse_residual"] < 0.02  # the 1 % noise
-    assert out["dyakov_stable"]
+    # the measured Hugoniot carries v_S's 1 % noise (its errors say so): no point beyond
+    # a bound, the weakest pistons (u_P/u_P* = 0.2, L + 1 ~ 0.04) not resolved from -1
+    assert out["dyakov_verdict"] == "unresolved" and out["dyakov_stable"] is False
+    assert not out["dyakov_unstable_points"]
+    assert {p["u_p"] for p in out["dyakov_unresolved_points"]} >= {
+        g["u_p"][0] for g in out["per_delta0"].values()}
     assert set(out["per_delta0"]) == {"1e-05", "0.0001", "0.001", "0.01"}
     first = out["per_delta0"]["1e-05"]
     assert first["u_star"] == pytest.approx(0.5 * 1e-5**1.1, rel=0.03)
@@ -102,21 +115,41 @@ def test_the_primary_u_star_collapses_the_data(unusual):
 
 
 def test_dyakov_says_unstable_for_a_hugoniot_that_bends_back():
-    """v_S ~ u_P^-1/2: along this Hugoniot L = -(1 - k)/(1 + k) = -3 < -1 (k = -1/2),
-    unstable at every point. The verdict is the data's, with the theory's beside it."""
+    """v_S ~ u_P^-1/2 and its measured Hugoniot (0.1 % errors): L = -(1 - k)/(1 + k) = -3
+    < -1 (k = -1/2) at every point, each beyond the bound by many bootstrap sigma:
+    unstable (splitting) at all 30. The verdict is the data's, the theory's beside it."""
     u = np.geomspace(1e-4, 1e-2, 30)
     v = 0.2 * (u / 1e-4) ** -0.5
     out = collapse(sweep_table([(1e-3, 0.2, list(zip(u, v, strict=True)))]), 2.5)
     dy = out["per_delta0"]["0.001"]["dyakov"]
     np.testing.assert_allclose(dy["L_data"], -3.0, rtol=1e-9)
-    assert not dy["stable"] and dy["stable_theory"]
+    assert not dy["stable"] and dy["stable_theory"] and dy["verdict"] == "unstable"
     assert not out["dyakov_stable"] and out["dyakov_stable_theory"]
+    assert out["dyakov_verdict"] == "unstable"
     assert out["dyakov_margin"] < -out["dyakov_sigma"]
-    # inside, L = -3 +- 0.36 (dL/dk = 8 at k = -1/2): 5.6 sigma beyond -1; the two end
-    # points, one-sided differences with three times the error, stay within 3 sigma
-    assert len(out["dyakov_unstable_points"]) == 28
-    assert dy["L_data_err"][0] > 2.5 * dy["L_data_err"][1]
-    assert out["dyakov_unstable_points"][0]["violation"] == "splitting"
+    assert len(out["dyakov_unstable_points"]) == 30
+    assert {p["violation"] for p in out["dyakov_unstable_points"]} == {"splitting"}
+
+
+def test_dyakov_judges_the_measured_hugoniot_not_v_s():
+    """The verdict is the measured Hugoniot's: v_S on the master curve with a measured
+    stress jump that stays flat (P = rho0 u_P v_S at the first point, times
+    (u_P/u_P,0)^0.01: dP barely resolved, 1 % errors) is not called stable, while the
+    same v_S with its jump-condition Hugoniot is (0.1 % errors on everything, v_S's
+    included: j^2 = (rho0 v_S)^2 multiplies L, and at the weakest piston L + 1 = 0.055)."""
+    u = np.geomspace(1e-5, 1e-3, 8)
+    v = 0.1 * theory.master_curve(u / 3.4e-5, delta0=1e-3)
+    table = sweep_table([(1e-3, 0.1, list(zip(u, v, strict=True)))])
+    table["v_S_err"] = 0.001 * table["v_S"]
+    good = collapse(table, 2.5)
+    assert good["dyakov_stable"] and good["dyakov_verdict"] == "stable"
+    assert math.isfinite(good["dyakov_margin"]) and good["dyakov_margin"] > 3.0
+    flat = sweep_table([(1e-3, 0.1, list(zip(u, v, strict=True)))], hugoniot_err=0.01)
+    flat["sigma_jump"] = 0.84 * u[0] * v[0] * (u / u[0]) ** 0.01
+    flat["sigma_jump_err"] = 0.01 * flat["sigma_jump"]
+    out = collapse(flat, 2.5)
+    assert out["dyakov_stable"] is False and out["dyakov_verdict"] != "stable"
+    assert out["dyakov_unresolved_points"] or out["dyakov_unstable_points"]
 
 
 def test_errors_with_seeds_come_from_the_seed_spread_and_the_fits():
