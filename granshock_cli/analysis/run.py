@@ -37,6 +37,7 @@ from granshock_cli.analysis.shape import (
 from granshock_cli.analysis.speed import SpeedFit, fit_front_speed, fit_trajectory, steadiness
 from granshock_cli.analysis.state import shocked_state, shocked_summary, undisturbed_state
 from granshock_cli.analysis.width import subwindow_widths, width_evolution
+from granshock_cli.errors import InputError
 
 NAN = float("nan")
 
@@ -215,6 +216,32 @@ def front_roughness(strips: np.ndarray, window: list[int]) -> dict:
     return {"roughness": plateau(rough_t, window), "roughness_series": rough_t.tolist()}
 
 
+# The bins' profile fields the shocked state reads, and the CG field standing in for each.
+CG_STATE = {"density": "cg_density", "u_x": "cg_u_x", "sigma_xx": "cg_sigma_xx",
+            "sigma_yy": "cg_sigma_yy", "sigma_xy": "cg_sigma_xy",
+            "kinetic_xx": "cg_kinetic_xx", "kinetic_yy": "cg_kinetic_yy"}
+
+
+def state_profiles(profiles: dict, fields: str) -> dict:
+    """The profiles the shocked state and the Hugoniot are read from.
+
+    ``bins``: the bins' own. ``cg``: density, u_x, the contact and kinetic
+    stresses replaced by the coarse-grained fields on the bin centres
+    (:mod:`granshock_cli.analysis.coarse`, recorded with ``analysis.fields: cg``),
+    the pressure their mean normal stress; count, packing fraction, overlap and
+    temperature stay the bins'.
+    """
+    if fields != "cg":
+        return profiles
+    if "cg_density" not in profiles:
+        raise InputError("analysis.fields: cg needs a run recorded with analysis.fields: cg "
+                         "(this run file has no cg_* profiles)")
+    out = dict(profiles)
+    out.update({name: np.asarray(profiles[cg], float) for name, cg in CG_STATE.items()})
+    out["pressure"] = 0.5 * (out["sigma_xx"] + out["sigma_yy"])
+    return out
+
+
 def mach_number(v_s: float, c0: float | None, c0_err: float | None, summary: dict) -> dict:
     """c0 and M = v_S / c0 (NaN when c0 is unknown or 0), the theory's values beside them."""
     return {
@@ -258,8 +285,14 @@ def analyze(run, c0: float | None, options, c0_source: str = "",
     step = 0.5 * float(np.diff(run.edges).mean())
     out.update(width_evolution(subwindow_widths(centres, u_x, front, piston, t, window,
                                                 box.x_hi, u_p, step)))
-    mean, err = shocked_state(centres, run.profiles, piston, front, window, excl, out["width"])
-    bulk = undisturbed_state(centres, run.profiles["density"][0], box.x_lo, box.x_hi, excl,
+    fields = getattr(options, "fields", "bins")
+    state_prof = state_profiles(run.profiles, fields)
+    out["fields"] = fields
+    # the width the CG fields were recorded with (the run's config), not the analysis'
+    recorded = (run.config.get("analysis") or {}).get("cg_width", NAN)
+    out["cg_width"] = float(recorded) if fields == "cg" and recorded is not None else NAN
+    mean, err = shocked_state(centres, state_prof, piston, front, window, excl, out["width"])
+    bulk = undisturbed_state(centres, state_prof["density"][0], box.x_lo, box.x_hi, excl,
                              run.packing_diagnostics)
     out.update(shocked_summary(mean, err, bulk, u_p, fit.v_s, fit.v_s_err))
     out.update(thermal_comparison(mean["temperature"], mean["overlap"], out["delta0"],

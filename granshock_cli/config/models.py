@@ -397,6 +397,14 @@ class Analysis(Section):
         0.05, gt=0.0, lt=1.0, description="steady if the slopes of the two halves of the "
         "fit window differ by at most this fraction"
     )
+    fields: Literal["bins", "cg"] = Field(
+        "bins", description="the fields the shocked state and the Hugoniot are read from: "
+        "bins (x bins) or cg (coarse-grained with a Lucy kernel, recorded during the run)"
+    )
+    cg_width: float = Field(
+        0.5, gt=0.0, le=5.0, description="standard deviation of the CG Lucy kernel [d] "
+        "(its cutoff is 3.24 times this); used with fields: cg"
+    )
 
 
 SHOCK_SECTIONS = (

@@ -1,11 +1,19 @@
-"""What a shock run records, every ``record.every`` steps (docs/analysis.md)."""
+"""What a shock run records, every ``record.every`` steps (docs/analysis.md).
+
+With ``cg_width`` (``analysis.fields: cg``) each record also holds the
+coarse-grained fields of :mod:`granshock_cli.analysis.coarse` on the bin
+centres, computed here where the per-grain positions, velocities and contact
+forces are at hand (:func:`granshock_cli.md.contact_table.contact_table`).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+from granshock_cli.analysis.coarse import CG_FIELDS, cg_profiles
 from granshock_cli.analysis.front import front_position, strip_fronts
 from granshock_cli.analysis.profiles import FIELDS, profiles, strip_velocity
+from granshock_cli.md.contact_table import contact_table
 
 # Scalar time series and their units.
 SERIES = {
@@ -28,17 +36,31 @@ class Recorder:
     """Accumulates records in memory; :meth:`state` / :meth:`restore` for checkpoints."""
 
     def __init__(self, edges: np.ndarray, ly: float, u_p: float, n_strips: int,
-                 trajectory_every: int = 0):
+                 trajectory_every: int = 0, cg_width: float | None = None):
         self.edges = edges
+        self.cg_width = cg_width
         self.centres = 0.5 * (edges[1:] + edges[:-1])
         self.ly = ly
         self.u_p = u_p
         self.n_strips = n_strips
         self.trajectory_every = trajectory_every
         self.series = {k: [] for k in SERIES}
-        self.profiles = {k: [] for k in FIELDS}
+        self.profiles = {k: [] for k in self.profile_units}
         self.strips: list[np.ndarray] = []
         self.frames: list[tuple[int, float, np.ndarray, np.ndarray]] = []
+
+    @property
+    def profile_units(self) -> dict[str, str]:
+        """The profile fields this recorder writes, with units: the bins', and the CG
+        fields when ``cg_width`` is set."""
+        return {**FIELDS, **CG_FIELDS} if self.cg_width else dict(FIELDS)
+
+    def cg(self, vv, static=None) -> dict[str, np.ndarray]:
+        """The CG fields of the current state on the bin centres."""
+        s = vv.sys
+        table = contact_table(s, static)
+        return cg_profiles(self.centres, s.pos, s.vel, s.mass, table, self.ly, s.box.x_lo,
+                           s.box.x_hi, vv.piston.speed, self.cg_width)
 
     @property
     def n_records(self) -> int:
@@ -49,6 +71,8 @@ class Recorder:
         s = vv.sys
         grain, totals = s.grain_observables(static)
         prof = profiles(s.pos, s.vel, s.radius, s.mass, grain, self.edges, self.ly)
+        if self.cg_width:
+            prof.update(self.cg(vv, static))
         front = front_position(self.centres, prof["u_x"], self.u_p)
         ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)
         values = {
@@ -67,7 +91,7 @@ class Recorder:
         }
         for k, v in values.items():
             self.series[k].append(v)
-        for k in FIELDS:
+        for k in self.profile_units:
             self.profiles[k].append(prof[k])
         self.strips.append(strip_fronts(self.centres, ustrip, self.u_p))
         if self.trajectory_every and (self.n_records - 1) % self.trajectory_every == 0:
@@ -90,7 +114,7 @@ class Recorder:
     def restore(self, arrays: dict[str, np.ndarray]) -> None:
         for k in SERIES:
             self.series[k] = list(arrays[f"series/{k}"])
-        for k in FIELDS:
+        for k in self.profile_units:
             self.profiles[k] = list(arrays[f"profiles/{k}"])
         self.strips = list(arrays["strips"])
         self.frames = []

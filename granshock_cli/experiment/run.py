@@ -89,7 +89,8 @@ class ShockRun:
         self.vv = integrator(cfg, packing, plan)
         rec = cfg.record
         self.recorder = Recorder(plan.edges, packing.box.ly, plan.u_p, plan.n_strips,
-                                 rec.trajectory_every if rec.trajectory else 0)
+                                 rec.trajectory_every if rec.trajectory else 0,
+                                 cfg.analysis.cg_width if cfg.analysis.fields == "cg" else None)
         self.x_initial = packing.pos[:, 0].copy()
         if np.any(np.diff(self.x_initial) < 0) and cfg.activation.enabled:
             raise InputError("the packing is not sorted by x (write it with granshock pack)")

@@ -12,7 +12,6 @@ from pathlib import Path
 
 from granshock_cli import config as cfgmod
 from granshock_cli import provenance, storage
-from granshock_cli.analysis.profiles import FIELDS
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import source
 from granshock_cli.experiment.limits import config_refusal
@@ -82,7 +81,8 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     summary = run_summary(plan, packing, packing_src, out, chash)
     rec = out.recorder
     storage.write_run(
-        output, packing=packing, records=rec.arrays(), series_units=SERIES, profile_units=FIELDS,
+        output, packing=packing, records=rec.arrays(), series_units=SERIES,
+        profile_units=rec.profile_units,
         edges=plan.edges, frames=rec.arrays() if rec.frames else None, config=resolved,
         config_yaml=cfgmod.to_yaml(resolved), config_hash=chash,
         provenance=provenance.record(n_threads), plan_attrs=plan.as_attrs(), summary=summary,

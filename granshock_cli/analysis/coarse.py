@@ -1,0 +1,197 @@
+"""Coarse-grained continuum fields on a 1D grid in x (Goldhirsch; Weinhart et al.).
+
+The fields are transverse averages (over the period ly) of the
+coarse-graining of the grains with a 1D Lucy kernel of standard deviation w
+(``analysis.cg_width``) and cutoff c = w sqrt(21/2) = 3.24 w:
+
+    psi(t) = 5/(4c) (1 + 3|t|/c) (1 - |t|/c)^3 for |t| < c, else 0;
+    Phi(t) = int_-inf^t psi: 1/2 + sign(t) 5/4 (q - 2q^3 + 2q^4 - 3q^5/5), q = |t|/c.
+
+With each grain's kernel mirrored at both walls (the image of a grain at a
+is 2 x_wall - a, with velocity 2 u_wall - v_x), psi_m(x; a) = psi(x - a) +
+psi(x - 2 x_lo + a) + psi(x - 2 x_hi + a) integrates to 1 over the box for
+every a inside (c less than half the box), so no mass leaks out of the walls:
+int rho dx over the box is the total mass / ly, to round-off. Fields at x
+(0 outside the box):
+
+* density rho(x) = (1/ly) sum_i m_i psi_m(x; x_i);
+* momentum p(x) = (1/ly) sum_i m_i v_i psi_m (images with the mirrored
+  velocity), u = p / rho;
+* kinetic stress sigma^k_ab = (1/ly) sum_i m_i v_ia v_ib psi_m - rho u_a u_b
+  (the fluctuations about the local u(x));
+* contact stress sigma^c_ab = (1/ly) sum_contacts f_a r_b int_0^1 psi_m(x; x_j + s r) ds,
+  f the force of j on i and r = x_i - x_j the branch (for a wall contact from
+  the plane to the centre: walls are grains of infinite radius, the branch
+  ends at the contact point on the plane). The line integral is exact:
+  int_0^1 psi_m(x; x_j + s r_x) ds = (H(x_i) - H(x_j)) / r_x, H(a) = -Phi(x - a)
+  + Phi(x - 2 x_lo + a) + Phi(x - 2 x_hi + a) (dH/da = psi_m), and psi_m(x; x_i)
+  when r_x = 0. So f_x r_x times it is f_x (H(x_i) - H(x_j)), no division.
+
+Positive stresses are compressive (the sign of the bins' virial stress). The
+mass and momentum of the CG fields obey d rho/dt + d p/dx = 0 exactly
+(the kernel moves with the grains), and int sigma^c_xx dx over the box is
+the total contact virial W_xx / ly (tests/unit/analysis/test_coarse.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from granshock_cli.md.jit import serial
+
+LUCY_CUTOFF = math.sqrt(10.5)  # cutoff / standard deviation of the 1D Lucy kernel
+
+# CG profile fields beside the bins' (analysis/profiles.py FIELDS), with units.
+CG_FIELDS = {
+    "cg_density": "rho",
+    "cg_momentum_x": "rho d/t",
+    "cg_u_x": "d/t",
+    "cg_sigma_xx": "E*",
+    "cg_sigma_yy": "E*",
+    "cg_sigma_xy": "E*",
+    "cg_kinetic_xx": "E*",
+    "cg_kinetic_yy": "E*",
+}
+
+
+@serial
+def lucy(t, c):
+    """The 1D Lucy kernel of cutoff c at t (scalars; integrates to 1)."""
+    q = abs(t) / c
+    if q >= 1.0:
+        return 0.0
+    return 1.25 / c * (1.0 + 3.0 * q) * (1.0 - q) ** 3
+
+
+@serial
+def lucy_cdf(t, c):
+    """int_-inf^t of :func:`lucy` (scalars)."""
+    q = abs(t) / c
+    if q >= 1.0:
+        return 1.0 if t > 0 else 0.0
+    half = 1.25 * q * (1.0 + q * q * (-2.0 + q * (2.0 - 0.6 * q)))
+    return 0.5 + half if t >= 0 else 0.5 - half
+
+
+@serial
+def _mirrored(x, a, c, lo, hi):
+    return lucy(x - a, c) + lucy(x - 2.0 * lo + a, c) + lucy(x - 2.0 * hi + a, c)
+
+
+@serial
+def _h(x, a, c, lo, hi):
+    """H(a): d/da H = the mirrored kernel at x (see the module docstring)."""
+    return (-lucy_cdf(x - a, c) + lucy_cdf(x - 2.0 * lo + a, c)
+            + lucy_cdf(x - 2.0 * hi + a, c))
+
+
+@serial
+def _grains(x, pos, vel, mass, c, lo, hi, u_lo, out):
+    """Sums over grains and their images: rho, p_x, p_y, m vx vx, m vy vy, m vx vy."""
+    m_grid = x.shape[0]
+    for i in range(pos.shape[0]):
+        a = pos[i, 0]
+        m = mass[i]
+        vx = vel[i, 0]
+        vy = vel[i, 1]
+        # the image at each wall, and the grid points each kernel reaches
+        for img in range(3):
+            if img == 0:
+                b, wx = a, vx
+            elif img == 1:
+                b, wx = 2.0 * lo - a, 2.0 * u_lo - vx
+            else:
+                b, wx = 2.0 * hi - a, -vx
+            if b + c <= lo or b - c >= hi:
+                continue
+            k0 = np.searchsorted(x, b - c)
+            k1 = np.searchsorted(x, b + c)
+            for k in range(k0, min(k1 + 1, m_grid)):
+                if x[k] < lo or x[k] > hi:
+                    continue
+                w = lucy(x[k] - b, c)
+                if w == 0.0:
+                    continue
+                out[k, 0] += m * w
+                out[k, 1] += m * wx * w
+                out[k, 2] += m * vy * w
+                out[k, 3] += m * wx * wx * w
+                out[k, 4] += m * vy * vy * w
+                out[k, 5] += m * wx * vy * w
+
+
+@serial
+def _contacts(x, pos, table, c, lo, hi, out):
+    """Sums over contacts of f_a r_b times the branch's line integral: xx, yy, xy."""
+    m_grid = x.shape[0]
+    for n in range(table.shape[0]):
+        i = int(table[n, 0])
+        rx, ry, fx, fy = table[n, 2], table[n, 3], table[n, 4], table[n, 5]
+        ai = pos[i, 0]
+        aj = ai - rx  # the other end: grain j's centre, or the contact point on a wall
+        left = min(ai, aj) - c
+        right = max(ai, aj) + c
+        # grid points reached by the segment or one of its images
+        k_lo = np.searchsorted(x, min(left, 2.0 * lo - right, 2.0 * hi - right))
+        k_hi = np.searchsorted(x, max(right, 2.0 * lo - left, 2.0 * hi - left))
+        for k in range(k_lo, min(k_hi + 1, m_grid)):
+            xk = x[k]
+            if xk < lo or xk > hi:
+                continue
+            if rx != 0.0:
+                dh = _h(xk, ai, c, lo, hi) - _h(xk, aj, c, lo, hi)
+                sxx = fx * dh
+                syy = fy * ry * dh / rx
+                sxy = fx * ry * dh / rx
+            else:
+                w = _mirrored(xk, ai, c, lo, hi)
+                sxx = fx * rx * w
+                syy = fy * ry * w
+                sxy = fx * ry * w
+            out[k, 0] += sxx
+            out[k, 1] += syy
+            out[k, 2] += sxy
+
+
+def cg_profiles(x, pos, vel, mass, table, ly: float, x_lo: float, x_hi: float, u_lo: float,
+                width: float) -> dict[str, np.ndarray]:
+    """The :data:`CG_FIELDS` at the points ``x`` (sorted) of one state.
+
+    pos, vel ((N, 2)); mass ((N,)); table: the contacts
+    (:func:`granshock_cli.md.contact_table.contact_table`: i, j, r_x, r_y, f_x, f_y);
+    ly the period in y; x_lo, x_hi the walls (the piston at x_lo moving at u_lo);
+    width: the kernel's standard deviation w [d]. Points outside [x_lo, x_hi]
+    get 0 (u_x there too).
+    """
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    c = float(width) * LUCY_CUTOFF
+    if not 2.0 * c < x_hi - x_lo:
+        raise ValueError(f"the CG kernel (cutoff {c:g} d) must be less than half the box")
+    g = np.zeros((len(x), 6))
+    _grains(x, np.ascontiguousarray(pos, dtype=np.float64),
+            np.ascontiguousarray(vel, dtype=np.float64),
+            np.ascontiguousarray(mass, dtype=np.float64), c, float(x_lo), float(x_hi),
+            float(u_lo), g)
+    s = np.zeros((len(x), 3))
+    table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 6)
+    _contacts(x, np.ascontiguousarray(pos, dtype=np.float64), table, c, float(x_lo),
+              float(x_hi), s)
+    g /= ly
+    s /= ly
+    rho = g[:, 0]
+    has = rho > 0
+    safe = np.where(has, rho, 1.0)
+    ux = np.where(has, g[:, 1] / safe, 0.0)
+    uy = np.where(has, g[:, 2] / safe, 0.0)
+    return {
+        "cg_density": rho,
+        "cg_momentum_x": g[:, 1],
+        "cg_u_x": ux,
+        "cg_sigma_xx": s[:, 0],
+        "cg_sigma_yy": s[:, 1],
+        "cg_sigma_xy": s[:, 2],
+        "cg_kinetic_xx": np.where(has, g[:, 3] - rho * ux * ux, 0.0),
+        "cg_kinetic_yy": np.where(has, g[:, 4] - rho * uy * uy, 0.0),
+    }
