@@ -27,6 +27,10 @@ int rho dx over the box is the total mass / ly, to round-off. Fields at x
   + Phi(x - 2 x_lo + a) + Phi(x - 2 x_hi + a) (dH/da = psi_m), and psi_m(x; x_i)
   when r_x = 0. So f_x r_x times it is f_x (H(x_i) - H(x_j)), no division.
 
+On a grid of cells (the bins' edges, as the recorder uses them) the fields
+are cell averages: the same integrals over each cell, exact through the
+kernel's second antiderivative Phi2 (Phi2(t) = t above c, 0 below -c).
+
 Positive stresses are compressive (the sign of the bins' virial stress). The
 mass and momentum of the CG fields obey d rho/dt + d p/dx = 0 exactly
 (the kernel moves with the grains), and int sigma^c_xx dx over the box is
@@ -76,27 +80,62 @@ def lucy_cdf(t, c):
 
 
 @serial
-def _mirrored(x, a, c, lo, hi):
-    return lucy(x - a, c) + lucy(x - 2.0 * lo + a, c) + lucy(x - 2.0 * hi + a, c)
+def lucy_cdf2(t, c):
+    """int_-inf^t of :func:`lucy_cdf` (scalars): 0 below -c, t above c."""
+    q = abs(t) / c
+    if q >= 1.0:
+        return t if t > 0 else 0.0
+    up = 0.125 * c + 0.5 * abs(t) + 1.25 * c * q * q * (0.5 + q * q * (-0.5 + q * (0.4 - 0.1 * q)))
+    return up if t >= 0 else up - abs(t)
 
 
 @serial
-def _h(x, a, c, lo, hi):
-    """H(a): d/da H = the mirrored kernel at x (see the module docstring)."""
-    return (-lucy_cdf(x - a, c) + lucy_cdf(x - 2.0 * lo + a, c)
-            + lucy_cdf(x - 2.0 * hi + a, c))
+def _weight(k, x, mode, b, c, lo, hi):
+    """The kernel centred at b seen by output k: its value at x[k] (mode 0), or its
+    integral over the part of cell [x[k], x[k+1]] inside the box over the cell (mode 1)."""
+    if mode == 0:
+        return lucy(x[k] - b, c)
+    e0 = max(x[k], lo)
+    e1 = min(x[k + 1], hi)
+    if e1 <= e0:
+        return 0.0
+    return (lucy_cdf(e1 - b, c) - lucy_cdf(e0 - b, c)) / (x[k + 1] - x[k])
 
 
 @serial
-def _grains(x, pos, vel, mass, c, lo, hi, u_lo, out):
+def _antiderivative(k, x, mode, a, c, lo, hi):
+    """H at output k (see the module docstring), its cell average in mode 1."""
+    if mode == 0:
+        xk = x[k]
+        return (-lucy_cdf(xk - a, c) + lucy_cdf(xk - 2.0 * lo + a, c)
+                + lucy_cdf(xk - 2.0 * hi + a, c))
+    e0 = max(x[k], lo)
+    e1 = min(x[k + 1], hi)
+    if e1 <= e0:
+        return 0.0
+    tot = (-(lucy_cdf2(e1 - a, c) - lucy_cdf2(e0 - a, c))
+           + lucy_cdf2(e1 - 2.0 * lo + a, c) - lucy_cdf2(e0 - 2.0 * lo + a, c)
+           + lucy_cdf2(e1 - 2.0 * hi + a, c) - lucy_cdf2(e0 - 2.0 * hi + a, c))
+    return tot / (x[k + 1] - x[k])
+
+
+@serial
+def _outside(k, x, mode, lo, hi):
+    if mode == 0:
+        return x[k] < lo or x[k] > hi
+    return x[k + 1] <= lo or x[k] >= hi
+
+
+@serial
+def _grains(x, mode, pos, vel, mass, c, lo, hi, u_lo, out):
     """Sums over grains and their images: rho, p_x, p_y, m vx vx, m vy vy, m vx vy."""
-    m_grid = x.shape[0]
+    n_out = out.shape[0]
     for i in range(pos.shape[0]):
         a = pos[i, 0]
         m = mass[i]
         vx = vel[i, 0]
         vy = vel[i, 1]
-        # the image at each wall, and the grid points each kernel reaches
+        # the image at each wall, and the outputs each kernel reaches
         for img in range(3):
             if img == 0:
                 b, wx = a, vx
@@ -106,12 +145,12 @@ def _grains(x, pos, vel, mass, c, lo, hi, u_lo, out):
                 b, wx = 2.0 * hi - a, -vx
             if b + c <= lo or b - c >= hi:
                 continue
-            k0 = np.searchsorted(x, b - c)
-            k1 = np.searchsorted(x, b + c)
-            for k in range(k0, min(k1 + 1, m_grid)):
-                if x[k] < lo or x[k] > hi:
+            k0 = max(np.searchsorted(x, b - c) - 1, 0)
+            k1 = min(np.searchsorted(x, b + c) + 1, n_out)
+            for k in range(k0, k1):
+                if _outside(k, x, mode, lo, hi):
                     continue
-                w = lucy(x[k] - b, c)
+                w = _weight(k, x, mode, b, c, lo, hi)
                 if w == 0.0:
                     continue
                 out[k, 0] += m * w
@@ -123,9 +162,16 @@ def _grains(x, pos, vel, mass, c, lo, hi, u_lo, out):
 
 
 @serial
-def _contacts(x, pos, table, c, lo, hi, out):
+def _mirrored(k, x, mode, a, c, lo, hi):
+    return (_weight(k, x, mode, a, c, lo, hi) + _weight(k, x, mode, 2.0 * lo - a, c, lo, hi)
+            + _weight(k, x, mode, 2.0 * hi - a, c, lo, hi))
+
+
+@serial
+def _contacts(x, mode, pos, table, c, lo, hi, out):
     """Sums over contacts of f_a r_b times the branch's line integral: xx, yy, xy."""
-    m_grid = x.shape[0]
+    n_out = out.shape[0]
+    tiny = 1e-7 * c  # below, the branch is vertical: the kernel at its midpoint
     for n in range(table.shape[0]):
         i = int(table[n, 0])
         rx, ry, fx, fy = table[n, 2], table[n, 3], table[n, 4], table[n, 5]
@@ -133,20 +179,20 @@ def _contacts(x, pos, table, c, lo, hi, out):
         aj = ai - rx  # the other end: grain j's centre, or the contact point on a wall
         left = min(ai, aj) - c
         right = max(ai, aj) + c
-        # grid points reached by the segment or one of its images
-        k_lo = np.searchsorted(x, min(left, 2.0 * lo - right, 2.0 * hi - right))
-        k_hi = np.searchsorted(x, max(right, 2.0 * lo - left, 2.0 * hi - left))
-        for k in range(k_lo, min(k_hi + 1, m_grid)):
-            xk = x[k]
-            if xk < lo or xk > hi:
+        # outputs reached by the segment or one of its images
+        k0 = max(np.searchsorted(x, min(left, 2.0 * lo - right, 2.0 * hi - right)) - 1, 0)
+        k1 = min(np.searchsorted(x, max(right, 2.0 * lo - left, 2.0 * hi - left)) + 1, n_out)
+        for k in range(k0, k1):
+            if _outside(k, x, mode, lo, hi):
                 continue
-            if rx != 0.0:
-                dh = _h(xk, ai, c, lo, hi) - _h(xk, aj, c, lo, hi)
+            if abs(rx) > tiny:
+                dh = (_antiderivative(k, x, mode, ai, c, lo, hi)
+                      - _antiderivative(k, x, mode, aj, c, lo, hi))
                 sxx = fx * dh
                 syy = fy * ry * dh / rx
                 sxy = fx * ry * dh / rx
             else:
-                w = _mirrored(xk, ai, c, lo, hi)
+                w = _mirrored(k, x, mode, 0.5 * (ai + aj), c, lo, hi)
                 sxx = fx * rx * w
                 syy = fy * ry * w
                 sxy = fx * ry * w
@@ -156,28 +202,34 @@ def _contacts(x, pos, table, c, lo, hi, out):
 
 
 def cg_profiles(x, pos, vel, mass, table, ly: float, x_lo: float, x_hi: float, u_lo: float,
-                width: float) -> dict[str, np.ndarray]:
-    """The :data:`CG_FIELDS` at the points ``x`` (sorted) of one state.
+                width: float, cells: bool = False) -> dict[str, np.ndarray]:
+    """The :data:`CG_FIELDS` of one state at the points ``x`` (sorted), or with ``cells``
+    averaged over the cells between successive ``x`` (bin edges: len(x) - 1 values).
 
+    Cell averages are the fields integrated exactly over the part of each cell
+    inside the box, over the cell's width (the kernel's first and second
+    antiderivatives): sum_k rho_k dx_k ly is the total mass to round-off, and a
+    kernel narrower than the lattice does not alias its ripple into the profile.
     pos, vel ((N, 2)); mass ((N,)); table: the contacts
     (:func:`granshock_cli.md.contact_table.contact_table`: i, j, r_x, r_y, f_x, f_y);
     ly the period in y; x_lo, x_hi the walls (the piston at x_lo moving at u_lo);
-    width: the kernel's standard deviation w [d]. Points outside [x_lo, x_hi]
-    get 0 (u_x there too).
+    width: the kernel's standard deviation w [d]. Points (cells) outside
+    [x_lo, x_hi] get 0 (u_x there too).
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     c = float(width) * LUCY_CUTOFF
     if not 2.0 * c < x_hi - x_lo:
         raise ValueError(f"the CG kernel (cutoff {c:g} d) must be less than half the box")
-    g = np.zeros((len(x), 6))
-    _grains(x, np.ascontiguousarray(pos, dtype=np.float64),
-            np.ascontiguousarray(vel, dtype=np.float64),
+    mode = 1 if cells else 0
+    n_out = len(x) - mode
+    g = np.zeros((n_out, 6))
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    _grains(x, mode, pos, np.ascontiguousarray(vel, dtype=np.float64),
             np.ascontiguousarray(mass, dtype=np.float64), c, float(x_lo), float(x_hi),
             float(u_lo), g)
-    s = np.zeros((len(x), 3))
+    s = np.zeros((n_out, 3))
     table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 6)
-    _contacts(x, np.ascontiguousarray(pos, dtype=np.float64), table, c, float(x_lo),
-              float(x_hi), s)
+    _contacts(x, mode, pos, table, c, float(x_lo), float(x_hi), s)
     g /= ly
     s /= ly
     rho = g[:, 0]

@@ -226,7 +226,7 @@ def state_profiles(profiles: dict, fields: str) -> dict:
     """The profiles the shocked state and the Hugoniot are read from.
 
     ``bins``: the bins' own. ``cg``: density, u_x, the contact and kinetic
-    stresses replaced by the coarse-grained fields on the bin centres
+    stresses replaced by the coarse-grained fields averaged over the bins
     (:mod:`granshock_cli.analysis.coarse`, recorded with ``analysis.fields: cg``),
     the pressure their mean normal stress; count, packing fraction, overlap and
     temperature stay the bins'.

@@ -1,8 +1,8 @@
 """What a shock run records, every ``record.every`` steps (docs/analysis.md).
 
 With ``cg_width`` (``analysis.fields: cg``) each record also holds the
-coarse-grained fields of :mod:`granshock_cli.analysis.coarse` on the bin
-centres, computed here where the per-grain positions, velocities and contact
+coarse-grained fields of :mod:`granshock_cli.analysis.coarse` averaged over
+the bins, computed here where the per-grain positions, velocities and contact
 forces are at hand (:func:`granshock_cli.md.contact_table.contact_table`).
 """
 
@@ -56,11 +56,11 @@ class Recorder:
         return {**FIELDS, **CG_FIELDS} if self.cg_width else dict(FIELDS)
 
     def cg(self, vv, static=None) -> dict[str, np.ndarray]:
-        """The CG fields of the current state on the bin centres."""
+        """The CG fields of the current state averaged over the bins."""
         s = vv.sys
         table = contact_table(s, static)
-        return cg_profiles(self.centres, s.pos, s.vel, s.mass, table, self.ly, s.box.x_lo,
-                           s.box.x_hi, vv.piston.speed, self.cg_width)
+        return cg_profiles(self.edges, s.pos, s.vel, s.mass, table, self.ly, s.box.x_lo,
+                           s.box.x_hi, vv.piston.speed, self.cg_width, cells=True)
 
     @property
     def n_records(self) -> int:

@@ -174,3 +174,30 @@ def test_continuity_of_two_successive_states_of_a_real_step():
     print("continuity residual", coarse, fine, coarse / fine)
     assert coarse < 1e-4
     assert 3.5 < coarse / fine < 4.5
+
+
+def test_cell_averages_are_the_exact_integrals_of_the_point_fields():
+    """The recorder's form: fields averaged over cells (the bins, here 1 d, the first
+    straddling the wall as a bin behind a moved piston does). Each cell's average is
+    the integral of the point fields over its part inside the box, over its width
+    (Simpson on 2001 points a cell, to 1e-10 of the field's scale), and the
+    cells' mass sum_k rho_k dx ly is the total mass to round-off (1e-14)."""
+    s, grain = state()
+    edges = np.arange(-0.6, s.box.x_hi + 0.01, 1.0)
+    edges[-1] = s.box.x_hi
+    cells = cg_profiles(edges, s.pos, s.vel, s.mass, contact_table(s), s.box.ly,
+                        s.box.x_lo, s.box.x_hi, 0.0, 0.4, cells=True)
+    dx = np.diff(edges)
+    assert np.sum(cells["cg_density"] * dx) * s.box.ly == pytest.approx(s.mass.sum(),
+                                                                       rel=1e-14)
+    assert np.sum(cells["cg_sigma_xx"] * dx) * s.box.ly == pytest.approx(grain[:, 1].sum(),
+                                                                        rel=1e-13)
+    for k in (0, 1, 5, len(dx) - 1):
+        lo, hi = max(edges[k], s.box.x_lo), edges[k + 1]
+        x = np.linspace(lo, hi, 2001)
+        pts = fields(s, x, 0.4)
+        for name in ("cg_density", "cg_momentum_x", "cg_sigma_xx", "cg_sigma_yy",
+                     "cg_sigma_xy"):
+            scale = np.abs(cells[name]).max()
+            assert cells[name][k] == pytest.approx(simpson(pts[name], x) / dx[k],
+                                                   abs=1e-10 * scale), (name, k)
