@@ -154,8 +154,11 @@ def _spread(samples: np.ndarray) -> np.ndarray:
 
 def _centre(samples: np.ndarray) -> np.ndarray:
     """The replicates' median (axis 0): finite where the point's own L is not (dP = 0)."""
-    with np.errstate(invalid="ignore"):
-        return np.nanmedian(np.where(np.isfinite(samples), samples, np.nan), axis=0)
+    finite = np.where(np.isfinite(samples), samples, np.nan)
+    out = np.full(samples.shape[1:], np.nan)
+    some = np.isfinite(finite).any(axis=0)
+    out[some] = np.nanmedian(finite[:, some], axis=0)
+    return out
 
 
 def judge(lpar, l_err, upper, d_err, n_sigma: float = DYAKOV_SIGMA) -> dict:
@@ -163,7 +166,8 @@ def judge(lpar, l_err, upper, d_err, n_sigma: float = DYAKOV_SIGMA) -> dict:
 
     l_err: spread of L; d_err: spread of (1 + 2 M_S - L). Without a usable error
     (NaN or 0) a point is judged on the bounds alone (L = -1 counting as stable,
-    the linear limit is marginal) and its margins are NaN.
+    the linear limit is marginal) and its margins are NaN; a point without L
+    (NaN) is unresolved.
     """
     lpar, l_err = np.asarray(lpar, float), np.asarray(l_err, float)
     upper, d_err = np.asarray(upper, float), np.asarray(d_err, float)
@@ -172,11 +176,12 @@ def judge(lpar, l_err, upper, d_err, n_sigma: float = DYAKOV_SIGMA) -> dict:
         m_lo = np.where(has_err, (lpar + 1.0) / l_err, np.nan)
         m_hi = np.where(has_err, (upper - lpar) / d_err, np.nan)
     margin = np.fmin(m_lo, m_hi)
+    known = np.isfinite(lpar) & np.isfinite(upper)  # no L (no replicate had one): unresolved
     raw_lo = lpar >= -1.0 - 1e-9
     raw_hi = lpar < upper
-    bad_lo = np.where(has_err, m_lo < -n_sigma, ~raw_lo)
-    bad_hi = np.where(has_err, m_hi < -n_sigma, ~raw_hi)
-    good = np.where(has_err, margin > n_sigma, raw_lo & raw_hi)
+    bad_lo = np.where(has_err, m_lo < -n_sigma, known & ~raw_lo)
+    bad_hi = np.where(has_err, m_hi < -n_sigma, known & ~raw_hi)
+    good = np.where(has_err, margin > n_sigma, known & raw_lo & raw_hi)
     verdict = np.where(bad_lo | bad_hi, "unstable", np.where(good, "stable", "unresolved"))
     violation = np.where(bad_lo, "splitting", np.where(bad_hi, "corrugation", ""))
     return {"margin": margin, "margin_lower": m_lo, "margin_upper": m_hi,

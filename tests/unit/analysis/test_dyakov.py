@@ -171,6 +171,18 @@ def test_judge_without_errors_uses_the_bounds():
     assert np.all(np.isnan(out["margin"]))
 
 
+def test_a_point_without_L_is_unresolved_not_unstable():
+    """A flat Hugoniot (no compression or no stress jump measured: an old table's
+    constant rho_S, P_S) has no L at any point: unresolved, never unstable."""
+    out = judge([math.nan, -0.5], [math.nan, math.nan], [3.0, 3.0], [math.nan, math.nan])
+    assert out["verdict"].tolist() == ["unresolved", "stable"]
+    flat = {"V_over_V0": np.full(len(U), 0.99), "V_over_V0_err": np.full(len(U), 1e-4),
+            "P": np.full(len(U), 1e-4), "P_err": np.full(len(U), 1e-6),
+            "v_s": np.full(len(U), 0.1), "v_s_err": np.full(len(U), 1e-3), "rho0": RHO0}
+    res = dyakov_curve(U, flat, **KW, n_boot=200)
+    assert res["verdict"] != "stable" and "unstable" not in res["point_verdict"]
+
+
 def test_margin_is_the_distance_to_the_nearer_bound_in_errors():
     out = judge([-0.8, 2.0, -0.9], [0.1, 0.5, 0.05], [3.0, 3.0, 3.0], [0.5, 0.5, 1.0])
     assert out["margin"].tolist() == pytest.approx([2.0, 2.0, 2.0])
