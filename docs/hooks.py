@@ -319,8 +319,10 @@ MEANINGS = {
     "energy_balance_error": ("1", "|W - dE_kin - dE_el - E_diss| / W over the run: the "
                              "piston's work against the change of energy and the dissipated "
                              "energy"),
-    "steady": ("true/false", "the front speed's drift over the window is within steady_tol "
-               "of |v_S - c0| (steady_basis says what it was judged on)"),
+    "steady": ("true/false", "the front moves at a constant speed: the drift of its speed "
+               "between the halves of the fit window is within steady_tol of v_S (whether it "
+               "is also within steady_tol of abs(v_S - c0), the excess M - 1 measures, is "
+               "mach_excess_resolved)"),
     "dt": (None, "time step"),
     "n_steps": ("1", "number of time steps"),
     # sweep
@@ -335,8 +337,11 @@ MEANINGS = {
     "c0_exponent_err": ("1", "its standard error"),
     "ustar_exponent": ("1", "exponent b of the crossover u_P* ~ delta0^b (the paper: 5/4)"),
     "ustar_exponent_err": ("1", "its statistical error"),
-    "ustar_exponent_syst": ("1", "its systematic error: the largest spread of another "
-                            "estimator beyond its own statistical error"),
+    "ustar_exponent_syst": ("1", "its systematic error: the spread of the estimators in the "
+                            "primary's cluster, each difference judged in its own correlated "
+                            "spread, plus the validated bound on the primary's bias; "
+                            "estimators in other clusters are quoted beside it "
+                            "(ustar_syst_clusters)"),
     "ustar_method": ("text", "the estimator of ustar_exponent"),
     "strong_exponent": ("1", "exponent of v_S ~ u_P^g on the strong branch (asymptotically "
                         "1/5 for Hertz)"),
@@ -344,9 +349,12 @@ MEANINGS = {
     "strong_exponent_template": ("1", "the apparent slope of the chain's master curve on the "
                                  "same u_P / u_P* window"),
     "collapse_residual": ("1", "rms of log(M / M_theory(u_P / u_P*)) over all points"),
-    "dyakov_stable": ("true/false", "the Dyakov stability test passes on the data"),
-    "dyakov_margin": ("1", "the smallest distance of a point to a Dyakov bound, in its "
-                      "errors (negative: beyond it)"),
+    "dyakov_stable": ("true/false", "every point of the measured Hugoniot is stable by "
+                      "Dyakov's test, -1 < j^2 dV/dP < 1 + 2 M_S, by more than dyakov_sigma "
+                      "bootstrap spreads (false: some point unstable or unresolved, "
+                      "dyakov_verdict says which)"),
+    "dyakov_margin": ("1", "the smallest distance of a point to the nearer Dyakov bound, in "
+                      "bootstrap spreads (negative: beyond it)"),
     "c0_weak_ratio": ("1", "the slowest runs extrapolated to u_P -> 0, over the weak-piston "
                       "c0"),
 }

@@ -159,15 +159,20 @@ def strong_claims(collapse: dict) -> list[Claim]:
 
 
 def dyakov_claim(collapse: dict) -> Claim:
-    """All shocks stable (Fig. 9), on the data's L with the 3-sigma rule."""
+    """All shocks stable (Fig. 9), judged on the measured Hugoniot: every point's
+    L = j^2 dV/dP farther than the rule's sigmas inside both bounds (stable), or
+    beyond one (unstable), or neither (unresolved: stability not shown)."""
     stable = collapse.get("dyakov_stable")
+    verdict = collapse.get("dyakov_verdict")
     margin = number(collapse, "dyakov_margin")
     n_sig = number(collapse, "dyakov_sigma")
     bad = collapse.get("dyakov_unstable_points") or []
+    unresolved = collapse.get("dyakov_unresolved_points") or []
     where, what = "Sec. III.E, Fig. 9", "Shocks are stable (Dyakov: -1 < j^2 dV/dP < 1 + 2 M_S)"
-    note = (f"L from finite differences of the measured v_S(u_P) with propagated errors; a "
-            f"point is unstable beyond a bound by more than {n_sig:g} sigma; smallest margin "
-            f"{margin:+.2f} sigma (negative: beyond a bound, within the rule)")
+    note = (f"L from the measured Hugoniot (V/V0 and the stress jump of the runs), errors by "
+            f"bootstrap; a point is stable more than {n_sig:g} sigma inside both bounds, "
+            f"unstable more than {n_sig:g} sigma beyond one; smallest margin {margin:+.2f} "
+            "sigma")
     if stable is None:
         return Claim("dyakov", what, where, "stable", "n/a",
                      not_measured("no delta0 with the 3 u_P a finite difference needs"))
@@ -177,10 +182,16 @@ def dyakov_claim(collapse: dict) -> Claim:
     if stable:
         return Claim("dyakov", what, where, "stable", f"stable, margin {margin:+.2f} sigma",
                      Verdict(True, "agrees", margin), note)
-    kinds = sorted({p.get("violation", "") for p in bad} - {""})
-    return Claim("dyakov", what, where, "stable",
-                 f"{len(bad)} unstable point{'s' if len(bad) != 1 else ''}",
-                 Verdict(False, f"differs ({', '.join(kinds) or 'a bound'})", margin), note)
+    if bad:
+        kinds = sorted({p.get("violation", "") for p in bad} - {""})
+        return Claim("dyakov", what, where, "stable",
+                     f"{len(bad)} unstable point{'s' if len(bad) != 1 else ''}",
+                     Verdict(False, f"differs ({', '.join(kinds) or 'a bound'})", margin), note)
+    n = len(unresolved)
+    shown = f"{n} point{'s' if n != 1 else ''} neither shown stable nor unstable"
+    return Claim("dyakov", what, where, "stable", shown if n else str(verdict or "unresolved"),
+                 not_measured(f"stability not resolved at {shown} (the weakest pistons: L "
+                              "within the errors of the bound -1 of a linear wave)"), note)
 
 
 # ---- per-run statements: the regime of each run ----

@@ -174,6 +174,9 @@ def headline(s: dict) -> list[str]:
                f"window (tolerance {s.get('steady_tol', 0):.2g} x {basis} = "
                f"{s.get('steady_tol', 0) * scale:.2g} d/t)"
                if drift is not None and scale is not None else "")
+        excess = s.get("mach_excess_resolved")
+        if excess is not None:
+            how += f"; M - 1 resolved by it: {'yes' if excess else 'no'}"
         lines.append(f"steady         {'yes' if s['steady'] else 'no'}{how}")
     if s.get("energy_balance_error") is not None:
         lines.append(f"energy         |W - dE| / W = {s['energy_balance_error']:.2g}")

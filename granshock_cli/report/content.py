@@ -80,7 +80,7 @@ def _dyakov_cell(g: dict) -> str:
     margin = dy.get("margin_min")
     tail = f" ({margin:+.2f} sigma)" if isinstance(margin, float) and math.isfinite(margin) \
         else ""
-    return _f(dy["stable"]) + tail
+    return str(dy.get("verdict") or _f(dy["stable"])) + tail
 
 
 def delta_rows(data: ReportData) -> list[list[str]]:
@@ -176,10 +176,10 @@ def unsteady_warnings(data: ReportData) -> list[str]:
              if r.get("steady_scale", 0.0) > 0]
     out = [f"{len(not_steady)} of {runs_text(len(judged))} not steady ({_per_delta0(not_steady)})."
            " A front is steady when its speed over the second half of the fit window differs "
-           "from the first half's by at most steady_tol times abs(v_S - c0), the excess over "
-           "sound that M - 1 measures (times v_S where c0 is 0 or unknown): a front that still "
-           "accelerates or slows slightly has a well-defined v_S but a less certain M - 1."
-           + (f" Median abs(drift) / abs(v_S - c0) = {np.median(ratio):.2g}." if ratio else "")
+           "from the first half's by at most steady_tol times v_S; whether the drift is also "
+           "small against the excess over sound, abs(v_S - c0), which M - 1 measures, is "
+           "mach_excess_resolved."
+           + (f" Median abs(drift) / v_S = {np.median(ratio):.2g}." if ratio else "")
            + f" {len(speed_ok)} of them have a front speed constant to steady_tol of v_S; "
            f"in {len(unresolved)} the drift's own error exceeds the tolerance, so the test "
            "could not have shown them steady (steady_resolved: no)."]

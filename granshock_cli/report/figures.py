@@ -543,13 +543,21 @@ def fig8_caption(dis: list[Run]) -> str:
 def fig9_caption(collapse: dict) -> str:
     stable = collapse.get("dyakov_stable")
     margin = collapse.get("dyakov_margin")
-    verdict = {True: "every point stable", False: "unstable points circled",
-               None: "not judged"}[stable]
+    if stable is None:
+        verdict = "not judged"
+    elif stable:
+        verdict = "every point stable"
+    elif collapse.get("dyakov_unstable_points"):
+        verdict = "unstable points circled in red"
+    else:
+        verdict = ("no point unstable; the points circled in grey are not resolved (neither "
+                   "stable nor unstable within the errors)")
     tail = f", smallest margin {margin:+.2f} sigma" if isinstance(margin, float) else ""
     return ("L = j^2 dV/dP along each delta0's Hugoniot (o: the fitted master curve; x: "
-            "finite differences of the measured v_S(u_P), with propagated errors) against the "
-            "Mach number behind the front; stable between -1 and 1 + 2 M_S. The data's "
-            f"verdict by the {collapse.get('dyakov_sigma', 3):g}-sigma rule: {verdict}{tail}.")
+            "the measured Hugoniot, V/V0 and the stress jump of the runs, with bootstrap "
+            "errors) against the Mach number behind the front; stable between -1 and "
+            f"1 + 2 M_S. The data's verdict by the {collapse.get('dyakov_sigma', 3):g}-sigma "
+            f"rule: {verdict}{tail}.")
 
 
 FIG6_ONE = FigureSpec(

@@ -242,11 +242,12 @@ def plot_hugoniot(runs, ax=None, compression=False):
 def plot_dyakov(collapse, ax=None):
     """Fig. 9: Dyakov's diagram, L = j^2 dV/dP against the Mach number behind the
     front, with the stability bounds -1 < L < 1 + 2 M_S: the data's L with its
-    error bars, the points the 3-sigma rule calls unstable circled in red."""
+    error bars; the points the 3-sigma rule calls unstable circled in red, those it
+    can call neither stable nor unstable (unresolved) in grey."""
     _, ax = style.new_axes(ax)
     per = (collapse or {}).get("per_delta0", {})
     colours = style.Delta0Colours([g["delta0"] for g in per.values()])
-    mmax, marked = 1.0, False
+    mmax, marked = 1.0, set()
     for g in per.values():
         dy = g.get("dyakov")
         if not dy:
@@ -258,11 +259,16 @@ def plot_dyakov(collapse, ax=None):
         ax.errorbar(m, np.array(dy["L_data"], float),
                     yerr=np.array(dy.get("L_data_err") or [np.nan] * len(m), float), fmt="x",
                     color=col, ms=5, elinewidth=0.8)
-        bad = ~np.array(dy.get("stable_points") or [True] * len(m), bool)
-        if bad.any():
-            ax.plot(m[bad], np.array(dy["L_data"], float)[bad], "o", ms=12, mfc="none",
-                    mec="red", mew=1.5, label=None if marked else "unstable (> 3 sigma)")
-            marked = True
+        verdicts = np.array(dy.get("point_verdict") or
+                            ["stable" if s else "unstable"
+                             for s in (dy.get("stable_points") or [True] * len(m))])
+        l_data = np.array(dy["L_data"], float)
+        for kind, colour in (("unstable", "red"), ("unresolved", "0.5")):
+            sel = verdicts == kind
+            if sel.any():
+                ax.plot(m[sel], l_data[sel], "o", ms=12, mfc="none", mec=colour, mew=1.5,
+                        label=None if kind in marked else f"{kind} (3-sigma rule)")
+                marked.add(kind)
         mmax = max(mmax, float(np.nanmax(m)))
     mm = np.linspace(0, 1.2 * mmax, 50)
     ax.fill_between(mm, -1.0, 1.0 + 2.0 * mm, color="C2", alpha=0.12, label="stable")

@@ -38,10 +38,15 @@ def test_shock_summary_has_every_public_key(run_file):
     _, _, summary = run_file
     for key in SHOCK_KEYS:
         assert key in summary, key
-    # steady is judged on the drift of the front speed against tol x (v_S - c0): the
-    # verdict must be the one its own numbers give
-    drift, scale = summary["steady_drift"], summary["steady_scale"]
-    assert summary["steady"] == (abs(drift) <= summary["steady_tol"] * scale)
+    # steady is judged on the drift of the front speed against tol x v_S, and whether
+    # M - 1 is resolved on the same drift against tol x abs(v_S - c0): each verdict must
+    # be the one its own numbers give
+    drift, tol = summary["steady_drift"], summary["steady_tol"]
+    assert summary["steady_scale"] == pytest.approx(summary["v_S"], rel=1e-12)
+    assert summary["steady"] == (abs(drift) <= tol * summary["v_S"])
+    excess = summary["mach_excess_scale"]
+    assert excess == pytest.approx(abs(summary["v_S"] - summary["c0"]), rel=1e-12)
+    assert summary["mach_excess_resolved"] == (abs(drift) <= tol * excess)
     # a shock outruns sound, and the 2D packing's u_P* is larger than the chain's
     # (measured 1.2-1.6x), so it is no faster than the 1D theory at the same u_P/u_P*
     upper = float(theory.master_curve(summary["speed_ratio"], delta0=summary["delta0"]))
