@@ -116,7 +116,6 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
         if scheduler:
             raise InputError("--threads sets the threads of local workers; a Dask worker "
                              "takes GRANSHOCK_WORKER_THREADS from its own environment")
-        os.environ["GRANSHOCK_WORKER_THREADS"] = str(int(threads))
     from granshock_cli import interrupts
     from granshock_cli.sweep import grid
     from granshock_cli.sweep.executor import DaskExecutor, LocalExecutor
@@ -135,7 +134,10 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
     out = Path(out_dir) if out_dir is not None else Path("results") / (sw.name or default_name)
     if dry_run:
         return plain(_sweep_dry_run(sw, out, workers, scheduler, retry_failed, source, log))
+    before = os.environ.get("GRANSHOCK_WORKER_THREADS")
     with SweepLock(out, log):  # before the pool starts: a refused sweep costs nothing
+        if threads is not None:  # the local workers read it when they start
+            os.environ["GRANSHOCK_WORKER_THREADS"] = str(int(threads))
         executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
         try:
             result = run_sweep(sw, out, executor, retry_failed=retry_failed, log=log,
@@ -145,6 +147,11 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
             raise
         finally:
             executor.shutdown()
+            if threads is not None:  # a caller's process keeps its own setting
+                if before is None:
+                    os.environ.pop("GRANSHOCK_WORKER_THREADS", None)
+                else:
+                    os.environ["GRANSHOCK_WORKER_THREADS"] = before
     summary = {"output": str(out), "runs": len(result.points), **result.counts,
                "wall_seconds": result.wall_seconds}
     if result.collapse:

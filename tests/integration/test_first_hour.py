@@ -233,7 +233,7 @@ def test_piped_output_is_not_wrapped(work):
     assert res.returncode == 0, res.stderr
     steady = [line for line in res.stdout.splitlines() if "steady" in line]
     assert len(steady) == 1 and len(steady[0]) > 80
-    assert "tolerance" in steady[0] and steady[0].rstrip().endswith(")")
+    assert "tolerance" in steady[0] and "M - 1 resolved by it: " in steady[0]
     res = _granshock(["shock", str(work / "run.h5")], work, COLUMNS="40")
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1  # one error, one line
@@ -306,3 +306,19 @@ def test_every_help_example_runs(tmp_path, jammed_path):
             assert res.returncode == 0, (args, res.stderr)
             ran += 1
     assert ran >= len(COMMANDS)
+
+
+def test_sweep_threads_reach_the_workers(tmp_path, monkeypatch):
+    """sweep --threads N: each local worker's runs use N Numba threads (recorded in the
+    run file's provenance), and the caller's environment is left as it was."""
+    monkeypatch.delenv("GRANSHOCK_WORKER_THREADS", raising=False)
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base:\n  scene: {kind: chain, n_particles: 20}\n  analysis: {c0: theory}"
+                     "\naxes:\n  piston.speed_ratio: [5.0]\n")
+    res = invoke(["sweep", str(sweep), "-o", str(tmp_path / "out"), "-q", "--workers", "1",
+                  "--threads", "2"])
+    assert res.exit_code == 0, res.output
+    (run,) = (tmp_path / "out" / "runs").glob("*.h5")
+    info = json.loads(invoke(["info", str(run), "--json"]).stdout)
+    assert int(info["provenance"]["threads"]) == 2
+    assert "GRANSHOCK_WORKER_THREADS" not in os.environ
