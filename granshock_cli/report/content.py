@@ -163,6 +163,30 @@ def runs_text(n: int, word: str = "run") -> str:
     return f"{n} {word}" + ("" if n == 1 else "s")
 
 
+def _on_v_s(runs) -> bool:
+    """Whether these runs were judged steady against v_S (analysed by a granshock whose
+    steady is the front's constancy; older files judged it against abs(v_S - c0))."""
+    return bool(runs) and all(r.summary.get("steady_basis") == "v_S" for r in runs)
+
+
+def _scale_name(runs) -> str:
+    return "v_S" if _on_v_s(runs) else "abs(v_S - c0)"
+
+
+def _steady_rule(runs) -> str:
+    if _on_v_s(runs):
+        return (" A front is steady when its speed over the second half of the fit window "
+                "differs from the first half's by at most steady_tol times v_S; whether the "
+                "drift is also small against the excess over sound, abs(v_S - c0), which "
+                "M - 1 measures, is mach_excess_resolved.")
+    return (" A front is steady when its speed over the second half of the fit window differs "
+            "from the first half's by at most steady_tol times abs(v_S - c0), the excess over "
+            "sound that M - 1 measures (times v_S where c0 is 0 or unknown): a front that "
+            "still accelerates or slows slightly has a well-defined v_S but a less certain "
+            "M - 1. These runs were analysed so; granshock analyze RUN --save judges them on "
+            "v_S.")
+
+
 def unsteady_warnings(data: ReportData) -> list[str]:
     """Which runs' fronts are not steady, what the test is, and how far they are from it."""
     judged = [r for r in data.runs if r.summary.get("steady") is not None]
@@ -175,11 +199,9 @@ def unsteady_warnings(data: ReportData) -> list[str]:
     ratio = [abs(r.get("steady_drift")) / r.get("steady_scale") for r in on_scale
              if r.get("steady_scale", 0.0) > 0]
     out = [f"{len(not_steady)} of {runs_text(len(judged))} not steady ({_per_delta0(not_steady)})."
-           " A front is steady when its speed over the second half of the fit window differs "
-           "from the first half's by at most steady_tol times v_S; whether the drift is also "
-           "small against the excess over sound, abs(v_S - c0), which M - 1 measures, is "
-           "mach_excess_resolved."
-           + (f" Median abs(drift) / v_S = {np.median(ratio):.2g}." if ratio else "")
+           + _steady_rule(not_steady)
+           + (f" Median abs(drift) / {_scale_name(not_steady)} = {np.median(ratio):.2g}."
+              if ratio else "")
            + f" {len(speed_ok)} of them have a front speed constant to steady_tol of v_S; "
            f"in {len(unresolved)} the drift's own error exceeds the tolerance, so the test "
            "could not have shown them steady (steady_resolved: no)."]

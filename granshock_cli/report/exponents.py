@@ -77,9 +77,14 @@ def ustar_line(c: dict) -> Para | None:
     """u_P* ~ delta0^b as value +- stat +- syst with the method named."""
     b, stat, syst = (_num(c, k) for k in ("ustar_exponent", "ustar_exponent_err",
                                           "ustar_exponent_syst"))
-    if not math.isfinite(b):
-        return None
     method = c.get("ustar_method") or "?"
+    if not math.isfinite(b):
+        if "ustar_exponent" not in c:
+            return None
+        entry = (c.get("ustar_estimators") or {}).get(method) or {}
+        why = _estimator_note(entry) if entry else "no estimate"
+        return Para([f"u_P* ~ delta0^b: b not measured by {method}, the primary estimator: "
+                     f"{why}."])
     ref = _reference(c, "ustar_exponent")
     text = (f"u_P* ~ delta0^b: b = {fmt_pm(b, stat, syst, labels=True)} by {method} "
             f"(paper: {ref:g}). ")

@@ -547,11 +547,11 @@ def fig9_caption(collapse: dict) -> str:
         verdict = "not judged"
     elif stable:
         verdict = "every point stable"
-    elif collapse.get("dyakov_unstable_points"):
-        verdict = "unstable points circled in red"
-    else:
+    elif collapse.get("dyakov_verdict") == "unresolved":
         verdict = ("no point unstable; the points circled in grey are not resolved (neither "
                    "stable nor unstable within the errors)")
+    else:
+        verdict = "unstable points circled in red"
     tail = f", smallest margin {margin:+.2f} sigma" if isinstance(margin, float) else ""
     return ("L = j^2 dV/dP along each delta0's Hugoniot (o: the fitted master curve; x: "
             "the measured Hugoniot, V/V0 and the stress jump of the runs, with bootstrap "

@@ -101,7 +101,7 @@ def test_html_is_well_formed_and_self_contained(report_dir):
         assert "://" not in ref and not ref.startswith("/"), ref  # nothing outside the dir
         assert (out / ref).exists(), ref
     for needle in ("Exponents", "c0 ~ delta0^a", "Provenance", "git_revision", "Runs",
-                   "The paper, line by line", "u_P* ~ delta0^b: b = ", " (stat) +- ",
+                   "The paper, line by line", "u_P* ~ delta0^b: b ",
                    "The crystal without dissipation rings behind the front"):
         assert needle in page
     md = (out / "report.md").read_text()

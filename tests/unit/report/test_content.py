@@ -91,6 +91,14 @@ def test_warnings_group_the_unsteady_runs_and_name_the_real_problems(make_run, m
     # |drift| / |v_S - c0| of the two: 0.2 and 2, median 1.1; slow drifts 2 % of v_S
     assert ("Median abs(drift) / abs(v_S - c0) = 1.1. 1 of them have a front speed constant"
             in warns[0])
+    assert "analyze RUN --save judges them on v_S" in warns[0]
+    # runs analysed with steady judged on v_S are told that rule instead
+    now = [run(n, u, s, d) for n, u, s, d in (("a", 0.01, False, 0.01), ("b", 0.02, False, 0.02))]
+    for r in now:
+        r.summary.update(steady_basis="v_S", steady_scale=0.1)
+    (first, *_) = content.warnings(make_data(now))
+    assert "by at most steady_tol times v_S; whether the drift" in first
+    assert "Median abs(drift) / v_S = 0.15." in first
     assert "in 2 the drift's own error exceeds the tolerance" in warns[0]
     assert warns[1:] == [
         "1 run drift by more than steady_tol of v_S itself (their v_S is a mean over a "
@@ -112,7 +120,8 @@ def test_a_run_file_without_the_steady_basis_is_judged_as_it_was(make_run, make_
         "second half of the fit window differs from the first half's by at most steady_tol "
         "times abs(v_S - c0), the excess over sound that M - 1 measures (times v_S where c0 "
         "is 0 or unknown): a front that still accelerates or slows slightly has a "
-        "well-defined v_S but a less certain M - 1. 0 of them have a front speed constant to "
+        "well-defined v_S but a less certain M - 1. These runs were analysed so; granshock "
+        "analyze RUN --save judges them on v_S. 0 of them have a front speed constant to "
         "steady_tol of v_S; in 0 the drift's own error exceeds the tolerance, so the test "
         "could not have shown them steady (steady_resolved: no).",
         "not steady against v_S alone (the run file does not say against which scale its "

@@ -103,7 +103,9 @@ def test_fig9_marks_the_unstable_points_and_says_so(ax):
     assert len(red) == 1 and list(red[0].get_ydata()) == [-1.4]
     assert ax.child_axes  # the zoom on the data with its error bars
     assert figures.fig9_caption(COLLAPSE).endswith(
-        "3-sigma rule: unstable points circled, smallest margin -8.00 sigma.")
+        "3-sigma rule: unstable points circled in red, smallest margin -8.00 sigma.")
+    unresolved = {**COLLAPSE, "dyakov_verdict": "unresolved"}
+    assert "no point unstable; the points circled in grey" in figures.fig9_caption(unresolved)
     stable = {**COLLAPSE, "dyakov_stable": True, "dyakov_margin": 0.4}
     assert "every point stable, smallest margin +0.40 sigma" in figures.fig9_caption(stable)
 
