@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from granshock_cli import config as cfgmod
+from granshock_cli import interrupts, storage
 from granshock_cli import provenance as prov
-from granshock_cli import storage
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import shock as shock_mod
 from granshock_cli.experiment import sound, source
@@ -83,6 +83,14 @@ def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=No
         summary = dict(res.summary)
         summary.update(analyze_file(tmp, c0, c0_err, c0_src, cfg.analysis))
         storage.publish(tmp, output)
+    except interrupts.Interrupted as exc:
+        tmp.unlink(missing_ok=True)
+        # a signal outside the run loop (while the last checkpoint is written, or in
+        # the analysis at the end) still leaves that checkpoint: say so, as the loop does
+        if ckpt.exists() and "--resume" not in str(exc):
+            raise interrupts.Interrupted(exc.signum, f"{exc}; its last checkpoint {ckpt} is "
+                                         "kept: continue with --resume") from None
+        raise
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
