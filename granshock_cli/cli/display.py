@@ -188,15 +188,19 @@ def headline(s: dict) -> list[str]:
     return lines
 
 
-def print_headline(summary: dict, title: str) -> None:
-    """The headline of a shock or an analysis on stdout, and where the rest is."""
+def print_block(title: str, lines: list[str]) -> None:
+    """A bold title and its lines, indented, on stdout (never wrapped)."""
     out = console()
     out.print(f"[bold]{escape(title)}[/]")
-    for line in headline(summary):
+    for line in lines:
         out.print(f"  {escape(line)}")
+
+
+def print_headline(summary: dict, title: str) -> None:
+    """The headline of a shock or an analysis on stdout, and where the rest is."""
     where = summary.get("output")
     more = f"; every quantity and the profiles: granshock info {where}" if where else ""
-    out.print(f"  (the whole summary: --json{escape(more)})")
+    print_block(title, [*headline(summary), f"(the whole summary: --json{more})"])
 
 
 def plan_lines(p: dict) -> list[str]:
@@ -228,7 +232,4 @@ def plan_lines(p: dict) -> list[str]:
 
 
 def print_shock_plan(plan: dict, title: str) -> None:
-    out = console()
-    out.print(f"[bold]{escape(title)}[/]")
-    for line in plan_lines(plan):
-        out.print(f"  {escape(line)}")
+    print_block(title, plan_lines(plan))
