@@ -25,6 +25,7 @@ import numpy as np
 
 from granshock_cli import __version__
 from granshock_cli.config import config_hash, parse_yaml, to_yaml
+from granshock_cli.config.loading import HDF5_SIGNATURE
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.system import Box
@@ -255,9 +256,6 @@ def write_packing(path, packing: Packing, provenance: dict) -> None:
         )
         write_scalars(f.create_group("observables/pack"),
                       {k: v for k, v in packing.diagnostics.items() if k not in PACK_TEXT})
-
-
-HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 
 def what_file(path: Path) -> str:

@@ -11,10 +11,10 @@ from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
     ThreadsOption,
-    emit_summary,
     handle_errors,
     set_option,
     threads_value,
+    write_json,
 )
 from granshock_cli.cli.display import logger, print_headline
 
@@ -53,7 +53,7 @@ def analyze(
     summary = api.analyze(run, overrides, c0=c0, threads=threads_value(threads),
                           log=logger(quiet), save=save)
     if as_json:
-        emit_summary(summary, True, "")
+        write_json(summary)
         return
     state = "stored in the file" if save else "not stored (--save stores it)"
     print_headline(summary, f"analysis of {run}, {state}")

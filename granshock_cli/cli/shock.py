@@ -12,7 +12,6 @@ from granshock_cli.cli.common import (
     JsonOption,
     QuietOption,
     ThreadsOption,
-    emit_summary,
     handle_errors,
     set_option,
     threads_value,
@@ -71,6 +70,6 @@ def shock(
         summary = api.shock(config, output, resume, overrides=overrides, cache_dir=cache,
                             threads=threads, log=logger(quiet), progress=progress, force=force)
     if as_json:
-        emit_summary(summary, True, "")
+        write_json(summary)
     else:
         print_headline(summary, f"run written to {output}")
