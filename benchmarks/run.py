@@ -1,6 +1,6 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
-    python -m benchmarks.run [md] [pack] [shock] [sweep] [scenes] [startup]
+    python -m benchmarks.run [md] [fire_step] [pack] [shock] [sweep] [scenes] [startup]
 
 (the speed/accuracy study is make accuracy: benchmarks/accuracy.py)
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 from benchmarks import (
+    bench_fire_step,
     bench_md,
     bench_pack,
     bench_scenes,
@@ -19,8 +20,9 @@ from benchmarks import (
 )
 from benchmarks.common import reference_available
 
-SUITES = {"md": bench_md.run, "pack": bench_pack.run, "shock": bench_shock.run,
-          "sweep": bench_sweep.run, "scenes": bench_scenes.run, "startup": bench_startup.run}
+SUITES = {"md": bench_md.run, "fire_step": bench_fire_step.run, "pack": bench_pack.run,
+          "shock": bench_shock.run, "sweep": bench_sweep.run, "scenes": bench_scenes.run,
+          "startup": bench_startup.run}
 
 
 def main(argv=None) -> int:

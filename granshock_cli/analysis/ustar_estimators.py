@@ -30,7 +30,7 @@ from granshock_cli.analysis.ustar import (
 MAX_WINDOW_ITER = 20
 ESTIMATORS = ("definition", "template_all", "template_window", "template_shape", "crossing")
 # The exponent's estimator, chosen by the validation on 2D-like synthetic sweeps
-# (benchmarks/ustar_validation.py, benchmarks/results/ustar_validation.json):
+# (tests/validation/ustar_validation.py, benchmarks/results/ustar_validation.json):
 # on the fig5 grid with alpha_eff drifting as fig5 measured it (2.54 to 2.82),
 # 1 % noise on v_S and c0, 20 realisations, the biases from 5/4 are
 # template_shape -0.016 +- 0.016 (quoted error 0.077, coverage 0.95),

@@ -1,4 +1,4 @@
-"""The validation that chose the u_P* primary (benchmarks/ustar_validation.py), read
+"""The validation that chose the u_P* primary (tests/validation/ustar_validation.py), read
 from benchmarks/results/ustar_validation.json: every estimator's bias and coverage on
 synthetic sweeps that reproduce what 2D data do, and the constants the analysis takes
 from it."""

@@ -1,6 +1,6 @@
 """The force residual float64 positions allow (issue 23, item 4), measured.
 
-    python -m benchmarks.float_floor N:DELTA0 [N:DELTA0 ...]
+    python -m benchmarks.studies.float_floor N:DELTA0 [N:DELTA0 ...]
 
 From each saved state of :mod:`benchmarks.minimisers.snapshots` (level r1e-5,
 seed 1) Newton's method runs with a zero tolerance until no step lowers the

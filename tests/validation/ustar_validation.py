@@ -17,7 +17,7 @@ the mean), the spread over realisations, the mean quoted error, the coverage
 (fraction of realisations with |b - 5/4| <= 2 quoted errors), and the
 correlation of every pair of estimators with the spread of their difference
 (what the systematic rule needs: the estimators share the points and c0).
-``python -m benchmarks.ustar_validation [n_per_family]`` writes
+``python -m tests.validation.ustar_validation [n_per_family]`` writes
 benchmarks/results/ustar_validation.json (about 2 s per realisation).
 """
 

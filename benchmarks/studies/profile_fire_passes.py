@@ -11,7 +11,7 @@ the statistics, for comparison; FIRE's reductions and convergence test
 (_gather, _check). A one-sweep rows-and-columns pass was measured too and
 dropped (benchmarks/NOTES.md; its numbers in results/fire_passes.json).
 
-    python -m benchmarks.profile_fire_passes [K]
+    python -m benchmarks.studies.profile_fire_passes [K]
 """
 
 import json

@@ -1,6 +1,6 @@
 """Time and FIRE iterations of the fifteen packings of ``configs/sweep_fig5.yaml``.
 
-    python -m benchmarks.pack_fig5 OUT.json [--set key=value ...] [--only I ...]
+    python -m benchmarks.studies.pack_fig5 OUT.json [--set key=value ...] [--only I ...]
 
 Builds the sweep's packings (5 delta0 x 3 seeds at N = 10^4) one at a time in
 this process, on one thread, and writes one row per packing to OUT.json after
