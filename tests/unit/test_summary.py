@@ -26,3 +26,17 @@ def test_plain_is_valid_strict_json():
     assert json.loads(text) == {"a": 0.5, "b": 3, "c": [None, None, 1.0], "d": [True],
                                 "4": {"e": None}}
     assert type(out["b"]) is int and type(out["d"][0]) is bool
+
+
+def test_every_public_key_has_a_meaning_and_a_unit():
+    """The reference page is generated from these: a key added to a list without a
+    meaning or a unit would fail the docs build; this says so in the fast suite."""
+    from granshock_cli import storage, summary
+
+    keys = (summary.PACK_KEYS + summary.SHOCK_KEYS + summary.SWEEP_KEYS
+            + summary.SWEEP_COLLAPSE_KEYS)
+    assert sorted(k for k in keys if k not in summary.MEANINGS) == []
+    no_unit = [k for k in keys if storage.UNITS.get(k, summary.MEANINGS[k][0]) is None]
+    assert no_unit == []
+    assert [k for k in keys if not summary.MEANINGS[k][1].strip()] == []
+
