@@ -1,8 +1,10 @@
 """A movie of a shock for the report: the grains of a run with trajectory frames
 (``record.trajectory``) coloured by u_x / u_P, with the piston and the front.
 
-MP4 (H.264) when ffmpeg is on the path, else an animated GIF through Pillow
-(which matplotlib depends on). The size is kept to a few MB: at most
+MP4 (H.264) through ffmpeg: the system's when it is on the path, else the
+binary the imageio-ffmpeg wheel carries (a dependency, so every install has
+one); an animated GIF through Pillow (which matplotlib depends on) when
+neither runs. The size is kept to a few MB: at most
 :data:`MAX_FRAMES` frames spread over the stored ones, at most :data:`MAX_WIDTH`
 x :data:`MAX_HEIGHT` pixels, and the GIF in one palette of :data:`COLOURS`
 colours for every frame (the grains ahead of the front do not change, and
@@ -140,6 +142,21 @@ def write_gif(frames, path: Path) -> int:
     return len(quantized)
 
 
+def find_ffmpeg() -> str | None:
+    """The system's ffmpeg, else imageio-ffmpeg's own binary, else None."""
+    exe = shutil.which("ffmpeg")
+    if exe:
+        return exe
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # a platform the wheel has no binary for
+        return None
+
+
 def write_mp4(frames, path: Path, ffmpeg: str) -> int:
     """H.264 through ffmpeg, the frames piped raw."""
     frames = list(frames)
@@ -175,7 +192,7 @@ def build(data: ReportData, out: Path, log=None) -> Movie:
         return Movie(title, skipped=NO_FRAMES)
     n_stored = len(run.data.frames_step)
     indices = frame_indices(n_stored)
-    ffmpeg = shutil.which("ffmpeg")
+    ffmpeg = find_ffmpeg()
     kind = "mp4" if ffmpeg else "gif"
     path = Path(out) / f"movie.{kind}"
     try:

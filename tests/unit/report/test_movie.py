@@ -1,11 +1,10 @@
-"""The report's movie: which run, which frames, the file (GIF through Pillow, MP4
-through ffmpeg when it is there) with the frame count chosen, and a size of a
-few MB at most."""
+"""The report's movie: which run, which frames, the file (MP4 through the system's
+ffmpeg or imageio-ffmpeg's, GIF through Pillow when neither runs) with the frame
+count chosen, and a size of a few MB at most."""
 
 from __future__ import annotations
 
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +45,7 @@ def test_the_run_with_frames_is_chosen(frames_run, tmp_path):
 
 @pytest.fixture
 def gif(frames_run, tmp_path, monkeypatch):
-    monkeypatch.setattr(shutil, "which", lambda name: None)  # no ffmpeg: the GIF path
+    monkeypatch.setattr(movie, "find_ffmpeg", lambda: None)  # no ffmpeg: the GIF path
     run_path, _ = frames_run
     return movie.build(rdata.load([run_path]), tmp_path), tmp_path, run_path
 
@@ -85,17 +84,44 @@ def test_a_failing_ffmpeg_falls_back_to_gif(frames_run, tmp_path, monkeypatch):
     assert "Unknown encoder libx264" in notes[0]
 
 
-@pytest.mark.skipif(shutil.which("ffmpeg") is None or shutil.which("ffprobe") is None,
-                    reason="ffmpeg is not on the path")
-def test_mp4_with_ffmpeg(frames_run, tmp_path):
+def mp4_stream(path: Path) -> tuple[str, int]:
+    """(codec, frame count) of a video, read back by the ffmpeg imageio-ffmpeg carries."""
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    n = sum(1 for _ in reader)
+    return meta["codec"], n
+
+
+def test_mp4_without_a_system_ffmpeg(frames_run, tmp_path, monkeypatch):
+    """No ffmpeg on the path (as on CI): the MP4 comes from imageio-ffmpeg's binary."""
+    monkeypatch.setattr(shutil, "which", lambda name: None)
     m = movie.build(rdata.load([frames_run[0]]), tmp_path)
     assert (m.kind, m.file) == ("mp4", "movie.mp4")
-    res = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
-                          "-show_entries", "stream=nb_read_frames,codec_name", "-of", "csv=p=0",
-                          str(tmp_path / m.file)], capture_output=True, text=True, check=True)
-    codec, frames = res.stdout.strip().split(",")
-    assert codec == "h264" and int(frames) == m.frames
+    assert movie_files(tmp_path) == ["movie.mp4"]
+    codec, frames = mp4_stream(tmp_path / m.file)
+    assert codec.startswith("h264") and frames == m.frames > 2
+    assert "H.264" in m.caption
     print(f"movie: {m.frames} frames, {m.bytes / 1e6:.2f} MB (mp4)")
+
+
+def test_without_any_ffmpeg_the_movie_is_a_gif(frames_run, tmp_path, monkeypatch):
+    """Neither a system ffmpeg nor the imageio-ffmpeg package: find_ffmpeg says so."""
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_imageio(name, *args, **kwargs):
+        if name == "imageio_ffmpeg":
+            raise ImportError(name)
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    monkeypatch.setattr(builtins, "__import__", no_imageio)
+    assert movie.find_ffmpeg() is None
+    m = movie.build(rdata.load([frames_run[0]]), tmp_path)
+    assert m.kind == "gif" and movie_files(tmp_path) == ["movie.gif"]
 
 
 def test_a_hung_ffmpeg_falls_back_to_gif(frames_run, tmp_path, monkeypatch):
