@@ -1,5 +1,5 @@
 """``granshock sweep`` end to end: the smoke sweep, idempotence, killed workers and
-sweeps, failed-run isolation, and a real Dask cluster on 127.0.0.1."""
+sweeps, failed-run isolation (a real Dask cluster: test_dask_cluster.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -186,38 +185,3 @@ def test_failed_run_is_isolated_and_retried_alone(tmp_path):
                               "--json", "--retry-failed"])
     assert res.exit_code == 1 and json.loads(res.stdout)["failed"] == 3  # same cause again
     assert {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")} == good
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def test_dask_cluster_on_localhost(tmp_path):
-    port = free_port()
-    dask = Path(sys.executable).parent / "dask"
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    sched = subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port",
-                              str(port), "--no-dashboard"], stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL, env=env)
-    worker = subprocess.Popen([str(dask), "worker", f"tcp://127.0.0.1:{port}", "--nworkers", "1",
-                               "--nthreads", "1", "--no-dashboard"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, env=env)
-    try:
-        cfg = tiny_sweep(tmp_path / "d.yaml")
-        out = tmp_path / "out"
-        for _ in range(100):  # until the worker has joined
-            res = runner.invoke(app, ["sweep", str(cfg), "-o", str(out), "--scheduler",
-                                      f"tcp://127.0.0.1:{port}", "-q", "--json"])
-            if res.exit_code == 0:
-                break
-            time.sleep(0.3)
-        assert res.exit_code == 0, res.output
-        s = json.loads(res.stdout)
-        assert s["finished"] == 3
-        assert len(pd.read_csv(out / "table.csv")) == 3
-    finally:
-        for p in (worker, sched):
-            p.terminate()
-            p.wait(timeout=30)
