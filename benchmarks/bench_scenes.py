@@ -47,16 +47,16 @@ def _config(data: dict):
 
 
 def _runner(cfg):
-    """A function that runs ``cfg`` once on its (prebuilt) packing: its ShockRun."""
+    """A function that runs ``cfg`` once on its (prebuilt) packing: its PistonLoop."""
+    from granshock_cli.experiment.loop import PistonLoop
     from granshock_cli.experiment.plan import make_plan
-    from granshock_cli.experiment.run import ShockRun
     from granshock_cli.scenes import build
 
     packing = build(cfg.pack_config())
     plan = make_plan(cfg, packing)
 
     def once():
-        r = ShockRun(cfg, packing, plan)
+        r = PistonLoop(cfg, packing, plan)
         run_steps = r.vv.run
         r.integration_seconds = 0.0
 

@@ -265,7 +265,7 @@ class Dissipation(Section):
 
 # Default of integration.max_energy_error: 25x above the largest error measured at
 # any record the guard judges (3.8e-5, fast preset, strong shock; see experiment/
-# run.py), 100x above the fast preset's end-of-run errors (1.1e-5, make accuracy),
+# loop.py), 100x above the fast preset's end-of-run errors (1.1e-5, make accuracy),
 # 1000x above default's (1e-7 to 1e-6): a run beyond it has a step far too long
 # for its contacts.
 MAX_ENERGY_ERROR = 1e-3
@@ -319,7 +319,7 @@ class Integration(Section):
     @model_serializer(mode="wrap")
     def _without_default_reduction(self, handler):
         """The resolved form leaves ``reduced_models`` out at its default (true): it
-        changes no observable beyond rounding (tests/unit/experiment/test_run.py),
+        changes no observable beyond rounding (tests/unit/experiment/test_loop.py),
         so runs and sweep folders from before the key keep their identity; false
         is kept, so a check against the full model is a run of its own. Likewise
         ``max_energy_error`` at its default: a guard changes no run it lets finish."""

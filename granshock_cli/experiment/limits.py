@@ -154,7 +154,7 @@ def max_duration(integ, lx: float, v_s: float) -> float:
 
 def fit_window(cfg: ShockConfig, lx: float) -> float:
     """Length of the stretch of the box over which the front speed is fitted [d]
-    (:func:`granshock_cli.analysis.run.front_speed`, the run's auto stop)."""
+    (:func:`granshock_cli.analysis.shock_analysis.front_speed`, the run's auto stop)."""
     excl = cfg.analysis.piston_exclusion
     return min(lx - excl, (1.0 - cfg.integration.front_margin) * lx) - 2.0 * excl
 

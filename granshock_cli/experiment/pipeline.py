@@ -13,7 +13,6 @@ from granshock_cli import provenance as prov
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import shock as shock_mod
 from granshock_cli.experiment import sound, source
-from granshock_cli.experiment.reading import analyze_file
 from granshock_cli.md.jit import set_threads
 from granshock_cli.progress import Progress, emitter
 from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, ordered
@@ -75,13 +74,13 @@ def shock(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=No
     tmp = atomic.temporary_sibling(output)
     ckpt = shock_mod.checkpoint_path(output)
     try:
-        res = shock_mod.run(cfg, tmp, resume=resume, log=log, progress=progress,
-                            cache_dir=cache_dir, base_dir=base_dir, threads=threads,
-                            checkpoint=ckpt)
+        res = shock_mod.simulate(cfg, tmp, resume=resume, log=log, progress=progress,
+                                 cache_dir=cache_dir, base_dir=base_dir, threads=threads,
+                                 checkpoint=ckpt)
         c0, c0_err, c0_src = sound.resolve_c0(cfg.analysis, res.packing, res.packing_source,
                                               cfg, res.summary, log=log)
         summary = dict(res.summary)
-        summary.update(analyze_file(tmp, c0, c0_err, c0_src, cfg.analysis))
+        summary.update(shock_mod.analyze_file(tmp, c0, c0_err, c0_src, cfg.analysis))
         atomic.publish(tmp, output)
     except interrupts.Interrupted as exc:
         tmp.unlink(missing_ok=True)
@@ -129,7 +128,7 @@ def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None
                        "the packing", log)
     c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
                                            log=log)
-    result = analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis, save=save)
+    result = shock_mod.analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis, save=save)
     result["saved"] = save
     for key in ("scene_kind", "n_particles", "speed_ratio", "u_star", "n_records"):
         if key not in result and key in data.summary:  # the run's own, for the headline

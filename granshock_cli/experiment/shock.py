@@ -1,8 +1,10 @@
-"""One piston experiment, start to file: find the packing, plan, run, checkpoint, write.
+"""One piston experiment on file: :func:`simulate` finds the packing, plans, runs,
+checkpoints and writes the run file; :func:`analyze_file` analyses a written run
+file and stores the analysis in it (``observables/analysis``).
 
-The analysis of the written file is a separate step
-(:func:`granshock_cli.experiment.pipeline.shock` does both), because the
-weak-piston run that measures c0 must be analysed without a measured c0.
+They are separate steps (:func:`granshock_cli.experiment.pipeline.shock` does
+both) because the weak-piston run that measures c0 must be analysed without a
+measured c0.
 """
 
 from __future__ import annotations
@@ -12,12 +14,13 @@ from pathlib import Path
 
 from granshock_cli import config as cfgmod
 from granshock_cli import provenance, storage
+from granshock_cli.analysis.shock_analysis import analyze_shock
 from granshock_cli.errors import InputError
 from granshock_cli.experiment import source
 from granshock_cli.experiment.limits import config_refusal
+from granshock_cli.experiment.loop import Outcome, PistonLoop
 from granshock_cli.experiment.plan import Plan, make_plan
 from granshock_cli.experiment.recorder import SERIES
-from granshock_cli.experiment.run import Outcome, ShockRun
 from granshock_cli.md.jit import set_threads
 from granshock_cli.progress import Progress, emitter
 from granshock_cli.scenes import Packing
@@ -36,9 +39,9 @@ def checkpoint_path(output: Path) -> Path:
     return output.with_name(output.name + ".ckpt")
 
 
-def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
-        progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
-        threads: int | None = None, checkpoint: Path | None = None) -> ShockResult:
+def simulate(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None,
+             progress=None, cache_dir: Path | None = None, base_dir: Path | None = None,
+             threads: int | None = None, checkpoint: Path | None = None) -> ShockResult:
     """Run one shock config and write ``output`` (atomically).
 
     ``checkpoint`` (default ``OUTPUT.ckpt``) is written every checkpoint.every
@@ -61,15 +64,15 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
     ratio = plan.u_p / plan.u_star if plan.u_star else float("inf")
     log(f"u_P = {plan.u_p:.4g} (u_P/u_P* = {ratio:.3g}), dt = {plan.dt:.4g}, 1D theory: "
         f"v_S = {plan.v_s_theory:.4g}, delta_S = {plan.delta_s_theory:.3g}")
-    shock_run = ShockRun(cfg, packing, plan, chash)
+    loop = PistonLoop(cfg, packing, plan, chash)
     ckpt = Path(checkpoint) if checkpoint is not None else checkpoint_path(output)
     if resume and ckpt.exists():
-        shock_run.restore_checkpoint(ckpt)
-        log(f"resumed from {ckpt} at step {shock_run.vv.step}")
-        if shock_run.resume_warning:
-            log(f"warning: {shock_run.resume_warning}")
+        loop.restore_checkpoint(ckpt)
+        log(f"resumed from {ckpt} at step {loop.vv.step}")
+        if loop.resume_warning:
+            log(f"warning: {loop.resume_warning}")
     else:
-        shock_run.start()
+        loop.start()
     report = emitter(progress)
 
     def on_record(r, values):
@@ -77,7 +80,7 @@ def run(cfg: cfgmod.ShockConfig, output: Path, *, resume: bool = False, log=None
         report(Progress("shock", min(r.vv.step, plan.expected_steps), plan.expected_steps,
                         values={"front": values["front"], "rate": rate}))
 
-    out = shock_run.run(on_record, checkpoint=ckpt, checkpoint_every=cfg.checkpoint.every)
+    out = loop.run(on_record, checkpoint=ckpt, checkpoint_every=cfg.checkpoint.every)
     summary = run_summary(plan, packing, packing_src, out, chash)
     rec = out.recorder
     storage.write_run(
@@ -122,3 +125,15 @@ def run_summary(plan: Plan, packing: Packing, packing_src: str, out: Outcome,
         "packing": packing_src,
         "config_hash": config_hash,
     }
+
+
+def analyze_file(path: Path, c0: float | None, c0_err: float | None, c0_source: str,
+                 options: cfgmod.Analysis, save: bool = True) -> dict:
+    """Analyse the run at ``path`` with a given c0 and return the result; with ``save``,
+    store it in the file with the analysis config that produced it.
+    ``options``: the config's analysis section."""
+    run = storage.read_run(path)
+    result = analyze_shock(run, c0, options, c0_source=c0_source, c0_err=c0_err)
+    if save:
+        storage.write_analysis(path, result, options.model_dump(mode="json"))
+    return result

@@ -16,7 +16,6 @@ from granshock_cli import storage, theory
 from granshock_cli.errors import RunFailure
 from granshock_cli.experiment import shock
 from granshock_cli.experiment.limits import chain_of
-from granshock_cli.experiment.reading import analyze_file
 from granshock_cli.scenes import Packing
 
 
@@ -57,9 +56,9 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
     log(f"measuring c0: weak-piston run at u_P = {options.weak_ratio} u_P*")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "weak.h5"
-        weak = shock.run(weak_cfg, out)
+        weak = shock.simulate(weak_cfg, out)
         c0_1d = float(weak.summary["c0_theory"])  # only to normalise M; v_S is measured
-        summary = analyze_file(out, c0_1d, None, "1D theory", weak_cfg.analysis)
+        summary = shock.analyze_file(out, c0_1d, None, "1D theory", weak_cfg.analysis)
     r, _, _ = chain_of(packing)
     mach = float(theory.master_curve(options.weak_ratio, alpha=packing.law.alpha,
                                      delta0=delta0, R=r))

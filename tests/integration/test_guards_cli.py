@@ -12,8 +12,8 @@ from typer.testing import CliRunner
 
 from granshock_cli import config as cfgmod
 from granshock_cli.cli import app
+from granshock_cli.experiment.loop import PistonLoop
 from granshock_cli.experiment.plan import make_plan
-from granshock_cli.experiment.run import ShockRun
 from granshock_cli.experiment.shock import checkpoint_path
 from granshock_cli.storage import read_packing
 
@@ -59,7 +59,7 @@ def test_a_grain_with_an_absurd_velocity_exits_1(jammed_path, tmp_path):
     out = tmp_path / "r.h5"
     cfg = cfgmod.load(cfgmod.ShockConfig, cfgfile)
     packing = read_packing(jammed_path)
-    run = ShockRun(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
+    run = PistonLoop(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
     run.start()
     ckpt = checkpoint_path(out)
     run.save_checkpoint(ckpt)
@@ -81,7 +81,7 @@ def test_a_normal_run_is_not_stopped_and_its_guards_were_judged(jammed_path, tmp
 
     import numpy as np
 
-    from granshock_cli.experiment.run import ENERGY_GUARD_CONTACT_TIMES
+    from granshock_cli.experiment.loop import ENERGY_GUARD_CONTACT_TIMES
     from granshock_cli.storage import read_run
 
     out = tmp_path / "r.h5"

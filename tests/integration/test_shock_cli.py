@@ -214,13 +214,13 @@ def test_resume_is_bit_identical(packing_file, tmp_path):
     cfg = shock_cfg(packing_file, **{"piston.speed": 2e-3})
     execute(cfg, tmp_path / "full.h5")
     from granshock_cli.experiment import source
+    from granshock_cli.experiment.loop import PistonLoop
     from granshock_cli.experiment.plan import make_plan
-    from granshock_cli.experiment.run import ShockRun
 
     packing, _ = source.resolve(cfg)
     plan = make_plan(cfg, packing)
     chash = cfgmod.config_hash(cfg)
-    run = ShockRun(cfg, packing, plan, chash)
+    run = PistonLoop(cfg, packing, plan, chash)
     run.start()
     calls = {"n": 0}
 
@@ -317,12 +317,12 @@ def test_chain_resume_is_bit_identical(tmp_path):
     cfg = cfgmod.validate(cfgmod.ShockConfig, data, "test")
     execute(cfg, tmp_path / "full.h5", cache_dir=tmp_path)
     from granshock_cli.experiment import source
+    from granshock_cli.experiment.loop import PistonLoop
     from granshock_cli.experiment.plan import make_plan
-    from granshock_cli.experiment.run import ShockRun
     from granshock_cli.md.chain import ChainVerlet
 
     packing, _ = source.resolve(cfg, tmp_path)
-    run = ShockRun(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
+    run = PistonLoop(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
     assert isinstance(run.vv, ChainVerlet)
     run.start()
 

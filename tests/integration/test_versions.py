@@ -94,8 +94,8 @@ def test_a_report_of_runs_from_one_build_does_not_warn(run_file, tmp_path):
 
 def test_resuming_a_checkpoint_of_another_build_warns(jammed_path, tmp_path):
     from granshock_cli import config as cfgmod
+    from granshock_cli.experiment.loop import PistonLoop
     from granshock_cli.experiment.plan import make_plan
-    from granshock_cli.experiment.run import ShockRun
     from granshock_cli.experiment.shock import checkpoint_path
     from granshock_cli.storage import read_packing
 
@@ -104,7 +104,7 @@ def test_resuming_a_checkpoint_of_another_build_warns(jammed_path, tmp_path):
     packing = read_packing(jammed_path)
     for name, numpy_version in (("same", None), ("other", "1.0.0")):
         out = tmp_path / f"{name}.h5"
-        run = ShockRun(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
+        run = PistonLoop(cfg, packing, make_plan(cfg, packing), cfgmod.config_hash(cfg))
         run.start()
         run.save_checkpoint(checkpoint_path(out))
         if numpy_version:

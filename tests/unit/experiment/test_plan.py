@@ -9,8 +9,8 @@ import pytest
 from granshock_cli import config as cfgmod
 from granshock_cli.errors import InputError
 from granshock_cli.experiment.limits import of_packing, refusal
+from granshock_cli.experiment.loop import PistonLoop
 from granshock_cli.experiment.plan import make_plan
-from granshock_cli.experiment.run import ShockRun
 from granshock_cli.scenes import build
 
 N_CHAIN = 80
@@ -31,7 +31,7 @@ def shock_cfg(**sets):
 
 def run(cfg, packing):
     plan = make_plan(cfg, packing)
-    r = ShockRun(cfg, packing, plan)
+    r = PistonLoop(cfg, packing, plan)
     r.start()
     return plan, r.run()
 

@@ -9,7 +9,7 @@ import pytest
 from granshock_cli import api, storage
 from granshock_cli.analysis.coarse import CG_FIELDS, cg_profiles
 from granshock_cli.analysis.profiles import FIELDS
-from granshock_cli.analysis.run import state_profiles
+from granshock_cli.analysis.shock_analysis import state_profiles
 from granshock_cli.errors import InputError
 from granshock_cli.md.contact_table import contact_table
 from tests.unit.experiment.test_recorder import grid_state, recorder

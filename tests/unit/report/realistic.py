@@ -3,7 +3,7 @@
 Each disordered run is a front moving at the v_S of the chain's master curve with
 a disordered packing's c0 (0.63 of the chain's, as measured) and u_P* (1.8 x the
 chain's), through profiles that satisfy the jump conditions; the real analysis
-(:func:`granshock_cli.analysis.run.analyze`) turns each into its summary and
+(:func:`granshock_cli.analysis.shock_analysis.analyze`) turns each into its summary and
 analysis, and the real :func:`granshock_cli.analysis.collapse.collapse` turns the
 table into collapse.json. So every figure sees the keys and shapes it sees in a
 report of a real sweep, with values of the right size. The crystal runs are a
@@ -21,7 +21,7 @@ import pandas as pd
 
 from granshock_cli import config as cfgmod
 from granshock_cli import theory
-from granshock_cli.analysis import run as runmod
+from granshock_cli.analysis import shock_analysis as runmod
 from granshock_cli.analysis.collapse import collapse
 from granshock_cli.analysis.paper.crystal import critical_dashpot
 from granshock_cli.md.system import Box
@@ -94,7 +94,7 @@ def disordered_run(delta0: float, ratio: float, rng, n_records: int = 80,
     data.positions = np.stack([np.column_stack([rng.uniform(piston[k], x_hi, n_grains),
                                                 rng.uniform(0.0, ly, n_grains)])
                                for k in (0, -1)])
-    analysis = _json(runmod.analyze(data, c0, OPTIONS, c0_source="given", c0_err=0.01 * c0))
+    analysis = _json(runmod.analyze_shock(data, c0, OPTIONS, c0_source="given", c0_err=0.01 * c0))
     data.analysis = analysis
     summary = {**data.summary, **{k: v for k, v in analysis.items()
                                   if not isinstance(v, (dict, list))}}

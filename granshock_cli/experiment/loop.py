@@ -13,7 +13,7 @@ Pseudocode (HOOMD-style: the order of one run written out)::
         record: profiles, fronts (global and per strip), energies, work
         guard: the energy balance error within integration.max_energy_error
                    (once the piston's work means something, see
-                   :meth:`ShockRun.check_energy`); the kernels stop on an
+                   :meth:`PistonLoop.check_energy`); the kernels stop on an
                    overlap beyond the divergence limit or a grain that moves
                    farther than the skin in one step (RunFailure, exit 1)
         boundary = max(boundary, min(farthest grain with |v| > threshold u_P,
@@ -77,7 +77,7 @@ class Outcome:
     extra: dict = field(default_factory=dict)
 
 
-class ShockRun:
+class PistonLoop:
     """One piston experiment on ``packing`` following ``plan``."""
 
     def __init__(self, cfg: ShockConfig, packing: Packing, plan: Plan, config_hash: str = ""):

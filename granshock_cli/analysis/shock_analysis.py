@@ -253,7 +253,7 @@ def mach_number(v_s: float, c0: float | None, c0_err: float | None, summary: dic
     }
 
 
-def analyze(run, c0: float | None, options, c0_source: str = "",
+def analyze_shock(run, c0: float | None, options, c0_source: str = "",
             c0_err: float | None = None) -> dict:
     """All shock summary keys (docs/reference/summary.md) and the details behind them.
 

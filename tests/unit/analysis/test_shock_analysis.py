@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from granshock_cli import config as cfgmod
-from granshock_cli.analysis import run as runmod
+from granshock_cli.analysis import shock_analysis as runmod
 from granshock_cli.analysis.shape import front_model
 from granshock_cli.analysis.speed import fit_front_speed
 
@@ -221,7 +221,7 @@ def test_analyze_recovers_a_synthetic_shock():
     (tests/unit/analysis/synthetic.py). Everything is exact to rounding except the
     fitted width: a logistic fit to a ramp of width 4 d gives ~3.2 d."""
     s = STATE
-    out = runmod.analyze(synthetic_run(), 0.25, OPTIONS, c0_source="given", c0_err=0.01)
+    out = runmod.analyze_shock(synthetic_run(), 0.25, OPTIONS, c0_source="given", c0_err=0.01)
     json.dumps(out, allow_nan=False)  # NaN became None, numpy scalars Python ones
     assert out["v_S"] == pytest.approx(s["v_s"], rel=1e-12) and out["steady"] is True
     assert out["window_end_record"] == 120
@@ -266,7 +266,7 @@ def test_analyze_recovers_a_synthetic_shock():
 
 def test_analyze_flags_an_accelerating_front():
     run = synthetic_run(front_of_t=lambda t: 10.0 + 0.1 * t + 2e-4 * t**2)
-    out = runmod.analyze(run, 0.25, OPTIONS)
+    out = runmod.analyze_shock(run, 0.25, OPTIONS)
     assert out["steady"] is False and out["v_S"] > 0.1
 
 
@@ -282,7 +282,7 @@ def test_analyze_sees_the_momentum_front_fall_behind_a_spreading_tail():
         with np.errstate(over="ignore"):
             return np.where(x < 0, 1 - 0.5 * np.exp(x / l1), 0.5 * np.exp(-x))
 
-    out = runmod.analyze(synthetic_run(shape=shape), 0.25, OPTIONS)
+    out = runmod.analyze_shock(synthetic_run(shape=shape), 0.25, OPTIONS)
     assert out["v_S"] == pytest.approx(0.2, rel=1e-12)
     assert out["v_S_momentum"] == pytest.approx(0.195, abs=1e-4)
     assert out["V_over_V0_jump_momentum"] == pytest.approx(1 - 1e-3 / out["v_S_momentum"])
@@ -297,11 +297,11 @@ def test_analyze_judges_a_weak_shock_steady_but_its_excess_unresolved():
     its drift is more than 5 % of v_S - c0 (M - 1 not resolved); with c0 unknown
     that question has no answer."""
     run = synthetic_run(front_of_t=lambda t: 10.0 + 0.2 * t + 1e-5 * t**2)
-    unknown = runmod.analyze(run, None, OPTIONS)
+    unknown = runmod.analyze_shock(run, None, OPTIONS)
     assert unknown["steady"] is True and unknown["steady_basis"] == "v_S"
     assert unknown.get("mach_excess_resolved") is None
     v = unknown["v_S"]
-    weak = runmod.analyze(run, v / 1.01, OPTIONS)
+    weak = runmod.analyze_shock(run, v / 1.01, OPTIONS)
     assert weak["steady"] is True and weak["mach_excess_resolved"] is False
     assert abs(weak["steady_drift"]) > 0.05 * weak["mach_excess_scale"]
 
@@ -309,7 +309,7 @@ def test_analyze_judges_a_weak_shock_steady_but_its_excess_unresolved():
 def test_analyze_without_enough_records():
     """12 records, the front past x = 10 in only 6 of them: no fit, a warning, and the
     numbers that need the fit are absent (None), not made up."""
-    out = runmod.analyze(synthetic_run(n_records=12), 0.25, OPTIONS)
+    out = runmod.analyze_shock(synthetic_run(n_records=12), 0.25, OPTIONS)
     assert out["v_S"] is None and out["steady"] is False and "warning" in out
     assert "u_behind" not in out and "mach" not in out
     assert out["n_records_used"] == 0 and out["window_end_record"] == 12

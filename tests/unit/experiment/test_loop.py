@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from granshock_cli import config as cfgmod
-from granshock_cli.analysis.run import front_speed, wall_approach_index
+from granshock_cli.analysis.shock_analysis import front_speed, wall_approach_index
 from granshock_cli.errors import InputError, RunFailure
+from granshock_cli.experiment.loop import PistonLoop
 from granshock_cli.experiment.plan import make_plan
-from granshock_cli.experiment.run import ShockRun
 from granshock_cli.md.chain import ChainVerlet
 from granshock_cli.md.integrate import VelocityVerlet
 from granshock_cli.scenes import build
@@ -36,7 +36,7 @@ def chain_scene(n=300, delta0=1e-3):
 
 def run(cfg, packing=None, on_record=None):
     packing = packing or build(cfg.pack_config())
-    r = ShockRun(cfg, packing, make_plan(cfg, packing))
+    r = PistonLoop(cfg, packing, make_plan(cfg, packing))
     r.start()
     return r, r.run(on_record)
 
@@ -76,13 +76,13 @@ def differences(ref, red, u_p, ratio=1.0) -> dict:
 def test_a_chain_runs_as_a_1d_system_unless_switched_off():
     cfg = shock_cfg(chain_scene(40))
     packing = build(cfg.pack_config())
-    r = ShockRun(cfg, packing, make_plan(cfg, packing))
+    r = PistonLoop(cfg, packing, make_plan(cfg, packing))
     assert isinstance(r.vv, ChainVerlet) and r.static_nl is None
     off = shock_cfg(chain_scene(40), **{"integration.reduced_models": False})
-    assert isinstance(ShockRun(off, packing, make_plan(off, packing)).vv, VelocityVerlet)
+    assert isinstance(PistonLoop(off, packing, make_plan(off, packing)).vv, VelocityVerlet)
     hexagonal = shock_cfg({"scene": {"kind": "hexagonal", "n_particles": 120}})
     hp = build(hexagonal.pack_config())
-    assert isinstance(ShockRun(hexagonal, hp, make_plan(hexagonal, hp)).vv, VelocityVerlet)
+    assert isinstance(PistonLoop(hexagonal, hp, make_plan(hexagonal, hp)).vv, VelocityVerlet)
 
 
 def test_a_chain_off_its_line_is_refused():
@@ -90,7 +90,7 @@ def test_a_chain_off_its_line_is_refused():
     packing = build(cfg.pack_config())
     packing.pos[5, 1] += 1e-3
     with pytest.raises(InputError, match="reduced_models: false"):
-        ShockRun(cfg, packing, make_plan(cfg, packing))
+        PistonLoop(cfg, packing, make_plan(cfg, packing))
 
 
 CHAIN_CASES = [(3.0, 0.0), (30.0, 0.0), (10.0, 0.05)]
@@ -125,7 +125,7 @@ def test_the_chain_comparison_sees_a_wrong_1d_force():
     differs by 1.5e-4 of u_P in u_x (measured), 10^4 x the tolerance."""
     cfg = shock_cfg(chain_scene(), **{"piston.speed_ratio": 3.0})
     packing = build(cfg.pack_config())
-    broken = ShockRun(cfg, packing, make_plan(cfg, packing))
+    broken = PistonLoop(cfg, packing, make_plan(cfg, packing))
     broken.vv.sys.bond_eps *= 1.0 + 1e-6
     broken.start()
     broken.run()
@@ -157,7 +157,7 @@ def test_a_resumed_chain_run_is_bit_identical(tmp_path, reduced):
 
     with pytest.raises(Stop):
         run(cfg, packing, stop_after)
-    resumed = ShockRun(cfg, packing, make_plan(cfg, packing))
+    resumed = PistonLoop(cfg, packing, make_plan(cfg, packing))
     resumed.restore_checkpoint(ckpt)
     resumed.run()
     a, b = full.recorder.arrays(), resumed.recorder.arrays()
@@ -257,7 +257,7 @@ def test_a_period_too_short_for_the_skin_is_refused():
     packing = build(shock_cfg(crystal_scene("minimal", 300)).pack_config())
     cfg = shock_cfg(crystal_scene("minimal", 300), **{"neighbors.skin": 0.6})
     with pytest.raises(InputError, match=r"neighbors\.skin = 0\.6"):
-        ShockRun(cfg, packing, make_plan(cfg, packing))
+        PistonLoop(cfg, packing, make_plan(cfg, packing))
 
 
 # ---- the energy guard ----
