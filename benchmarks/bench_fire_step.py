@@ -41,8 +41,8 @@ def worker(path: str, iters: int, blocks: int, fixed_box: bool) -> dict:
 
     from granshock_cli.md.fire import FireParams, minimize
     from granshock_cli.md.integrate import Piston, VelocityVerlet
+    from granshock_cli.md.law_scales import time_unit
     from granshock_cli.md.system import System
-    from granshock_cli.scenes.disordered import time_unit
     from granshock_cli.storage import read_packing
 
     p = read_packing(path)

@@ -32,8 +32,10 @@ from benchmarks.common import environment, write
 from granshock_cli import config as cfgmod
 from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.jit import set_threads
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import build, disordered
+from granshock_cli.scenes.law import overlap_guess
 
 BASE = {"scene": {"kind": "disordered", "polydispersity": 0.2}, "target": {"delta0": 1e-3}}
 
@@ -73,7 +75,7 @@ def join(tiles, mirror_second: bool) -> dict:
     t0 = time.process_time()
     res = minimize(s, FireParams(force_tol=disordered.ROUND_TOL, pressure_tol=1e-5,
                                  stall_window=0, dt_max=0.3),
-                   disordered.time_unit(law, disordered.overlap_guess(law, p)), p)
+                   time_unit(law, overlap_guess(law, p)), p)
     row = {"n": s.n, "lx": lx, "ly": y0, "status": res.status,
            "fire_iterations": res.iterations, "cpu_seconds": time.process_time() - t0,
            "tile_strain_x": [t.box.lx / lx - 1.0 for t in tiles]}

@@ -31,8 +31,8 @@ from granshock_cli.md.forces import (
 )
 from granshock_cli.md.integrate import Piston, VelocityVerlet
 from granshock_cli.md.jit import CHUNK, kernel, set_threads
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import System
-from granshock_cli.scenes.disordered import time_unit
 from granshock_cli.storage import read_packing
 
 

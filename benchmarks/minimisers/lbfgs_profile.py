@@ -21,7 +21,9 @@ from benchmarks.common import environment
 from benchmarks.minimisers.snapshots import load, pack_config
 from granshock_cli.md import fire
 from granshock_cli.md.jit import set_threads
-from granshock_cli.scenes import disordered, lbfgs, precon
+from granshock_cli.md.law_scales import time_unit
+from granshock_cli.scenes import lbfgs, precon
+from granshock_cli.scenes.law import overlap_guess
 
 
 def fire_cost(path, iters: int) -> float:
@@ -33,7 +35,7 @@ def fire_cost(path, iters: int) -> float:
                           max_iter=iters, dt_max=mz.dt_max, stall_window=0)
     t0 = time.process_time()
     res = fire.minimize(snap.system, prm,
-                        disordered.time_unit(law, disordered.overlap_guess(law, snap.pressure)),
+                        time_unit(law, overlap_guess(law, snap.pressure)),
                         snap.pressure, box_mode=snap.box_mode)
     return (time.process_time() - t0) / max(res.iterations, 1)
 

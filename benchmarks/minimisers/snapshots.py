@@ -34,6 +34,7 @@ from granshock_cli import config as cfgmod
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import disordered
+from granshock_cli.scenes.law import pressure_guess
 
 DIR = CACHE / "minimisers"
 LEVELS = {"r1e-3": 1e-3, "r1e-5": disordered.ROUND_TOL}
@@ -79,7 +80,7 @@ def make(n: int, delta0: float, seed: int, log=print,
     cpu = time.process_time()
     system = disordered.initial_state(cfg)
     law = system.law
-    p_target = disordered.pressure_guess(law, delta0)
+    p_target = pressure_guess(law, delta0)
     force_tol = disordered.effective_force_tol(system, delta0, cfg.minimize.force_tol, log)
     relax = disordered.Relaxer(system, cfg, None, log,
                                first_skin=disordered.push_off_skin(cfg, system),

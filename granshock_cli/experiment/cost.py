@@ -36,8 +36,8 @@ from granshock_cli.experiment.plan import Plan
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.material import grain_mass
 from granshock_cli.md.system import Box
-from granshock_cli.scenes.disordered import law_from, overlap_guess
 from granshock_cli.scenes.geometry import PHI_JAMMED
+from granshock_cli.scenes.law import law_from, overlap_guess
 
 OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3

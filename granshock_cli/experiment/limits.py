@@ -47,8 +47,8 @@ from dataclasses import dataclass
 from granshock_cli import theory
 from granshock_cli.config import ShockConfig
 from granshock_cli.md.material import grain_mass
-from granshock_cli.scenes.disordered import law_from
 from granshock_cli.scenes.geometry import expected_box, height_refusal, target_overlap
+from granshock_cli.scenes.law import law_from
 from granshock_cli.scenes.packing import residual_floor
 
 MIN_FIT_BINS = 3  # bins the fit window must span: one above the 2 measured to suffice

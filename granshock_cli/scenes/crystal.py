@@ -18,7 +18,7 @@ from granshock_cli.config import PackConfig
 from granshock_cli.md.neighbors import max_cutoff
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import moduli
-from granshock_cli.scenes.disordered import law_from
+from granshock_cli.scenes.law import law_from
 from granshock_cli.scenes.packing import Packing, diagnose, masses
 
 RADIUS = 0.5

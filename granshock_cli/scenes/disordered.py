@@ -34,10 +34,11 @@ import numpy as np
 
 from granshock_cli.config import PackConfig
 from granshock_cli.errors import RunFailure
-from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.fire import STALL_NEAR, FireParams, minimize
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import moduli, newton
+from granshock_cli.scenes.law import law_from, overlap_guess, pressure_guess
 from granshock_cli.scenes.packing import (
     Packing,
     contact_pairs,
@@ -47,9 +48,6 @@ from granshock_cli.scenes.packing import (
     masses,
 )
 
-# Empirical P ~ C eps delta^(alpha-1) for 2D jammed disks (C ~ Z phi / (4 pi <R^2>));
-# only a starting guess, refined by the overlap loop.
-PRESSURE_PER_OVERLAP = 1.05
 STAGE_TOL = 1e-2  # force and stress tolerance of the intermediate pressure stages
 ROUND_TOL = 1e-5  # force tolerance while hunting a target overlap
 STAGE_START = 1e-2  # highest stage pressure [E*]
@@ -60,28 +58,6 @@ STAGE_START = 1e-2  # highest stage pressure [E*]
 # random numbering): 1.06x faster at N = 2000, 1.12x at 4096, 1.16x at 10^4,
 # 2.3-2.7x at 10^5. Smaller packings keep their numbering, and so their bits.
 SORT_MIN = 4096
-
-
-def law_from(cfg: PackConfig) -> ContactLaw:
-    return ContactLaw(cfg.contact.alpha, cfg.contact.prefactor, cfg.contact.eps)
-
-
-def typical_eps(law: ContactLaw) -> float:
-    return float(law.pair_eps(0.5, 0.5))
-
-
-def pressure_guess(law: ContactLaw, delta0: float) -> float:
-    return PRESSURE_PER_OVERLAP * typical_eps(law) * delta0 ** (law.alpha - 1.0)
-
-
-def overlap_guess(law: ContactLaw, pressure: float) -> float:
-    return (pressure / (PRESSURE_PER_OVERLAP * typical_eps(law))) ** (1.0 / (law.alpha - 1.0))
-
-
-def time_unit(law: ContactLaw, delta: float) -> float:
-    """sqrt(m/k) for unit masses and the contact stiffness k at overlap delta."""
-    k = (law.alpha - 1.0) * typical_eps(law) * delta ** (law.alpha - 2.0)
-    return 1.0 / math.sqrt(k)
 
 
 def mean_network_overlap(system: System) -> float:

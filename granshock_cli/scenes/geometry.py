@@ -31,7 +31,8 @@ from granshock_cli.scenes.crystal import (
     lattice_size,
     spacing,
 )
-from granshock_cli.scenes.disordered import initial_state, law_from, overlap_guess
+from granshock_cli.scenes.disordered import initial_state
+from granshock_cli.scenes.law import law_from, overlap_guess
 
 PHI_JAMMED = 0.843  # packing fraction of the protocol's packings at delta0 ~ 1e-6-2e-3
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from granshock_cli.md.fire import FireParams, minimize
-from granshock_cli.scenes.disordered import time_unit
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.scenes.packing import contact_pairs, find_rattlers
 from tests.conftest import random_system
 from tests.naive import forces_energy_virial

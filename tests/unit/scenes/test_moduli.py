@@ -18,9 +18,9 @@ import pytest
 from granshock_cli import storage
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.fire import FireParams, minimize
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import build, moduli
-from granshock_cli.scenes.disordered import time_unit
 from granshock_cli.scenes.packing import masses
 from granshock_cli.summary import PACK_KEYS
 from tests.conftest import pack_config

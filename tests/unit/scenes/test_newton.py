@@ -14,6 +14,7 @@ import pytest
 from granshock_cli import config as cfgmod
 from granshock_cli.scenes import build, newton
 from granshock_cli.scenes import disordered as dis
+from granshock_cli.scenes.law import pressure_guess
 from granshock_cli.scenes.packing import contact_pairs, diagnose, find_rattlers
 from tests.conftest import pack_config
 
@@ -26,7 +27,7 @@ def loose_state(n=300, delta0=1e-3, tol=dis.ROUND_TOL, seed=3):
     cfg = pack_config(scene__n_particles=n, target__delta0=delta0, scene__seed=seed)
     system = dis.initial_state(cfg)
     relax = dis.Relaxer(system, cfg)
-    p = dis.pressure_guess(system.law, delta0)
+    p = pressure_guess(system.law, delta0)
     for ps in dis.stage_pressures(p):
         relax(ps, dis.STAGE_TOL, "stage", stress_tol=dis.STAGE_TOL)
     relax(p, tol, "round")

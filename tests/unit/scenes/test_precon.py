@@ -12,6 +12,7 @@ import pytest
 
 from granshock_cli.scenes import disordered as dis
 from granshock_cli.scenes import newton, precon
+from granshock_cli.scenes.law import pressure_guess
 from tests.conftest import pack_config
 
 
@@ -21,7 +22,7 @@ def packing():
     cfg = pack_config(scene__n_particles=150, target__delta0=1e-3)
     system = dis.initial_state(cfg)
     relax = dis.Relaxer(system, cfg)
-    p = dis.pressure_guess(system.law, 1e-3)
+    p = pressure_guess(system.law, 1e-3)
     for ps in dis.stage_pressures(p):
         relax(ps, dis.STAGE_TOL, "stage", stress_tol=dis.STAGE_TOL)
     system.compute_forces()
