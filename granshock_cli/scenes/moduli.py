@@ -94,6 +94,7 @@ if TYPE_CHECKING:
     import scipy.sparse as sp
 
 from granshock_cli.md.system import Box, System
+from granshock_cli.scenes.hessian import assemble, contacts
 from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattlers
 
 STRAIN_PER_OVERLAP = 2e-3  # applied strain / delta0: overlaps change by 0.2 %
@@ -140,58 +141,16 @@ def network(system: System, one_dimensional: bool = False,
     return Network(net, rattler, bulk, float(margin), one_dimensional)
 
 
-def wall_stiffness(system: System) -> tuple[np.ndarray, np.ndarray]:
-    """(grain, k_w) of every wall contact: k_w = (alpha - 1) eps_w delta^(alpha - 2)."""
-    box = system.box
-    x = system.pos[:, 0]
-    am2 = system.law.alpha - 2.0
-    grains, ks = [], []
-    for d in (system.radius - (x - box.x_lo), system.radius - (box.x_hi - x)):
-        touch = np.flatnonzero(d > 0.0)
-        grains.append(touch)
-        ks.append((system.law.alpha - 1.0) * system.wall_eps[touch] * d[touch] ** am2)
-    return np.concatenate(grains), np.concatenate(ks)
-
-
-def pair_block(k: np.ndarray, t: np.ndarray, nvec: np.ndarray, a: int, b: int) -> np.ndarray:
-    """Entry (a, b) of each contact's 2x2 block K = k n n^T - t (1 - n n^T):
-    normal stiffness k = dF/ddelta, tension term t = f / r [E* d]."""
-    return (k + t) * nvec[:, a] * nvec[:, b] - t * (a == b)
-
-
 def hessian(system: System) -> sp.csr_matrix:
     """The (2N, 2N) Hessian of the contact energy at ``system.pos`` (DOF 2i + a).
 
     Exact for U = eps / alpha delta^alpha: per contact the 2x2 block
     K = k n n^T - (f / r)(1 - n n^T) enters +K on (i, i), (j, j) and -K on
-    (i, j), (j, i); wall contacts add k_w on (x_i, x_i). Units [E* d] (force
-    per length).
+    (i, j), (j, i); wall contacts add k_w on (x_i, x_i). Assembled by
+    :func:`granshock_cli.scenes.hessian.assemble`. Units [E* d] (force per length).
     """
-    import scipy.sparse as sp
-    n = system.n
-    i, j, delta, f = contact_pairs(system)
-    d = system.pos[i] - system.pos[j]
-    ly = system.box.ly
-    d[:, 1] -= ly * np.round(d[:, 1] / ly)
-    r = np.hypot(d[:, 0], d[:, 1])
-    nvec = d / r[:, None]
-    k = (system.law.alpha - 1.0) * f / delta
-    t = f / r
-    # block[a, b] for the four (a, b) in xx, xy, yx, yy
-    blocks = [pair_block(k, t, nvec, a, b) for a in (0, 1) for b in (0, 1)]
-    rows, cols, vals = [], [], []
-    for m, (a, b) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
-        for p, q, sign in ((i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)):
-            rows.append(2 * p + a)
-            cols.append(2 * q + b)
-            vals.append(sign * blocks[m])
-    wg, wk = wall_stiffness(system)
-    rows.append(2 * wg)
-    cols.append(2 * wg)
-    vals.append(wk)
-    h = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(2 * n, 2 * n))
-    return h.tocsr()
+    c = contacts(system)
+    return assemble(system, c.i, c.j, c.k, c.f / c.r, c.nvec, diagonal_first=True)
 
 
 def free_dofs(n: int, one_dimensional: bool) -> np.ndarray:

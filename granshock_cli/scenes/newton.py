@@ -3,7 +3,7 @@
 Near jamming FIRE, a first-order method, crawls: the softest modes soften as
 delta0 drops and its iterations grow roughly as delta0^(-1/2) (issue 15:
 478k-862k at delta0 = 1e-5, N = 10^4). The Hessian of this contact law is
-exact and sparse (:func:`granshock_cli.scenes.moduli.hessian`), so once FIRE
+exact and sparse (:mod:`granshock_cli.scenes.hessian`), so once FIRE
 has found the basin, Newton's method converges quadratically whatever the
 conditioning.
 
@@ -48,8 +48,8 @@ if TYPE_CHECKING:
     import scipy.sparse as sp
 
 from granshock_cli.md.system import Box, System
-from granshock_cli.scenes.moduli import pair_block, wall_stiffness
-from granshock_cli.scenes.packing import contact_pairs, find_rattlers
+from granshock_cli.scenes.hessian import assemble, contacts, pair_block
+from granshock_cli.scenes.packing import find_rattlers
 
 MU_SHIFT = 1e-12  # relative diagonal shift of the Newton matrix (see the module doc)
 MAX_STEPS = 30  # Newton steps before giving up (measured: 3-8 from FIRE's 1e-5 state)
@@ -75,21 +75,14 @@ class NewtonResult:
 def _pairs(system: System):
     """Contacts (i, j, f, k, n, r, s, loose): s the y image shift of d = pos_i -
     pos_j; loose: the pair touches a rattler (see :func:`hessian`)."""
-    i, j, delta, f = contact_pairs(system)
+    c = contacts(system)
     box = system.box
     x = system.pos[:, 0]
     walls = ((system.radius > x - box.x_lo).astype(np.int64)
              + (system.radius > box.x_hi - x).astype(np.int64))
-    rattler = find_rattlers(system.n, i, j, walls)
-    d = system.pos[i] - system.pos[j]
-    ly = system.box.ly
-    s = np.round(d[:, 1] / ly)
-    d[:, 1] -= ly * s
-    r = np.hypot(d[:, 0], d[:, 1])
-    k = (system.law.alpha - 1.0) * f / delta
-    nvec = d / r[:, None]
-    loose = rattler | unstable_grains(system.n, i, j, k, f / r, nvec, walls)
-    return i, j, f, k, nvec, r, s, loose[i] | loose[j]
+    rattler = find_rattlers(system.n, c.i, c.j, walls)
+    loose = rattler | unstable_grains(system.n, c.i, c.j, c.k, c.f / c.r, c.nvec, walls)
+    return c.i, c.j, c.f, c.k, c.nvec, c.r, c.s, loose[c.i] | loose[c.j]
 
 
 def unstable_grains(n, i, j, k, t, nvec, walls) -> np.ndarray:
@@ -124,8 +117,6 @@ def generalized_forces(system: System, pressure: float, pairs) -> np.ndarray:
 
 def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
     """d^2 H / dq^2 (2N + 2, 2N + 2), see the module doc."""
-    import scipy.sparse as sp
-    n = system.n
     i, j, f, k, nvec, r, s, loose = pairs
     # A rattler's contacts are unstable across their normal (the tension term
     # -f/r) while its force is not yet zero: Newton would climb to the saddle.
@@ -138,32 +129,7 @@ def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
     # tangent one takes a third of it per step (f ~ delta^1.5 has a root of
     # order 1.5, on which Newton's method is only linear).
     k = np.where(loose, k / (system.law.alpha - 1.0), k)
-    lx_dof, ly_dof = 2 * n, 2 * n + 1
-    ones = np.ones_like(f)
-    # coefficient vectors of d_x and d_y on the DOFs, as (index, weight) triples
-    cx = [(2 * i, ones), (2 * j, -ones)]
-    cy = [(2 * i + 1, ones), (2 * j + 1, -ones), (np.full_like(i, ly_dof), -s)]
-    rows, cols, vals = [], [], []
-    for a, ca in ((0, cx), (1, cy)):
-        for b, cb in ((0, cx), (1, cy)):
-            kab = pair_block(k, t, nvec, a, b)
-            for p, wp in ca:
-                for q, wq in cb:
-                    rows.append(p)
-                    cols.append(q)
-                    vals.append(kab * wp * wq)
-    wg, wk = wall_stiffness(system)
-    right = system.radius[wg] > system.box.x_hi - system.pos[wg, 0]
-    rows += [2 * wg, 2 * wg[right], np.full(right.sum(), lx_dof), np.full(right.sum(), lx_dof)]
-    cols += [2 * wg, np.full(right.sum(), lx_dof), 2 * wg[right], np.full(right.sum(), lx_dof)]
-    vals += [wk, -wk[right], -wk[right], wk[right]]
-    rows += [np.array([lx_dof, ly_dof])]
-    cols += [np.array([ly_dof, lx_dof])]
-    vals += [np.array([pressure, pressure])]
-    m = 2 * n + 2
-    return sp.coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(m, m)
-    ).tocsr()
+    return assemble(system, i, j, k, t, nvec, (s, pressure))
 
 
 def box_map(system: System, box_mode: str) -> sp.csr_matrix:

@@ -21,6 +21,7 @@ from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import build, moduli
+from granshock_cli.scenes.hessian import wall_stiffness
 from granshock_cli.scenes.packing import masses
 from granshock_cli.summary import PACK_KEYS
 from tests.conftest import pack_config
@@ -130,7 +131,7 @@ def test_hessian_equals_finite_differences_of_the_forces(jammed):
     assert np.abs(h_exact - h_exact.T).max() < 1e-14 * scale
     # the walls enter the xx entries of the grains that touch them
     # (counted naively on the network; the packing's count includes rattlers)
-    walls, _ = moduli.wall_stiffness(s)
+    walls, _ = wall_stiffness(s)
     x = s.pos[:, 0]
     naive = np.count_nonzero(s.radius > x - s.box.x_lo) + np.count_nonzero(
         s.radius > s.box.x_hi - x)
