@@ -245,16 +245,9 @@ def info(path) -> dict:
     and the status of every point). InputError naming the path for anything else:
     a missing path, a directory that is not a sweep folder, a file that is not
     HDF5, an HDF5 file granshock did not write."""
-    from granshock_cli import files
+    from granshock_cli import info as inspect
 
-    path = Path(path)
-    if path.is_dir():
-        from granshock_cli.sweep import info as sweep_info
-
-        return plain(sweep_info.describe(path))
-    if not path.exists():
-        raise InputError(f"{path}: no such file or directory")
-    return plain(files.describe(path))
+    return plain(inspect.describe(path))
 
 
 CONFIG_KINDS = ("pack", "shock", "sweep")

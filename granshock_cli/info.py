@@ -1,30 +1,37 @@
-"""What a granshock file is and holds (``granshock info``): a packing, a run or a
-checkpoint, its format version and provenance, its resolved config and summary,
-and for a run its frames and records, as plain data.
+"""What a granshock file or sweep folder is and holds (``granshock info``), as plain data.
 
-A file granshock wrote but cannot fully read (incomplete, damaged, edited) is
-still described, with ``readable: false`` and the reason; summaries list
-their public keys (summary.py) first; anything else (not a
-file, not HDF5, an HDF5 file of another program) is an InputError naming it.
+A packing, a run or a checkpoint: its format version and provenance, its
+resolved config and summary, and for a run its frames and records. A file
+granshock wrote but cannot fully read (incomplete, damaged, edited) is still
+described, with ``readable: false`` and the reason; summaries list their public
+keys (summary.py) first. A sweep folder: the sweep, its grid, every point's
+status, the packings, the collapse's exponents and the provenance of its runs.
+Anything else (a missing path, a directory that is not a sweep folder, a file
+that is not HDF5 or that granshock did not write) is an InputError naming it.
+``cli/info.py`` renders what :func:`describe` returns.
 """
 
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
+from granshock_cli import config as cfgmod
 from granshock_cli import storage
 from granshock_cli.config import config_hash
+from granshock_cli.config import sweep as sweep_config
 from granshock_cli.errors import InputError
-from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, ordered
+from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, SWEEP_COLLAPSE_KEYS, ordered
+from granshock_cli.sweep import folder, grid, plan
 
 PROVENANCE = ("granshock_version", "git_revision", "created_utc", "host", "command",
               "python", "numpy", "numba", "threads")
 KINDS = ("packing", "run", "checkpoint")
 
 
-def describe(path) -> dict:
-    """A granshock file described (see the module's docstring); InputError otherwise."""
+def describe_file(path) -> dict:
+    """A packing, run or checkpoint file described; InputError for anything else."""
     path = Path(path)
     kind = storage.file_kind(path)
     if kind not in KINDS:
@@ -95,3 +102,55 @@ def _checkpoint(path: Path, layout: dict) -> dict:
     return {"state": attrs, "arrays": layout.get("arrays", {}),
             "run_file": str(run), "note": f"continue the run with granshock shock CONFIG -o "
             f"{run} --resume"}
+
+def describe(path) -> dict:
+    """A granshock file or a sweep folder described (see the module's docstring)."""
+    path = Path(path)
+    if path.is_dir():
+        return describe_sweep(path)
+    if not path.exists():
+        raise InputError(f"{path}: no such file or directory")
+    return describe_file(path)
+
+
+def describe_sweep(out_dir) -> dict:
+    """A sweep folder described; InputError naming it if it is not one."""
+    d = Path(out_dir)
+    spec = d / "sweep.yaml"
+    if not spec.is_file():
+        raise InputError(f"{d}: a directory, but not a sweep folder (no sweep.yaml); info "
+                         "takes a packing, run or checkpoint file or a sweep folder")
+    sweep = sweep_config.load(spec)
+    points = grid.expand(sweep, str(spec))
+    status = plan.classify(points, d, dry=True)
+    runs = [folder.run_path(d, p) for p in points if status.status[p.run_id] == "finished"]
+    versions = sorted({int(_attrs(r).get("format_version", 0)) for r in runs})
+    first = describe_file(runs[0]) if runs else {}
+    interrupted = [p.run_id for p in points
+                   if (folder.run_path(d, p).with_name(f"{p.run_id}.h5.ckpt")).exists()]
+    return {
+        "path": str(d), "kind": "sweep", "format_version": versions,
+        "name": sweep.name or d.name,
+        "config": cfgmod.read_yaml(spec),
+        "grid": {"points": len(points), "axes": grid.axis_values(sweep),
+                 "seeds": sweep.seeds},
+        "status": dict(Counter(status.status.values())),
+        "interrupted": interrupted,
+        "errors": dict(status.errors),
+        "packings": len(list((d / "packings").glob("*.h5"))),
+        "table": (d / "table.parquet").is_file(),
+        "collapse": _collapse(d / "collapse.json"),
+        "provenance": first.get("provenance", {}),
+    }
+
+
+def _attrs(path: Path) -> dict:
+    with storage.h5_attrs(path) as attrs:
+        return attrs
+
+
+def _collapse(path: Path) -> dict | None:
+    if not path.is_file():
+        return None
+    data = json.loads(path.read_text())
+    return {k: data.get(k) for k in SWEEP_COLLAPSE_KEYS if k in data}
