@@ -86,6 +86,14 @@ def dd1_scalar(xi, d0, p):
     return max(xi, 0.0) ** (p - 1.0)
 
 
+def _series_split(xi, d0):
+    """(d0 > 0, where the binomial series in y = xi/d0 is used, y there and 0 elsewhere)."""
+    pos = d0 > 0
+    y = np.where(pos, xi / np.where(pos, d0, 1.0), np.inf)
+    near = np.abs(y) < SERIES_CUT
+    return pos, near, np.where(near, y, 0.0)
+
+
 def dd2(xi, d0, p):
     """Second-order quotient ((d0+xi)^p - d0^p - p d0^(p-1) xi)/xi^2, p >= 1, xi >= -d0.
 
@@ -94,10 +102,7 @@ def dd2(xi, d0, p):
     """
     xi, d0 = np.broadcast_arrays(np.asarray(xi, float), np.asarray(d0, float))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        pos = d0 > 0
-        y = np.where(pos, xi / np.where(pos, d0, 1.0), np.inf)
-        near = np.abs(y) < SERIES_CUT
-        ys = np.where(near, y, 0.0)
+        pos, near, ys = _series_split(xi, d0)
         series = np.where(pos, d0, 1.0) ** (p - 2.0) * poly(ys, binomials(p, SERIES_TERMS)[2:])
         x = d0 + xi
         xis = np.where(near | (xi == 0), 1.0, xi)
@@ -115,10 +120,7 @@ def trapezoid_excess(xi, d0, p):
     """
     xi, d0 = np.broadcast_arrays(np.asarray(xi, float), np.asarray(d0, float))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        pos = d0 > 0
-        y = np.where(pos, xi / np.where(pos, d0, 1.0), np.inf)
-        near = np.abs(y) < SERIES_CUT
-        ys = np.where(near, y, 0.0)
+        pos, near, ys = _series_split(xi, d0)
         j = np.arange(SERIES_TERMS)
         coeffs = np.zeros(SERIES_TERMS)
         cp = binomials(p, SERIES_TERMS)
