@@ -1,83 +1,29 @@
 """Elastic moduli, longitudinal sound speed and contact excess of a static packing.
 
-Method (issue 11, item 3): small affine strains with non-affine relaxation to
-linear order.
+Small affine strains with non-affine relaxation to linear order, on the rigid
+network (rattlers removed: they carry no load, so in linear response they do not
+move). The exact Hessian (:mod:`~granshock_cli.scenes.hessian`) has one zero mode
+with walls in x and periodic y, the uniform y translation, removed by pinning the
+y of one grain; a chain is treated on its line (x only). Uniaxial strains e_xx and
+e_yy of either sign (a rectangular box cannot take e_xy), of amplitude
+``STRAIN_PER_OVERLAP`` x delta0 so that contacts neither open nor close, are each
+relaxed by one Newton step on the unstrained Hessian (one sparse LU for all);
+central differences cancel that step's O(strain^2) error. Stresses and strains
+are the bulk's, more than ``BULK_MARGIN`` from either wall, whose layers are
+ordered and strain differently; the whole-box values (``*_box``) and the
+unrelaxed ones (``*_affine``) are reported beside them.
 
-1. The rigid network: rattlers (:func:`~granshock_cli.scenes.packing.find_rattlers`)
-   are removed. They have no stiffness of their own, and in linear response a
-   grain without load-bearing contacts does not move, so it takes no part in
-   the moduli nor (see ``c_longitudinal``) in the density a sound wave sets in
-   motion.
-2. The Hessian of the network, assembled exactly from the contact list: per
-   pair k n n^T - (f / r)(1 - n n^T) with k = (alpha - 1) eps delta^(alpha - 2)
-   along the normal and the tension term across it; a wall is a grain of
-   infinite radius, so it adds k_w to the xx entry only. Zero modes: with
-   walls in x and periodic y the uniform y translation is the one global zero
-   mode (rotations are not a symmetry of this box); it is removed by pinning
-   the y of one grain, which cannot change a stress (the net y force of any
-   state is zero: pair forces cancel and walls push along x). A chain is
-   treated on its line (x only): its transverse modes are those of a
-   compressed string, unstable in 2D, and the chain never leaves its line.
-3. Loadings: uniaxial strains e_xx and e_yy of either sign (the box is a
-   rectangle, so a strain tensor with e_xy cannot be imposed; the pure shear
-   e_xx = -e_yy is their combination), amplitude ``STRAIN_PER_OVERLAP`` x
-   delta0, so that overlaps change by 0.2 % and contacts do not open or close
-   (the few near-touching pairs that do are counted, and their effect is
-   bounded in the log). Each strained state is relaxed by one Newton step
-   on the Hessian of the unstrained network (one sparse LU factorisation for
-   all loadings); its error is O(strain^2), even in the strain, so central
-   differences cancel it and the stress derivatives are exact to O(strain^2).
-4. Bulk measurement: the walls strain differently from the bulk (their layers
-   are ordered), so stresses are the per-grain virials of the grains more than
-   ``BULK_MARGIN`` from either wall, and strains the bulk's own: e_yy exactly
-   (periodicity fixes the mean y strain of every slab), e_xx from the slope of
-   the x displacements of the bulk grains. The bulk area is calibrated on the
-   unstrained state, where sigma_xx is uniform in x and known exactly from the
-   wall force, and deformed with the bulk strain. The whole-box moduli (box
-   virial against the applied strain) are reported beside them to show what
-   the wall layers do.
-
-From the stiffness block C (xx, yy; tension positive) measured on the two
-loadings: B = (C11 + C22 + C12 + C21)/4, G = (C11 + C22 - C12 - C21)/4 (the
-pure-shear modulus), ``longitudinal_modulus`` = C11 (what the piston
-compresses), isotropy check C11 against B + G = (C11 + C22)/2. These are
-Cauchy-stress responses, so they include the pre-stress terms (of relative
-order delta0); for hydrostatic pre-stress C11 is also the coefficient that
-sets the longitudinal wave speed, c^2 = C11 / rho. ``c_longitudinal`` =
-sqrt((B + G) / rho) with rho the bulk density of the network (rattlers carry
-no load, so a linear wave leaves them at rest); ``c_longitudinal_xx`` uses C11
-itself, ``c_longitudinal_all_mass`` the density with the rattlers.
-
-Tolerance: the linear solve to a relative residual of ``SOLVE_TOL`` (reached:
-~1e-14); central differences to O((strain / delta0)^2) ~ 1e-7 (the crystal
-matches its closed form to 1.6e-7); FIRE relaxation of the same states agrees
-to its own force tolerance. The bulk estimators themselves scatter: a bulk
-margin of 2 to 10 d changes C11 of an N = 2000 packing by up to 1 % (2 % at
-delta0 = 1e-4): that, not the solve, is the precision of the disordered moduli.
-
-Diagnostics (units in storage.UNITS): ``bulk_modulus``, ``shear_modulus``,
-``longitudinal_modulus`` (bulk, relaxed); ``*_affine`` (bulk, unrelaxed: the
-non-affine relaxation's effect); ``*_box`` (whole-box virial against the
-applied strain: the wall layers' effect); ``isotropy_error`` = C11/(B+G) - 1;
-``density_bulk`` (network) and ``density_bulk_all`` (with rattlers);
-``moduli_strain`` (the amplitude); ``moduli_solve_residual``;
-``hessian_negative_modes``; ``moduli_contact_changes``;
-``moduli_shear_coupling`` (largest bulk shear strain 2 e_xy per unit applied
-strain: the layers slide along the frictionless walls when the packing is not
-quite isotropic); ``moduli_nonaffine_rms`` (rms non-affine displacement of
-the bulk grains per unit strain [d]); ``moduli_bulk_area_ratio`` (calibrated
-bulk area over the geometric strip); ``moduli_bulk_grains``,
-``moduli_bulk_margin``; ``moduli_measured`` (False: not measured or not
-trustworthy, the moduli are None and the log says why).
-
-Isostatic count (frictionless disks, walls in x, periodic y):
-N_iso = 2 N_nr - 1 + max(n_box, 1). 2 N_nr degrees of freedom of the
-non-rattlers, less the one global zero mode (y translation); a state with
-positive pressure needs one self-stress, i.e. one contact beyond the degrees
-of freedom; and each box degree of freedom the packing is balanced against
-(the disordered protocol relaxes Lx and Ly: n_box = 2) adds one equation
-(sigma_aa = P) with the pressure as the one extra unknown, hence
-2 N_nr - 1 + n_box. A chain (x only, no zero mode, n_box = 1) has N + 1.
+From the stiffness block C (xx, yy; tension positive): B = (C11 + C22 + C12 +
+C21)/4, G = (C11 + C22 - C12 - C21)/4 (pure shear), ``longitudinal_modulus`` =
+C11, ``isotropy_error`` = C11/(B + G) - 1; Cauchy-stress responses, so they hold
+the pre-stress terms (relative order delta0). ``c_longitudinal`` = sqrt((B + G) /
+rho), rho the network's bulk density (a linear wave leaves rattlers at rest).
+The precision of disordered moduli is that of the bulk estimator, not of the
+solve (docs/packing.md). Isostatic count (frictionless disks): N_iso = 2 N_nr - 1
++ max(n_box, 1): the degrees of freedom of the non-rattlers less the y zero mode,
+one self-stress for a positive pressure, and one equation per box length the
+packing is balanced against (n_box = 2 for the disordered protocol); a chain has
+N + 1.
 """
 
 from __future__ import annotations
@@ -100,11 +46,8 @@ from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattl
 STRAIN_PER_OVERLAP = 2e-3  # applied strain / delta0: overlaps change by 0.2 %
 BULK_MARGIN = 5.0  # [d] grains closer than this to a wall are not "bulk" (wall layering)
 SOLVE_TOL = 1e-8  # relative residual |H u - F| / |F| the linear solve must reach
-# The sparse LU dominates the cost (measured, one core, delta0 = 1e-3, aspect 4:
-# N = 10^3 0.03 s against 0.9 s of packing; 10^4 0.34 s against 38 s; 10^5 6.5 s
-# and 0.8 GB peak memory against 56 min; a 4 x 10^5 packing tiled from 10^4
-# took 20 s and 2.8 GB). Beyond this many grains the moduli are skipped, with a
-# note, rather than risk the memory of a shared machine.
+# The sparse LU's memory grows past 2.8 GB at 4 x 10^5 grains (benchmarks/NOTES.md):
+# beyond this the moduli are skipped, with a note, on a shared machine.
 MAX_GRAINS = 400_000
 
 
