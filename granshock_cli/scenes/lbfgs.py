@@ -8,7 +8,7 @@ force-balanced packing with sigma_aa = P_t, the state FIRE and Newton reach
 P_t| <= stress_tol x P_t, judged as :func:`newton.measure` does).
 
 Why: FIRE's iterations near jamming follow the conditioning (omega_max /
-omega_min ~ Lx delta^(-1/4), issue 23), and the slow modes of a marginal
+omega_min ~ Lx delta^(-1/4)), and the slow modes of a marginal
 packing are in the contact stiffness matrix K, so P = K + mu I
 (:mod:`granshock_cli.scenes.precon`) as the initial inverse Hessian of L-BFGS
 (Packwood et al., J. Chem. Phys. 144, 164109 (2016)) removes most of it.
@@ -53,17 +53,14 @@ class Params:
     :data:`granshock_cli.scenes.precon.METHODS` ("identity": none). memory: L-BFGS
     pairs kept. refresh: iterations between rebuilds of P. sigma: the slope
     reduction the line search asks for (0.9 L-BFGS, 0.1 CG: CG needs nearly
-    exact searches). refresh: measured at N = 2000, delta0 = 1e-5 from
-    residual 1e-3 (M = 100 / 300 / 1000: 4378 / 5226 / 6201 iterations; the
-    factorisation ~15 ms at N = 2000, so 300 costs the least CPU). max_step:
+    exact searches). The default refresh costs the least CPU (fewer refreshes,
+    more iterations; benchmarks/NOTES.md). max_step:
     cap on a grain's displacement at the first trial of a step without memory
-    [d]. max_move: cap on a grain's displacement in any one iteration [d]
-    (measured at 1e-2 and 1e-3 d, N = 2000: no change).
+    [d]. max_move: cap on a grain's displacement in any one iteration [d].
     t_grow: the first trial step is min(1, t_grow x the last accepted one)
-    (None: 1). While the packing rearranges the accepted steps are ~0.1 (a
-    unit step closes the gaps of contacts K does not hold yet); at N = 2000
-    from 1e-3, t = 1 took 1.98 evaluations an iteration, t_grow 1.5 or 2 1.3-1.4
-    for the same iterations (4400-4700). newton_at: force residual from which Newton
+    (None: 1): while the packing rearranges the accepted steps are ~0.1 (a
+    unit step closes the gaps of contacts K does not hold yet), so a unit
+    first trial wastes evaluations. newton_at: force residual from which Newton
     is tried (None: never). max_iter: iterations before giving up."""
 
     method: str = "lbfgs"

@@ -1,8 +1,8 @@
 """Newton's method on the enthalpy of a packing: the end of the minimisation.
 
 Near jamming FIRE, a first-order method, crawls: the softest modes soften as
-delta0 drops and its iterations grow roughly as delta0^(-1/2) (issue 15:
-478k-862k at delta0 = 1e-5, N = 10^4). The Hessian of this contact law is
+delta0 drops and its iterations grow roughly as delta0^(-1/2) (docs/validation.md:
+several 10^5 at delta0 = 1e-5, N = 10^4). The Hessian of this contact law is
 exact and sparse (:mod:`granshock_cli.scenes.hessian`), so once FIRE
 has found the basin, Newton's method converges quadratically whatever the
 conditioning.

@@ -17,8 +17,8 @@ T is :func:`~granshock_cli.scenes.newton.box_map` (independent: Lx, Ly;
 isotropic: one log-scale u with (dLx, dLy) = (Lx, Ly) du; fixed: none). mu =
 ``MU_REL`` x the median contact stiffness removes K's zero modes (the y
 translation, grains with no contact) at the price of a floor under the
-softest modes (issue 23: 1e-1 doubled the iterations, 1e-3 needed more
-line-search work).
+softest modes (a larger floor costs iterations, a smaller one line-search
+work; benchmarks/NOTES.md).
 """
 
 from __future__ import annotations
