@@ -89,8 +89,8 @@ def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
     """Disk area and mass per bin, each disk split exactly between the bins it
     overlaps (the parts beyond the first or last edge count in the end bin, as
     :func:`bin_index` clips centres, so the totals are the disks' whatever the
-    edges), in one compiled pass over the disks and their bins (at N = 10^4 the
-    (N, m) arrays of a numpy split were 8 % of a weak shock run, issue 15)."""
+    edges), in one compiled pass over the disks and their bins (a numpy split's
+    (N, m) arrays were a noticeable share of a weak shock run: benchmarks/NOTES.md)."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     r = np.ascontiguousarray(radius, dtype=np.float64)
     n = len(edges) - 1

@@ -125,10 +125,9 @@ class PistonLoop:
         theory's, itself ~1.6 x a disordered packing's: experiment.plan), so a
         grain beyond the cone moves only by the packing's own residual forces:
         a drift of ~1e-13 d/t from the 1e-9 residuals of a packing, above a weak
-        piston's threshold of 1e-9 u_P. Following it, the boundary ran on by its
-        reach every record and a weak run integrated 91 % of the particle-steps
-        of a run without the front (issue 15; 77 % with the cone, the same
-        records to 1e-11).
+        piston's threshold of 1e-9 u_P. Following that drift, the boundary would
+        run on by its reach every record and integrate grains the front has not
+        reached (benchmarks/NOTES.md).
         """
         if not self.activation:
             return
