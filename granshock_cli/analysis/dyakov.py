@@ -1,53 +1,21 @@
 """Dyakov's stability test judged on the measured Hugoniot, with bootstrap errors (Fig. 9).
 
 L = j^2 (dV/dP)_H must lie in -1 < L < 1 + 2 M_S (splitting below, corrugation
-above; M_S the Mach number behind the front). It is evaluated on the Hugoniot
-the runs measure, not on v_S(u_P): per point (one delta0, one u_P, seeds
-averaged) V/V0 from the shocked density (the paired ``V_over_V0``) and P - P0
-the normal-stress jump (``sigma_jump``, contact + kinetic, from the bins or the
-coarse-grained fields, whichever the runs used), j = rho0 v_S the mass flux.
-With V = V0 (V/V0) the specific volume,
+above; M_S the Mach number behind the front). It is evaluated on the Hugoniot the
+runs measure (per delta0 and u_P, seeds averaged: V/V0 from the shocked density,
+P - P0 the normal-stress jump, j = rho0 v_S), as L = rho0 v_S^2 d(V/V0)/dP taken
+parametrically in log u_P by second-order differences (:func:`hugoniot_L`), not on
+v_S(u_P) alone: there L = -(1 - k)/(1 + k), k = dlog v_S/dlog u_P, is below 1 for
+every k > -1, so only dv_S/du_P > 0 would be tested (kept as ``L_vs``,
+:func:`dyakov_from_v`). Errors come from a bootstrap of :data:`N_BOOT` replicates
+(V/V0, P, v_S and c0 redrawn), the spread s the half-width of the central 68 %:
+robust where the denominator dP crosses 0 and linear errors diverge.
 
-    L = j^2 dV/dP = rho0 v_S^2 d(V/V0)/dP,
-
-dV/dP along the Hugoniot taken parametrically in log u_P: with e = 1 - V/V0
-and P = P_S - P0, L = -[rho0 v_S^2 e/P] (de/e)/(dP/P), the logarithmic
-derivatives by second-order differences on the sweep's grid
-(:func:`hugoniot_L`). The bracket is j^2 over the Rayleigh line's slope (1
-when the mass and momentum jump conditions hold); on the jump conditions
-(e = u_P/v_S, P = rho0 v_S u_P) L is the identity -(1 - k)/(1 + k),
-k = dlog v_S/dlog u_P, with the same differences (:func:`dyakov_from_v`, kept
-as ``L_vs`` for comparison), exact on power laws.
-
-Why not from v_S alone, with linear errors (the first build): for k > -1 the
-identity gives L < 1 <= 1 + 2 M_S, so only dv_S/du_P > 0 was tested, and the
-linear error, through dL/dk = 2/(1 + k)^2, diverges at k = -1: with 1 % errors
-every v_S ~ u_P^k with k in [-1.04, -0.96] was called stable. Here the errors
-come from a bootstrap: each of :data:`N_BOOT` replicates redraws every point's
-V/V0, P and v_S (normal, with the larger of the seed spread and the runs' own
-errors over sqrt(n_seeds); the table holds seed means, so the seeds enter
-through their spread) and c0 (the normalisation of M_S), and recomputes L and
-1 + 2 M_S. The spread s of a quantity is the half-width of its central 68 % of
-replicates: robust where L is a ratio whose denominator dP can cross 0 (there
-the replicates of L run to +-infinity and the band crosses a bound). A
-replicate whose e or P is not positive has no L and counts against the point
-(:func:`quantiles`).
-
-Verdicts, per point, with margin_lo = (L + 1)/s_L and margin_hi = (U - L)/s_(U-L),
-U = 1 + 2 M_S (L and U - L the replicates' medians: the point's own values when
-it is well resolved, finite where dP = 0 makes the point's own L infinite);
-``margin`` the smaller, the distance to the nearer bound in sigma:
-
-* ``stable``: margin > :data:`DYAKOV_SIGMA` (the 3-sigma band inside both bounds);
-* ``unstable``: a margin < -DYAKOV_SIGMA (beyond a bound by more than 3 sigma;
-  ``violation`` says which);
-* ``unresolved``: in between (the band crosses a bound). Weak shocks tend to
-  the linear limit L = -1 (the Hugoniot is tangent to the Rayleigh line), so
-  the weakest pistons are the first to be unresolved: a sweep whose weakest
-  point is unresolved has not shown dv_S/du_P > 0 there.
-
-A point without errors (all zero or NaN) is judged on the bounds alone and its
-margin is NaN.
+Verdict per point from margin, the distance in s of the replicates' median L to the
+nearer bound: ``stable`` above :data:`DYAKOV_SIGMA`, ``unstable`` below
+-DYAKOV_SIGMA (``violation`` says which bound), ``unresolved`` in between (the weak
+pistons first, as L -> -1 in the linear limit). A point without errors is judged on
+the bounds alone, with a NaN margin. The method in full: docs/analysis.md.
 """
 
 from __future__ import annotations

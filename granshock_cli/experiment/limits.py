@@ -4,39 +4,30 @@ first step.
 A run is refused (InputError, exit 2) when one of these holds, checked in this
 order; each message names the keys to change and by how much:
 
-1. ``piston.speed_ratio`` with delta0 = 0: the crossover speed u_P* ~ delta0^(alpha/2)
-   is 0 there (for alpha > 2 the sonic vacuum, where every piston is a strong one),
-   so u_P/u_P* has no meaning: the speed must be given as ``piston.speed``;
-2. the packing's mean overlap delta0 already reaches ``integration.max_overlap``: a
-   shock only adds to it, so every piston is refused;
+1. ``piston.speed_ratio`` with delta0 = 0: u_P* ~ delta0^(alpha/2) is 0 there (the
+   sonic vacuum), so the speed must be given as ``piston.speed``;
+2. delta0 already reaches ``integration.max_overlap`` (a shock only adds to it);
 3. the 1D theory's shocked overlap delta_S(u_P, delta0) (Sec. IV) exceeds
    ``integration.max_overlap`` (Hertz contacts assume overlaps small against the
    radius); the largest admitted speed is the one whose delta_S equals it;
-4. the box is too short for the front-speed fit (:func:`fit_window`): the fit
-   sees the front from 2 ``analysis.piston_exclusion`` off the piston to the
-   nearer of ``piston_exclusion`` and ``integration.front_margin`` Lx off the far
-   wall, and needs :data:`MIN_FIT_BINS` bins of that (measured on chains at
-   delta0 = 1e-3, u_P = 3 u_P*: a window of 0 d (15 grains) gives no front speed,
-   1 d (16 grains) one 22 % off the theory's, 2-5 d (17-20 grains) within 0.5 %);
+4. the box is too short for the front-speed fit (:func:`fit_window`): fewer than
+   :data:`MIN_FIT_BINS` bins between 2 ``analysis.piston_exclusion`` off the piston
+   and the far-wall margin;
 5. the piston is too weak for the packing's residual forces (:func:`drift_speed`):
-   the largest net force F on a grain of the static packing would set a free grain
-   of mass m_min moving at F T / m_min over the run's time T; the front is where
-   u_x falls below u_P/2, so a drift of that order fakes or hides it. Refused when
-   the drift may exceed :data:`DRIFT_LIMIT` u_P. Measured at delta0 = 1e-6 and 1e-3
-   in the chain, the crystal and a disordered packing (N = 200-400, u_P = 1e-9 to
-   1e-3 u_P*): every run with a drift bound <= 0.5 u_P measured v_S within 2 % of
-   c0; every run with a bound >= 3.4 u_P gave no front speed or a wrong one (up to
-   7x c0). Float64 rounding is covered too: positions known to 2^-52 Lx leave a
-   residual force (alpha - 1) 2^-52 Lx / delta0 of a contact force even in a
-   perfect lattice, which is what limits the chain and the crystal.
+   the largest net force F would set a free grain of mass m_min moving at
+   F T / m_min over the run's time T, which fakes or hides the front (where u_x
+   falls below u_P/2) once it reaches :data:`DRIFT_LIMIT` u_P. Float64 positions
+   (2^-52 Lx) leave a residual force (alpha - 1) 2^-52 Lx / delta0 of a contact
+   force even in a perfect lattice, which is what limits the chain and the crystal.
 
-:class:`Subject` is what the checks know about the packing: its own numbers
-(:func:`of_packing`, used by :func:`~granshock_cli.experiment.plan.make_plan`),
-or those its config implies before it is built (:func:`config_refusal`: sweeps
-classify their points with it, and ``shock`` checks it before building a
-packing). The config's numbers are estimates and are used leniently (the
-``*_SLACK`` factors), so that a point refused up front is refused by the plan
-too; the plan's check on the packing itself is the exact one.
+The thresholds of 4 and 5 were measured on chains, crystals and disordered
+packings (docs/validation.md). :class:`Subject` is what the checks know about the
+packing: its own numbers (:func:`of_packing`, used by
+:func:`~granshock_cli.experiment.plan.make_plan`), or those its config implies
+before it is built (:func:`config_refusal`: sweeps classify their points with it,
+and ``shock`` checks it before building a packing). The config's numbers are
+estimates, used leniently (the ``*_SLACK`` factors) so that a point refused up
+front is refused by the plan too; the plan's check on the packing is the exact one.
 """
 
 from __future__ import annotations
