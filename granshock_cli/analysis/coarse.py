@@ -1,40 +1,18 @@
 """Coarse-grained continuum fields on a 1D grid in x (Goldhirsch; Weinhart et al.).
 
-The fields are transverse averages (over the period ly) of the
-coarse-graining of the grains with a 1D Lucy kernel of standard deviation w
-(``analysis.cg_width``) and cutoff c = w sqrt(21/2) = 3.24 w:
-
-    psi(t) = 5/(4c) (1 + 3|t|/c) (1 - |t|/c)^3 for |t| < c, else 0;
-    Phi(t) = int_-inf^t psi: 1/2 + sign(t) 5/4 (q - 2q^3 + 2q^4 - 3q^5/5), q = |t|/c.
-
-With each grain's kernel mirrored at both walls (the image of a grain at a
-is 2 x_wall - a, with velocity 2 u_wall - v_x), psi_m(x; a) = psi(x - a) +
-psi(x - 2 x_lo + a) + psi(x - 2 x_hi + a) integrates to 1 over the box for
-every a inside (c less than half the box), so no mass leaks out of the walls:
-int rho dx over the box is the total mass / ly, to round-off. Fields at x
-(0 outside the box):
-
-* density rho(x) = (1/ly) sum_i m_i psi_m(x; x_i);
-* momentum p(x) = (1/ly) sum_i m_i v_i psi_m (images with the mirrored
-  velocity), u = p / rho;
-* kinetic stress sigma^k_ab = (1/ly) sum_i m_i v_ia v_ib psi_m - rho u_a u_b
-  (the fluctuations about the local u(x));
-* contact stress sigma^c_ab = (1/ly) sum_contacts f_a r_b int_0^1 psi_m(x; x_j + s r) ds,
-  f the force of j on i and r = x_i - x_j the branch (for a wall contact from
-  the plane to the centre: walls are grains of infinite radius, the branch
-  ends at the contact point on the plane). The line integral is exact:
-  int_0^1 psi_m(x; x_j + s r_x) ds = (H(x_i) - H(x_j)) / r_x, H(a) = -Phi(x - a)
-  + Phi(x - 2 x_lo + a) + Phi(x - 2 x_hi + a) (dH/da = psi_m), and psi_m(x; x_i)
-  when r_x = 0. So f_x r_x times it is f_x (H(x_i) - H(x_j)), no division.
-
-On a grid of cells (the bins' edges, as the recorder uses them) the fields
-are cell averages: the same integrals over each cell, exact through the
-kernel's second antiderivative Phi2 (Phi2(t) = t above c, 0 below -c).
-
-Positive stresses are compressive (the sign of the bins' virial stress). The
-mass and momentum of the CG fields obey d rho/dt + d p/dx = 0 exactly
-(the kernel moves with the grains), and int sigma^c_xx dx over the box is
-the total contact virial W_xx / ly (tests/unit/analysis/test_coarse.py).
+Transverse averages (over the period ly) of the coarse-graining of the grains with
+a 1D Lucy kernel of standard deviation w (``analysis.cg_width``) and cutoff
+c = w sqrt(21/2) = 3.24 w, psi(t) = 5/(4c) (1 + 3|t|/c) (1 - |t|/c)^3 for |t| < c:
+density, momentum and velocity, the kinetic stress (fluctuations about the local
+u(x)) and the contact stress (1/ly) sum f_a r_b int_0^1 psi_m(x; x_j + s r) ds, f
+the force of j on i, r = x_i - x_j (a wall is a grain of infinite radius: the
+branch ends on its plane). Each grain's kernel is mirrored at both walls (images at
+2 x_wall - a, velocity 2 u_wall - v_x), so it integrates to 1 over the box and no
+mass leaks out. The line integral is exact through the antiderivative Phi
+(f_x (H(x_i) - H(x_j)), no division by r_x), and cell averages on the bins' grid
+through the second antiderivative, so the mass and the contact virial W_xx / ly
+integrate exactly, to round-off. Positive stresses are compressive (the bins'
+sign). The formulas and their checks in full: docs/analysis.md.
 """
 
 from __future__ import annotations

@@ -1,33 +1,23 @@
 """The shocked state behind the front, measured against the same bins at record 0.
 
-At each record of the steady window the shocked bins run from
-``piston_exclusion`` ahead of the piston to two shock widths behind the front
-(:func:`behind_front`). Their averages (:func:`bins_state`) are compared with
-the averages of *the same bins at record 0*, the undisturbed packing that
-occupied that region before the piston moved. Mass conservation then gives
-the compression as precisely as the density profile allows: the mass in a
-fixed region changes only by what crosses its two ends, so the structural
-fluctuations of the packing (a few 0.1 % between regions of a few hundred
-grains) cancel in V/V0 = rho(bins, 0) / rho(bins, k), and likewise in the
-stress jumps sigma(bins, k) - sigma(bins, 0). With the exact (area-split)
-density profile this resolves compressions of ~1e-5; with a centre-binned one
-(run files written before it) the grains crossing the ends in whole make
-the noise.
+At each record of the steady window the shocked bins run from ``piston_exclusion``
+ahead of the piston to two shock widths behind the front (:func:`behind_front`).
+Their averages (:func:`bins_state`) are compared with those of *the same bins at
+record 0*, the undisturbed packing that occupied the region: the mass in a fixed
+region changes only by what crosses its ends, so the packing's structural
+fluctuations (a few 0.1 % between regions of a few hundred grains) cancel in
+V/V0 = rho(bins, 0) / rho(bins, k) and in the stress jumps. With the exact
+(area-split) density profile this resolves compressions of ~1e-5. Per-record values
+are averaged over the window with errors that count their autocorrelation
+(:mod:`granshock_cli.analysis.stats`).
 
-Per-record values are averaged over the window with errors that account
-for their autocorrelation (:mod:`granshock_cli.analysis.stats`).
-
-A centre-binned density is recognised from the data: there a bin's density
-changes only when a grain's centre crosses its edge, so many shocked bins
-keep exactly the value of the record before (with the area split, every bin
-whose grains move changes). When more than :data:`QUANTIZED_FRACTION` of them
-do, ``density_binning`` is ``centre`` and the error of V/V0 includes the
-rounding of the region's mass to whole steps at its two ends,
-sqrt(1/6) s / N for N grains in the region (uniform rounding of +-s/2 at each
-end), s the grains that cross an edge together: the median nonzero change of
-a bin's grain count between records, 1 in a disordered packing, a column in a
-crystal. It is an offset that lasts as long as the ends hold the same grains,
-so averaging records does not remove it.
+Older run files have a centre-binned density, recognised from the data: more than
+:data:`QUANTIZED_FRACTION` of the shocked bins keep exactly the previous record's
+value (a bin changes only when a centre crosses its edge). ``density_binning`` is
+then ``centre`` and the error of V/V0 includes the rounding of the region's mass to
+whole steps at its ends, sqrt(1/6) s / N for N grains (uniform +-s/2 at each end),
+s the median nonzero change of a bin's grain count (1 in a disordered packing, a
+column in a crystal); an offset that records do not average away.
 """
 
 from __future__ import annotations

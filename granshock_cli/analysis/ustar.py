@@ -1,32 +1,24 @@
 """The crossover piston speed u_P* of one delta0, by several estimators, with honest errors.
 
-u_P* marks the crossover from acoustic to shock-like fronts (Sec. III.C). How
-it is read off the data matters once the measured M(u_P) does not have the 1D
-chain's shape exactly (in 2D the shear modulus and the excess contacts add a
-delta0^(1/2) correction), so the exponent of u_P* ~ delta0^b is given by each
-estimator side by side:
+u_P* marks the crossover from acoustic to shock-like fronts (Sec. III.C). In 2D the
+measured M(u_P) does not have the 1D chain's shape exactly (the shear modulus and
+the excess contacts add a delta0^(1/2) correction), so how u_P* is read off matters,
+and the exponent of u_P* ~ delta0^b is given by each estimator side by side:
 
-* ``definition``: u_P* = c0 delta0 / (2R) with the measured c0, the
-  definition of :func:`granshock_cli.theory.crossover_speed` (strain of a
-  linear wave u_P/c0 equal to the precompression strain delta0/2R); its
-  exponent is 1 + that of c0, so it tests c0, not the crossover;
-* ``template_all``: the chain's master curve fitted to every point, one
-  parameter (the method of the first build, kept to compare with it);
-* ``template_window``: the same fit restricted to one u_P/u_P* window common
-  to every delta0 (iterated, the window depends on u_P*), so a mismatch of
-  shape biases every delta0 alike instead of by how far its grid reaches;
-* ``template_shape``: u_P* and the template's alpha (alpha_eff) fitted
-  together per delta0 on the common window: free of the chain's shape within
-  the family of master curves;
-* ``crossing``: the u_P at which M first reaches :data:`CROSSING_MACH`,
-  interpolated in log between the bracketing points, divided by the
-  template's own crossing y_c so that it is on the scale of the others.
+* ``definition``: c0 delta0 / (2R) with the measured c0
+  (:func:`granshock_cli.theory.crossover_speed`); its exponent is 1 + c0's, so it
+  tests c0, not the crossover;
+* ``template_all``: the chain's master curve fitted to every point (one parameter);
+* ``template_window``: the same fit on one u_P/u_P* window common to every delta0
+  (iterated), so a mismatch of shape biases every delta0 alike;
+* ``template_shape``: u_P* and the template's alpha (alpha_eff) fitted together
+  per delta0 on the common window: free of the chain's shape within the family;
+* ``crossing``: the u_P at which M first reaches :data:`CROSSING_MACH` (log
+  interpolation), over the template's own crossing y_c, on the others' scale.
 
-Errors of u_P* hold the fit's error (from the scatter), the error of c0 as the
-normalisation of M (common to all points of a delta0; its effect is measured
-by refitting with c0 shifted: the sensitivity dlog u_P*/dlog c0 is 5-15, so
-c0 to 1 % fixes u_P* to 5-15 %) and, with seeds, the spread of c0 over the
-packings.
+Errors hold the fit's (from the scatter), c0's as the normalisation of M (by
+refitting with c0 shifted: u_P* is 5-15 times as sensitive, in log, as c0) and,
+with seeds, c0's spread over the packings.
 """
 
 from __future__ import annotations
