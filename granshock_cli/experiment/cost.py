@@ -19,9 +19,7 @@ The parts of the model that are not geometry are empirical and stated here:
   residual forces set the grains inside the boundary drifting faster than the
   activation threshold (activation.velocity_threshold x u_P) within the run:
   then every record finds a "moving" grain at the boundary, and the boundary
-  runs with the signal cone v_signal t, which bounds it (measured before the
-  bound: 95 % of a weak shock's grains integrated at delta0 = 1e-4, 60 % of a
-  strong one's at 2e-3; with it, 77 % for a weak shock at 1e-3).
+  runs with the signal cone v_signal t, which bounds it (benchmarks/NOTES.md).
 """
 
 from __future__ import annotations

@@ -6,10 +6,11 @@ Protocol (walls in x, periodic in y, the geometry of the shock runs):
    ``minimize.phi_initial`` (over-compressed: every grain starts in contact);
 2. FIRE 2.0 on the enthalpy U + P Lx Ly with the box lengths as degrees of
    freedom (:mod:`granshock_cli.md.fire`), first loosely (forces and stresses
-   to 1 %) at pressures a decade apart from 1e-2 down to the target, then to
-   ``minimize.force_tol`` at the target. Measured at N = 4096, P = 1e-4: 15k
-   FIRE iterations against 25k for one descent from 1e-3 at 1e-5 (tighter
-   intermediate stages only polish states the next stage rearranges anyway);
+   to 1 %) at pressures a decade apart from 1e-2 down to the target (tighter
+   intermediate stages only polish states the next stage rearranges anyway),
+   then to ``minimize.force_tol`` at the target, Newton's method on the exact
+   Hessian (:mod:`granshock_cli.scenes.newton`) finishing it when
+   ``minimize.newton`` is on;
 3. a target overlap is reached by updating the pressure, P <- P (delta0 /
    delta)^(alpha - 1) (the Hertzian scaling), and re-minimising;
 4. grains are sorted by x, so grain 0 is next to the piston and a shock run
@@ -54,9 +55,8 @@ STAGE_START = 1e-2  # highest stage pressure [E*]
 # From this many grains on, each minimisation starts from the grains renumbered
 # in x order, so that a grain's neighbours are near it in memory (the random
 # start's numbering misses the cache on every neighbour once the arrays outgrow
-# it). Measured per FIRE iteration (Intel Xeon, one thread, x order against the
-# random numbering): 1.06x faster at N = 2000, 1.12x at 4096, 1.16x at 10^4,
-# 2.3-2.7x at 10^5. Smaller packings keep their numbering, and so their bits.
+# it; benchmarks/NOTES.md). Smaller packings gain little, and keep their numbering
+# and so their bits.
 SORT_MIN = 4096
 
 
