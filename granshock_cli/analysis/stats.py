@@ -9,9 +9,8 @@ taken as the larger of two estimates:
 
 * AR(1): tau = (1 + r) / (1 - r) from the lag-1 correlation r, corrected for
   its small-sample bias (r is low by ~(1 + 3 r) / n for a series of n,
-  Marriott and Pope 1954); the best of the estimators tried on AR(1) series
-  of 50-200 records (2000 trials each: 2-sigma coverage 93 % at r = 0.9 and
-  n = 200, where Sokal's windowed sum gives 81 % and blocking 87 %);
+  Marriott and Pope 1954): the best-calibrated of the estimators tried on AR(1)
+  series (docs/analysis.md);
 * blocking (Flyvbjerg and Petersen): the largest standard error of block
   means over block sizes 1, 2, 4, ... with at least 4 blocks, which catches
   correlations that are not AR(1) (slow drifts, several time scales).

@@ -8,12 +8,9 @@ neither runs. The size is kept to a few MB: at most
 :data:`MAX_FRAMES` frames spread over the stored ones, at most :data:`MAX_WIDTH`
 x :data:`MAX_HEIGHT` pixels, and the GIF in one palette of :data:`COLOURS`
 colours for every frame (the grains ahead of the front do not change, and
-Pillow stores only what changed). matplotlib's PillowWriter, a palette per
-frame, made 1.35 MB of the same 40 frames, and the grains at rest ahead of the
-front changed colour between frames (up to 63 of 255 levels, a quarter of
-their pixels). Measured on 40 frames at 800 px wide: 0.48 MB (GIF) or 0.13 MB
-(MP4) for 1000 grains (configs/shock_movie.yaml), 0.63 or 0.16 MB for 4000,
-drawn in ~5 s; tests/unit/report/test_movie.py prints the size of its own.
+Pillow stores only what changed); matplotlib's PillowWriter, a palette per
+frame, made a file three times the size and grains at rest changed colour
+between frames. The sizes are in docs/report.md.
 """
 
 from __future__ import annotations
