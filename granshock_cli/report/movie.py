@@ -9,7 +9,7 @@ neither runs. The size is kept to a few MB: at most
 x :data:`MAX_HEIGHT` pixels, and the GIF in one palette of :data:`COLOURS`
 colours for every frame (the grains ahead of the front do not change, and
 Pillow stores only what changed); matplotlib's PillowWriter, a palette per
-frame, made a file three times the size and grains at rest changed colour
+frame, made a file nearly three times the size and grains at rest changed colour
 between frames. The sizes are in docs/report.md.
 """
 
