@@ -30,15 +30,8 @@ from granshock_cli.analysis.ustar import (
 MAX_WINDOW_ITER = 20
 ESTIMATORS = ("definition", "template_all", "template_window", "template_shape", "crossing")
 # The exponent's estimator, chosen by the validation on 2D-like synthetic sweeps
-# (tests/validation/ustar_validation.py, benchmarks/results/ustar_validation.json):
-# on the fig5 grid with alpha_eff drifting as fig5 measured it (2.54 to 2.82),
-# 1 % noise on v_S and c0, 20 realisations, the biases from 5/4 are
-# template_shape -0.016 +- 0.016 (quoted error 0.077, coverage 0.95),
-# template_window -0.101 +- 0.004 (0.020, 0.00), crossing -0.085 +- 0.005
-# (0.022, 0.00), template_all -0.105 +- 0.003 (0.028, 0.00); with
-# alpha = 2.5 + 2 delta0^(1/2): -0.012 +- 0.017, -0.076, -0.076, -0.074.
-# Only the shape-free fit is unbiased when the shape drifts; definition follows
-# c0's delta0^(1/2) correction (+0.018 or -0.022 with it at +1.5 or -1.5).
+# (tests/validation/ustar_validation.py; the biases are in docs/validation.md):
+# only the shape-free fit is unbiased when the shape drifts as in 2D.
 PRIMARY = "template_shape"
 # per-delta0 u_P* (regimes, the collapse residual, the strong branch, Dyakov):
 # the chain template's scale, the same u_P/u_P* for every delta0

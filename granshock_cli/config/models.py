@@ -263,11 +263,9 @@ class Dissipation(Section):
     )
 
 
-# Default of integration.max_energy_error: 25x above the largest error measured at
-# any record the guard judges (3.8e-5, fast preset, strong shock; see experiment/
-# loop.py), 100x above the fast preset's end-of-run errors (1.1e-5, make accuracy),
-# 1000x above default's (1e-7 to 1e-6): a run beyond it has a step far too long
-# for its contacts.
+# Default of integration.max_energy_error: 25x above the largest error any judged
+# record reached (fast preset; docs/validation.md, the energy guard), 1000x above
+# default's: a run beyond it has a step far too long for its contacts.
 MAX_ENERGY_ERROR = 1e-3
 
 

@@ -54,10 +54,7 @@ from granshock_cli.scenes import Packing
 
 # The energy guard judges a run from its second record on, and once 5 contact
 # times (Plan.contact_time) have passed: the piston's start-up impulse dominates
-# the error while the work is still small. Measured with a record every step (N =
-# 300, delta0 = 1e-3, u_P/u_P* = 0.1 to 100): at dt_factor 0.08 (fast) the
-# error reaches 1.1e-3 within the first 2 contact times, at most 3.8e-5 after 5,
-# 1.2e-5 at the end; at the default 0.02, at most 5.7e-7 after 5.
+# the error while the work is still small (docs/validation.md, the energy guard).
 ENERGY_GUARD_RECORD = 2
 ENERGY_GUARD_CONTACT_TIMES = 5.0
 # ... and once the work times the bound exceeds this many times the rounding of
