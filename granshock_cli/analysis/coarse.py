@@ -2,17 +2,20 @@
 
 Transverse averages (over the period ly) of the coarse-graining of the grains with
 a 1D Lucy kernel of standard deviation w (``analysis.cg_width``) and cutoff
-c = w sqrt(21/2) = 3.24 w, psi(t) = 5/(4c) (1 + 3|t|/c) (1 - |t|/c)^3 for |t| < c:
-density, momentum and velocity, the kinetic stress (fluctuations about the local
-u(x)) and the contact stress (1/ly) sum f_a r_b int_0^1 psi_m(x; x_j + s r) ds, f
-the force of j on i, r = x_i - x_j (a wall is a grain of infinite radius: the
-branch ends on its plane). Each grain's kernel is mirrored at both walls (images at
-2 x_wall - a, velocity 2 u_wall - v_x), so it integrates to 1 over the box and no
-mass leaks out. The line integral is exact through the antiderivative Phi
-(f_x (H(x_i) - H(x_j)), no division by r_x), and cell averages on the bins' grid
-through the second antiderivative, so the mass and the contact virial W_xx / ly
-integrate exactly, to round-off. Positive stresses are compressive (the bins'
-sign). The formulas and their checks in full: docs/analysis.md.
+c = w sqrt(21/2) = 3.24 w, psi(t) = 5/(4c) (1 + 3|t|/c) (1 - |t|/c)^3 for |t| < c,
+mirrored at both walls: psi_m(x; a) = psi(x - a) + psi(x - 2 x_lo + a) +
+psi(x - 2 x_hi + a) (images with velocity 2 u_wall - v_x) integrates to 1 over the
+box, so no mass leaks out of the walls. Fields: density, momentum and velocity, the
+kinetic stress (fluctuations about the local u(x)) and the contact stress
+(1/ly) sum f_a r_b int_0^1 psi_m(x; x_j + s r) ds, f the force of j on i,
+r = x_i - x_j (a wall is a grain of infinite radius: the branch ends on its plane).
+
+The line integral is exact: f_x r_x int_0^1 psi_m ds = f_x (H(x_i) - H(x_j)),
+H(a) = -Phi(x - a) + Phi(x - 2 x_lo + a) + Phi(x - 2 x_hi + a), Phi the kernel's
+antiderivative (dH/da = psi_m), with no division by r_x; cell averages on the bins'
+grid are exact through the second antiderivative, so the mass and the contact
+virial W_xx / ly integrate exactly, to round-off. Positive stresses are compressive
+(the bins' sign). The formulas and their checks in full: docs/analysis.md.
 """
 
 from __future__ import annotations

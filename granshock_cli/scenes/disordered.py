@@ -124,7 +124,7 @@ class Relaxer:
         # final one, where float64 can be the limit. The loose stages and the overlap hunt
         # plateau for up to 92,000 iterations within 10x of their tolerance and
         # then converge by themselves (make fig5, delta0 = 1e-5; FIRE's
-        # STALL_WINDOW): there a stall is left to max_iter, as before.
+        # STALL_WINDOW): there a stall is left to max_iter.
         self.stall_tol = stall_tol
         self.log = log or (lambda msg: None)
         self.first_skin = first_skin

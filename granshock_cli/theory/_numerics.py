@@ -192,8 +192,8 @@ def lagrangian_v2(v_s, d0, R, exact_density):
     """Square of the App. B model speed: the lab speed times 2R/(2R - delta0) if exact.
 
     The App. B model labels grains by x = 2Rn, so its speeds are Lagrangian; with
-    ``exact_density`` the caller's v_s is a lab speed and is converted (see the
-    package docstring on the two conventions).  v_s [d/time] -> v^2 [d^2/time^2].
+    ``exact_density`` the caller's v_s is a lab speed and is converted (see
+    docs/model.md on the two conventions).  v_s [d/time] -> v^2 [d^2/time^2].
     """
     v_s = np.asarray(v_s, float)
     if exact_density:

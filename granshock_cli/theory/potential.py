@@ -8,7 +8,7 @@ that curvature implies, which separates oscillatory from monotonic shock profile
 The profiles themselves are in :mod:`granshock_cli.theory.steady`.
 
 Speeds: W is written in the model's (Lagrangian) speed; with ``exact_density=True``
-v_s is a lab speed and is converted (package docstring).
+v_s is a lab speed and is converted (docs/model.md).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ mass balance (Eq. tt), to the piston speed u_P.  This module holds that relation
 every direction (overlap -> v_S, u_P; u_P -> overlap, v_S; v_S -> overlap) and its
 long-wavelength limit, the sound speed c0.  The minimum condition dW/ddelta = 0 of
 App. B gives the same relation.  Both shock-speed conventions (``exact_density``,
-package docstring) are available everywhere.
+docs/model.md) are available everywhere.
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def shock_speed_from_overlap(
         v_S^2 = L^2 (eps/m) (delta_S^(alpha-1) - delta0^(alpha-1)) / (delta_S - delta0),
 
     L = 2R (paper, default) or 2R - delta0 (``exact_density=True``, the lab speed from
-    rho = m/(2R - delta); see the package docstring).  The limit delta_S -> delta0 is
+    rho = m/(2R - delta); see docs/model.md).  The limit delta_S -> delta0 is
     c0 (:func:`sound_speed`) and is evaluated without cancellation.  At delta0 = 0,
     v_S = L sqrt(eps/m) delta_S^((alpha-2)/2).  The same expression is the minimum
     condition dW/ddelta = 0 of App. B (Shock waves).
@@ -100,7 +100,7 @@ def piston_speed_from_overlap(
     u_P = v_S (delta_S - delta0) / (2R - delta0), with v_S from
     :func:`shock_speed_from_overlap` in the chosen convention.  With
     ``exact_density=True`` this is exact for the chain; with the paper's v_S it is too
-    large by 2R/(2R - delta0) (package docstring).
+    large by 2R/(2R - delta0) (docs/model.md).
 
     delta_s, delta0 [d] -> u_P [d/time]; broadcasts.
     """

@@ -299,7 +299,7 @@ def steady_profile(
         solve_ivp's method and tolerances on the scaled state (delta - delta0)/(delta_S -
         delta0) and its derivative; atol defaults to 1e-3 rtol (1, the fastest rate).
     alpha, R, m, eps, exact_density :
-        Model parameters (package docstring); with ``exact_density`` v_s is a lab speed.
+        Model parameters (docs/model.md); with ``exact_density`` v_s is a lab speed.
 
     Returns a :class:`SteadyProfile`.
     """
