@@ -46,8 +46,8 @@ from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattl
 STRAIN_PER_OVERLAP = 2e-3  # applied strain / delta0: overlaps change by 0.2 %
 BULK_MARGIN = 5.0  # [d] grains closer than this to a wall are not "bulk" (wall layering)
 SOLVE_TOL = 1e-8  # relative residual |H u - F| / |F| the linear solve must reach
-# The sparse LU's memory grows past 2.8 GB at 4 x 10^5 grains (benchmarks/NOTES.md):
-# beyond this the moduli are skipped, with a note, on a shared machine.
+# The sparse LU took 2.8 GB at 4 x 10^5 grains (benchmarks/NOTES.md): beyond this
+# many the moduli are skipped, with a note, rather than risk a shared machine's memory.
 MAX_GRAINS = 400_000
 
 

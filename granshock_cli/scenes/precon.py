@@ -74,9 +74,9 @@ def factorise(p, method: str = "splu-mmd") -> Factor:
     splu-*: SuperLU's complete LU without pivoting (P is SPD: the diagonal
     pivots are safe) in the given column order (MMD on A + A^T, COLAMD, or
     reverse Cuthill-McKee applied beforehand); splu-mmd applies the factors
-    with the triangular solves of :func:`_lu_solve` (SuperLU's own solve,
-    splu-mmd-scipy, took 1.07 ms against 0.3 for 1.5e5 factor entries at
-    N = 2000: its supernodal blocks are small here, and the call copies);
+    with the triangular solves of :func:`_lu_solve`, faster than SuperLU's own
+    (splu-mmd-scipy: its supernodal blocks are small here, and the call copies;
+    benchmarks/NOTES.md);
     ilu: SuperLU's incomplete LU
     (drop tolerance 1e-4, fill up to 10x); identity: P replaced by its mean
     diagonal, the unpreconditioned method at the preconditioner's scale.
