@@ -13,7 +13,7 @@ Windows (all from the data):
   record compared with the same bins at record 0
   (:mod:`granshock_cli.analysis.state`).
 
-:func:`analyze` composes one pure function per section: front speed and its
+:func:`analyze_shock` composes one pure function per section: front speed and its
 steadiness, the momentum front, steady profile and its shape, the width
 against time, shocked state and the Hugoniot point, thermal energy,
 roughness, c0 and Mach number. Each returns the summary keys of its section.
