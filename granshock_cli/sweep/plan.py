@@ -29,7 +29,7 @@ def point_refusal(p: Point, packings: dict[str, object] | None = None) -> str | 
     """Why the model refuses point ``p`` (:mod:`granshock_cli.experiment.limits`), or None.
 
     A point with a ``packing:`` file is judged on that packing's own numbers, as
-    :func:`make_plan` will judge it; ``packings`` caches the files read. Otherwise on
+    ``experiment.plan.make_plan`` will judge it; ``packings`` caches the files read. Otherwise on
     what its config implies before the packing is built (the target delta0, or the
     overlap a target pressure is expected to give, the expected box).
     """

@@ -4,15 +4,16 @@ Gomez, Turner & Vitelli (PRE 86, 041302, 2012), Sec. III and IV, state numbers
 (exponents, widths, bounds) and behaviours (oscillating or monotonic crystal
 profiles, stable shocks). :func:`claims` turns each into a :class:`Claim`: what
 the paper says, what the data measure with their errors, and a verdict that
-can say no:
+can say no (``AGREE_SIGMA``, ``APPROX_REL`` and ``approximately`` are those of
+:mod:`granshock_cli.analysis.verdicts`):
 
 * a number the paper gives (an exponent): ``agrees`` when the measurement is
-  within :data:`AGREE_SIGMA` combined errors of it, else ``differs by k sigma``;
+  within ``AGREE_SIGMA`` combined errors of it, else ``differs by k sigma``;
 * a number the paper gives as approximate ("~50 grains", "Q ~ 1"): the band
-  it states, the paper's value +- :data:`APPROX_REL` (:func:`approximately`):
-  inside agrees, beyond an edge by more than :data:`AGREE_SIGMA` errors differs;
+  it states, the paper's value +- ``APPROX_REL`` (``approximately``):
+  inside agrees, beyond an edge by more than ``AGREE_SIGMA`` errors differs;
 * a bound ("below 5-6 grains", "Q < 1"): ``differs`` only when the data lie
-  beyond it by more than :data:`AGREE_SIGMA` errors;
+  beyond it by more than ``AGREE_SIGMA`` errors;
 * a behaviour (oscillating / monotonic, stable): ``agrees`` or ``differs``, the
   numbers behind it in the note;
 * ``not measured`` with the reason, when the data cannot decide (no run in the
