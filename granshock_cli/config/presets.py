@@ -6,7 +6,7 @@ file records) shows the values the preset chose. ``default`` sets nothing, so
 it is the behaviour of a config without a preset, bit for bit.
 
 The values are measured (``make accuracy``, benchmarks/results/accuracy.json;
-the README's accuracy table quotes the errors and costs):
+docs/validation.md, "Presets", quotes the errors and costs):
 
 * ``fast``: a quarter of default's steps (dt_factor 0.08), half the records and a
   narrower activation margin;

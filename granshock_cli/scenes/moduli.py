@@ -6,7 +6,8 @@ move). The exact Hessian (:mod:`~granshock_cli.scenes.hessian`) has one zero mod
 with walls in x and periodic y, the uniform y translation, removed by pinning the
 y of one grain; a chain is treated on its line (x only). Uniaxial strains e_xx and
 e_yy of either sign (a rectangular box cannot take e_xy), of amplitude
-``STRAIN_PER_OVERLAP`` x delta0 so that contacts neither open nor close, are each
+``STRAIN_PER_OVERLAP`` x delta0 (overlaps change by 0.2 %: the few near-touching
+pairs that open or close are counted and their effect bounded), are each
 relaxed by one Newton step on the unstrained Hessian (one sparse LU for all);
 central differences cancel that step's O(strain^2) error. Stresses and strains
 are the bulk's, more than ``BULK_MARGIN`` from either wall, whose layers are
