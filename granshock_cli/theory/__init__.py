@@ -13,8 +13,9 @@ Units are the project's (lengths in mean diameters, so ``R = 1/2``; density 1; E
 in 1D the pressure is the contact force.  ``alpha`` is a scalar >= 2; the other inputs of
 the closed forms broadcast, the ODE functions take scalars; the model parameters are
 keyword arguments of every function they enter.  ``exact_density=False`` (default)
-reproduces the paper's Lagrangian front speed, ``True`` the exact lab-frame relations;
-the derivation, and the paper's typos corrected here, are in docs/model.md.
+reproduces the paper's formulas (its v_S is the Lagrangian front speed), ``True`` the
+exact lab-frame relations; the derivation, and the paper's typos corrected here, are in
+docs/model.md.
 """
 
 from granshock_cli.theory.chain import (
