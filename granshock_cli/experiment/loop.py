@@ -54,10 +54,7 @@ from granshock_cli.scenes import Packing
 
 # The energy guard judges a run from its second record on, and once 5 contact
 # times (Plan.contact_time) have passed: the piston's start-up impulse dominates
-# the error while the work is still small. Measured with a record every step (N =
-# 300, delta0 = 1e-3, u_P/u_P* = 0.1 to 100): at dt_factor 0.08 (fast) the
-# error reaches 1.1e-3 within the first 2 contact times, at most 3.8e-5 after 5,
-# 1.2e-5 at the end; at the default 0.02, at most 5.7e-7 after 5.
+# the error while the work is still small (docs/validation.md, the energy guard).
 ENERGY_GUARD_RECORD = 2
 ENERGY_GUARD_CONTACT_TIMES = 5.0
 # ... and once the work times the bound exceeds this many times the rounding of
@@ -125,10 +122,9 @@ class PistonLoop:
         theory's, itself ~1.6 x a disordered packing's: experiment.plan), so a
         grain beyond the cone moves only by the packing's own residual forces:
         a drift of ~1e-13 d/t from the 1e-9 residuals of a packing, above a weak
-        piston's threshold of 1e-9 u_P. Following it, the boundary ran on by its
-        reach every record and a weak run integrated 91 % of the particle-steps
-        of a run without the front (issue 15; 77 % with the cone, the same
-        records to 1e-11).
+        piston's threshold of 1e-9 u_P. Following that drift, the boundary would
+        run on by its reach every record and integrate grains the front has not
+        reached (benchmarks/NOTES.md).
         """
         if not self.activation:
             return

@@ -17,8 +17,8 @@ T is :func:`~granshock_cli.scenes.newton.box_map` (independent: Lx, Ly;
 isotropic: one log-scale u with (dLx, dLy) = (Lx, Ly) du; fixed: none). mu =
 ``MU_REL`` x the median contact stiffness removes K's zero modes (the y
 translation, grains with no contact) at the price of a floor under the
-softest modes (issue 23: 1e-1 doubled the iterations, 1e-3 needed more
-line-search work).
+softest modes (a larger floor costs iterations, a smaller one line-search
+work; benchmarks/NOTES.md).
 """
 
 from __future__ import annotations
@@ -74,9 +74,9 @@ def factorise(p, method: str = "splu-mmd") -> Factor:
     splu-*: SuperLU's complete LU without pivoting (P is SPD: the diagonal
     pivots are safe) in the given column order (MMD on A + A^T, COLAMD, or
     reverse Cuthill-McKee applied beforehand); splu-mmd applies the factors
-    with the triangular solves of :func:`_lu_solve` (SuperLU's own solve,
-    splu-mmd-scipy, took 1.07 ms against 0.3 for 1.5e5 factor entries at
-    N = 2000: its supernodal blocks are small here, and the call copies);
+    with the triangular solves of :func:`_lu_solve`, faster than SuperLU's own
+    (splu-mmd-scipy: its supernodal blocks are small here, and the call copies;
+    benchmarks/NOTES.md);
     ilu: SuperLU's incomplete LU
     (drop tolerance 1e-4, fill up to 10x); identity: P replaced by its mean
     diagonal, the unpreconditioned method at the preconditioner's scale.
