@@ -101,7 +101,7 @@ def test_exact_convention_closes_mass_and_momentum_jumps(alpha, d0):
     np.testing.assert_allclose(p_s + rho_s * (v - u) ** 2, p0 + rho0 * v**2, rtol=1e-13)
     # The paper's v_S is the Lagrangian speed: grains swept per unit time, v/(2R - delta0),
     # times their undeformed spacing 2R; its u_P inherits the same factor (the O(delta0)
-    # error of the paper's mixed convention, package docstring).  Round-off: 1e-14.
+    # error of the paper's mixed convention, docs/model.md).  Round-off: 1e-14.
     paper = {"alpha": alpha}
     factor = 2 * R / (2 * R - d0)
     np.testing.assert_allclose(th.shock_speed_from_overlap(ds, d0, **paper), v * factor, rtol=1e-14)

@@ -35,7 +35,7 @@ def test_thermal_fraction_at_sonic_vacuum(alpha):
 def test_thermal_fraction_is_the_papers_one_eighth():
     # Sec. IV: "when delta0 = 0 and alpha = 5/2, U_thermal is (alpha-2)/4 = 1/8 of the
     # potential energy" -- true in the per-grain normalisation (round-off), twice that
-    # per contact (see thermal_energy_ratio and the paper typos in the package docstring)
+    # per contact (see thermal_energy_ratio and the paper typos in the docs/model.md)
     assert th.thermal_energy_ratio(0.02, 0.0, normalisation="grain") == pytest.approx(
         1 / 8, rel=1e-14
     )
