@@ -9,6 +9,8 @@ import pytest
 
 from granshock_cli import config as cfgmod
 from granshock_cli.experiment import cost
+from granshock_cli.experiment.plan import make_plan
+from granshock_cli.scenes import build
 from granshock_cli.sweep.dryrun import makespan
 
 
@@ -35,12 +37,58 @@ def test_the_estimated_box_holds_the_grains_at_the_jammed_density():
     assert est.diagnostics["delta0"] == 1e-3 and list(est.radius) == [0.4, 0.6]
 
 
-def test_fire_iterations_grow_towards_jamming_and_with_size():
-    base = cost.fire_iterations(1000, 1e-3)
-    assert base == pytest.approx(cost.FIRE_ITERATIONS)
-    assert cost.fire_iterations(1000, 1e-5) == pytest.approx(
-        base * 100.0 ** -cost.FIRE_DELTA_EXPONENT)
-    assert cost.fire_iterations(10000, 1e-3) > base
+def test_fire_iterations_from_the_documented_constants_and_the_stored_packing(jammed):
+    """Hand-computed from the module's documented model (2.0e4 iterations at N = 1000,
+    delta0 = 1e-3, as N^0.55 and delta0^-0.42): at N = 10^5, delta0 = 1e-5 it is
+    2e4 x 100^0.97 = 1.7419e6. The stored jammed packing (N = 300, delta0 = 1e-3)
+    took a measured 7175 iterations: the model (10314) must be within the factor 2
+    the docstring gives for the scatter between random starts."""
+    assert cost.fire_iterations(1000, 1e-3) == pytest.approx(2.0e4, rel=1e-12)
+    assert cost.fire_iterations(100_000, 1e-5) == pytest.approx(1.7419e6, rel=1e-4)
+    measured = jammed.diagnostics["fire_iterations"]
+    assert 0.5 <= measured / cost.fire_iterations(jammed.n, jammed.diagnostics["delta0"]) <= 2.0
+    # more grains and a packing nearer jamming both take more iterations
+    sizes = [cost.fire_iterations(n, 1e-3) for n in (100, 1000, 10_000)]
+    depths = [cost.fire_iterations(1000, d) for d in (1e-2, 1e-3, 1e-5)]
+    assert sizes == sorted(sizes) and depths == sorted(depths)
+
+
+def test_the_estimated_box_is_the_stored_packings_within_the_jammed_density_spread(jammed):
+    """The estimate assumes phi = PHI_JAMMED; the stored packing of the same config
+    has phi = 0.837 (0.7 % below it): the estimated area must be within 2 % of its box."""
+    est = cost.estimate_packing(cfgmod.validate(cfgmod.PackConfig, jammed.config, "t"))
+    assert est.box.area == pytest.approx(jammed.box.area, rel=0.02)
+    assert est.n == jammed.n
+
+
+def chain_cost(n, duration, activation):
+    cfg = cfgmod.validate(cfgmod.ShockConfig, {
+        "scene": {"kind": "chain", "n_particles": n}, "analysis": {"c0": "theory"},
+        "integration": {"duration": duration}, "activation": {"enabled": activation}}, "t")
+    packing = build(cfg.pack_config())
+    plan = make_plan(cfg, packing)
+    return cost.run_cost(cfg, plan, packing, plan.c0_theory, 30.0, 300.0)
+
+
+def test_without_activation_the_cost_is_linear_in_grains_and_in_steps():
+    """Every grain integrated at every step: twice the grains at a fixed duration is
+    twice the work and the time; twice the duration is twice the steps (to the one
+    step of rounding up) and twice the particle-steps."""
+    base, wide, long = (chain_cost(200, 50.0, False), chain_cost(400, 50.0, False),
+                        chain_cost(200, 100.0, False))
+    assert wide.steps == base.steps and wide.seconds == pytest.approx(2 * base.seconds)
+    assert wide.particle_steps == pytest.approx(2 * base.particle_steps, rel=1e-12)
+    assert abs(long.steps - 2 * base.steps) <= 1
+    assert long.particle_steps == pytest.approx(2 * base.particle_steps, rel=1.0 / base.steps)
+
+
+def test_with_activation_a_short_run_costs_the_same_in_a_longer_box():
+    """A run that ends before its activation boundary reaches the far wall integrates
+    only the grains near the piston: doubling the box (and N) leaves its particle-steps
+    unchanged (to the chain's end gaps, ~1e-5), and far below every grain at every step."""
+    short, longer = chain_cost(200, 50.0, True), chain_cost(400, 50.0, True)
+    assert longer.particle_steps == pytest.approx(short.particle_steps, rel=1e-4)
+    assert short.particle_steps < 0.2 * 200 * short.steps
 
 
 def test_makespan_of_a_small_graph():
