@@ -15,15 +15,22 @@ from granshock_cli.experiment import calibration
 runner = CliRunner()
 
 
+def write_calibration(cache_dir, slower):
+    """A calibration of this machine whose per-particle costs are ``slower`` x the base
+    ones (30 ns a step, 300 ns a record, 50 ns a FIRE iteration; start-up 1.5 s)."""
+    cal = calibration.Calibration(calibration.cpu_model(), __version__,
+                                  calibration.numba.config.NUMBA_NUM_THREADS, "now",
+                                  step_ns=30.0 * slower, step_ns_parallel=16.0 * slower,
+                                  record_ns=300.0 * slower, fire_ns=50.0 * slower,
+                                  startup_s=1.5)
+    calibration.cache_path(cache_dir).write_text(json.dumps(asdict(cal)))
+
+
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     """A cache holding a calibration (so no measurement runs) and nothing else."""
-    cal = calibration.Calibration(calibration.cpu_model(), __version__,
-                                  calibration.numba.config.NUMBA_NUM_THREADS, "now",
-                                  step_ns=30.0, step_ns_parallel=16.0, record_ns=300.0,
-                                  fire_ns=50.0, startup_s=1.5)
     (tmp_path / "cache").mkdir()
-    calibration.cache_path(tmp_path / "cache").write_text(json.dumps(asdict(cal)))
+    write_calibration(tmp_path / "cache", 1.0)
     monkeypatch.setenv("GRANSHOCK_CACHE", str(tmp_path / "cache"))
     return tmp_path / "cache"
 
@@ -42,12 +49,18 @@ def test_a_shock_dry_run_plans_and_writes_nothing(cache, tmp_path):
     # packing's sound speed, not the 1D chain's), so they agree on the run's length
     assert plan["c0_run"] and abs(plan["steps"] - plan["expected_steps"]) <= 1
     assert plan["expected_steps"] > 0
-    # the cost: particle-steps at the calibrated 30 ns, records at 300 ns per grain
-    run = 1e-9 * (30.0 * plan["particle_steps"] + 300.0 * 2000 * plan["records"])
-    assert plan["seconds"] == pytest.approx(run, rel=1e-9)
-    assert plan["predicted_seconds"] == pytest.approx(
-        plan["seconds"] + plan["c0_seconds"] + plan["pack_seconds"] + 1.5, rel=1e-9)
+    # the activation front integrates at most every grain at every step
+    assert 0 < plan["particle_steps"] <= 2000 * plan["steps"]
     assert "calibrated on" in plan["prediction"]
+    # the work is counted, then priced: on a machine twice as slow at everything but
+    # start-up the same plan costs twice the seconds, and the start-up is paid once
+    write_calibration(cache, 2.0)
+    slow = api.shock(cfg, tmp_path / "run.h5", dry_run=True, threads=1)
+    assert slow["steps"] == plan["steps"] and slow["particle_steps"] == plan["particle_steps"]
+    for key in ("seconds", "c0_seconds", "pack_seconds"):
+        assert slow[key] == pytest.approx(2.0 * plan[key], rel=1e-12), key
+    assert slow["predicted_seconds"] - 1.5 == pytest.approx(
+        2.0 * (plan["predicted_seconds"] - 1.5), rel=1e-12)
 
 
 def test_a_refused_piston_is_refused_by_the_dry_run_too(cache, tmp_path):
