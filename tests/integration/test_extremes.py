@@ -11,6 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
+from granshock_cli import theory
 from tests.validation import extremes as ex
 
 
@@ -81,10 +82,15 @@ def test_the_speed_bounds_refuse_what_no_compressive_shock_can_do():
     assert not lo <= 0.9 * c  # subsonic by 10 %
     assert ex.speed_bounds(0.5, 0.0, 2.5, 0.0)[0] == 0.5  # the sonic vacuum: at least u_P
     assert not 1.6 * theory_v <= hi
-    strong = 0.05  # a strong piston: sound is no bound there, the theory's scale is
-    lo_s, _ = ex.speed_bounds(strong, d0, 2.5, c)
-    scale = ex.speed_bounds(strong, d0, 2.5, 0.0)[1] / ex.SCALE_MAX
-    assert lo_s == pytest.approx(ex.SCALE_MIN * scale) and not lo_s <= 2.0 * c
+    # a strong piston: sound is no bound there, the 1D strong-shock theory's speed is.
+    # The band admits the spread measured on the grid (0.58-1.11 x the theory, see
+    # extremes.py) and refuses a front at 0.3 x or at 1.6 x the theory, and one at 2 c
+    strong = 0.05
+    v_th = float(theory.shock_speed(strong, d0, **ex.chain_params(2.5)))
+    lo_s, hi_s = ex.speed_bounds(strong, d0, 2.5, c)
+    assert lo_s <= 0.58 * v_th and 1.11 * v_th <= hi_s
+    assert not lo_s <= 0.3 * v_th and not 1.6 * v_th <= hi_s
+    assert 2.0 * c < lo_s
     lo_err, hi_err = ex.speed_bounds(u_p, d0, 2.5, c, v_s_err=0.002)
     assert lo_err == pytest.approx(lo - 0.006) and hi_err == pytest.approx(hi + 0.006)
 
