@@ -28,11 +28,10 @@ EXE = [sys.executable, "-m", "granshock_cli"]
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     out = tmp_path_factory.mktemp("smoke") / "smoke"
-    t = time.perf_counter()
     res = runner.invoke(app, ["sweep", str(ROOT / "configs/sweep_smoke.yaml"), "-o", str(out),
                               "--workers", "2", "-q", "--json"])
     assert res.exit_code == 0, res.output
-    return out, json.loads(res.stdout), time.perf_counter() - t
+    return out, json.loads(res.stdout)
 
 
 def test_smoke_sweep_recovers_the_paper_exponents(smoke):
@@ -44,7 +43,7 @@ def test_smoke_sweep_recovers_the_paper_exponents(smoke):
     below 0.2 each: an estimate whose errors grew would pass anything); the strong
     branch has 2 points per delta0 at u_P / u_P* = 20 and 80, where the theory
     curve's own local slope is 0.18-0.19, not yet 1/5 (+-0.05)."""
-    out, s, _ = smoke
+    out, s = smoke
     assert s["finished"] == 15 and s["failed"] == 0
     assert s["c0_exponent"] == pytest.approx(0.25, abs=0.05)
     stat, syst = s["ustar_exponent_err"], s["ustar_exponent_syst"]
@@ -63,7 +62,7 @@ def test_smoke_sweep_recovers_the_paper_exponents(smoke):
 
 
 def test_tables_and_collapse_file(smoke):
-    out, _, _ = smoke
+    out, _ = smoke
     table = pd.read_parquet(out / "table.parquet")
     assert len(table) == 15 and set(table["status"]) == {"finished"}
     for key in (*SHOCK_KEYS, "target.delta0", "piston.speed_ratio", "seed", "status"):
@@ -81,12 +80,12 @@ def test_tables_and_collapse_file(smoke):
 
 
 def test_each_packing_is_built_once(smoke):
-    out, _, _ = smoke
+    out, _ = smoke
     assert len(list((out / "packings").glob("*.h5"))) == 3  # 3 delta0, 5 runs each
 
 
 def test_rerun_recomputes_nothing(smoke):
-    out, summary, _ = smoke
+    out, summary = smoke
     files = [*(out / "runs").glob("*.h5"), *(out / "packings").glob("*.h5")]
     before = {p: p.stat().st_mtime_ns for p in files}
     res = runner.invoke(app, ["sweep", str(ROOT / "configs/sweep_smoke.yaml"), "-o", str(out),
