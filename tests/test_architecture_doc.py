@@ -125,6 +125,7 @@ def path_exists(token: str, folders: list[str]) -> bool:
 
 
 def module_of_path(token: str, packages: list[str]):
+    """The granshock_cli module a ``.py`` path names (the context of the names after it)."""
     rel = token.rstrip("/")
     if token.startswith(OTHER_ROOTS) or not token.endswith(".py"):
         return None
