@@ -52,7 +52,7 @@ BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 PATH = re.compile(r"[A-Za-z0-9_./-]+(?:\.py|/|\.md|\.toml|\.h5)")
 TOP = {m.name for m in pkgutil.iter_modules([str(PACKAGE)])}
 PACKAGES = sorted(m.name for m in pkgutil.iter_modules([str(PACKAGE)]) if m.ispkg)
-OTHER_ROOTS = ("tests/", "docs/")
+OTHER_ROOTS = ("tests/", "docs/", "benchmarks/")
 
 
 def paragraphs() -> list[tuple[int, str]]:
@@ -372,15 +372,17 @@ def third_party_importers(library: str) -> set[str]:
     return {path for path, names in absolute_imports().items() if library in names}
 
 
-@pytest.mark.parametrize(("library", "home"), [
-    ("h5py", "storage.py"), ("gsd", "export/"), ("matplotlib", "report/"), ("PIL", "report/"),
+@pytest.mark.parametrize(("library", "homes"), [
+    ("h5py", ("storage.py",)), ("gsd", ("export/", "ingest/")), ("matplotlib", ("report/",)),
+    ("PIL", ("report/",)),
 ])
-def test_the_only_importer_of_a_library_is_the_one_named(library, home):
-    """The layer table: storage.py the only h5py importer, export/ the only gsd one,
-    report/ the only matplotlib and Pillow one."""
+def test_the_only_importer_of_a_library_is_the_one_named(library, homes):
+    """The layer table: storage.py the only h5py importer, export/ and ingest/ the only
+    gsd ones, report/ the only matplotlib and Pillow one."""
     found = third_party_importers(library)
-    assert found and all(f == home or f.startswith(home) for f in found if home.endswith("/"))
-    assert found == {home} if not home.endswith("/") else found
+    assert found
+    assert [f for f in found if not any(f == h or (h.endswith("/") and f.startswith(h))
+                                        for h in homes)] == []
 
 
 def test_md_jit_is_the_one_place_numba_compiles():
@@ -400,24 +402,24 @@ def uses_module(module: str, target: str) -> bool:
     return any(f == target or f.startswith(f"{target}.") for f in calls()[module])
 
 
-# A false statement of ARCHITECTURE.md: the xfail is strict, so the test fails once
-# the text (or the code) is put right, and the mark must go.
-SOUND_BYPASSES_PIPELINE = (
-    "ARCHITECTURE.md lines 32-33 say the weak-piston c0 runs (experiment/sound.py) go "
-    "through experiment/pipeline.py; sound.measure_c0 calls experiment.shock.run and "
-    "reading.analyze_file itself (pipeline imports sound, so it cannot import pipeline "
-    "back), as experiment/shock.py's docstring says")
-
-
-@pytest.mark.parametrize("module", [
-    "granshock_cli.api", "granshock_cli.sweep.tasks",
-    pytest.param("granshock_cli.experiment.sound",
-                 marks=pytest.mark.xfail(strict=True, reason=SOUND_BYPASSES_PIPELINE)),
-])
+@pytest.mark.parametrize("module", ["granshock_cli.api", "granshock_cli.sweep.tasks"])
 def test_the_run_paths_go_through_the_pipeline(module):
-    """"the Python API (api.py), the sweep's worker tasks (sweep/tasks.py) and the
-    weak-piston c0 runs (experiment/sound.py) all go through experiment/pipeline.py"."""
+    """"the Python API (api.py) and the sweep's worker tasks (sweep/tasks.py) all go
+    through experiment/pipeline.py"."""
     assert uses_module(module, "granshock_cli.experiment.pipeline")
+
+
+def test_the_c0_runs_call_the_pipelines_two_steps():
+    """"The weak-piston c0 runs (experiment/sound.py) cannot [go through pipeline]: they
+    call the two steps pipeline.shock is made of, experiment.shock.simulate and
+    experiment.shock.analyze_file"."""
+    sound = calls()["granshock_cli.experiment.sound"]
+    assert "granshock_cli.experiment.shock.simulate" in sound
+    assert "granshock_cli.experiment.shock.analyze_file" in sound
+    assert not uses_module("granshock_cli.experiment.sound", "granshock_cli.experiment.pipeline")
+    pipeline = calls()["granshock_cli.experiment.pipeline"]
+    assert {"granshock_cli.experiment.shock.simulate",
+            "granshock_cli.experiment.shock.analyze_file"} <= set(pipeline)
 
 
 def test_every_command_module_calls_the_api():

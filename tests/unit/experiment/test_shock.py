@@ -1,8 +1,10 @@
-"""One piston experiment to file: refused before a packing is built, and a summary
-whose numbers agree with each other and with the file."""
+"""One piston experiment on file: simulate refuses before a packing is built and writes
+a summary whose numbers agree with each other and with the file; analyze_file reads
+and stores the analysis (a round trip)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -19,8 +21,8 @@ RUN = {"scene": {"kind": "chain", "n_particles": 20}, "target": {"delta0": 1e-3}
 @pytest.fixture(scope="module")
 def ran(tmp_path_factory):
     d = tmp_path_factory.mktemp("shock")
-    res = shock.run(cfgmod.validate(cfgmod.ShockConfig, RUN, "t"), d / "run.h5", cache_dir=d,
-                    threads=1)
+    res = shock.simulate(cfgmod.validate(cfgmod.ShockConfig, RUN, "t"), d / "run.h5",
+                         cache_dir=d, threads=1)
     return d / "run.h5", res
 
 
@@ -35,7 +37,7 @@ def test_a_refused_piston_is_refused_before_its_packing_is_built(tmp_path):
     cfg = cfgmod.validate(cfgmod.ShockConfig, {
         "scene": {"kind": "disordered", "n_particles": 5000}, "piston": {"speed": 0.5}}, "t")
     with pytest.raises(InputError, match=r"integration\.max_overlap") as exc:
-        shock.run(cfg, tmp_path / "run.h5", cache_dir=tmp_path / "cache")
+        shock.simulate(cfg, tmp_path / "run.h5", cache_dir=tmp_path / "cache")
     assert exc.value.exit_code == 2
     assert not (tmp_path / "cache").exists() and not (tmp_path / "run.h5").exists()
 
@@ -61,3 +63,38 @@ def test_the_file_holds_the_summary_and_the_config(ran):
     assert data.summary["config_hash"] == res.summary["config_hash"]
     assert data.config["scene"] == {**data.config["scene"], "kind": "chain", "n_particles": 20}
     assert len(data.series["front"]) == res.summary["n_records"]
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    """A run file as simulate leaves it: the records, no analysis yet."""
+    d = tmp_path_factory.mktemp("reading")
+    cfg = cfgmod.validate(cfgmod.ShockConfig, RUN, "t")
+    res = shock.simulate(cfg, d / "run.h5", cache_dir=d, threads=1)
+    return d / "run.h5", cfg, float(res.summary["c0_theory"])
+
+
+def test_without_save_the_file_is_not_touched(written):
+    path, cfg, c0 = written
+    before = path.read_bytes()
+    got = shock.analyze_file(path, c0, None, "1D theory", cfg.analysis, save=False)
+    assert path.read_bytes() == before and storage.analysis_config(path) is None
+    # the chain is the 1D theory's own system: its front is a shock at u_P / c0 > 0
+    assert got["v_S"] > c0 and got["c0_source"] == "1D theory"
+
+
+def test_a_saved_analysis_reads_back_with_the_config_that_made_it(written, tmp_path):
+    path, cfg, c0 = written
+    copy = tmp_path / "run.h5"
+    copy.write_bytes(path.read_bytes())
+    options = cfg.analysis.model_copy(update={"c0": 0.5 * c0})
+    got = shock.analyze_file(copy, 0.5 * c0, 1e-3, "config", options)
+    stored = storage.read_run(copy).analysis
+    scalars = {k: v for k, v in got.items() if isinstance(v, (int, float, str, bool))}
+    for key, value in scalars.items():
+        if isinstance(value, float) and math.isnan(value):
+            assert math.isnan(stored[key]), key
+        else:
+            assert stored[key] == value, key
+    assert storage.analysis_config(copy) == options.model_dump(mode="json")
+

@@ -62,14 +62,14 @@ def test_the_chains_c0_is_the_1d_theorys_and_is_cached(tmp_path, monkeypatch):
     def no_run(*args, **kwargs):
         raise AssertionError("a cached c0 was measured again")
 
-    monkeypatch.setattr(shock, "run", no_run)
+    monkeypatch.setattr(shock, "simulate", no_run)
     assert sound.measure_c0(packing, str(path), cfg) == got
     c0, err, src = sound.resolve_c0(cfg.analysis, packing, str(path), cfg, {})
     assert (c0, err, src) == (got["c0"], got["c0_err"], "weak-piston run (cached)")
 
 
 def test_a_sonic_vacuum_has_no_sound_to_measure(tmp_path, monkeypatch):
-    monkeypatch.setattr(shock, "run", lambda *a, **k: pytest.fail("ran a weak piston"))
+    monkeypatch.setattr(shock, "simulate", lambda *a, **k: pytest.fail("ran a weak piston"))
     packing, path = chain_file(tmp_path, n=20, delta0=0.0)
     got = sound.measure_c0(packing, str(path), shock_cfg(packing=str(path)))
     assert got["c0"] == 0.0 and "sonic vacuum" in got["source"]

@@ -6,9 +6,10 @@ import json
 
 import pytest
 
+from granshock_cli import info
 from granshock_cli.config import sweep as sweep_config
 from granshock_cli.errors import InputError
-from granshock_cli.sweep import folder, grid, info
+from granshock_cli.sweep import folder, grid
 
 SWEEP = """\
 base:
@@ -36,13 +37,13 @@ def sweep_dir(tmp_path):
 
 def test_a_folder_without_sweep_yaml_is_refused_naming_it(tmp_path):
     with pytest.raises(InputError, match=r"no sweep\.yaml") as exc:
-        info.describe(tmp_path)
+        info.describe_sweep(tmp_path)
     assert exc.value.exit_code == 2 and str(tmp_path) in str(exc.value)
 
 
 def test_status_interruptions_and_errors_of_a_hand_built_folder(sweep_dir):
     d, (slow, mid, fast) = sweep_dir
-    got = info.describe(d)
+    got = info.describe_sweep(d)
     assert got["kind"] == "sweep" and got["name"] == "my_sweep"  # unnamed: the folder's
     assert got["grid"] == {"points": 3, "axes": {"piston.speed": [1e-3, 2e-3, 0.5]},
                            "seeds": None}
@@ -59,12 +60,12 @@ def test_only_the_collapse_summary_keys_are_shown(sweep_dir):
     d, _ = sweep_dir
     (d / "collapse.json").write_text(json.dumps({"c0_exponent": 0.26, "dyakov_stable": True,
                                                  "per_delta0": {"0.001": {"c0": 0.1}}}))
-    assert info.describe(d)["collapse"] == {"c0_exponent": 0.26, "dyakov_stable": True}
+    assert info.describe_sweep(d)["collapse"] == {"c0_exponent": 0.26, "dyakov_stable": True}
 
 
 def test_describe_writes_nothing(sweep_dir):
     """A dry classification: the failed record of a point stays, nothing is added."""
     d, _ = sweep_dir
     before = sorted(p.relative_to(d) for p in d.rglob("*"))
-    info.describe(d)
+    info.describe_sweep(d)
     assert sorted(p.relative_to(d) for p in d.rglob("*")) == before
