@@ -20,6 +20,14 @@ import math
 
 import numpy as np
 
+from granshock_cli.md.grain_table import (
+    G_CONTACTS,
+    G_ENERGY,
+    G_OVERLAP,
+    G_WXX,
+    G_WXY,
+    G_WYY,
+)
 from granshock_cli.md.jit import serial
 
 # Profile fields, in storage order, with units.
@@ -105,9 +113,9 @@ def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
 def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     """All :data:`FIELDS` on the bins ``edges``.
 
-    pos, vel ((N, 2)); radius, mass ((N,)); grain ((N, 7)): the per-grain table of
-    :func:`granshock_cli.md.forces.grain_observables` (energy, W_xx, W_yy, W_xy,
-    contacts, wall contacts, overlap sum); ly: the period in y [d].
+    pos, vel ((N, 2)); radius, mass ((N,)); grain ((N, WIDTH)): the per-grain table of
+    :func:`granshock_cli.md.forces.grain_observables` (columns named in
+    :mod:`granshock_cli.md.grain_table`); ly: the period in y [d].
     ``packing_fraction`` and ``density`` split each disk between the bins it
     overlaps (:func:`split_totals`; mass in a bin = grain mass x area fraction);
     the other fields bin grains by centre.
@@ -131,10 +139,10 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
     kxx = total(mass * dvx * dvx)
     kyy = total(mass * dvy * dvy)
     temperature = np.where(count > 0, 0.5 * (kxx + kyy) / (2.0 * np.maximum(count, 1)), 0.0)
-    contacts = total(grain[:, 4])
-    overlap = np.where(contacts > 0, total(grain[:, 6]) / np.maximum(contacts, 1), 0.0)
-    sxx = total(grain[:, 1]) / area
-    syy = total(grain[:, 2]) / area
+    contacts = total(grain[:, G_CONTACTS])
+    overlap = np.where(contacts > 0, total(grain[:, G_OVERLAP]) / np.maximum(contacts, 1), 0.0)
+    sxx = total(grain[:, G_WXX]) / area
+    syy = total(grain[:, G_WYY]) / area
     return {
         "count": count,
         "packing_fraction": split_area / area,
@@ -144,12 +152,12 @@ def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
         "temperature": temperature,
         "sigma_xx": sxx,
         "sigma_yy": syy,
-        "sigma_xy": total(grain[:, 3]) / area,
+        "sigma_xy": total(grain[:, G_WXY]) / area,
         "pressure": 0.5 * (sxx + syy),
         "kinetic_xx": kxx / area,
         "kinetic_yy": kyy / area,
         "overlap": overlap,
-        "elastic_energy": total(grain[:, 0]) / area,
+        "elastic_energy": total(grain[:, G_ENERGY]) / area,
     }
 
 

@@ -14,6 +14,7 @@ from granshock_cli.analysis.coarse import CG_FIELDS, cg_profiles
 from granshock_cli.analysis.front import front_position, strip_fronts
 from granshock_cli.analysis.profiles import FIELDS, profiles, strip_velocity
 from granshock_cli.md.contact_table import contact_table
+from granshock_cli.md.grain_table import G_ENERGY
 
 # Scalar time series and their units.
 SERIES = {
@@ -79,7 +80,7 @@ class Recorder:
             "step": vv.step,
             "time": vv.step * vv.dt,
             "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
-            "elastic_energy": float(grain[:, 0].sum()),
+            "elastic_energy": float(grain[:, G_ENERGY].sum()),
             "work": vv.work,
             "dissipated": vv.dissipated,
             "piston_position": s.box.x_lo,

@@ -40,6 +40,14 @@ import numpy as np
 from granshock_cli.md.bundles import Line, Walls, damped, law_terms
 from granshock_cli.md.contact import LAW_HERTZ, ContactLaw, force_magnitude
 from granshock_cli.md.forces import add_terms, wall_force, wall_observables
+from granshock_cli.md.grain_table import (
+    G_CONTACTS,
+    G_ENERGY,
+    G_OVERLAP,
+    G_WALL_CONTACTS,
+    G_WXX,
+    WIDTH,
+)
 from granshock_cli.md.integrate import (
     STATUS_DIVERGED,
     STATUS_DONE,
@@ -399,9 +407,9 @@ def _wall_row(i, x, radius, wall_eps, plane, normal, law, out):
     """A wall's contact with grain i into row i of ``out``; returns (its x force, |f|)."""
     touch, fw, fm, u, w = wall_observables(x[i], radius[i], wall_eps[i], plane, normal, law)
     if touch:
-        out[i, 0] += u
-        out[i, 1] += w
-        out[i, 5] += 1.0
+        out[i, G_ENERGY] += u
+        out[i, G_WXX] += w
+        out[i, G_WALL_CONTACTS] += 1.0
         return fw, fm
     return 0.0, 0.0
 
@@ -410,17 +418,15 @@ def _wall_row(i, x, radius, wall_eps, plane, normal, law, out):
 def chain_observables(line, walls, law, out):
     """Per-grain contact observables of all N grains, as :func:`forces.grain_observables`.
 
-    out ((N, 7) float64): elastic energy (half of each bond's, all of a wall
-    contact's) [E* d^3]; virial W_xx (half of each bond's r f, the wall's
-    branch from its plane) [E* d^3]; W_yy and W_xy (0 on a line); bond
-    contacts; wall contacts; sum of bond overlaps [d]. Returns (x force of the
-    piston on the grains, of the far wall, bond contacts, sum of bond |f|, sum
-    of wall |f|).
+    out ((N, WIDTH) float64): the per-grain table (md/grain_table.py): on a line W_yy
+    and W_xy are 0, the virial W_xx is half of each bond's r f plus the wall's
+    branch from its plane. Returns (x force of the piston on the grains, of
+    the far wall, bond contacts, sum of bond |f|, sum of wall |f|).
     """
     x, radius, wall_eps, bond_eps = line.x, line.radius, line.wall_eps, line.bond_eps
     n = radius.shape[0]
     for i in range(n):
-        for c in range(7):
+        for c in range(WIDTH):
             out[i, c] = 0.0
     n_contacts = 0
     f_sum = 0.0
@@ -432,10 +438,10 @@ def chain_observables(line, walls, law, out):
             u = 0.5 * fm * d / law.alpha
             w = 0.5 * fm * r
             for k in (i, i + 1):
-                out[k, 0] += u
-                out[k, 1] += w
-                out[k, 4] += 1.0
-                out[k, 6] += d
+                out[k, G_ENERGY] += u
+                out[k, G_WXX] += w
+                out[k, G_CONTACTS] += 1.0
+                out[k, G_OVERLAP] += d
             n_contacts += 1
             f_sum += fm
     f_left, fm_left = _wall_row(0, x, radius, wall_eps, walls.x_lo, 1.0, law, out)
@@ -510,13 +516,13 @@ class ChainSystem:
                             max_overlap=float(t[5]))
 
     def grain_observables(self, static=None) -> tuple[np.ndarray, tuple]:
-        """Per-grain (N, 7) table and totals, see :func:`chain_observables`.
+        """Per-grain (N, WIDTH) table (md/grain_table.py) and totals, see :func:`chain_observables`.
 
         static: not used (the 2D system takes the rows of grains at rest from a
         list of the packing; a chain's bonds are all computed directly, ~20 us at
         N = 2000).
         """
-        out = np.empty((self.n, 7))
+        out = np.empty((self.n, WIDTH))
         totals = chain_observables(self.line(), self.walls(), law_terms(self.law), out)
         return out, totals
 

@@ -43,6 +43,16 @@ import numpy as np
 from granshock_cli.md.bundles import damped
 from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.geometry import separation
+from granshock_cli.md.grain_table import (
+    G_CONTACTS,
+    G_ENERGY,
+    G_OVERLAP,
+    G_WALL_CONTACTS,
+    G_WXX,
+    G_WXY,
+    G_WYY,
+    WIDTH,
+)
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
 
 # Columns of the per-chunk accumulator.
@@ -377,12 +387,12 @@ def _row_observables(i, pos, radius, start, index, eps, half, ly, law, out):
             u = 0.5 * fm * d / law.alpha
             f = 0.5 * fm / r
             for g in (i, j):
-                out[g, 0] += u
-                out[g, 1] += f * dx * dx
-                out[g, 2] += f * dy * dy
-                out[g, 3] += f * dx * dy
-                out[g, 4] += 1.0
-                out[g, 6] += d
+                out[g, G_ENERGY] += u
+                out[g, G_WXX] += f * dx * dx
+                out[g, G_WYY] += f * dy * dy
+                out[g, G_WXY] += f * dx * dy
+                out[g, G_CONTACTS] += 1.0
+                out[g, G_OVERLAP] += d
             n_contacts += 1
             f_sum += fm
     return n_contacts, f_sum
@@ -407,11 +417,8 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     ``tail``: a shock run passes its partial list and a list of the untouched
     packing, whose grains beyond the active rows have not moved.
 
-    out ((N, 7) float64), columns: elastic energy (half of each pair's plus all
-    of its wall contacts') [E* d^3]; virial W_xx, W_yy, W_xy (half of each
-    pair's r_ij (x) f_ij, plus the wall contacts with the branch from the wall
-    plane to the centre) [E* d^3]; grain-grain contacts; wall contacts; sum of
-    grain-grain overlaps [d]. Returns (x force of the left wall on the grains,
+    out ((N, WIDTH) float64): the per-grain table, its columns named in
+    :mod:`granshock_cli.md.grain_table`. Returns (x force of the left wall on the grains,
     of the right wall, number of grain-grain contacts, sum of their |f|, sum of
     wall contact |f|).
     """
@@ -419,7 +426,7 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     n = radius.shape[0]
     half = 0.5 * walls.ly
     for i in range(n):
-        for c in range(7):
+        for c in range(WIDTH):
             out[i, c] = 0.0
     f_left = 0.0
     f_right = 0.0
@@ -441,9 +448,9 @@ def grain_observables(g, rows, tail, split, walls, law, out):
             touch, fw, fm, u, w = wall_observables(pos[i, 0], radius[i], wall_eps[i], plane,
                                                     normal, law)
             if touch:
-                out[i, 0] += u
-                out[i, 1] += w
-                out[i, 5] += 1.0
+                out[i, G_ENERGY] += u
+                out[i, G_WXX] += w
+                out[i, G_WALL_CONTACTS] += 1.0
                 if side == LEFT:
                     f_left += fw
                 else:

@@ -28,6 +28,7 @@ from granshock_cli.md.forces import (
     n_chunks,
     new_acc,
 )
+from granshock_cli.md.grain_table import WIDTH
 
 DEFAULT_SKIN = 0.1
 
@@ -182,7 +183,8 @@ class System:
     def grain_observables(
         self, static: neighbors.NeighborList | None = None
     ) -> tuple[np.ndarray, tuple]:
-        """Per-grain (N, 7) table and totals, see :func:`forces.grain_observables`.
+        """Per-grain (N, WIDTH) table (md/grain_table.py) and totals, see
+        :func:`forces.grain_observables`.
 
         static: a full list of the starting configuration, for a run whose grains
         beyond the current list's rows have never moved (the activation front):
@@ -194,7 +196,7 @@ class System:
         else:
             self.ensure_list()
             tail = self.nl
-        out = np.empty((self.n, 7))
+        out = np.empty((self.n, WIDTH))
         totals = grain_observables(
             self.grains(), self.pair_list(), self.pair_list(tail), self.nl.n_rows, self.walls(),
             law_terms(self.law), out,

@@ -36,6 +36,7 @@ from granshock_cli.config import PackConfig
 from granshock_cli.errors import RunFailure
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.fire import STALL_NEAR, FireParams, minimize
+from granshock_cli.md.grain_table import G_WALL_CONTACTS
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import moduli, newton
 from granshock_cli.scenes.packing import (
@@ -88,7 +89,7 @@ def mean_network_overlap(system: System) -> float:
     system.compute_forces(stats=False)
     i, j, delta, _ = contact_pairs(system)
     table, _ = system.grain_observables()
-    rattler = find_rattlers(system.n, i, j, table[:, 5].astype(np.int64))
+    rattler = find_rattlers(system.n, i, j, table[:, G_WALL_CONTACTS].astype(np.int64))
     keep = ~(rattler[i] | rattler[j])
     return float(delta[keep].mean()) if keep.any() else 0.0
 

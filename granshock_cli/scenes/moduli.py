@@ -93,6 +93,7 @@ import numpy as np
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
+from granshock_cli.md.grain_table import G_VIRIAL, G_WALL_CONTACTS, G_WXX
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes.packing import MIN_CONTACTS, contact_pairs, find_rattlers
 
@@ -129,7 +130,7 @@ def network(system: System, one_dimensional: bool = False,
     """The non-rattler network of ``system`` and its bulk grains."""
     i, j, _, _ = contact_pairs(system)
     table, _ = system.grain_observables()
-    walls = table[:, 5].astype(np.int64)
+    walls = table[:, G_WALL_CONTACTS].astype(np.int64)
     rattler = find_rattlers(system.n, i, j, walls, 2 if one_dimensional else MIN_CONTACTS)
     keep = ~rattler
     net = System(system.pos[keep], np.zeros((int(keep.sum()), 2)), system.radius[keep],
@@ -305,7 +306,7 @@ def reference(net: Network, full: System) -> Reference:
     box = s.box
     per_length = 1.0 if net.one_dimensional else box.ly
     sigma_xx = 0.5 * (totals[0] - totals[1]) / per_length  # uniform in x when balanced
-    area = float(table[net.bulk, 1].sum() / sigma_xx)
+    area = float(table[net.bulk, G_WXX].sum() / sigma_xx)
     strip = (box.lx - 2.0 * net.margin) * per_length
     xr = full.pos[net.rattler, 0]
     in_strip = (xr >= box.x_lo + net.margin) & (xr < box.x_hi - net.margin)
@@ -325,7 +326,8 @@ def stresses(s: System, bulk: np.ndarray, bulk_area: float, one_dimensional: boo
     """(bulk, box) virial stresses (xx, yy, xy), compression positive [E*]."""
     table, _ = s.grain_observables()
     box_area = s.box.lx if one_dimensional else s.box.area
-    return table[bulk, 1:4].sum(axis=0) / bulk_area, table[:, 1:4].sum(axis=0) / box_area
+    return (table[bulk, G_VIRIAL].sum(axis=0) / bulk_area,
+            table[:, G_VIRIAL].sum(axis=0) / box_area)
 
 
 @dataclass

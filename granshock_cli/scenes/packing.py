@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.grain_table import G_VIRIAL, G_WALL_CONTACTS
 from granshock_cli.md.material import grain_mass
 from granshock_cli.md.system import Box, System
 
@@ -103,11 +104,11 @@ def diagnose(system: System, one_dimensional: bool = False) -> dict:
     box = system.box
     area = box.area
     i, j, delta, fmag = contact_pairs(system)
-    wall_contacts = table[:, 5].astype(np.int64)
+    wall_contacts = table[:, G_WALL_CONTACTS].astype(np.int64)
     rattler = find_rattlers(n, i, j, wall_contacts, 2 if one_dimensional else MIN_CONTACTS)
     net = rattler[i] | rattler[j]
     network = ~net
-    w = table[:, 1:4].sum(axis=0)
+    w = table[:, G_VIRIAL].sum(axis=0)
     sxx, syy, sxy = w[0] / area, w[1] / area, w[2] / area
     n_wall = int(wall_contacts.sum())
     wall_f = abs(f_left) + abs(f_right)
