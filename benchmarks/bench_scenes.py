@@ -165,7 +165,7 @@ def _dashpot_branches():
     from granshock_cli.md import bundles, integrate
 
     def with_branches(law, eta=0.0):
-        return bundles.Law(*bundles.law_terms(law, eta))
+        return bundles.Law(**bundles.law_terms(law, eta)._asdict())
 
     integrate.law_terms = with_branches
     try:

@@ -65,7 +65,7 @@ def _k_cols(g, pl, k_rep, red):
 def _k_scatter(g, pl, k_rep, lx, ly, law, acc, stats):
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
-    w = Walls(0.0, lx, 0.0, ly)
+    w = Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly)
     for _ in range(k_rep):
         clear_forces(n, g)
         for ch in range(nch):
@@ -110,8 +110,11 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
     lx, ly = s.box.x_hi, s.box.ly
     state = np.zeros(1, dtype=F.STATE)
     state[0]["lx"], state[0]["ly"], state[0]["best"] = lx, ly, np.inf
-    prm = F.Controls(1.0, 0.01, 1.1, 0.5, 0.25, 0.99, 20, 2000, 0.05, 0.0, 0.0, pressure, 1,
-                     100.0, 10**9, 1e-3, 0, 0.5, 10.0)
+    prm = F.Controls(dt_max=1.0, dt_min=0.01, f_inc=1.1, f_dec=0.5, alpha_start=0.25,
+                     f_alpha=0.99, n_delay=20, n_neg_max=2000, max_step=0.05, force_tol=0.0,
+                     pressure_tol=0.0, p_target=pressure, box_mode=1, cell=100.0,
+                     max_iter=10**9, max_strain=1e-3, stall_window=0, stall_factor=0.5,
+                     stall_near=10.0)
     fprm = F.FireParams(force_tol=0.0, pressure_tol=0.0, max_iter=k_rep, stall_window=0,
                         max_restarts=0)
     unit = time_unit(p.law, float(p.diagnostics["delta0"]))

@@ -136,7 +136,8 @@ def law_terms(law, eta: float = 0.0) -> Law | ElasticLaw:
     """The kernel bundle of a :class:`~granshock_cli.md.contact.ContactLaw`: a
     :class:`Law` with a dashpot ``eta`` > 0, else an :class:`ElasticLaw`."""
     cls = Law if eta > 0.0 else ElasticLaw
-    return cls(float(law.alpha), law.alpha - 1.0, int(law.law), float(eta))
+    return cls(alpha=float(law.alpha), am1=law.alpha - 1.0, exponent_code=int(law.law),
+               eta=float(eta))
 
 
 def damped(law) -> bool:

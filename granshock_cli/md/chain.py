@@ -495,14 +495,14 @@ class ChainSystem:
 
     def line(self) -> Line:
         """The arrays as the kernels take them (views of the x columns, not copies)."""
-        return Line(self.pos[:, 0], self.vel[:, 0], self.force[:, 0], self.radius,
-                    self.inv_mass, self.wall_eps, self.bond_eps, self.bond_max, self.bond_f,
-                    self.bond_p)
+        return Line(x=self.pos[:, 0], v=self.vel[:, 0], f=self.force[:, 0], radius=self.radius,
+                    inv_mass=self.inv_mass, wall_eps=self.wall_eps, bond_eps=self.bond_eps,
+                    bond_max=self.bond_max, bond_f=self.bond_f, bond_p=self.bond_p)
 
     def walls(self, u_lo: float = 0.0) -> Walls:
         """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
-        return Walls(float(self.box.x_lo), float(self.box.x_hi), float(u_lo),
-                     float(self.box.ly))
+        return Walls(x_lo=float(self.box.x_lo), x_hi=float(self.box.x_hi), u_lo=float(u_lo),
+                     ly=float(self.box.ly))
 
     def compute_forces(self, eta: float = 0.0, u_lo: float = 0.0, stats: bool = True,
                        n_active: int | None = None) -> ForceSummary:
@@ -552,8 +552,8 @@ class ChainVerlet(PistonVerlet):
     def run(self, n_steps: int) -> None:
         s = self.sys
         if n_steps > 0:
-            steps = Steps(self.step, self.dt, int(n_steps), False, self.delta_limit, np.inf,
-                          np.inf)
+            steps = Steps(step0=self.step, dt=self.dt, n_steps=int(n_steps), start_mid=False,
+                          delta_limit=self.delta_limit, rebuild_d2=np.inf, runaway_d2=np.inf)
             done, status = chain_verlet(s.line(), self.n_active, self._walls(),
                                         law_terms(s.law, self.eta), steps,
                                         self.totals.view(TOTALS))

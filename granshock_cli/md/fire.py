@@ -387,8 +387,9 @@ def _rows(lo, hi, g, pl, lx, ly, law, acc):
     The walls are built here, as literals inside the parallel loop's body, so
     that LLVM drops the piston terms; an ElasticLaw has no dashpot code at all.
     """
-    no_dashpot = ElasticLaw(law.alpha, law.am1, law.exponent_code, 0.0)
-    row_chunk(lo, hi, g, pl, Walls(0.0, lx, 0.0, ly), no_dashpot, True, acc)
+    no_dashpot = ElasticLaw(alpha=law.alpha, am1=law.am1, exponent_code=law.exponent_code,
+                            eta=0.0)
+    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), no_dashpot, True, acc)
 
 
 @loop_body
@@ -587,12 +588,15 @@ def minimize(
     n = system.n
     mode = BOX_MODES[box_mode] if target_pressure is not None else 0
     prm = Controls(
-        params.dt_max * dt_unit, params.dt_min * dt_unit, float(params.f_inc),
-        float(params.f_dec), float(params.alpha_start), float(params.f_alpha),
-        int(params.n_delay), int(params.n_neg_max), float(params.max_step),
-        float(params.force_tol), float(params.pressure_tol), float(target_pressure or 0.0), mode,
-        params.cell_factor * math.sqrt(n), 0, float(params.max_strain),
-        int(params.stall_window), float(params.stall_factor), float(params.stall_near),
+        dt_max=params.dt_max * dt_unit, dt_min=params.dt_min * dt_unit,
+        f_inc=float(params.f_inc), f_dec=float(params.f_dec),
+        alpha_start=float(params.alpha_start), f_alpha=float(params.f_alpha),
+        n_delay=int(params.n_delay), n_neg_max=int(params.n_neg_max),
+        max_step=float(params.max_step), force_tol=float(params.force_tol),
+        pressure_tol=float(params.pressure_tol), p_target=float(target_pressure or 0.0),
+        box_mode=mode, cell=params.cell_factor * math.sqrt(n), max_iter=0,
+        max_strain=float(params.max_strain), stall_window=int(params.stall_window),
+        stall_factor=float(params.stall_factor), stall_near=float(params.stall_near),
     )
     state = np.zeros(1, dtype=STATE)
     st = state[0]
@@ -602,7 +606,7 @@ def minimize(
     st["ly"] = system.box.ly
     st["best"] = st["win_best"] = math.inf
     system.vel[:] = 0.0
-    mix = BiasCorrected(True) if params.abc else PlainMix(False)
+    mix = BiasCorrected(abc=True) if params.abc else PlainMix(abc=False)
     red = np.zeros(n_chunks(n), dtype=REDUCTION)
     flags = np.zeros(n_chunks(n), dtype=np.int64)
     system.ensure_list()

@@ -193,7 +193,7 @@ def close_totals(tot, f_lo, p_diss, dmax, u_lo, h):
 def _walls_at(walls, steps, k):
     """The walls at step step0 + k; ``walls.x_lo`` is the piston at step 0."""
     x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + k) * steps.dt)
-    return Walls(x_lo, walls.x_hi, walls.u_lo, walls.ly)
+    return Walls(x_lo=x_lo, x_hi=walls.x_hi, u_lo=walls.u_lo, ly=walls.ly)
 
 
 @inline
@@ -328,8 +328,8 @@ class PistonVerlet(ABC):
     def _walls(self) -> Walls:
         """The walls as the kernels take them: ``x_lo`` is the piston at step 0."""
         s = self.sys
-        return Walls(float(self.piston.x0), float(s.box.x_hi), float(self.piston.speed),
-                     float(s.box.ly))
+        return Walls(x_lo=float(self.piston.x0), x_hi=float(s.box.x_hi),
+                     u_lo=float(self.piston.speed), ly=float(s.box.ly))
 
     def _diverged(self) -> Diverged:
         return Diverged(f"the largest overlap {self.max_overlap:.4g} d exceeded its bound, the "
@@ -403,8 +403,9 @@ class VelocityVerlet(PistonVerlet):
             if s.nl.n_rows < self.n_active or s.nl.n_builds == 0:
                 self._rebuild()
             fn = verlet_kernel.for_size(self.n_active)
-            steps = Steps(self.step, self.dt, remaining, self.mid_step, self.delta_limit,
-                          (0.5 * s.nl.skin) ** 2, s.nl.skin ** 2)
+            steps = Steps(step0=self.step, dt=self.dt, n_steps=remaining,
+                          start_mid=self.mid_step, delta_limit=self.delta_limit,
+                          rebuild_d2=(0.5 * s.nl.skin) ** 2, runaway_d2=s.nl.skin ** 2)
             done, status = fn(
                 s.grains(), s.pair_list(), self.n_active, self._walls(),
                 law_terms(s.law, self.eta), steps, s.acc, self.flags,

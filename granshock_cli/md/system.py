@@ -107,18 +107,19 @@ class System:
 
     def grains(self) -> Grains:
         """The grain arrays as the kernels take them (views, not copies)."""
-        return Grains(self.pos, self.vel, self.force, self.radius, self.inv_mass, self.wall_eps)
+        return Grains(pos=self.pos, vel=self.vel, force=self.force, radius=self.radius,
+                      inv_mass=self.inv_mass, wall_eps=self.wall_eps)
 
     def pair_list(self, nl: neighbors.NeighborList | None = None) -> PairList:
         """The neighbour list ``nl`` (default: the system's) with the pair-force slots."""
         nl = self.nl if nl is None else nl
-        return PairList(nl.start, nl.index, nl.eps, nl.tr_start, nl.tr_slot, self.pair_force,
-                        nl.ref_pos)
+        return PairList(start=nl.start, index=nl.index, eps=nl.eps, tr_start=nl.tr_start,
+                        tr_slot=nl.tr_slot, pair_force=self.pair_force, ref_pos=nl.ref_pos)
 
     def walls(self, u_lo: float = 0.0) -> Walls:
         """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
-        return Walls(float(self.box.x_lo), float(self.box.x_hi), float(u_lo),
-                     float(self.box.ly))
+        return Walls(x_lo=float(self.box.x_lo), x_hi=float(self.box.x_hi), u_lo=float(u_lo),
+                     ly=float(self.box.ly))
 
     def wrap(self) -> None:
         """Bring y into [0, ly): done only at list builds, so it is deterministic."""

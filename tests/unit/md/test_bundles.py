@@ -34,7 +34,7 @@ def _damped(law):
 def test_damped_is_decided_by_the_bundle_type():
     law = ContactLaw()
     for terms, want in ((law_terms(law, 0.1), True), (law_terms(law), False),
-                        (Law(2.5, 1.5, 1, 0.0), False)):
+                        (Law(alpha=2.5, am1=1.5, exponent_code=1, eta=0.0), False)):
         assert damped(terms) is want and _damped(terms) is want
 
 
@@ -64,7 +64,7 @@ def test_the_elastic_step_is_the_step_with_the_branches(jammed, monkeypatch):
     for branches in (False, True):
         if branches:
             monkeypatch.setattr(integrate, "law_terms",
-                                lambda law, eta=0.0: Law(*law_terms(law, eta)))
+                                lambda law, eta=0.0: Law(**law_terms(law, eta)._asdict()))
         s = jammed.system()
         s.vel[:] = np.random.default_rng(2).normal(scale=1e-3, size=s.vel.shape)
         vv = VelocityVerlet(s, 0.05, piston=Piston(0.0, 2e-3))
