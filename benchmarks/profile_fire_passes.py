@@ -71,9 +71,9 @@ def _k_scatter(g, pl, k_rep, lx, ly, law, acc, stats):
         for ch in range(nch):
             lo = ch * CHUNK
             if stats:
-                scatter_chunk(lo, min(n, lo + CHUNK), n, g, pl, w, law, True, acc[ch])
+                scatter_chunk((lo, min(n, lo + CHUNK), n), g, pl, w, law, True, acc[ch])
             else:
-                scatter_chunk(lo, min(n, lo + CHUNK), n, g, pl, w, law, False, acc[ch])
+                scatter_chunk((lo, min(n, lo + CHUNK), n), g, pl, w, law, False, acc[ch])
 
 
 def _k_gather(st, acc, red, k_rep, prm):

@@ -89,14 +89,14 @@ def _end_walls(i, n_all, x, v, r, eps, walls, x_lo, law, f):
     added first, then the far wall's, as :func:`forces.wall_forces` adds them."""
     f_lo = p = dmax = 0.0
     if i == 0:
-        touch, fw, t = wall_force(x, v, r, eps, x_lo, 1.0, walls.u_lo, law, False)
+        touch, fw, t = wall_force(x, v, r, eps, (x_lo, 1.0, walls.u_lo), law, False)
         if touch:
             f += fw
             f_lo = fw
             p += t[4]
             dmax = t[5]
     if i == n_all - 1:
-        touch, fw, t = wall_force(x, v, r, eps, walls.x_hi, -1.0, 0.0, law, False)
+        touch, fw, t = wall_force(x, v, r, eps, (walls.x_hi, -1.0, 0.0), law, False)
         if touch:
             f += fw
             p += t[4]
@@ -359,7 +359,7 @@ def chain_verlet(line, n, walls, law, steps, totals):
 def _add_wall(i, x, v, r, eps, plane, normal, u_wall, law, stats, f, tot):
     """The force of one wall on grain i into ``f``; returns (its x force, ``tot``
     with its terms, see :func:`forces.add_terms`)."""
-    touch, fw, t = wall_force(x, v, r, eps, plane, normal, u_wall, law, stats)
+    touch, fw, t = wall_force(x, v, r, eps, (plane, normal, u_wall), law, stats)
     if touch:
         f[i] += fw
         return fw, add_terms(tot, t)

@@ -31,8 +31,8 @@ def _rows(i, pos, radius, start, index, eps, half, ly, law, out, n):
     ri = radius[i]
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, _, r, _, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
-                                                  law)
+        touch, dx, dy, _, r, _, fm = pair_contact((xi, yi, ri), pos, radius, j, eps, k,
+                                                  (half, ly), law)
         if touch:
             f = fm / r
             out[n, C_I] = i

@@ -65,15 +65,19 @@ LEFT, RIGHT = 0, 1
 
 
 @inline
-def pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly, law):
-    """The contact of grain i (centre xi, yi, radius ri) with grain j, list slot k.
+def pair_contact(gi, pos, radius, j, eps, k, period, law):
+    """The contact of grain i, ``gi`` = (centre xi, yi, radius ri), with grain j,
+    list slot k; ``period`` = (half, ly), the period in y and its half [d].
 
     Returns (touching, dx, dy, r2, r, delta, fm): the separation x_i - x_j with
     the minimum image in y [d], its square and length, the overlap
     R_i + R_j - r [d] and the force magnitude eps_k delta^(alpha-1) [E* d^2];
     r, delta and fm are 0 for grains apart. The test is r^2 < (R_i + R_j)^2,
-    so no square root is taken for the listed pairs that do not touch.
+    so no square root is taken for the listed pairs that do not touch. Grain
+    i's scalars come as one tuple, read once per row, not once per pair.
     """
+    xi, yi, ri = gi
+    half, ly = period
     dx, dy = separation(xi, yi, pos, j, half, ly)
     sr = ri + radius[j]
     r2 = dx * dx + dy * dy
@@ -117,14 +121,14 @@ def add_terms(tot, r):
 
 
 @inline
-def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, n_active, ly, law,
-               stats, scatter):
+def row_forces(i, g, pl, n_active, ly, law, stats, scatter):
     """The pairs of row i; returns (x force, y force) of the row's pairs on i and
     the terms of :func:`add_terms` (the virial and force statistics only with
     ``stats``).
 
-    Takes the arrays of the bundles, not the bundles: see :func:`row_chunk`.
-    The reaction of each pair on its j goes to its slot ``pair_force[k]`` (the
+    g (Grains) and pl (PairList) are taken apart here, once per row before the
+    pair loop, never inside it (see :mod:`granshock_cli.md.bundles`). The
+    reaction of each pair on its j goes to its slot ``pair_force[k]`` (the
     column pass gathers it), or with ``scatter`` (a literal: the other branch
     is compiled out) is subtracted from ``force[j]`` at once if j < n_active
     (the serial Verlet pass, :func:`scatter_chunk`). With ``eta > 0`` a normal
@@ -132,18 +136,17 @@ def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, n_acti
     accumulating into ``force[i]`` here would force a store per contact (the
     arrays may alias).
     """
-    half = 0.5 * ly
-    xi = pos[i, 0]
-    yi = pos[i, 1]
-    ri = radius[i]
+    pos, vel, radius, force = g.pos, g.vel, g.radius, g.force
+    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
+    period = (0.5 * ly, ly)
+    gi = (pos[i, 0], pos[i, 1], radius[i])
     eta = law.eta
     dashpot = damped(law)  # the constant False for an ElasticLaw: the branch is compiled out
     fx = fy = 0.0
     wxx = wyy = ncont = fsum = diss = dmax = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, r2, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
-                                                   law)
+        touch, dx, dy, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
         if touch:
             f = fm / r
             if dashpot:
@@ -174,9 +177,9 @@ def row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, n_acti
 
 
 @inline
-def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
-    """The force of one wall (plane, inward normal, speed u_wall) on a disk
-    (centre x, velocity v along x, radius r, wall prefactor eps).
+def wall_force(x, v, r, eps, wall, law, stats):
+    """The force of one wall, ``wall`` = (plane, inward normal, speed u_wall), on a
+    disk (centre x, velocity v along x, radius r, wall prefactor eps).
 
     Returns (touching, x force, the terms of :func:`add_terms`), all 0 without
     contact; W_xx, contacts and |f| only with ``stats``. Scalars in, scalars
@@ -185,6 +188,7 @@ def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
     reference-count pruning does not pair (measured at N = 10^4: the serial
     force pass took 765 us instead of 315).
     """
+    plane, normal, u_wall = wall
     d, fm = wall_contact(x, r, eps, plane, normal, law)
     touch = d > 0.0
     fw = wxx = ncont = diss = overlap = 0.0
@@ -204,18 +208,19 @@ def wall_force(x, v, r, eps, plane, normal, u_wall, law, stats):
 
 
 @inline
-def grain_walls(x, v, r, eps, fx, wlo, whi, tot, walls, law, stats):
-    """Both walls on one disk (centre x, x velocity v, radius r, wall prefactor
-    eps): returns (touching either, fx plus the left then the right wall's
+def grain_walls(disk, fx, wlo, whi, tot, walls, law, stats):
+    """Both walls on one disk, ``disk`` = (centre x, x velocity v, radius r, wall
+    prefactor eps): returns (touching either, fx plus the left then the right wall's
     force, the walls' running x forces wlo and whi, the running terms ``tot``
     of :func:`add_terms`). Scalars in, scalars out (see :func:`wall_force`);
     shared by :func:`wall_forces` and :func:`scatter_chunk`, so the walls add
     in the same order in both."""
+    x, v, r, eps = disk
     hit = False
     for side in range(2):
         plane, normal = wall_plane(walls, side)
         u_wall = walls.u_lo if side == LEFT else 0.0
-        touch, fw, terms = wall_force(x, v, r, eps, plane, normal, u_wall, law, stats)
+        touch, fw, terms = wall_force(x, v, r, eps, (plane, normal, u_wall), law, stats)
         if touch:
             hit = True
             fx += fw
@@ -228,19 +233,20 @@ def grain_walls(x, v, r, eps, fx, wlo, whi, tot, walls, law, stats):
 
 
 @inline
-def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
-    """Add the wall forces on grains [lo, hi) to ``force``.
+def wall_forces(lo, hi, g, walls, law, stats):
+    """Add the wall forces on grains [lo, hi) to ``g.force``.
 
     A separate loop from the pairs: with the two wall tests inside the row
     loop, LLVM generated a pair loop 1.5x slower (measured, N = 4096).
     Returns (left wall x force, right wall x force, the terms of
     :func:`add_terms`).
     """
+    pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
     wlo = whi = 0.0
     tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        hit, fx, wlo, whi, tot = grain_walls(pos[i, 0], vel[i, 0], radius[i], wall_eps[i],
-                                             force[i, 0], wlo, whi, tot, walls, law, stats)
+        disk = (pos[i, 0], vel[i, 0], radius[i], wall_eps[i])
+        hit, fx, wlo, whi, tot = grain_walls(disk, force[i, 0], wlo, whi, tot, walls, law, stats)
         if hit:  # rare: the store off the path of the grains away from walls
             force[i, 0] = fx
     return wlo, whi, tot
@@ -250,19 +256,17 @@ def wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats):
 def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
     """Pass 1 over rows [lo, hi) and their walls; totals go to the chunk's ``acc``.
 
-    The bundles are taken apart once, here: the loops and the helpers they
-    inline see arrays and numbers only.
+    The inlined helpers take the bundles apart before their loops: the pair
+    loop sees arrays and numbers only.
     """
-    pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
-    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
+    force = g.force
     rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(lo, hi):
-        fx, fy, terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force, 0,
-                                   walls.ly, law, stats, False)
+        fx, fy, terms = row_forces(i, g, pl, 0, walls.ly, law, stats, False)
         force[i, 0] = fx
         force[i, 1] = fy
         rows = add_terms(rows, terms)
-    wlo, whi, w = wall_forces(lo, hi, pos, vel, radius, wall_eps, force, walls, law, stats)
+    wlo, whi, w = wall_forces(lo, hi, g, walls, law, stats)
     acc[A_WALL_LO] = wlo
     acc[A_WALL_HI] = whi
     acc[A_WXX] = rows[0] + w[0]
@@ -274,9 +278,10 @@ def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
 
 
 @loop_body
-def scatter_chunk(lo, hi, n_active, g, pl, walls, law, stats, acc):
-    """The serial force pass over rows [lo, hi): each pair once, its reaction
-    subtracted from ``force[j]`` at once (no pair-force slots, no column pass).
+def scatter_chunk(span, g, pl, walls, law, stats, acc):
+    """The serial force pass over rows [lo, hi), ``span`` = (lo, hi, n_active):
+    each pair once, its reaction subtracted from ``force[j]`` at once if
+    j < n_active (no pair-force slots, no column pass).
 
     ``force[:n_active]`` must be zero before the first chunk, and the chunks
     taken in increasing order. Grain i then ends with (its reactions, in slot
@@ -285,17 +290,16 @@ def scatter_chunk(lo, hi, n_active, g, pl, walls, law, stats, acc):
     by :func:`column_first`, so the serial and the parallel Verlet step give
     the same bits. The chunk's totals go to ``acc`` as in :func:`row_chunk`.
     """
+    lo, hi, n_active = span
     pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
-    start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
     rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     w = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     wlo = whi = 0.0
     for i in range(lo, hi):
-        fx, fy, terms = row_forces(i, pos, vel, radius, force, start, index, eps, pair_force,
-                                   n_active, walls.ly, law, stats, True)
+        fx, fy, terms = row_forces(i, g, pl, n_active, walls.ly, law, stats, True)
         rows = add_terms(rows, terms)
-        _, fx, wlo, whi, w = grain_walls(pos[i, 0], vel[i, 0], radius[i], wall_eps[i], fx, wlo,
-                                         whi, w, walls, law, stats)
+        disk = (pos[i, 0], vel[i, 0], radius[i], wall_eps[i])
+        _, fx, wlo, whi, w = grain_walls(disk, fx, wlo, whi, w, walls, law, stats)
         force[i, 0] += fx
         force[i, 1] += fy
     acc[A_WALL_LO] = wlo
@@ -372,17 +376,17 @@ compute_forces_kernel = kernel(_compute_forces)
 
 
 @inline
-def _row_observables(i, pos, radius, start, index, eps, half, ly, law, out):
-    """The pairs of row i into ``out``; returns (contacts, sum of |f|)."""
-    xi = pos[i, 0]
-    yi = pos[i, 1]
-    ri = radius[i]
+def _row_observables(i, grains, pl, period, law, out):
+    """The pairs of row i (of the list ``pl``) into ``out``; returns (contacts,
+    sum of |f|). Serial, at recording times: the bundles are read per row."""
+    pos, radius = grains.pos, grains.radius
+    start, index, eps = pl.start, pl.index, pl.eps
+    gi = (pos[i, 0], pos[i, 1], radius[i])
     n_contacts = 0
     f_sum = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, _, r, d, fm = pair_contact(xi, yi, ri, pos, radius, j, eps, k, half, ly,
-                                                  law)
+        touch, dx, dy, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
         if touch:
             u = 0.5 * fm * d / law.alpha
             f = 0.5 * fm / r
@@ -433,14 +437,12 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     n_contacts = 0
     f_sum = 0.0
     fw_sum = 0.0
-    start, index, eps = rows.start, rows.index, rows.eps
-    start2, index2, eps2 = tail.start, tail.index, tail.eps
+    period = (half, walls.ly)
     for i in range(n):
         if i < split:
-            nc, fs = _row_observables(i, pos, radius, start, index, eps, half, walls.ly, law, out)
+            nc, fs = _row_observables(i, g, rows, period, law, out)
         else:
-            nc, fs = _row_observables(i, pos, radius, start2, index2, eps2, half, walls.ly, law,
-                                      out)
+            nc, fs = _row_observables(i, g, tail, period, law, out)
         n_contacts += nc
         f_sum += fs
         for side in range(2):

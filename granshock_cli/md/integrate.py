@@ -212,7 +212,7 @@ def _scatter_pass(n_active, nch, g, pl, w, law, acc):
     clear_forces(n_active, g)
     for ch in range(nch):
         lo = ch * CHUNK
-        scatter_chunk(lo, min(n_active, lo + CHUNK), n_active, g, pl, w, law, False, acc[ch])
+        scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, w, law, False, acc[ch])
 
 
 def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):

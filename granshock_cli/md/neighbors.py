@@ -22,29 +22,63 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from granshock_cli.md.contact import pair_prefactor
 from granshock_cli.md.geometry import separation
-from granshock_cli.md.jit import CHUNK, kernel, serial
+from granshock_cli.md.jit import CHUNK, kernel, loop_body, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
 
 
-@dataclass
-class CellGrid:
-    """Uniform grid of cells of side >= the largest cutoff."""
+class CellGrid(NamedTuple):
+    """Uniform grid of cells of side >= the largest cutoff (a kernel bundle).
+
+    x0 [d]: the grid's left edge; inv_wx, inv_wy [1 / d]: cells per unit length
+    in x and y; ncx, ncy: cells in x and y (cell c = cx * ncy + cy);
+    start ((ncx*ncy + 1,) int64): offsets of each cell's members;
+    members ((N,) int64): particle indices sorted by cell, stable;
+    cell_of ((N,) int64): the cell of each particle.
+    """
 
     x0: float
     inv_wx: float
     inv_wy: float
     ncx: int
     ncy: int
-    start: np.ndarray  # (ncx*ncy + 1,) int64
-    members: np.ndarray  # (N,) int64, particle indices sorted by cell, stable
-    cell_of: np.ndarray  # (N,) int64, the cell of each particle
+    start: np.ndarray
+    members: np.ndarray
+    cell_of: np.ndarray
+
+
+class Scan(NamedTuple):
+    """What one pass of :func:`_scan_rows` is asked to do.
+
+    n_rows: rows [0, n_rows) are scanned; skin [d]; ly: the period in y [d];
+    count_only: count each row's pairs into ``start[i + 1]`` (True) or fill
+    the slots from ``start[i]`` (False); pref_code, eps_const: the prefactor
+    rule, see :func:`granshock_cli.md.contact.pair_prefactor`.
+    """
+
+    n_rows: int
+    skin: float
+    ly: float
+    count_only: bool
+    pref_code: int
+    eps_const: float
+
+
+class Rows(NamedTuple):
+    """The list a scan writes: start ((N + 1,) int64) row offsets, index
+    ((capacity,) int64) the neighbour j of each slot, eps ((capacity,) float64)
+    its pair prefactor (see :class:`NeighborList`)."""
+
+    start: np.ndarray
+    index: np.ndarray
+    eps: np.ndarray
 
 
 @dataclass
@@ -76,7 +110,10 @@ class NeighborList:
 
 
 @serial
-def _bin_particles(pos, n, x0, inv_wx, inv_wy, ncx, ncy, cell_of, start, members):
+def _bin_particles(pos, n, grid):
+    """Fill ``grid``'s cell_of, start and members with particles [0, n)."""
+    x0, inv_wx, inv_wy, ncx, ncy = grid.x0, grid.inv_wx, grid.inv_wy, grid.ncx, grid.ncy
+    cell_of, start, members = grid.cell_of, grid.start, grid.members
     ncell = ncx * ncy
     for c in range(ncell + 1):
         start[c] = 0
@@ -97,42 +134,60 @@ def _bin_particles(pos, n, x0, inv_wx, inv_wy, ncx, ncy, cell_of, start, members
         fill[c] += 1
 
 
-def _scan_rows(
-    pos, radius, n_rows, skin, ly, cell_of, cstart, members, ncx, ncy,
-    count_only, start, index, eps, pref_code, eps_const,
-):
+@loop_body
+def _scan_chunk(lo, hi, pos, radius, grid, scan, rows):
+    """Rows [lo, hi) of the half list: the j > i in the 3 x 3 cells around i's
+    (one row of cells when the grid has fewer than 3), within R_i + R_j + skin.
+
+    Called, not inlined, in the prange of :func:`_scan_rows` (it writes through
+    bundle fields: see :data:`granshock_cli.md.jit.loop_body`); the bundles are
+    taken apart here, before the loops.
+    """
+    cell_of, cstart, members = grid.cell_of, grid.start, grid.members
+    ncx, ncy = grid.ncx, grid.ncy
+    skin, ly, count_only = scan.skin, scan.ly, scan.count_only
+    pref_code, eps_const = scan.pref_code, scan.eps_const
+    start, index, eps = rows.start, rows.index, rows.eps
     half = 0.5 * ly
     ny_scan = 3 if ncy >= 3 else 1
+    for i in range(lo, hi):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        ri = radius[i]
+        c = cell_of[i]
+        cx = c // ncy
+        cy = c - cx * ncy
+        k = 0 if count_only else start[i]
+        for dcx in range(-1, 2):
+            ox = cx + dcx
+            if ox < 0 or ox >= ncx:
+                continue
+            for dcy in range(ny_scan):
+                oy = cy if ny_scan == 1 else (cy + dcy - 1) % ncy
+                oc = ox * ncy + oy
+                for m in range(cstart[oc], cstart[oc + 1]):
+                    j = members[m]
+                    if j <= i:
+                        continue
+                    dx, dy = separation(xi, yi, pos, j, half, ly)
+                    rc = ri + radius[j] + skin
+                    if dx * dx + dy * dy < rc * rc:
+                        if not count_only:
+                            index[k] = j
+                            eps[k] = pair_prefactor(ri, radius[j], pref_code, eps_const)
+                        k += 1
+        if count_only:
+            start[i + 1] = k
+
+
+def _scan_rows(pos, radius, grid, scan, rows):
+    """One pass over rows [0, scan.n_rows) of the list (the count or the fill,
+    see :class:`Scan`), in chunks of CHUNK rows: each row writes only its own
+    slots, so the chunks run in parallel."""
+    n_rows = scan.n_rows
     n_chunks = (n_rows + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
-        for i in range(ch * CHUNK, min(n_rows, (ch + 1) * CHUNK)):
-            xi = pos[i, 0]
-            yi = pos[i, 1]
-            ri = radius[i]
-            c = cell_of[i]
-            cx = c // ncy
-            cy = c - cx * ncy
-            k = 0 if count_only else start[i]
-            for dcx in range(-1, 2):
-                ox = cx + dcx
-                if ox < 0 or ox >= ncx:
-                    continue
-                for dcy in range(ny_scan):
-                    oy = cy if ny_scan == 1 else (cy + dcy - 1) % ncy
-                    oc = ox * ncy + oy
-                    for m in range(cstart[oc], cstart[oc + 1]):
-                        j = members[m]
-                        if j <= i:
-                            continue
-                        dx, dy = separation(xi, yi, pos, j, half, ly)
-                        rc = ri + radius[j] + skin
-                        if dx * dx + dy * dy < rc * rc:
-                            if not count_only:
-                                index[k] = j
-                                eps[k] = pair_prefactor(ri, radius[j], pref_code, eps_const)
-                            k += 1
-            if count_only:
-                start[i + 1] = k
+        _scan_chunk(ch * CHUNK, min(n_rows, (ch + 1) * CHUNK), pos, radius, grid, scan, rows)
 
 
 _scan = kernel(_scan_rows)
@@ -140,6 +195,8 @@ _scan = kernel(_scan_rows)
 
 @serial
 def _transpose(n, n_rows, start, index, tr_start, tr_slot):
+    """The transposed index of rows [0, n_rows): for each j, the slots naming it,
+    in increasing slot order (the order of the force kernel's column pass)."""
     for j in range(n + 1):
         tr_start[j] = 0
     n_pairs = start[n_rows]
@@ -173,13 +230,11 @@ def make_grid(pos: np.ndarray, radius: np.ndarray, skin: float, ly: float) -> Ce
     ncy = int(ly / rc)
     if ncy < 3:  # fewer than 3 cell rows would scan one cell twice
         ncy = 1
-    start = np.empty(ncx * ncy + 1, dtype=np.int64)
-    members = np.empty(n, dtype=np.int64)
-    cell_of = np.empty(n, dtype=np.int64)
-    inv_wx = ncx / extent * (1.0 - 1e-12)
-    inv_wy = ncy / ly
-    _bin_particles(pos, n, x0, inv_wx, inv_wy, ncx, ncy, cell_of, start, members)
-    return CellGrid(x0, inv_wx, inv_wy, ncx, ncy, start, members, cell_of)
+    grid = CellGrid(x0=x0, inv_wx=ncx / extent * (1.0 - 1e-12), inv_wy=ncy / ly, ncx=ncx,
+                    ncy=ncy, start=np.empty(ncx * ncy + 1, dtype=np.int64),
+                    members=np.empty(n, dtype=np.int64), cell_of=np.empty(n, dtype=np.int64))
+    _bin_particles(pos, n, grid)
+    return grid
 
 
 def empty_list(n: int, skin: float) -> NeighborList:
@@ -212,12 +267,12 @@ def build(
     n = len(radius)
     n_rows = n if n_rows is None else int(n_rows)
     grid = make_grid(pos, radius, nl.skin, ly)
-    args = (pos, radius, n_rows, nl.skin, ly, grid.cell_of, grid.start, grid.members,
-            grid.ncx, grid.ncy)
+    count = Scan(n_rows=n_rows, skin=nl.skin, ly=ly, count_only=True,
+                 pref_code=law.prefactor_code, eps_const=float(law.eps))
     start = nl.start
     start[0] = 0
     scan = _scan.for_size(n_rows)
-    scan(*args, True, start, nl.index, nl.eps, law.prefactor_code, float(law.eps))
+    scan(pos, radius, grid, count, Rows(start=start, index=nl.index, eps=nl.eps))
     np.cumsum(start[1 : n_rows + 1], out=start[1 : n_rows + 1])
     n_pairs = int(start[n_rows])
     if n_pairs > len(nl.index):
@@ -225,7 +280,8 @@ def build(
         nl.index = np.empty(cap, dtype=np.int64)
         nl.eps = np.empty(cap, dtype=np.float64)
         nl.tr_slot = np.empty(cap, dtype=np.int64)
-    scan(*args, False, start, nl.index, nl.eps, law.prefactor_code, float(law.eps))
+    scan(pos, radius, grid, count._replace(count_only=False),
+         Rows(start=start, index=nl.index, eps=nl.eps))
     start[n_rows + 1 :] = n_pairs
     _transpose(n, n_rows, start, nl.index, nl.tr_start, nl.tr_slot)
     nl.n_rows = n_rows

@@ -74,8 +74,8 @@ def test_pair_helper_of_both_kernels_matches_naive(alpha, kind):
     for i in range(s.n):
         for k in range(nl.start[i], nl.start[i + 1]):
             j = nl.index[k]
-            args = (s.pos[i, 0], s.pos[i, 1], s.radius[i], s.pos, s.radius, j, nl.eps, k,
-                    0.5 * ly, ly)
+            args = ((s.pos[i, 0], s.pos[i, 1], s.radius[i]), s.pos, s.radius, j, nl.eps, k,
+                    (0.5 * ly, ly))
             touch, dx, dy, _, r, d, fm = pair_contact(*args, terms)
             f, e, w = naive_pair(s, i, j, kind, 0.8)
             f = f[0]  # the force on i
