@@ -17,15 +17,30 @@ limit (the CPU is in ``environment``). Target: >= 0.85. On a shared machine
 the one-thread figures are also taken in the thread's CPU time
 (``cpu_median``, ``ratio_to_bare_cpu``), which a neighbour's jobs slow less
 than the wall clock; LAMMPS reports wall time only.
+
+    python -m benchmarks.run md                 the whole benchmark (md.json)
+    python -m benchmarks.bench_md --baseline TREE [--repeats R] [--nsteps S]
+
+With ``--baseline`` (another source tree, e.g. /work/main or a ``git archive``
+of the code before a change) only granshock's one-thread step is measured, in
+fresh processes alternating between this tree and TREE on the same packing;
+``baseline_over_this`` is the median of the per-repeat ratios of this tree's
+throughput to the baseline's (> 1: this tree is faster), in wall and CPU time
+(md_baseline.json).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import subprocess
 import sys
 
 from benchmarks.common import (
     CACHE,
     REF_DIR,
+    ROOT,
     ensure_packing,
     granshock_worker,
     lammps,
@@ -144,3 +159,61 @@ def scaling(log=print) -> dict:
                        "ns_per_particle_step": 1e9 / median(rates), "samples": rates}
         log(f"  scaling N = {n}: {1e9 / median(rates):.1f} ns per particle-step")
     return out
+
+
+def _tree_worker(tree, *args) -> dict:
+    """``benchmarks.worker`` of source tree ``tree`` (None: this one), one thread."""
+    env = {**os.environ, "PYTHONPATH": str(tree or ROOT)}
+    res = subprocess.run([sys.executable, "-m", "benchmarks.worker", *args, "--threads", "1"],
+                         capture_output=True, text=True, check=True, env=env,
+                         cwd=str(tree or ROOT))
+    return json.loads(res.stdout)
+
+
+def compare(baseline: str, repeats: int = 7, nsteps: int = 2000, nwarm: int = 200,
+            log=print) -> dict:
+    """This tree's one-thread MD step against ``baseline``'s, interleaved (the
+    order alternates each repeat, so a drift in the machine's load favours
+    neither), on bench_md's packing and parameters."""
+    pack = ensure_packing("disordered_10k", PACK_SETS)
+    args = ["md", str(pack), "--nsteps", str(nsteps), "--nwarm", str(nwarm), "--dt", "0.01",
+            "--skin", "0.1", "--up", "1e-3"]
+    wall = {"this": [], "base": []}
+    cpu = {"this": [], "base": []}
+    finals = {}
+    for rep in range(repeats):
+        order = ("this", "base") if rep % 2 == 0 else ("base", "this")
+        for name in order:
+            r = _tree_worker(None if name == "this" else baseline, *args)
+            wall[name].append(r["particle_steps_per_second"])
+            cpu[name].append(r["particle_steps_per_cpu_second"])
+            finals[name] = r
+        log(f"  repeat {rep + 1}/{repeats}: this/base {wall['this'][-1] / wall['base'][-1]:.4f} "
+            f"(cpu {cpu['this'][-1] / cpu['base'][-1]:.4f}), load {os.getloadavg()[0]:.2f}")
+    ratio = [t / b for t, b in zip(wall["this"], wall["base"], strict=True)]
+    ratio_cpu = [t / b for t, b in zip(cpu["this"], cpu["base"], strict=True)]
+    same = {k: finals["this"][k] == finals["base"][k]
+            for k in ("kinetic_energy", "piston_force", "far_wall_force", "rebuilds", "pairs")}
+    out = {"scene": "disordered N=1e4 delta0=1e-3, dt 0.01, skin 0.1, u_P 1e-3, one thread",
+           "baseline": str(baseline), "nsteps": nsteps, "nwarm": nwarm, "repeats": repeats,
+           "samples": wall, "cpu_samples": cpu, "ratio_samples": ratio,
+           "ratio_cpu_samples": ratio_cpu, "baseline_over_this": median(ratio),
+           "baseline_over_this_cpu": median(ratio_cpu), "same_final_state": same,
+           "rebuilds": finals["this"]["rebuilds"]}
+    write("md_baseline", out)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    ap.add_argument("--baseline", required=True,
+                    help="another source tree to measure interleaved with this one")
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--nsteps", type=int, default=2000)
+    ns = ap.parse_args()
+    out = compare(ns.baseline, ns.repeats, ns.nsteps)
+    print(json.dumps({k: v for k, v in out.items() if "samples" not in k}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
