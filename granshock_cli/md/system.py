@@ -28,6 +28,7 @@ from granshock_cli.md.forces import (
     n_chunks,
     new_acc,
 )
+from granshock_cli.md.grain_table import WIDTH
 
 DEFAULT_SKIN = 0.1
 
@@ -106,18 +107,19 @@ class System:
 
     def grains(self) -> Grains:
         """The grain arrays as the kernels take them (views, not copies)."""
-        return Grains(self.pos, self.vel, self.force, self.radius, self.inv_mass, self.wall_eps)
+        return Grains(pos=self.pos, vel=self.vel, force=self.force, radius=self.radius,
+                      inv_mass=self.inv_mass, wall_eps=self.wall_eps)
 
     def pair_list(self, nl: neighbors.NeighborList | None = None) -> PairList:
         """The neighbour list ``nl`` (default: the system's) with the pair-force slots."""
         nl = self.nl if nl is None else nl
-        return PairList(nl.start, nl.index, nl.eps, nl.tr_start, nl.tr_slot, self.pair_force,
-                        nl.ref_pos)
+        return PairList(start=nl.start, index=nl.index, eps=nl.eps, tr_start=nl.tr_start,
+                        tr_slot=nl.tr_slot, pair_force=self.pair_force, ref_pos=nl.ref_pos)
 
     def walls(self, u_lo: float = 0.0) -> Walls:
         """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
-        return Walls(float(self.box.x_lo), float(self.box.x_hi), float(u_lo),
-                     float(self.box.ly))
+        return Walls(x_lo=float(self.box.x_lo), x_hi=float(self.box.x_hi), u_lo=float(u_lo),
+                     ly=float(self.box.ly))
 
     def wrap(self) -> None:
         """Bring y into [0, ly): done only at list builds, so it is deterministic."""
@@ -182,7 +184,8 @@ class System:
     def grain_observables(
         self, static: neighbors.NeighborList | None = None
     ) -> tuple[np.ndarray, tuple]:
-        """Per-grain (N, 7) table and totals, see :func:`forces.grain_observables`.
+        """Per-grain (N, WIDTH) table (md/grain_table.py) and totals, see
+        :func:`forces.grain_observables`.
 
         static: a full list of the starting configuration, for a run whose grains
         beyond the current list's rows have never moved (the activation front):
@@ -194,7 +197,7 @@ class System:
         else:
             self.ensure_list()
             tail = self.nl
-        out = np.empty((self.n, 7))
+        out = np.empty((self.n, WIDTH))
         totals = grain_observables(
             self.grains(), self.pair_list(), self.pair_list(tail), self.nl.n_rows, self.walls(),
             law_terms(self.law), out,
