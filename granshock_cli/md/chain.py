@@ -57,7 +57,7 @@ from granshock_cli.md.integrate import (
     close_totals,
 )
 from granshock_cli.md.jit import inline, serial
-from granshock_cli.md.system import Box, ForceSummary
+from granshock_cli.md.system import Box, ForceSummary, grain_arrays
 
 
 @inline
@@ -469,13 +469,7 @@ class ChainSystem:
     force: np.ndarray = field(default=None)
 
     def __post_init__(self):
-        n = len(self.radius)
-        self.pos = np.asfortranarray(self.pos, dtype=np.float64)
-        self.vel = np.asfortranarray(self.vel, dtype=np.float64)
-        self.radius = np.ascontiguousarray(self.radius, dtype=np.float64)
-        self.mass = np.ascontiguousarray(self.mass, dtype=np.float64)
-        if self.pos.shape != (n, 2) or self.vel.shape != (n, 2) or self.mass.shape != (n,):
-            raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+        n = grain_arrays(self, "F")
         why = not_a_line(self.pos, self.vel, self.radius)
         if why:
             raise ValueError(why)

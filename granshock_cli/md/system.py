@@ -64,6 +64,20 @@ class ForceSummary:
     max_overlap: float  # [d]
 
 
+def grain_arrays(state, order: str) -> int:
+    """Make ``state``'s pos, vel (N, 2) in ``order`` ("C": a row per grain, as the 2D
+    kernels read them; "F": a column per coordinate, as the chain's) and radius, mass
+    (N,) float64 arrays, and check their shapes; returns N. Both systems use it."""
+    n = len(state.radius)
+    state.pos = np.asarray(state.pos, dtype=np.float64, order=order)
+    state.vel = np.asarray(state.vel, dtype=np.float64, order=order)
+    state.radius = np.ascontiguousarray(state.radius, dtype=np.float64)
+    state.mass = np.ascontiguousarray(state.mass, dtype=np.float64)
+    if state.pos.shape != (n, 2) or state.vel.shape != (n, 2) or state.mass.shape != (n,):
+        raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+    return n
+
+
 @dataclass
 class System:
     """Positions, velocities, forces and the neighbour list of N disks.
@@ -85,13 +99,7 @@ class System:
     nl: neighbors.NeighborList = field(default=None)
 
     def __post_init__(self):
-        n = len(self.radius)
-        self.pos = np.ascontiguousarray(self.pos, dtype=np.float64)
-        self.vel = np.ascontiguousarray(self.vel, dtype=np.float64)
-        self.radius = np.ascontiguousarray(self.radius, dtype=np.float64)
-        self.mass = np.ascontiguousarray(self.mass, dtype=np.float64)
-        if self.pos.shape != (n, 2) or self.vel.shape != (n, 2) or self.mass.shape != (n,):
-            raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+        n = grain_arrays(self, "C")
         if self.force is None:
             self.force = np.zeros((n, 2))
         self.inv_mass = 1.0 / self.mass
