@@ -306,7 +306,7 @@ class Packing:
         t0 = clock.add("list", t0)
         p, _, _ = pmod.assemble(self.system, self.box_mode, self.params.mu_rel)
         t0 = clock.add("assemble", t0)
-        factor = pmod.factorise(p, self.params.precon)
+        factor = pmod.factorise(p, self.params.precon, 2 * self.n)
         clock.add("factorise", t0)
         return factor
 

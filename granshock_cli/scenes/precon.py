@@ -33,7 +33,9 @@ from granshock_cli.md.system import System
 from granshock_cli.scenes import newton
 
 MU_REL = 1e-2
-METHODS = ("splu-mmd", "splu-mmd-scipy", "splu-colamd", "splu-rcm", "ilu", "identity")
+METHODS = ("splu-mmd", "splu-mmd-scipy", "splu-colamd", "splu-rcm", "ilu", "amg-sa", "amg-rs",
+           "identity")
+AMG_METHODS = ("amg-sa", "amg-rs")  # need pyamg, which the project does not depend on
 
 
 def normal_pairs(system: System):
@@ -68,8 +70,10 @@ class Factor:
     method: str
 
 
-def factorise(p, method: str = "splu-mmd") -> Factor:
-    """Factorise the SPD matrix ``p`` by ``method`` (one of :data:`METHODS`).
+def factorise(p, method: str = "splu-mmd", grain_dofs: int | None = None) -> Factor:
+    """Factorise the SPD matrix ``p`` by ``method`` (one of :data:`METHODS`);
+    ``grain_dofs``: the rows of grain coordinates (x, y interleaved, the box after
+    them; default all), which amg-sa's near-null space needs.
 
     splu-*: SuperLU's complete LU without pivoting (P is SPD: the diagonal
     pivots are safe) in the given column order (MMD on A + A^T, COLAMD, or
@@ -79,7 +83,9 @@ def factorise(p, method: str = "splu-mmd") -> Factor:
     N = 2000: its supernodal blocks are small here, and the call copies);
     ilu: SuperLU's incomplete LU
     (drop tolerance 1e-4, fill up to 10x); identity: P replaced by its mean
-    diagonal, the unpreconditioned method at the preconditioner's scale.
+    diagonal, the unpreconditioned method at the preconditioner's scale;
+    amg-*: one V-cycle of pyamg's algebraic multigrid (:func:`_amg`), an
+    approximate P^-1 (measured in benchmarks/results/minimisers/lbfgs.md).
     """
     import scipy.sparse.linalg as sla
     t0 = time.process_time()
@@ -87,6 +93,9 @@ def factorise(p, method: str = "splu-mmd") -> Factor:
     if method == "identity":
         scale = float(p.diagonal().mean())
         return Factor(lambda r: r / scale, 0, time.process_time() - t0, method)
+    if method in AMG_METHODS:
+        solve, nnz = _amg(p, method, p.shape[0] if grain_dofs is None else grain_dofs)
+        return Factor(solve, nnz, time.process_time() - t0, method)
     if method == "splu-rcm":
         from scipy.sparse.csgraph import reverse_cuthill_mckee
         perm = reverse_cuthill_mckee(p.tocsr(), symmetric_mode=True)
@@ -152,3 +161,49 @@ def _lu_solve(lp, li, lv, up, ui, uv, perm_r, perm_c, b, w, x):
             w[ui[k]] -= uv[k] * wj
     for i in range(n):
         x[i] = w[perm_c[i]]
+
+
+def _amg(p, method: str, grain_dofs: int):
+    """(one V-cycle x = M^-1 b as a function, the nonzeros of all levels) for
+    amg-sa (smoothed aggregation, near-null space the x and y translations) or
+    amg-rs (classical Ruge-Stueben), built by pyamg.
+
+    The cycle is pyamg's with symmetric Gauss-Seidel before and after each
+    coarse correction, so M is symmetric positive definite, as L-BFGS's H0
+    must be; it is applied here by pyamg's C++ kernels without pyamg's
+    ``solve`` driver, whose residual norms went through a threaded BLAS
+    (measured 15 ms of CPU per call at N = 10^4 on 2 loaded cores).
+    """
+    try:
+        import pyamg
+    except ImportError as exc:
+        raise ImportError(f"precon method {method!r} needs pyamg (pip install pyamg), "
+                          "which granshock does not depend on") from exc
+    a = p.tocsr()
+    if method == "amg-sa":
+        b = np.zeros((a.shape[0], 2))  # the box rows get no near-null vector
+        b[0:grain_dofs:2, 0] = 1.0
+        b[1:grain_dofs:2, 1] = 1.0
+        ml = pyamg.smoothed_aggregation_solver(a, B=b)
+    else:
+        ml = pyamg.ruge_stuben_solver(a)
+    levels = [(lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr()) for lv in ml.levels[:-1]]
+    coarse = np.linalg.pinv(ml.levels[-1].A.toarray())
+    nnz = sum(lv.A.nnz for lv in ml.levels)
+    return (lambda r: _vcycle(levels, coarse, np.asarray(r, dtype=float), 0)), int(nnz)
+
+
+def _vcycle(levels, coarse, b, depth: int):
+    """M^-1 b at level ``depth`` from a zero guess (the recursion of :func:`_amg`)."""
+    from pyamg.amg_core import gauss_seidel
+    if depth == len(levels):
+        return coarse @ b
+    a, prol, rest = levels[depth]
+    n = len(b)
+    x = np.zeros(n)
+    gauss_seidel(a.indptr, a.indices, a.data, x, b, 0, n, 1)
+    gauss_seidel(a.indptr, a.indices, a.data, x, b, n - 1, -1, -1)
+    x += prol @ _vcycle(levels, coarse, rest @ (b - a @ x), depth + 1)
+    gauss_seidel(a.indptr, a.indices, a.data, x, b, 0, n, 1)
+    gauss_seidel(a.indptr, a.indices, a.data, x, b, n - 1, -1, -1)
+    return x

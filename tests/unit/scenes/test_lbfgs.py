@@ -9,6 +9,7 @@ References, each independent of the code under test:
 
 from __future__ import annotations
 
+import importlib.util
 import math
 
 import numpy as np
@@ -76,12 +77,18 @@ def test_evaluate_matches_the_force_kernel(handover):
     assert math.sqrt(fmax2) == pytest.approx(np.hypot(*system.force.T).max(), rel=1e-12)
 
 
-@pytest.mark.parametrize("method", ["lbfgs", "cg"])
-def test_reaches_the_minimum_newton_reaches(handover, method):
+NEEDS_PYAMG = pytest.mark.skipif(importlib.util.find_spec("pyamg") is None,
+                                 reason="pyamg is not installed (not a granshock dependency)")
+
+
+@pytest.mark.parametrize("method, pc", [("lbfgs", "splu-mmd"), ("cg", "splu-mmd"),
+                                        pytest.param("lbfgs", "amg-sa", marks=NEEDS_PYAMG)])
+def test_reaches_the_minimum_newton_reaches(handover, method, pc):
     system, p, cfg = handover
     tol, stol = 1e-9, cfg.minimize.stress_tol
     ours = copy_of(system)
-    res = lbfgs.minimize(ours, p, "independent", tol, stol, lbfgs.Params(method=method))
+    res = lbfgs.minimize(ours, p, "independent", tol, stol,
+                         lbfgs.Params(method=method, precon=pc))
     assert res.converged and res.status == "converged" and res.path == "p" + method
     d = diagnose(ours)
     assert d["force_residual"] <= tol

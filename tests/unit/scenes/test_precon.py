@@ -7,6 +7,9 @@ pair's separation, the right wall on Lx, the periodic image on Ly).
 
 from __future__ import annotations
 
+import importlib.util
+import sys
+
 import numpy as np
 import pytest
 
@@ -93,7 +96,12 @@ def test_p_is_the_hessian_without_its_force_terms(packing):
     assert abs(p - mu * np.eye(p.shape[0]) - h0).max() <= 1e-12 * abs(h0).max()
 
 
-@pytest.mark.parametrize("method", precon.METHODS[:-1])
+EXACT = [m for m in precon.METHODS if m not in (*precon.AMG_METHODS, "identity")]
+NEEDS_PYAMG = pytest.mark.skipif(importlib.util.find_spec("pyamg") is None,
+                                 reason="pyamg is not installed (not a granshock dependency)")
+
+
+@pytest.mark.parametrize("method", EXACT)
 def test_every_factorisation_solves_p(packing, method):
     p, _, _ = precon.assemble(packing, "isotropic")
     f = precon.factorise(p, method)
@@ -102,3 +110,35 @@ def test_every_factorisation_solves_p(packing, method):
     # ilu is incomplete (a preconditioner only); splu-mmd keeps float32 factors
     tol = {"ilu": 0.5, "splu-mmd": 1e-5}.get(method, 1e-10)
     assert np.linalg.norm(p @ x - b) <= tol * np.linalg.norm(b)
+
+
+@NEEDS_PYAMG
+@pytest.mark.parametrize("method", precon.AMG_METHODS)
+def test_an_amg_cycle_is_a_convergent_spd_preconditioner(packing, method):
+    p, _, _ = precon.assemble(packing, "independent")
+    f = precon.factorise(p, method, 2 * packing.n)
+    m = np.column_stack([f.solve(e) for e in np.eye(p.shape[0])])
+    # L-BFGS's H0 must be symmetric positive definite; the symmetric Gauss-Seidel
+    # smoothing makes the cycle symmetric up to round-off
+    assert np.abs(m - m.T).max() <= 1e-10 * np.abs(m).max()
+    # one cycle's error propagation I - M P has its spectrum in [0, 1): the
+    # eigenvalues of M P (similar to P^1/2 M P^1/2) lie in (0, 1]
+    lam = np.linalg.eigvals(m @ p.toarray()).real
+    assert lam.min() > 0.0 and lam.max() <= 1.0 + 1e-8
+
+
+@NEEDS_PYAMG
+def test_the_rs_cycle_is_pyamgs_own(packing):
+    import pyamg
+    p, _, _ = precon.assemble(packing, "isotropic")
+    b = np.random.default_rng(2).normal(size=p.shape[0])
+    ref = pyamg.ruge_stuben_solver(p.tocsr()).aspreconditioner().matvec(b)
+    x = precon.factorise(p, "amg-rs").solve(b)
+    assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_amg_without_pyamg_says_what_is_missing(packing, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyamg", None)  # import pyamg raises ImportError
+    p, _, _ = precon.assemble(packing, "isotropic")
+    with pytest.raises(ImportError, match="pyamg"):
+        precon.factorise(p, "amg-sa")
