@@ -55,6 +55,16 @@ NAME = "minimisers"
 WARMUP = (300, 1e-3, 1, "r1e-3")  # the snapshot the JIT is warmed up on
 
 
+def unavailable() -> dict[str, str]:
+    """Candidates a ``cand_*.py`` module cannot offer here (its ``SKIPPED``: a
+    library it needs is absent), with the reason."""
+    found: dict[str, str] = {}
+    for path in sorted(Path(__file__).parent.glob("cand_*.py")):
+        mod = importlib.import_module(f"{__package__}.{path.stem}")
+        found.update(getattr(mod, "SKIPPED", {}))
+    return found
+
+
 def candidates() -> dict[str, Callable]:
     """Every ``CANDIDATES`` of the ``cand_*.py`` modules, ``default`` first."""
     found: dict[str, Callable] = {}
@@ -201,15 +211,19 @@ def run(specs: list[tuple[int, float, int, str]], names: list[str] | None = None
     set_threads(1)
     snapshot_dir = Path(snapshot_dir or snapshots.DIR)
     state_dir = snapshot_dir / "minima"
-    registry = candidates()
+    registry, absent = candidates(), unavailable()
     names = list(registry) if not names else ["default", *[n for n in names if n != "default"]]
-    unknown = [n for n in names if n not in registry]
+    unknown = [n for n in names if n not in registry and n not in absent]
     if unknown:
         raise SystemExit(f"unknown candidates {unknown}; known: {sorted(registry)}")
+    skipped = [f"{n}: {absent[n]}" for n in names if n in absent]
+    for why in skipped:
+        log(f"skip candidate {why}")
+    names = [n for n in names if n in registry]
     doc = _load(results_dir)
     records = {(r["snapshot"], r["candidate"]): r for r in doc["records"]}
     this_run = {"started": environment()["date"], "cpu": environment()["cpu"],
-                "specs": [list(s) for s in specs], "candidates": names, "skipped": []}
+                "specs": [list(s) for s in specs], "candidates": names, "skipped": skipped}
     doc["runs"].append(this_run)
     if warmup:
         wpath = snapshots.make(*WARMUP[:3], log=log, directory=snapshot_dir)[WARMUP[3]]

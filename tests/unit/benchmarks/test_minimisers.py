@@ -144,3 +144,34 @@ def test_verdict_uses_delta0_and_the_seed_scatter():
     r = record(1, 200, 10, cand="c")
     r["vs_default"] = {"delta0_rel": 0.0, "d_contacts": 0, "d_rattlers": 0}
     assert report.verdict(r, one_seed) is None
+
+
+def test_a_candidate_missing_its_library_is_skipped_with_the_reason(snapdir, tmp_path,
+                                                                     monkeypatch):
+    monkeypatch.setattr(run, "candidates", lambda: {"default": early})
+    monkeypatch.setattr(run, "unavailable", lambda: {"absent": "libfoo is not installed"})
+    said = []
+    doc = run.run([(N, DELTA0, SEED, "r1e-3")], ["absent"], snapshot_dir=snapdir,
+                  results_dir=tmp_path, warmup=False, log=said.append)
+    assert [r["candidate"] for r in doc["records"]] == ["default"]
+    assert doc["runs"][-1]["skipped"] == ["absent: libfoo is not installed"]
+    assert "skip candidate absent: libfoo is not installed" in said
+    with pytest.raises(SystemExit, match="unknown candidates"):
+        run.run([], ["nowhere"], snapshot_dir=snapdir, results_dir=tmp_path, warmup=False)
+
+
+def test_the_amg_candidate_without_pyamg_is_skipped(monkeypatch):
+    import importlib
+
+    from benchmarks.minimisers import cand_amg
+    plain = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "pyamg" else plain(name, *a))
+    try:
+        importlib.reload(cand_amg)
+        assert cand_amg.CANDIDATES == {}
+        assert "pyamg" in cand_amg.SKIPPED["amg-precon"]
+        assert "amg-precon" in run.unavailable()
+    finally:
+        monkeypatch.undo()
+        importlib.reload(cand_amg)

@@ -1,0 +1,28 @@
+"""Candidate of issue 23: preconditioned L-BFGS with P^-1 applied by one V-cycle
+of algebraic multigrid (pyamg's smoothed aggregation: precon method "amg-sa" of
+:mod:`granshock_cli.scenes.precon`) in place of the float32 LU solve.
+
+pyamg is not a granshock dependency (other solvers come in only once a
+benchmark shows they win): without it the candidate is listed in ``SKIPPED``
+with the reason, and the harness says so instead of running it. Its
+per-application cost and quality against the LU solve are measured by
+:mod:`benchmarks.minimisers.amg_probe`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Callable
+
+from .cand_lbfgs import NEWTON_AT, _candidate
+
+NAMES = ("amg-precon",)
+
+if importlib.util.find_spec("pyamg") is None:
+    CANDIDATES: dict[str, Callable] = {}
+    SKIPPED = dict.fromkeys(
+        NAMES, "pyamg is not installed (pip install pyamg; not a granshock dependency)")
+else:
+    CANDIDATES = {"amg-precon": _candidate(method="lbfgs", precon="amg-sa",
+                                           newton_at=NEWTON_AT)}
+    SKIPPED = {}
