@@ -170,6 +170,7 @@ def test_the_amg_candidate_without_pyamg_is_skipped(monkeypatch):
     try:
         importlib.reload(cand_amg)
         assert cand_amg.CANDIDATES == {}
+        assert set(cand_amg.SKIPPED) == {"amg-precon", "amg-precon-rs"}
         assert "pyamg" in cand_amg.SKIPPED["amg-precon"]
         assert "amg-precon" in run.unavailable()
     finally:
