@@ -7,7 +7,13 @@ Every module ``benchmarks/minimisers/cand_*.py`` exposes
 
     CANDIDATES: dict[str, Callable[[Snapshot], dict]]
 
-(names unique across modules). A candidate takes a freshly loaded
+(names unique across modules), and may expose
+
+    SKIPPED: dict[str, str]
+
+naming candidates it cannot offer here with the reason (a library the project
+does not depend on is absent, e.g. pyamg for cand_amg): the harness logs the
+reason and records it in the run's ``skipped`` list. A candidate takes a freshly loaded
 :class:`~benchmarks.minimisers.snapshots.Snapshot` and minimises
 ``snapshot.system`` IN PLACE: the enthalpy U + P Lx Ly at
 ``snapshot.pressure``, the box a degree of freedom as ``snapshot.box_mode``
