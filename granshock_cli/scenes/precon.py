@@ -171,8 +171,8 @@ def _amg(p, method: str, grain_dofs: int):
     The cycle is pyamg's with symmetric Gauss-Seidel before and after each
     coarse correction, so M is symmetric positive definite, as L-BFGS's H0
     must be; it is applied here by pyamg's C++ kernels without pyamg's
-    ``solve`` driver, whose residual norms went through a threaded BLAS
-    (measured 15 ms of CPU per call at N = 10^4 on 2 loaded cores).
+    ``solve`` driver (at N = 10^4: 80 ms of CPU a cycle on 2 loaded cores, its
+    residual norms in a threaded BLAS; 18 ms with one BLAS thread; this 5 ms).
     """
     try:
         import pyamg
