@@ -134,7 +134,7 @@ class Controls(NamedTuple):
 # FIRE iterations each; benchmarks/results/pack_fig5.json): in the minimisations
 # at the final force tolerance the best residual stayed flat (no halving) for at
 # most 19k iterations within 10x of it, so a 200k window (10x that) leaves them
-# as they were; the stall of issue 13 (1.5x the tolerance for 5e6 iterations)
+# as they were; the stall that motivated it (1.5x the tolerance for 5e6 iterations)
 # is inside and ends within about four windows (3 restarts). The overlap hunt at
 # its loose 1e-5 tolerance stayed flat for up to 92k iterations within 10x and
 # 421k within 30x and converged by itself: the packer judges stalls only at the

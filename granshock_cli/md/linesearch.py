@@ -1,7 +1,7 @@
 """A line search on the enthalpy that accepts on the directional derivative near convergence.
 
 Close to the minimum of a jammed packing the enthalpy changes of a step fall
-below its round-off (issue 23: ~1e-16 of U per step near the tolerance), so a
+below its round-off (~1e-16 of U per step near the tolerance, measured), so a
 sufficient-decrease test on the values alone rejects good steps. Hager and
 Zhang's approximate Wolfe conditions (SIAM J. Optim. 16, 170 (2005)) accept a
 step whose slope has fallen to sigma x the initial one when the value has not

@@ -8,6 +8,7 @@ because copying (N, 2) arrays every step would cost more than the step.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -62,6 +63,33 @@ class ForceSummary:
     force_sum: float  # sum of contact force magnitudes
     dissipation: float  # dashpot power [E* d^3 / t]
     max_overlap: float  # [d]
+
+
+@runtime_checkable
+class GrainSystem(Protocol):
+    """What the run loop, the recorder and the packers use of a system of grains:
+    :class:`System` (disks in 2D) and :class:`granshock_cli.md.chain.ChainSystem`
+    (the 1D chain) both provide it. Arrays as in :class:`System`."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    force: np.ndarray
+    box: Box
+    law: ContactLaw
+
+    @property
+    def n(self) -> int: ...
+
+    def walls(self, u_lo: float = 0.0) -> Walls: ...
+
+    def compute_forces(self, eta: float = 0.0, u_lo: float = 0.0, stats: bool = True,
+                       n_active: int | None = None) -> ForceSummary: ...
+
+    def grain_observables(self, static=None) -> tuple[np.ndarray, tuple]: ...
+
+    def copy(self) -> GrainSystem: ...
 
 
 def grain_arrays(state, order: str) -> int:

@@ -251,3 +251,28 @@ def test_the_damped_chain_matches_a_naive_verlet(alpha, kind, eta):
     assert np.abs(c.vel[:, 0] - vr).max() < 1e-13 * scale
     assert vv.work == pytest.approx(work, rel=1e-13)
     assert vv.dissipated == pytest.approx(dissipated, rel=1e-13)
+
+
+def test_both_systems_provide_the_grain_system_interface():
+    """The disk and chain systems are used interchangeably by the run loop and the
+    recorder: both satisfy md.system.GrainSystem, with its methods' signatures."""
+    import inspect
+
+    from granshock_cli.md.system import GrainSystem
+
+    chain, disks = both(n=20)
+    for s in (chain, disks):
+        assert isinstance(s, GrainSystem)
+        for name in ("walls", "compute_forces", "grain_observables", "copy"):
+            want = list(inspect.signature(getattr(GrainSystem, name)).parameters)
+            assert list(inspect.signature(getattr(type(s), name)).parameters) == want, name
+
+    class NoForces:  # what the interface check must refuse
+        pos = vel = radius = mass = force = box = law = None
+        n = 0
+
+        def walls(self, u_lo=0.0): ...
+        def grain_observables(self, static=None): ...
+        def copy(self): ...
+
+    assert not isinstance(NoForces(), GrainSystem)
