@@ -226,16 +226,16 @@ def test_report_renders_in_a_real_browser(report_dir):
 
 
 def frame_count(path: Path) -> int:
-    """Frames of the movie, read by Pillow (GIF) or ffprobe (MP4)."""
+    """Frames of the movie, read by Pillow (GIF) or by the ffmpeg imageio-ffmpeg
+    carries (MP4: decoded and counted; no ffprobe needed)."""
     if path.suffix == ".gif":
         from PIL import Image
 
         with Image.open(path) as im:
             return im.n_frames
-    res = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
-                          "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0",
-                          str(path)], capture_output=True, text=True, check=True)
-    return int(res.stdout)
+    import imageio_ffmpeg
+
+    return imageio_ffmpeg.count_frames_and_secs(str(path))[0]
 
 
 def test_movie_of_a_run_with_frames(frames_run, tmp_path):
