@@ -23,13 +23,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
-import sys
 import time
 
 from benchmarks.bench_md import PACK_SETS
-from benchmarks.common import ensure_packing, median, write
+from benchmarks.common import ensure_packing, in_tree, median, write
 
 DT_MD = 0.01
 U_PISTON = 1e-3
@@ -78,16 +75,9 @@ def worker(path: str, iters: int, blocks: int, fixed_box: bool) -> dict:
 
 
 def _worker_run(pack, iters, blocks, th, fixed, tree=None) -> dict:
-    cmd = [sys.executable, "-m", "benchmarks.bench_fire_step", "--worker", str(pack),
-           "--iters", str(iters), "--blocks", str(blocks), "--threads", str(th)]
-    if fixed:
-        cmd.append("--fixed-box")
-    env = None
-    if tree is not None:  # another source tree (the code before a change), same packing
-        env = {**os.environ, "PYTHONPATH": str(tree)}
-    res = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env,
-                         cwd=tree)
-    return json.loads(res.stdout)
+    args = ["--worker", str(pack), "--iters", str(iters), "--blocks", str(blocks),
+            "--threads", str(th)]
+    return in_tree(tree, "benchmarks.bench_fire_step", *args, *(["--fixed-box"] if fixed else []))
 
 
 def run(repeats: int = 3, iters: int = 2000, blocks: int = 3, baseline: str | None = None,

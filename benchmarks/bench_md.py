@@ -34,15 +34,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 
 from benchmarks.common import (
     CACHE,
     REF_DIR,
-    ROOT,
     ensure_packing,
     granshock_worker,
+    in_tree,
     lammps,
     median,
     reference_available,
@@ -161,15 +160,6 @@ def scaling(log=print) -> dict:
     return out
 
 
-def _tree_worker(tree, *args) -> dict:
-    """``benchmarks.worker`` of source tree ``tree`` (None: this one), one thread."""
-    env = {**os.environ, "PYTHONPATH": str(tree or ROOT)}
-    res = subprocess.run([sys.executable, "-m", "benchmarks.worker", *args, "--threads", "1"],
-                         capture_output=True, text=True, check=True, env=env,
-                         cwd=str(tree or ROOT))
-    return json.loads(res.stdout)
-
-
 def compare(baseline: str, repeats: int = 7, nsteps: int = 2000, nwarm: int = 200,
             log=print) -> dict:
     """This tree's one-thread MD step against ``baseline``'s, interleaved (the
@@ -184,7 +174,8 @@ def compare(baseline: str, repeats: int = 7, nsteps: int = 2000, nwarm: int = 20
     for rep in range(repeats):
         order = ("this", "base") if rep % 2 == 0 else ("base", "this")
         for name in order:
-            r = _tree_worker(None if name == "this" else baseline, *args)
+            r = in_tree(None if name == "this" else baseline, "benchmarks.worker", *args,
+                        "--threads", "1")
             wall[name].append(r["particle_steps_per_second"])
             cpu[name].append(r["particle_steps_per_cpu_second"])
             finals[name] = r

@@ -59,13 +59,25 @@ def write(name: str, data: dict, directory: Path = RESULTS) -> Path:
     return path
 
 
-def run_json(cmd: list[str], env: dict | None = None, timeout: float | None = None) -> dict:
+def run_json(cmd: list[str], env: dict | None = None, timeout: float | None = None,
+             cwd=None) -> dict:
     """Run a command that prints one JSON document on stdout."""
     res = subprocess.run([str(c) for c in cmd], capture_output=True, text=True,
-                         env={**os.environ, **(env or {})}, timeout=timeout)
+                         env={**os.environ, **(env or {})}, timeout=timeout,
+                         cwd=None if cwd is None else str(cwd))
     if res.returncode != 0:
         raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{res.stderr[-3000:]}")
     return json.loads(res.stdout)
+
+
+def in_tree(tree, module: str, *args) -> dict:
+    """``python -m MODULE ARGS`` of source tree ``tree`` (None: this one), its JSON:
+    for measuring the code before a change beside the code after it. The tree
+    is both the import path and the working directory (``-m`` puts the working
+    directory first on the path)."""
+    tree = ROOT if tree is None else tree
+    return run_json([sys.executable, "-m", module, *args], env={"PYTHONPATH": str(tree)},
+                    cwd=tree)
 
 
 def granshock_worker(*args, threads: int = 1, timeout: float | None = None) -> dict:
