@@ -33,9 +33,9 @@ from granshock_cli.md.system import System
 from granshock_cli.scenes import newton
 
 MU_REL = 1e-2
-METHODS = ("splu-mmd", "splu-mmd-scipy", "splu-colamd", "splu-rcm", "ilu", "amg-sa", "amg-rs",
-           "identity")
 AMG_METHODS = ("amg-sa", "amg-rs")  # need pyamg, which the project does not depend on
+METHODS = ("splu-mmd", "splu-mmd-scipy", "splu-colamd", "splu-rcm", "ilu", *AMG_METHODS,
+           "identity")
 
 
 def normal_pairs(system: System):
@@ -176,6 +176,7 @@ def _amg(p, method: str, grain_dofs: int):
     """
     try:
         import pyamg
+        from pyamg.amg_core import gauss_seidel
     except ImportError as exc:
         raise ImportError(f"precon method {method!r} needs pyamg (pip install pyamg), "
                           "which granshock does not depend on") from exc
@@ -190,12 +191,13 @@ def _amg(p, method: str, grain_dofs: int):
     levels = [(lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr()) for lv in ml.levels[:-1]]
     coarse = np.linalg.pinv(ml.levels[-1].A.toarray())
     nnz = sum(lv.A.nnz for lv in ml.levels)
-    return (lambda r: _vcycle(levels, coarse, np.asarray(r, dtype=float), 0)), int(nnz)
+    return (lambda r: _vcycle(levels, coarse, np.asarray(r, dtype=float), 0, gauss_seidel),
+            int(nnz))
 
 
-def _vcycle(levels, coarse, b, depth: int):
-    """M^-1 b at level ``depth`` from a zero guess (the recursion of :func:`_amg`)."""
-    from pyamg.amg_core import gauss_seidel
+def _vcycle(levels, coarse, b, depth: int, gauss_seidel):
+    """M^-1 b at level ``depth`` from a zero guess (the recursion of :func:`_amg`;
+    ``gauss_seidel``: pyamg's kernel, imported once by it)."""
     if depth == len(levels):
         return coarse @ b
     a, prol, rest = levels[depth]
@@ -203,7 +205,7 @@ def _vcycle(levels, coarse, b, depth: int):
     x = np.zeros(n)
     gauss_seidel(a.indptr, a.indices, a.data, x, b, 0, n, 1)
     gauss_seidel(a.indptr, a.indices, a.data, x, b, n - 1, -1, -1)
-    x += prol @ _vcycle(levels, coarse, rest @ (b - a @ x), depth + 1)
+    x += prol @ _vcycle(levels, coarse, rest @ (b - a @ x), depth + 1, gauss_seidel)
     gauss_seidel(a.indptr, a.indices, a.data, x, b, 0, n, 1)
     gauss_seidel(a.indptr, a.indices, a.data, x, b, n - 1, -1, -1)
     return x
