@@ -30,8 +30,6 @@ from granshock_cli.ingest.frames import Frame
 AXES = "xyz"
 # position column names by preference: plain, unwrapped, scaled, scaled unwrapped
 POSITION_FORMS = ("{a}", "{a}u", "{a}s", "{a}su")
-# items holding one value line; BOX BOUNDS holds one per axis, ATOMS one per atom
-ONE_LINE_ITEMS = ("TIMESTEP", "TIME", "UNITS", "NUMBER OF ATOMS")
 
 
 class _Where:
@@ -103,14 +101,13 @@ def _header(f, where: _Where) -> dict | None:
         if item.startswith("ATOMS"):
             header["ATOMS"] = item[5:].split()
             return header
-        if item.startswith("BOX BOUNDS"):
+        if item.startswith("BOX BOUNDS"):  # a value line per axis; every other item has one
             flags = item[10:].split()
             header["BOX BOUNDS"] = (flags, [_value(f, where, "BOX BOUNDS") for _ in AXES])
             continue
-        name = next((k for k in ONE_LINE_ITEMS if item == k), item)
-        header[name] = _value(f, where, name)
-        if name == "TIMESTEP":
-            where.step = _integer(header[name], where, "TIMESTEP")
+        header[item] = _value(f, where, item)  # TIMESTEP, TIME, UNITS, NUMBER OF ATOMS
+        if item == "TIMESTEP":
+            where.step = _integer(header[item], where, "TIMESTEP")
 
 
 def _integer(text: str, where: _Where, item: str) -> int:
@@ -166,7 +163,7 @@ def _body(f, header: dict, where: _Where, radius, first: Frame | None) -> Frame:
     for item in ("TIMESTEP", "NUMBER OF ATOMS"):
         if item not in header:
             raise where.error(f"no ITEM: {item} before ITEM: ATOMS")
-    step = _integer(header["TIMESTEP"], where, "TIMESTEP")
+    step = where.step  # parsed with its item, for the messages
     n = _integer(header["NUMBER OF ATOMS"], where, "NUMBER OF ATOMS")
     if first is not None and n != first.n:
         raise where.error(f"{n} atoms, but the first frame has {first.n}")
