@@ -164,3 +164,18 @@ def coarse_grained(x, pos, vel, mass, cont, ly, x_lo, x_hi, u_lo, cutoff, n_line
         sxy += f[0] * r[1] * psi
     return {"rho": rho, "p_x": px, "k_xx": mvv - rho * u * u, "s_xx": sxx / ly * inside,
             "s_yy": syy / ly * inside, "s_xy": sxy / ly * inside}
+
+
+def sphere_slab_volumes(x, radius, edges):
+    """(N, bins) volume of each sphere between each pair of edges, one sphere and one
+    bin at a time: the integral of the cross-section pi (R^2 - t^2) over the slab's
+    part within [-R, R], pi [R^2 t - t^3 / 3] (the antiderivative, not the cap);
+    the parts beyond the end edges count in the end bins."""
+    inner = np.concatenate([[-np.inf], np.asarray(edges[1:-1], float), [np.inf]])
+    out = np.zeros((len(x), len(edges) - 1))
+    for i, (xi, r) in enumerate(zip(x, radius, strict=True)):
+        for b in range(len(edges) - 1):
+            lo, hi = max(inner[b] - xi, -r), min(inner[b + 1] - xi, r)
+            if hi > lo:
+                out[i, b] = np.pi * ((r * r * hi - hi**3 / 3) - (r * r * lo - lo**3 / 3))
+    return out

@@ -1,7 +1,8 @@
 """Transverse-averaged profiles on x bins (docs/analysis.md).
 
 Packing fraction and mass density split each disk's area exactly between the
-bins it overlaps (:func:`disk_area_below`, the circular-segment integral), so
+bins it overlaps (:func:`disk_area_below`, the circular-segment integral), or
+each sphere's volume (:func:`sphere_volume_below`, the spherical cap), so
 they are continuous in the grains' positions and resolve density changes far
 below one grain per bin. The other fields assign a grain to the bin of its
 centre. Per bin: packing fraction, mass density, mass-weighted mean velocity,
@@ -48,6 +49,26 @@ FIELDS = {
     "elastic_energy": "E*",
 }
 
+# The spheres' fields: the velocity and kinetic stress gain z; sigma_zz and the
+# pressure would need a W_zz column the per-grain table does not have.
+FIELDS_3D = {
+    "count": "1",
+    "packing_fraction": "1",
+    "density": "rho",
+    "u_x": "d/t",
+    "u_y": "d/t",
+    "u_z": "d/t",
+    "temperature": "E* d^3",
+    "sigma_xx": "E*",
+    "sigma_yy": "E*",
+    "sigma_xy": "E*",
+    "kinetic_xx": "E*",
+    "kinetic_yy": "E*",
+    "kinetic_zz": "E*",
+    "overlap": "d",
+    "elastic_energy": "E*",
+}
+
 
 def bin_edges(x_lo: float, x_hi: float, width: float) -> np.ndarray:
     """Edges of bins of about ``width`` covering [x_lo, x_hi] exactly."""
@@ -80,25 +101,58 @@ def disk_area_below(s, r):
 
 
 @serial
-def _split_totals(x, radius, mass, lo, hi, inner, area, mass_out):
+def sphere_volume_below(s, r):
+    """Volume of the part of a sphere of radius ``r`` left of a plane ``s`` from its
+    centre (scalars; compiled, called by the split's kernel).
+
+    The spherical cap of height h = R + s: pi h^2 (3R - h) / 3 = pi (R + s)^2 (2R - s) / 3
+    for |s| <= R, 0 below -R and 4/3 pi R^3 above R (s may be +-inf).
+    """
+    c = min(max(s, -r), r)
+    h = r + c
+    return math.pi * h * h * (2.0 * r - c) / 3.0
+
+
+@serial
+def grain_measure_below(s, r, dimension):
+    """The disk's area (``dimension`` 2) or the sphere's volume (3) left of a plane
+    ``s`` from its centre."""
+    if dimension == 2:
+        return disk_area_below(s, r)
+    return sphere_volume_below(s, r)
+
+
+@serial
+def grain_measure(r, dimension):
+    """The disk's area pi R^2 (``dimension`` 2) or the sphere's volume 4/3 pi R^3 (3)."""
+    if dimension == 2:
+        return math.pi * r * r
+    return 4.0 / 3.0 * math.pi * r * r * r
+
+
+@serial
+def _split_totals(x, radius, mass, lo, hi, inner, area, mass_out, dimension):
     for i in range(len(x)):
         r = radius[i]
-        per_area = mass[i] / (math.pi * r * r)
-        below = disk_area_below(inner[lo[i]] - x[i], r)
+        per_area = mass[i] / grain_measure(r, dimension)
+        below = grain_measure_below(inner[lo[i]] - x[i], r, dimension)
         for b in range(lo[i], hi[i] + 1):
-            above = disk_area_below(inner[b + 1] - x[i], r)  # right edge = next's left
+            above = grain_measure_below(inner[b + 1] - x[i], r, dimension)  # = next's left
             a = above - below
             below = above
             area[b] += a
             mass_out[b] += a * per_area
 
 
-def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
-    """Disk area and mass per bin, each disk split exactly between the bins it
-    overlaps (the parts beyond the first or last edge count in the end bin, as
-    :func:`bin_index` clips centres, so the totals are the disks' whatever the
-    edges), in one compiled pass over the disks and their bins (a numpy split's
-    (N, m) arrays were a noticeable share of a weak shock run: benchmarks/NOTES.md)."""
+def split_totals(x, radius, mass, edges, dimension: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Grain area (disks, ``dimension`` 2) or volume (spheres, 3) and mass per bin, each
+    grain split exactly between the bins it overlaps (the parts beyond the first or
+    last edge count in the end bin, as :func:`bin_index` clips centres, so the totals
+    are the grains' whatever the edges), in one compiled pass over the grains and
+    their bins (a numpy split's (N, m) arrays were a noticeable share of a weak shock
+    run: benchmarks/NOTES.md)."""
+    if dimension not in (2, 3):
+        raise ValueError(f"dimension {dimension}: grains are disks (2) or spheres (3)")
     x = np.ascontiguousarray(x, dtype=np.float64)
     r = np.ascontiguousarray(radius, dtype=np.float64)
     n = len(edges) - 1
@@ -106,59 +160,71 @@ def split_totals(x, radius, mass, edges) -> tuple[np.ndarray, np.ndarray]:
     area = np.zeros(n)
     mass_out = np.zeros(n)
     _split_totals(x, r, np.ascontiguousarray(mass, dtype=np.float64), bin_index(x - r, edges),
-                  bin_index(x + r, edges), inner, area, mass_out)
+                  bin_index(x + r, edges), inner, area, mass_out, dimension)
     return area, mass_out
 
 
-def profiles(pos, vel, radius, mass, grain, edges, ly) -> dict[str, np.ndarray]:
-    """All :data:`FIELDS` on the bins ``edges``.
+def _dimension(pos, lz) -> int:
+    """2 for disks ((N, 2) positions, no ``lz``), 3 for spheres ((N, 3), ``lz`` given)."""
+    dim = np.shape(pos)[1]
+    if dim not in (2, 3):
+        raise ValueError(f"positions of shape {np.shape(pos)}: disks (N, 2) or spheres (N, 3)")
+    if (dim == 3) != (lz is not None):
+        raise ValueError("the z period lz is given for spheres ((N, 3) positions) and only them")
+    return dim
 
-    pos, vel ((N, 2)); radius, mass ((N,)); grain ((N, WIDTH)): the per-grain table of
-    :func:`granshock_cli.md.forces.grain_observables` (columns named in
-    :mod:`granshock_cli.md.grain_table`); ly: the period in y [d].
-    ``packing_fraction`` and ``density`` split each disk between the bins it
-    overlaps (:func:`split_totals`; mass in a bin = grain mass x area fraction);
-    the other fields bin grains by centre.
+
+def profiles(pos, vel, radius, mass, grain, edges, ly, lz=None) -> dict[str, np.ndarray]:
+    """All :data:`FIELDS` (disks) or :data:`FIELDS_3D` (spheres) on the bins ``edges``.
+
+    pos, vel ((N, D)): disks for D = 2, spheres for D = 3; radius, mass ((N,)); grain
+    ((N, WIDTH)): the per-grain table of :func:`granshock_cli.md.forces.grain_observables`
+    (columns named in :mod:`granshock_cli.md.grain_table`); ly: the period in y [d]; lz:
+    the period in z [d], given for spheres only. A bin is the slab of its width x ly
+    (x lz). ``packing_fraction`` and ``density`` split each grain between the bins it
+    overlaps (:func:`split_totals`; mass in a bin = grain mass x area or volume
+    fraction); the other fields bin grains by centre. The temperature is per degree
+    of freedom (D per grain). The table holds W_xx, W_yy and W_xy only, so spheres get
+    those stresses and neither sigma_zz nor the pressure (its trace / 3).
     """
+    dim = _dimension(pos, lz)
     idx = bin_index(pos[:, 0], edges)
     n = len(edges) - 1
 
     def total(w):
         return np.bincount(idx, weights=w, minlength=n)
 
-    area = np.diff(edges) * ly
+    area = np.diff(edges) * ly if dim == 2 else np.diff(edges) * ly * lz
     count = np.bincount(idx, minlength=n).astype(float)
-    split_area, split_mass = split_totals(pos[:, 0], radius, mass, edges)
+    split_area, split_mass = split_totals(pos[:, 0], radius, mass, edges, dim)
     m = total(mass)
     has = m > 0
     safe_m = np.where(has, m, 1.0)
-    ux = np.where(has, total(mass * vel[:, 0]) / safe_m, 0.0)
-    uy = np.where(has, total(mass * vel[:, 1]) / safe_m, 0.0)
-    dvx = vel[:, 0] - ux[idx]
-    dvy = vel[:, 1] - uy[idx]
-    kxx = total(mass * dvx * dvx)
-    kyy = total(mass * dvy * dvy)
-    temperature = np.where(count > 0, 0.5 * (kxx + kyy) / (2.0 * np.maximum(count, 1)), 0.0)
+    u = [np.where(has, total(mass * vel[:, k]) / safe_m, 0.0) for k in range(dim)]
+    kin = [total(mass * dv * dv) for dv in (vel[:, k] - u[k][idx] for k in range(dim))]
+    temperature = np.where(count > 0, 0.5 * sum(kin[1:], kin[0]) / (dim * np.maximum(count, 1)),
+                           0.0)
     contacts = total(grain[:, G_CONTACTS])
     overlap = np.where(contacts > 0, total(grain[:, G_OVERLAP]) / np.maximum(contacts, 1), 0.0)
     sxx = total(grain[:, G_WXX]) / area
     syy = total(grain[:, G_WYY]) / area
-    return {
+    out = {
         "count": count,
         "packing_fraction": split_area / area,
         "density": split_mass / area,
-        "u_x": ux,
-        "u_y": uy,
         "temperature": temperature,
         "sigma_xx": sxx,
         "sigma_yy": syy,
         "sigma_xy": total(grain[:, G_WXY]) / area,
-        "pressure": 0.5 * (sxx + syy),
-        "kinetic_xx": kxx / area,
-        "kinetic_yy": kyy / area,
         "overlap": overlap,
         "elastic_energy": total(grain[:, G_ENERGY]) / area,
     }
+    for axis, ua, ka in zip("xyz", u, kin, strict=False):
+        out[f"u_{axis}"] = ua
+        out[f"kinetic_{axis}{axis}"] = ka / area
+    if dim == 2:
+        out["pressure"] = 0.5 * (sxx + syy)
+    return {k: out[k] for k in (FIELDS if dim == 2 else FIELDS_3D)}
 
 
 def strip_velocity(pos, vel, mass, edges, ly, n_strips) -> np.ndarray:
