@@ -238,3 +238,21 @@ def strip_velocity(pos, vel, mass, edges, ly, n_strips) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         u = np.where(m > 0, p / m, 0.0)
     return u.reshape(n_strips, n)
+
+
+def cell_velocity(pos, vel, mass, edges, ly, lz, n_cells) -> np.ndarray:
+    """Mass-weighted u_x of spheres ((N, 3) positions) on (n_y, n_z, n_bins) cells: the
+    y-z plane cut into ``n_cells`` = (n_y, n_z) columns of ly / n_y x lz / n_z, so
+    that each column has a front (the 3D form of :func:`strip_velocity`)."""
+    n = len(edges) - 1
+    n_y, n_z = n_cells
+    ix = np.clip(np.searchsorted(edges, pos[:, 0], side="right") - 1, 0, n - 1)
+    iy = np.clip((np.mod(pos[:, 1], ly) / ly * n_y).astype(np.int64), 0, n_y - 1)
+    iz = np.clip((np.mod(pos[:, 2], lz) / lz * n_z).astype(np.int64), 0, n_z - 1)
+    cell = (iy * n_z + iz) * n + ix
+    size = n * n_y * n_z
+    m = np.bincount(cell, weights=mass, minlength=size)
+    p = np.bincount(cell, weights=mass * vel[:, 0], minlength=size)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = np.where(m > 0, p / m, 0.0)
+    return u.reshape(n_y, n_z, n)

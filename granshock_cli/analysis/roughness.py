@@ -1,4 +1,6 @@
-"""Front roughness: Delta_x(t) = std over y strips of the strip fronts x0(y, t)."""
+"""Front roughness: Delta_x(t) = the rms spread of the fronts x0 of the strips (disks:
+y strips, a line of fronts) or of the y-z columns (spheres: a front surface
+x0(y, z, t), a 2D interface) about their mean."""
 
 from __future__ import annotations
 
@@ -6,8 +8,12 @@ import numpy as np
 
 
 def roughness_series(strips: np.ndarray) -> np.ndarray:
-    """Delta_x per record from ``strips`` ((n_records, n_strips)); 0 with one strip."""
+    """Delta_x per record from ``strips``: (n_records, n_strips) fronts of y strips, or
+    (n_records, n_y, n_z) fronts of y-z columns, the population standard deviation
+    over the strips or the whole grid; 0 with one strip or one column."""
     strips = np.asarray(strips, float)
+    if strips.ndim == 3 and strips.shape[1] * strips.shape[2] >= 2:
+        return strips.reshape(len(strips), -1).std(axis=1)
     if strips.ndim != 2 or strips.shape[1] < 2:
         return np.zeros(len(strips))
     return strips.std(axis=1)

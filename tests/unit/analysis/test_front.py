@@ -87,3 +87,16 @@ def test_momentum_front_ignores_bins_behind_the_piston():
     u = np.full(20, U_P)
     u[10:] = 0.0
     assert momentum_fronts(edges, u, np.array([4.5]), U_P)[0] == pytest.approx(10.0)
+
+
+def test_fronts_of_a_grid_of_columns_keep_the_grid():
+    """(n_y, n_z, n_bins) profiles give an (n_y, n_z) front surface, each column's front
+    where its own step crosses u_P / 2 (midway between the last moving bin's centre
+    and the next)."""
+    x = np.arange(0.5, 40.0)
+    steps = np.array([[10.0, 12.0, 15.0], [20.0, 11.0, 30.0]])
+    cols = np.where(x[None, None, :] < steps[:, :, None], U_P, 0.0)
+    fronts = strip_fronts(x, cols, U_P)
+    assert fronts.shape == (2, 3)
+    np.testing.assert_allclose(fronts, steps, atol=1e-12)
+    np.testing.assert_array_equal(strip_fronts(x, cols.reshape(6, 40), U_P), fronts.ravel())

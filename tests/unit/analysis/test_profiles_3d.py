@@ -14,6 +14,7 @@ from scipy.integrate import quad
 from granshock_cli.analysis.profiles import (
     FIELDS_3D,
     bin_edges,
+    cell_velocity,
     disk_area_below,
     profiles,
     sphere_volume_below,
@@ -178,3 +179,17 @@ def test_the_dimension_comes_from_the_positions():
         profiles(np.zeros((1, 4)), np.zeros((1, 4)), np.ones(1), np.ones(1), *one)
     with pytest.raises(ValueError, match="dimension 4"):
         split_totals(np.zeros(1), np.ones(1), np.ones(1), np.array([0.0, 1.0]), 4)
+
+
+def test_cell_velocity_of_spheres_placed_by_hand():
+    """2 x 2 columns of a 4 x 6 y-z cell, two x bins: grains 0 and 1 share the column
+    (0, 1) and bin 0 (u = (1 x 1 + 3 x 3) / 4 = 2.5); grain 2 at y = 5.2, z = -1
+    wraps to (1.2, 5.0): column (0, 1), bin 1; grain 3 in column (1, 0), bin 1."""
+    pos = np.array([[0.5, 0.5, 3.5], [1.5, 1.9, 4.0], [3.0, 5.2, -1.0], [2.5, 2.5, 0.1]])
+    vel = np.array([[1.0, 9.0, 9.0], [3.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.25, 0.0, 0.0]])
+    u = cell_velocity(pos, vel, np.array([1.0, 3.0, 2.0, 1.0]), np.array([0.0, 2.0, 4.0]),
+                      4.0, 6.0, (2, 2))
+    want = np.zeros((2, 2, 2))
+    want[0, 1] = [2.5, -1.0]
+    want[1, 0] = [0.0, 0.25]
+    np.testing.assert_allclose(u, want, rtol=1e-15)
