@@ -6,7 +6,8 @@ to a uniform overlap ``delta0 >= 0`` (0: the sonic vacuum) and driven by a pisto
 ``u_p``: the sound speed, the shock relation v_S(u_P) (Sec. IV), its thermal energy, and
 the steady profiles (App. B).  One subject per module (:mod:`.chain`, :mod:`.shock`,
 :mod:`.master`, :mod:`.thermal`, :mod:`.solitary`, :mod:`.potential`, :mod:`.steady`,
-:mod:`.hugoniot`); everything public is re-exported here, so callers write
+:mod:`.hugoniot`), with the continuum's elastic moduli in any dimension (:mod:`.elastic`);
+everything public is re-exported here, so callers write
 ``theory.master_curve(...)``.
 
 Units are the project's (lengths in mean diameters, so ``R = 1/2``; density 1; E* = 1);
@@ -25,6 +26,11 @@ from granshock_cli.theory.chain import (
     chain_parameters,
     contact_force,
     damping_from_dashpot,
+)
+from granshock_cli.theory.elastic import (
+    isotropic_moduli,
+    longitudinal_modulus,
+    longitudinal_sound_speed,
 )
 from granshock_cli.theory.hugoniot import (
     DyakovResult,
@@ -104,6 +110,9 @@ __all__ = [
     "effective_potential_derivative",
     "energy_budget_per_grain",
     "hugoniot",
+    "isotropic_moduli",
+    "longitudinal_modulus",
+    "longitudinal_sound_speed",
     "master_curve",
     "master_curve_interpolator",
     "master_curve_parametric",

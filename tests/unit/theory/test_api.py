@@ -12,7 +12,8 @@ import pytest
 
 from granshock_cli import theory as th
 
-SUBMODULES = ("chain", "shock", "master", "thermal", "solitary", "potential", "steady", "hugoniot")
+SUBMODULES = ("chain", "shock", "master", "thermal", "solitary", "potential", "steady", "hugoniot",
+              "elastic")
 
 
 def test_public_api_is_reexported_from_exactly_one_module():
