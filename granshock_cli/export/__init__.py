@@ -2,9 +2,9 @@
 codes read, which H5MD is not for them (OVITO has no H5MD reader, MDAnalysis's
 takes only 3D boxes).
 
-* ``gsd`` (:mod:`.gsd`): every frame, 2D; OVITO, MDAnalysis, freud;
+* ``gsd`` (:mod:`.gsd`): every frame, disks (2D) or spheres (3D); OVITO, MDAnalysis, freud;
 * ``xyz`` (:mod:`.xyz`): extended XYZ, every frame; OVITO, ASE;
-* ``lammps-data`` (:mod:`.lammps`): a packing for LAMMPS's ``read_data``.
+* ``lammps-data`` (:mod:`.lammps`): a packing for LAMMPS's ``read_data`` (2D or 3D).
 
 The format comes from the output's suffix or is named. The output is written
 under a temporary name and renamed when complete.

@@ -4,6 +4,11 @@ and the frames one at a time, with the piston and the far wall at each frame.
 The walls are planes; exports carry each as one extra particle of its own type
 (``piston``, ``wall``) at the plane's x, after the grains, so a viewer shows
 where they are and a reader can select the grains by type.
+
+A source is of disks (2D: (N, 2) positions, a box periodic in y) or of spheres
+(3D: (N, 3) positions, the box periodic in y and z with the z period ``lz``);
+the writers take the dimension from the source and check each frame's arrays
+against it.
 """
 
 from __future__ import annotations
@@ -24,8 +29,9 @@ WALL_DIAMETER = 0.1  # [d]: the walls' marker particles (a plane has no size)
 
 @dataclass(frozen=True)
 class Frame:
-    """One configuration. pos, vel ((N, 2) float64): grains [d], [d/t], y in [0, ly);
-    piston_x [d] and piston_v [d/t]: the left wall; step, time [t]."""
+    """One configuration. pos, vel ((N, D) float64, D = 2 or 3): grains [d], [d/t], y in
+    [0, ly) (and z in [0, lz)); piston_x [d] and piston_v [d/t]: the left wall; step,
+    time [t]."""
 
     step: int
     time: float
@@ -39,7 +45,8 @@ class Frame:
 class Source:
     """A packing (one frame, at rest) or a run (its stored frames) to export.
 
-    radius, mass ((N,) float64) [d], [rho d^3]; steps, times: of every frame.
+    radius, mass ((N,) float64) [d], [rho d^3]; steps, times: of every frame; lz: the z
+    period [d] of spheres (None: disks, in the plane z = 0).
     """
 
     path: Path
@@ -51,6 +58,12 @@ class Source:
     times: np.ndarray
     config_hash: str
     _frames: Callable[[Sequence[int] | None], Iterator[Frame]]
+    lz: float | None = None
+
+    @property
+    def dimension(self) -> int:
+        """2 for disks, 3 for spheres (a box with a z period)."""
+        return 2 if self.lz is None else 3
 
     @property
     def n_particles(self) -> int:
@@ -131,12 +144,18 @@ def open_source(path) -> Source:
 
 def with_walls(src: Source, frame: Frame) -> dict[str, np.ndarray]:
     """The particles of one frame, grains then the piston and the far wall: typeid,
-    pos and vel ((N + 2, 2)), diameter and mass ((N + 2,); the walls' mass is 0, they
-    are not particles of the dynamics)."""
-    ly = src.box.ly
-    wall_pos = np.array([[frame.piston_x, 0.5 * ly], [src.box.x_hi, 0.5 * ly]])
-    wall_vel = np.array([[frame.piston_v, 0.0], [0.0, 0.0]])
+    pos and vel ((N + 2, D)), diameter and mass ((N + 2,); the walls' mass is 0, they
+    are not particles of the dynamics). The walls' markers sit at the box's centre in
+    y (and z)."""
+    d = src.dimension
     n = src.n_particles
+    if frame.pos.shape != (n, d) or frame.vel.shape != (n, d):
+        raise ValueError(f"frame at step {frame.step}: positions {frame.pos.shape} and "
+                         f"velocities {frame.vel.shape} for {n} grains in {d}D")
+    middle = [0.5 * src.box.ly] if d == 2 else [0.5 * src.box.ly, 0.5 * src.lz]
+    wall_pos = np.array([[frame.piston_x, *middle], [src.box.x_hi, *middle]])
+    wall_vel = np.zeros((2, d))
+    wall_vel[0, 0] = frame.piston_v
     return {
         "typeid": np.concatenate([np.zeros(n, np.uint32), np.array([1, 2], np.uint32)]),
         "pos": np.vstack([frame.pos, wall_pos]),

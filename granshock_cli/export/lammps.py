@@ -1,4 +1,5 @@
-"""LAMMPS data files of packings: ``atom_style sphere``, 2D, for ``read_data``.
+"""LAMMPS data files of packings: ``atom_style sphere``, disks (2D) or spheres (3D),
+for ``read_data``.
 
 Columns ``atom-ID atom-type diameter density x y z``. LAMMPS computes a
 sphere's mass as density x 4/3 pi r^3, the volume of a 3D sphere, even with
@@ -8,11 +9,14 @@ whose product, rounded as LAMMPS rounds it, is nearest granshock's mass: exact
 for ~94 % of disks and one ulp off for the rest, as
 benchmarks/reference/lammps_ref.py measured and tests/validation checks with
 LAMMPS itself). A density of 1 would give spheres' masses, 4/3 pi r^3 instead
-of the disks' pi r^2.
+of the disks' pi r^2. For spheres the rule is the same: LAMMPS's volume is then
+the grain's own, so the column is the material density (1 in granshock's units,
+to an ulp for the products' rounding) and LAMMPS's mass is granshock's.
 
 The x bounds are the two wall planes (piston at x_lo; use ``boundary f p p``
-and granular walls there), y is periodic, z spans -0.5 to 0.5. A packing is at
-rest, so there is no Velocities section. Runs are not written: a data file
+and granular walls there), y is periodic; z spans -0.5 to 0.5 for disks (at
+z = 0, for ``dimension 2``) and 0 to Lz, periodic, for spheres (``dimension 3``).
+A packing is at rest, so there is no Velocities section. Runs are not written: a data file
 holds one configuration and no walls' motion (export a run as gsd or xyz).
 """
 
@@ -62,24 +66,31 @@ def text(src: Source) -> str:
     frame = next(src.frames())
     box = src.box
     dens = density_for_mass(src.radius, src.mass)
+    disks = src.dimension == 2
+    why = "the 3D sphere volume LAMMPS multiplies it by even in 2D" if disks else (
+        "the spheres' volume LAMMPS multiplies it by")
     lines = [
-        f"LAMMPS data file: {src.title()}, atom_style sphere, dimension 2",
+        f"LAMMPS data file: {src.title()}, atom_style sphere, dimension {src.dimension}",
         f"# walls: the x bounds (boundary f p p); columns: {COLUMNS}; density = mass / "
-        "(4/3 pi r^3), the 3D sphere volume LAMMPS multiplies it by even in 2D",
+        f"(4/3 pi r^3), {why}",
         "",
         f"{src.n_particles} atoms",
         "1 atom types",
         "",
         f"{_f(box.x_lo)} {_f(box.x_hi)} xlo xhi",
         f"0.0 {_f(box.ly)} ylo yhi",
-        "-0.5 0.5 zlo zhi",
+        "-0.5 0.5 zlo zhi" if disks else f"0.0 {_f(src.lz)} zlo zhi",
         "",
         "Atoms # sphere",
         "",
     ]
     pos = frame.pos.tolist()
+    if frame.pos.shape != (src.n_particles, src.dimension):
+        raise ValueError(f"positions {frame.pos.shape} for {src.n_particles} grains in "
+                         f"{src.dimension}D")
+    z = ["0.0"] * src.n_particles if disks else [_f(p[2]) for p in pos]
     diam, rho = (2.0 * src.radius).tolist(), dens.tolist()
-    lines += [f"{i + 1} 1 {_f(diam[i])} {_f(rho[i])} {_f(pos[i][0])} {_f(pos[i][1])} 0.0"
+    lines += [f"{i + 1} 1 {_f(diam[i])} {_f(rho[i])} {_f(pos[i][0])} {_f(pos[i][1])} {z[i]}"
               for i in range(src.n_particles)]
     return "\n".join(lines) + "\n"
 

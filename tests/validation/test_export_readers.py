@@ -10,7 +10,8 @@ shortest repr of each float64, which OVITO's parser reads to within one ulp (not
 always the nearest double), radii as its float32 Radius property. LAMMPS
 multiplies the
 density column by 4/3 pi r^3 in double precision: the mass is granshock's to
-one ulp (export/lammps.py chooses the density so).
+one ulp (export/lammps.py chooses the density so), for disks and for spheres
+(``dimension 3``, from a source of spheres built in memory).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from granshock_cli import storage
 from granshock_cli.export import gsd as gsd_export
 from granshock_cli.export import lammps, xyz
 from granshock_cli.export.frames import open_source, wrapped_y
+from tests.unit.export.spheres import LZ, sphere_source
 
 pytestmark = pytest.mark.slow
 
@@ -106,18 +108,20 @@ def test_ovito_cannot_read_the_run_file_itself(ovito_io, frames_run):
 
 
 DUMP = """units lj
-dimension 2
+dimension {dimension}
 atom_style sphere
 boundary f p p
 read_data {data}
-write_dump all custom {dump} id mass radius x y modify sort id format float %.17g
+write_dump all custom {dump} id mass radius {xyz} modify sort id format float %.17g
 """
 
 
-def lammps_reads(data: Path, tmp_path: Path) -> np.ndarray:
-    """(id, mass, radius, x, y) per atom as LAMMPS holds them after read_data."""
+def lammps_reads(data: Path, tmp_path: Path, dimension: int = 2) -> np.ndarray:
+    """(id, mass, radius, x, y) per atom (and z in 3D) as LAMMPS holds them after
+    read_data."""
     deck, dump = tmp_path / "in.check", tmp_path / "atoms.dump"
-    deck.write_text(DUMP.format(data=data, dump=dump))
+    deck.write_text(DUMP.format(data=data, dump=dump, dimension=dimension,
+                                xyz="x y" if dimension == 2 else "x y z"))
     subprocess.run([str(LMP), "-in", str(deck), "-log", "none", "-screen", "none"],
                    check=True, cwd=tmp_path, timeout=120)
     lines = dump.read_text().splitlines()
@@ -155,3 +159,24 @@ def test_lammps_check_sees_a_plain_density(jammed_path, jammed, tmp_path):
     ratio = atoms[:, 1] / jammed.mass
     np.testing.assert_allclose(ratio, 4.0 * jammed.radius / 3.0, rtol=1e-15)
     assert ratio.max() < 0.99
+
+
+@pytest.mark.skipif(not LMP.exists(), reason="LAMMPS is installed into .venv-ref by make bench")
+def test_lammps_reads_the_sphere_masses(tmp_path):
+    """``dimension 3``: LAMMPS reads the spheres' z and its mass density x 4/3 pi r^3
+    is granshock's sphere mass to one ulp; the box's z is periodic from 0 to Lz."""
+    src = sphere_source(n=500, n_frames=1, kind="packing")
+    data = tmp_path / "spheres.data"
+    lammps.write(src, data)
+    atoms = lammps_reads(data, tmp_path, dimension=3)
+    pos = next(src.frames()).pos
+    assert atoms.shape == (src.n_particles, 6)
+    np.testing.assert_array_equal(atoms[:, 0], np.arange(1, src.n_particles + 1))
+    np.testing.assert_array_equal(atoms[:, 2], src.radius)
+    np.testing.assert_array_equal(atoms[:, 3:6], pos)
+    ulps = np.abs(atoms[:, 1] - src.mass) / np.spacing(src.mass)
+    assert ulps.max() <= 1.0
+    print(f"LAMMPS's sphere masses equal granshock's: {np.mean(ulps == 0):.1%}")
+    bounds = (tmp_path / "atoms.dump").read_text().split("ITEM: BOX BOUNDS")[1].splitlines()
+    assert bounds[0].split() == ["ff", "pp", "pp"]
+    assert [float(v) for v in bounds[3].split()] == [0.0, LZ]
