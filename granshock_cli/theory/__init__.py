@@ -6,9 +6,9 @@ to a uniform overlap ``delta0 >= 0`` (0: the sonic vacuum) and driven by a pisto
 ``u_p``: the sound speed, the shock relation v_S(u_P) (Sec. IV), its thermal energy, and
 the steady profiles (App. B).  One subject per module (:mod:`.chain`, :mod:`.shock`,
 :mod:`.master`, :mod:`.thermal`, :mod:`.solitary`, :mod:`.potential`, :mod:`.steady`,
-:mod:`.hugoniot`), with the continuum's elastic moduli in any dimension (:mod:`.elastic`);
-everything public is re-exported here, so callers write
-``theory.master_curve(...)``.
+:mod:`.hugoniot`), with the continuum's elastic moduli and the jamming references in
+any dimension (:mod:`.elastic`, :mod:`.jamming`); everything public is re-exported here,
+so callers write ``theory.master_curve(...)``.
 
 Units are the project's (lengths in mean diameters, so ``R = 1/2``; density 1; E* = 1);
 in 1D the pressure is the contact force.  ``alpha`` is a scalar >= 2; the other inputs of
@@ -41,6 +41,11 @@ from granshock_cli.theory.hugoniot import (
     dyakov_stability,
     hugoniot,
     rayleigh_slope,
+)
+from granshock_cli.theory.jamming import (
+    isostatic_contact_count,
+    isostatic_contact_number,
+    jamming_exponents,
 )
 from granshock_cli.theory.master import (
     crossover_exponent,
@@ -110,7 +115,10 @@ __all__ = [
     "effective_potential_derivative",
     "energy_budget_per_grain",
     "hugoniot",
+    "isostatic_contact_count",
+    "isostatic_contact_number",
     "isotropic_moduli",
+    "jamming_exponents",
     "longitudinal_modulus",
     "longitudinal_sound_speed",
     "master_curve",

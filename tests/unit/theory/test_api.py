@@ -13,7 +13,7 @@ import pytest
 from granshock_cli import theory as th
 
 SUBMODULES = ("chain", "shock", "master", "thermal", "solitary", "potential", "steady", "hugoniot",
-              "elastic")
+              "elastic", "jamming")
 
 
 def test_public_api_is_reexported_from_exactly_one_module():
