@@ -28,6 +28,8 @@ def strip_fronts(centres: np.ndarray, u_strips: np.ndarray, u_p: float) -> np.nd
     """:func:`front_position` of each row of ``u_strips``: (n_strips, n_bins), y strips
     of disks, gives (n_strips,); (n_y, n_z, n_bins), y-z cells of spheres, (n_y, n_z)."""
     u_strips = np.asarray(u_strips)
+    if u_strips.ndim == 2:
+        return np.array([front_position(centres, row, u_p) for row in u_strips])
     rows = u_strips.reshape(-1, u_strips.shape[-1])
     fronts = np.array([front_position(centres, row, u_p) for row in rows])
     return fronts.reshape(u_strips.shape[:-1])
