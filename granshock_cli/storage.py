@@ -60,6 +60,23 @@ UNITS = {
     "moduli_bulk_margin": "d", "hessian_negative_modes": "1", "moduli_measured": "1",
 }
 
+# A run's scalar time series and their units (written by the recorder of a native run
+# and by ingest.to_run for an imported one).
+SERIES = {
+    "step": "1",
+    "time": "t",
+    "kinetic_energy": "E* d^3",
+    "elastic_energy": "E* d^3",
+    "work": "E* d^3",
+    "dissipated": "E* d^3",
+    "piston_position": "d",
+    "piston_force": "E* d^2",
+    "wall_force": "E* d^2",
+    "front": "d",
+    "n_active": "1",
+    "max_overlap": "d",
+}
+
 
 def _memory_file(name: str, mode: str) -> h5py.File:
     # HDF5's core driver: the whole file in memory, read from ``name`` for "a"; HDF5

@@ -377,9 +377,10 @@ class Checkpoint(Section):
 class Analysis(Section):
     """How ``granshock analyze`` (and shock, at the end) reads a run."""
 
-    c0: Literal["measure", "theory"] | Positive = Field(
+    c0: Literal["measure", "theory", "moduli"] | Positive = Field(
         "measure", description="sound speed of the packing: measure (weak-piston run, cached "
-        "with the packing), theory (1D chain value) or a number [d/t]"
+        "with the packing), theory (1D chain value), moduli (the packing's c_longitudinal "
+        "from its exact Hessian) or a number [d/t]"
     )
     weak_ratio: float = Field(
         0.05, gt=0.0, le=0.5, description="u_P / u_P* of the weak-piston run that measures c0"

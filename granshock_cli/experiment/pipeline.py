@@ -127,7 +127,7 @@ def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None
         _warn_versions(Path(src), "a c0 measured on it now comes from another build than "
                        "the packing", log)
     c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
-                                           log=log)
+                                           log=log, diagnostics=data.packing_diagnostics)
     result = shock_mod.analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis, save=save)
     result["saved"] = save
     for key in ("scene_kind", "n_particles", "speed_ratio", "u_star", "n_records"):

@@ -15,22 +15,9 @@ from granshock_cli.analysis.front import front_position, strip_fronts
 from granshock_cli.analysis.profiles import FIELDS, profiles, strip_velocity
 from granshock_cli.md.contact_table import contact_table
 from granshock_cli.md.grain_table import G_ENERGY
+from granshock_cli.storage import SERIES
 
-# Scalar time series and their units.
-SERIES = {
-    "step": "1",
-    "time": "t",
-    "kinetic_energy": "E* d^3",
-    "elastic_energy": "E* d^3",
-    "work": "E* d^3",
-    "dissipated": "E* d^3",
-    "piston_position": "d",
-    "piston_force": "E* d^2",
-    "wall_force": "E* d^2",
-    "front": "d",
-    "n_active": "1",
-    "max_overlap": "d",
-}
+__all__ = ["SERIES", "Recorder"]
 
 
 class Recorder:

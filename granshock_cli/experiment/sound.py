@@ -8,12 +8,13 @@ the default 0.05), which removes the leading nonlinear correction.
 
 from __future__ import annotations
 
+import math
 import tempfile
 from pathlib import Path
 
 from granshock_cli import config as cfgmod
 from granshock_cli import storage, theory
-from granshock_cli.errors import RunFailure
+from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment import shock
 from granshock_cli.experiment.limits import chain_of
 from granshock_cli.scenes import Packing
@@ -82,16 +83,35 @@ def measure_c0(packing: Packing, packing_path: str, cfg: cfgmod.ShockConfig, log
 
 
 def resolve_c0(options, packing: Packing | None, packing_path: str | None,
-               cfg: cfgmod.ShockConfig | None, summary: dict,
-               log=None) -> tuple[float | None, float | None, str]:
-    """(c0, its standard error or None, where it came from) by the ``analysis.c0`` rule."""
+               cfg: cfgmod.ShockConfig | None, summary: dict, log=None,
+               diagnostics: dict | None = None) -> tuple[float | None, float | None, str]:
+    """(c0, its standard error or None, where it came from) by the ``analysis.c0`` rule.
+
+    diagnostics: the packing's (for ``moduli``; default the packing's own)."""
     if isinstance(options.c0, (int, float)):
         return float(options.c0), None, "config"
     if options.c0 == "theory":
         return float(summary.get("c0_theory", float("nan"))), None, "1D theory"
+    if options.c0 == "moduli":
+        if diagnostics is None and packing is not None:
+            diagnostics = packing.diagnostics
+        return c0_of_moduli(diagnostics or {})
     if packing is None or cfg is None:
         return None, None, "unavailable"
     res = measure_c0(packing, packing_path, cfg, log=log)
     return (res.get("c0"), res.get("c0_err"),
             res.get("source", "") + (" (cached)" if "key" in res else ""))
 
+
+
+def c0_of_moduli(diagnostics: dict) -> tuple[float, None, str]:
+    """c0 = the packing's c_longitudinal, sqrt((B + G) / rho) from its exact Hessian
+    (scenes.moduli): the long-wavelength sound speed a weak shock tends to, with no
+    weak-piston run. InputError when the packing has none."""
+    c_l = diagnostics.get("c_longitudinal")
+    if c_l is None or not math.isfinite(float(c_l)):
+        why = ("the moduli were not measured" if not diagnostics.get("moduli_measured")
+               else "it has no c_longitudinal")
+        raise InputError(f"analysis.c0 = moduli: the packing's moduli give no c0 ({why}); "
+                         "use --set analysis.c0=theory or --c0 VALUE")
+    return float(c_l), None, "moduli (exact Hessian)"

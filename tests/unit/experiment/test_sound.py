@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from granshock_cli import config as cfgmod
+from granshock_cli.errors import InputError
 from granshock_cli.experiment import shock, sound
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.experiment.source import build_and_write
@@ -84,3 +85,13 @@ def test_the_c0_rule_a_number_the_theory_or_unavailable():
     measure = shock_cfg(scene={"kind": "chain", "n_particles": 20})
     assert sound.resolve_c0(measure.analysis, None, None, measure, {}) == \
         (None, None, "unavailable")
+
+
+def test_the_c0_rule_moduli_is_the_packings_longitudinal_speed():
+    cfg = shock_cfg(scene={"kind": "chain", "n_particles": 20}, analysis={"c0": "moduli"})
+    diag = {"c_longitudinal": 0.0731, "moduli_measured": True}
+    assert sound.resolve_c0(cfg.analysis, None, None, cfg, {}, diagnostics=diag) == \
+        (0.0731, None, "moduli (exact Hessian)")
+    with pytest.raises(InputError, match="analysis.c0 = moduli.*not measured"):
+        sound.resolve_c0(cfg.analysis, None, None, cfg, {},
+                         diagnostics={"c_longitudinal": None, "moduli_measured": False})
