@@ -92,6 +92,6 @@ def test_the_c0_rule_moduli_is_the_packings_longitudinal_speed():
     diag = {"c_longitudinal": 0.0731, "moduli_measured": True}
     assert sound.resolve_c0(cfg.analysis, None, None, cfg, {}, diagnostics=diag) == \
         (0.0731, None, "moduli (exact Hessian)")
-    with pytest.raises(InputError, match="analysis.c0 = moduli.*not measured"):
+    with pytest.raises(InputError, match=r"analysis\.c0 = moduli.*not measured"):
         sound.resolve_c0(cfg.analysis, None, None, cfg, {},
                          diagnostics={"c_longitudinal": None, "moduli_measured": False})
