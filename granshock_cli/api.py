@@ -29,7 +29,7 @@ from granshock_cli.summary import SWEEP_COLLAPSE_KEYS, plain
 # that `granshock config`, `info` and `--help` do not pay for it.
 
 __all__ = ["InputError", "RunFailure", "analyze", "config_schema", "config_text", "export",
-           "info", "pack", "report", "shock", "sweep"]
+           "import_run", "info", "pack", "report", "shock", "sweep"]
 
 
 def pack(config, output="packing.h5", *, overrides=None, threads=None, log=None,
@@ -236,6 +236,47 @@ def export(source, output, fmt=None, *, force=False) -> dict:
     atomic.check_writable(Path(output), force)
 
     return plain(exporting.export(Path(source), Path(output), fmt))
+
+
+def import_run(source, output="run.h5", *, log=None, progress=None, force=False,
+               **options) -> dict:
+    """Import another engine's piston run (a LAMMPS text dump or a GSD file) as a
+    granshock run file ``output``, analyse it there, and return the shock summary.
+
+    ``options``: the fields of :class:`granshock_cli.ingest.to_run.Options`
+    (piston_speed, piston_layer or piston_type, wall_layer or wall_type, data,
+    alpha, prefactor, eps, mass, units, modulus, density, length_unit, dt,
+    bin_width, strips). The file appears at ``output`` only complete and analysed;
+    an existing ``output`` is an InputError unless ``force``.
+    """
+    from dataclasses import fields
+
+    from granshock_cli import atomic
+    from granshock_cli.experiment import pipeline
+    from granshock_cli.ingest import to_run
+
+    known = {f.name for f in fields(to_run.Options)}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise InputError(f"import: unknown option {unknown[0]} (known: {', '.join(sorted(known))})")
+    source = Path(source)
+    if not source.is_file():
+        raise InputError(f"{source}: file not found" if not source.exists() else
+                         f"{source}: not a file (a LAMMPS dump or a GSD file)")
+    output = atomic.check_writable(Path(output), force)
+    tmp = atomic.temporary_sibling(output)
+    try:
+        run = to_run.convert(source, tmp, to_run.Options(**options), log=log, progress=progress)
+        summary = pipeline.analyze(tmp, log=log, save=True)
+        atomic.publish(tmp, output)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    summary.update({k: run[k] for k in ("n_particles", "n_records", "piston_speed_source",
+                                        "c_longitudinal")})
+    summary["output"] = str(output)
+    summary["source"] = str(source)
+    return plain(summary)
 
 
 def info(path) -> dict:

@@ -14,6 +14,7 @@ from granshock_cli.cli import common, helpstyle
 from granshock_cli.cli.analyze import analyze
 from granshock_cli.cli.config import config
 from granshock_cli.cli.export import export
+from granshock_cli.cli.import_run import import_run
 from granshock_cli.cli.info import info
 from granshock_cli.cli.pack import pack
 from granshock_cli.cli.report import report
@@ -72,6 +73,7 @@ app.command("analyze")(analyze)
 app.command("sweep")(sweep)
 app.command("report")(report)
 app.command("export")(export)
+app.command("import")(import_run)
 app.command("config")(config)
 app.command("info")(info)
 

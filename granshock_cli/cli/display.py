@@ -12,6 +12,7 @@ from rich.progress import (
     MofNCompleteColumn,
     Progress,
     TextColumn,
+    TimeElapsedColumn,
     TimeRemainingColumn,
 )
 
@@ -58,6 +59,31 @@ def shock_bar(quiet: bool):
         if task is None:
             task = bar.add_task("shock", total=max(event.total or 1, 1), front=0.0, rate=0.0)
         bar.update(task, completed=event.done, **event.values)
+
+    bar.start()
+    try:
+        yield show
+    finally:
+        bar.stop()
+
+
+@contextlib.contextmanager
+def import_bar(quiet: bool):
+    """A line with the frame being imported and the front in it (the frame count is
+    not known before the file is read through)."""
+    if quiet:
+        yield None
+        return
+    bar = Progress(TextColumn("import"), TextColumn("frame {task.completed:>6.0f}"),
+                   TextColumn("front {task.fields[front]:8.2f} d"), TimeElapsedColumn(),
+                   console=err_console, transient=True)
+    task = None
+
+    def show(event):
+        nonlocal task
+        if task is None:
+            task = bar.add_task("import", total=None, front=0.0)
+        bar.update(task, completed=event.done, front=event.values.get("front", 0.0))
 
     bar.start()
     try:
