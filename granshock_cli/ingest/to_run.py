@@ -256,8 +256,7 @@ def plan_attrs(rec: FrameRecorder, dt: float, expected: dict, box) -> dict:
 
 def origin(imp: Importer) -> dict:
     """Where an imported run came from, for its parameters (and the report's line)."""
-    speed_src = "stated (--piston-speed)" if imp.opts.piston_speed is not None else \
-        "measured from the frames"
+    speed_src = speed_source(imp)
     sha = sha256(imp.path)
     return {"imported_from": f"{FORMAT_NAMES[imp.format]} {imp.path.resolve()} (sha256 "
                              f"{sha[:16]}..., units {imp.units.system}, piston speed "
@@ -292,7 +291,7 @@ def write(imp: Importer, rec: FrameRecorder, output: Path, wall_seconds: float) 
                **{k: v for k, v in expected.items() if k != "chain"}, "eta": 0.0,
                "scene_kind": packing.kind, "packing": str(imp.path), "config_hash": chash,
                "c_longitudinal": diag.get("c_longitudinal"), "imported": True,
-               "piston_speed_source": origin_speed(imp)}
+               "piston_speed_source": speed_source(imp)}
     arrays = rec.arrays()
     last = rec.last
     storage.write_run(
@@ -305,8 +304,10 @@ def write(imp: Importer, rec: FrameRecorder, output: Path, wall_seconds: float) 
     return summary
 
 
-def origin_speed(imp: Importer) -> str:
-    return "stated" if imp.opts.piston_speed is not None else "measured"
+def speed_source(imp: Importer) -> str:
+    """Where u_P came from: the user, or the frames (ingest.piston)."""
+    return "stated (--piston-speed)" if imp.opts.piston_speed is not None else \
+        "measured from the frames"
 
 
 def convert(path, output, opts: Options, *, log=None, progress=None) -> dict:

@@ -15,9 +15,10 @@ from granshock_cli import provenance as prov
 from granshock_cli import storage
 from granshock_cli.errors import InputError
 
-# The provenance attributes of a run file the report shows.
+# The provenance attributes of a run file the report shows (imported_from: the file,
+# format and sha256 an imported run was read from, ingest.to_run).
 PROVENANCE_KEYS = ("granshock_version", "git_revision", "created_utc", "host", "numpy",
-                   "numba", "python", "contact_law")
+                   "numba", "python", "contact_law", "imported_from")
 
 
 @dataclass

@@ -1,0 +1,210 @@
+"""``granshock import`` end to end on a dump LAMMPS wrote (tests/data/make_lammps_dump.py):
+the run file taken by analyze, info, export and report; the first frame's packing
+against the packing LAMMPS started from; a GSD written with the gsd package alone;
+and every bad input an exit 2 naming what is wrong, with nothing left on disk."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import gsd.hoomd
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from granshock_cli import storage
+from granshock_cli.cli import app
+
+runner = CliRunner()
+DATA = pytest.importorskip("tests.data.make_lammps_dump").HERE
+DUMP = DATA / "lammps_piston_300.dump"
+RADII = DATA / "lammps_piston_300.data"
+GROUPS = ("--piston-type", "2", "--wall-type", "3")
+U_P = 5e-3  # the fixture's piston speed (make_lammps_dump.main)
+
+
+def invoke(*args):
+    return runner.invoke(app, [*map(str, args)])
+
+
+def import_dump(dump, out, *extra):
+    return invoke("import", dump, "-o", out, "--data", RADII, "--json", "-q", *extra)
+
+
+@pytest.fixture(scope="module")
+def imported(tmp_path_factory):
+    """(the run file of the fixture dump, the import's summary)."""
+    out = tmp_path_factory.mktemp("import") / "lammps.h5"
+    res = import_dump(DUMP, out, *GROUPS)
+    assert res.exit_code == 0, res.output
+    return out, json.loads(res.stdout)
+
+
+def test_the_first_frame_is_the_packing_lammps_started_from(imported, jammed):
+    _, summary = imported
+    # positions to 10 digits: overlaps of 1e-3 d are known to ~5e-10 d, 5e-7 of themselves
+    assert summary["delta0"] == pytest.approx(jammed.diagnostics["delta0"], rel=1e-5)
+    assert summary["c0_source"] == "moduli (exact Hessian)"
+    assert summary["c0"] == pytest.approx(jammed.diagnostics["c_longitudinal"], rel=1e-4)
+    # 300 grains less the 9 of the piston layer and the 8 of the far wall (1 d each)
+    assert summary["n_particles"] == 283
+    assert summary["piston_speed"] == pytest.approx(U_P, rel=1e-6)
+    assert summary["piston_speed_source"] == "measured from the frames"
+
+
+def test_the_run_file_says_where_it_came_from(imported):
+    out, _ = imported
+    with h5py.File(out, "r") as f:
+        par = f["parameters"].attrs
+        assert par["import_sha256"] == hashlib.sha256(DUMP.read_bytes()).hexdigest()
+        assert par["import_format"] == "lammps-dump"
+        assert json.loads(par["import_options_json"])["piston_type"] == 2
+        assert str(DUMP.name) in par["imported_from"]
+
+
+def test_analyze_info_export_and_report_take_it(imported, tmp_path):
+    out, summary = imported
+    res = invoke("analyze", out, "--json")
+    assert res.exit_code == 0, res.output
+    again = json.loads(res.stdout)
+    assert again["v_S"] == summary["v_S"] and again["c0"] == summary["c0"]
+    # a strong shock (u_P = 25 u_P*) in a packing of c_L = 0.133: the front outruns sound
+    assert again["mach"] > 1.2 and again["steady"]
+    res = invoke("info", out, "--json")
+    assert res.exit_code == 0, res.output
+    info = json.loads(res.stdout)
+    assert info["kind"] == "run" and info["records"]["count"] == 16
+    res = invoke("export", out, "-o", tmp_path / "run.gsd", "--json")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["frames"] == 16
+    res = invoke("report", out, "-o", tmp_path / "report")
+    assert res.exit_code == 0, res.output
+    page = (tmp_path / "report" / "report.md").read_text()
+    assert "imported_from" in page and DUMP.name in page
+
+
+def test_a_layer_selects_the_grains_a_type_does(imported, tmp_path):
+    _, by_type = imported
+    res = import_dump(DUMP, tmp_path / "layer.h5", "--piston-layer", 1.0, "--wall-layer", 1.0)
+    assert res.exit_code == 0, res.output
+    by_layer = json.loads(res.stdout)
+    assert by_layer["n_particles"] == by_type["n_particles"]
+    assert by_layer["v_S"] == by_type["v_S"]
+
+
+def frames_text(path=DUMP):
+    """The fixture's frames as lists of lines, split at ITEM: TIME (the first item)."""
+    text = path.read_text()
+    return ["ITEM: TIME\n" + part for part in text.split("ITEM: TIME\n")[1:]]
+
+
+def with_atoms(frame: str, edit) -> str:
+    """``frame`` with its ATOMS header and lines replaced by ``edit(header, rows)``."""
+    head, _, body = frame.partition("ITEM: ATOMS ")
+    lines = body.splitlines()
+    header, rows = edit(lines[0].split(), [line.split() for line in lines[1:]])
+    count = head.split("ITEM: NUMBER OF ATOMS\n")
+    head = count[0] + "ITEM: NUMBER OF ATOMS\n" + f"{len(rows)}\n" + \
+        count[1].split("\n", 1)[1]
+    return head + "ITEM: ATOMS " + " ".join(header) + "\n" + "".join(
+        " ".join(r) + "\n" for r in rows)
+
+
+def drop_vx(header, rows):
+    k = header.index("vx")
+    return header[:k] + header[k + 1:], [r[:k] + r[k + 1:] for r in rows]
+
+
+def add_z(header, rows):
+    return header + ["z", "vz"], [r + [f"{0.1 * (i % 7):.3f}", "0"] for i, r in enumerate(rows)]
+
+
+def drop_last(header, rows):
+    return header, rows[:-1]
+
+
+BAD = {
+    "missing column": (lambda fr: [with_atoms(f, drop_vx) for f in fr], GROUPS, "'vx'"),
+    "atom count": (lambda fr: fr[:3] + [with_atoms(fr[3], drop_last)] + fr[4:], GROUPS,
+                   "frame 3"),
+    "3D": (lambda fr: [with_atoms(f, add_z) for f in fr], GROUPS, "3D import waits"),
+    "piston at rest": (lambda fr: fr, ("--piston-type", "3"), "piston has not moved"),
+    "unknown type": (lambda fr: fr, ("--piston-type", "7"), "--piston-type 7"),
+    "no piston": (lambda fr: fr, (), "--piston-layer W"),
+    "speed disagrees": (lambda fr: fr, (*GROUPS, "--piston-speed", "0.01"), "--piston-speed"),
+    "lj without modulus": (lambda fr: fr, (*GROUPS, "--units", "lj"), "--modulus"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_is_exit_2_naming_it_with_nothing_written(case, tmp_path):
+    edit, options, named = BAD[case]
+    dump = tmp_path / "bad.dump"
+    dump.write_text("".join(edit(frames_text())))
+    out = tmp_path / "out" / "run.h5"
+    out.parent.mkdir()
+    res = import_dump(dump, out, *options)
+    assert res.exit_code == 2, res.output
+    assert named in res.output
+    assert list(out.parent.iterdir()) == []
+
+
+def test_a_dump_without_radii_asks_for_the_data_file(tmp_path):
+    out = tmp_path / "run.h5"
+    res = invoke("import", DUMP, "-o", out, *GROUPS)
+    assert res.exit_code == 2 and "--data DATAFILE" in res.output
+    assert not out.exists()
+
+
+def test_an_existing_output_needs_force(imported):
+    out, _ = imported
+    res = import_dump(DUMP, out, *GROUPS)
+    assert res.exit_code == 2 and "--force" in res.output
+
+
+def parse_dump(path):
+    """(step, time, ids, types, x, y, vx, vy) of every frame, read without granshock."""
+    out = []
+    for frame in frames_text(path):
+        lines = frame.splitlines()
+        time, step = float(lines[1]), int(lines[3])
+        rows = np.array([line.split() for line in lines[11:]], dtype=float)
+        out.append((step, time, rows[:, 0].astype(int), rows[:, 1].astype(int),
+                    *rows[:, 2:6].T))
+    return out
+
+
+def test_a_gsd_written_with_the_gsd_package_imports(imported, tmp_path):
+    _, from_dump = imported
+    radius = {int(r[0]): 0.5 * float(r[2]) for r in
+              (line.split() for line in RADII.read_text().split("Atoms # sphere")[1]
+               .strip().splitlines())}
+    frames = parse_dump(DUMP)
+    lo, hi, ly = -2.0, 34.883040143766102, 8.7736226183194574  # the dump's box
+    path = tmp_path / "hoomd.gsd"
+    with gsd.hoomd.open(str(path), "w") as traj:
+        for step, _, ids, types, x, y, vx, vy in frames:
+            snap = gsd.hoomd.Frame()
+            snap.configuration.step = step
+            snap.configuration.dimensions = 2
+            snap.configuration.box = [hi - lo, ly, 0.0, 0.0, 0.0, 0.0]
+            snap.particles.N = len(ids)
+            snap.particles.types = ["grain", "piston", "wall"]
+            snap.particles.typeid = types - 1
+            snap.particles.position = np.c_[x - 0.5 * (lo + hi), y - 0.5 * ly, 0 * x]
+            snap.particles.velocity = np.c_[vx, vy, 0 * x]
+            snap.particles.diameter = [2.0 * radius[i] for i in ids]
+            traj.append(snap)
+    out = tmp_path / "gsd.h5"
+    res = invoke("import", path, "-o", out, "--piston-type", 1, "--wall-type", 2,
+                 "--dt", 0.02, "--json", "-q")
+    assert res.exit_code == 0, res.output
+    got = json.loads(res.stdout)
+    assert got["n_particles"] == from_dump["n_particles"]
+    # GSD holds float32 positions: 1e-6 d at x ~ 18 d, 1e-3 of an overlap; the front
+    # crossings and the fit move by far less than the fit's own error
+    assert got["v_S"] == pytest.approx(from_dump["v_S"], abs=from_dump["v_S_err"])
+    assert got["delta0"] == pytest.approx(from_dump["delta0"], rel=1e-3)
+    assert storage.read_run(out).summary["piston_speed"] == pytest.approx(U_P, rel=1e-5)
