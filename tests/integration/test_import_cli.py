@@ -118,7 +118,7 @@ def drop_vx(header, rows):
 
 
 def add_z(header, rows):
-    return header + ["z", "vz"], [r + [f"{0.1 * (i % 7):.3f}", "0"] for i, r in enumerate(rows)]
+    return [*header, "z", "vz"], [[*r, f"{0.1 * (i % 7):.3f}", "0"] for i, r in enumerate(rows)]
 
 
 def drop_last(header, rows):
@@ -127,7 +127,7 @@ def drop_last(header, rows):
 
 BAD = {
     "missing column": (lambda fr: [with_atoms(f, drop_vx) for f in fr], GROUPS, "'vx'"),
-    "atom count": (lambda fr: fr[:3] + [with_atoms(fr[3], drop_last)] + fr[4:], GROUPS,
+    "atom count": (lambda fr: [*fr[:3], with_atoms(fr[3], drop_last), *fr[4:]], GROUPS,
                    "frame 3"),
     "3D": (lambda fr: [with_atoms(f, add_z) for f in fr], GROUPS, "3D import waits"),
     "piston at rest": (lambda fr: fr, ("--piston-type", "3"), "piston has not moved"),
