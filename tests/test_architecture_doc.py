@@ -428,5 +428,5 @@ def test_every_command_module_calls_the_api():
     registered = {f.rsplit(".", 1)[0] for f in calls()["granshock_cli.cli"]
                   if f.startswith("granshock_cli.cli.") and f.count(".") == 3}
     commands = {m for m in registered if m.rsplit(".", 1)[1] not in ("common", "helpstyle")}
-    assert len(commands) == 8  # pack shock analyze sweep report export config info
+    assert len(commands) == 9  # pack shock analyze sweep report export config info import
     assert [m for m in sorted(commands) if not uses_module(m, "granshock_cli.api")] == []

@@ -42,6 +42,59 @@ Num = Optional[float]  # noqa: UP045 - typer needs Optional
 Int = Optional[int]  # noqa: UP045
 
 
+PistonSpeedOpt = Annotated[Num, _opt("--piston-speed", "U", "The piston's speed in the "
+                                     "file's units; default: measured from the frames.")]
+
+PistonLayerOpt = Annotated[Num, _opt("--piston-layer", "W", "The piston: the grains whose "
+                                     "centre is within W of the low-x end (file lengths).")]
+
+PistonTypeOpt = Annotated[Int, _opt("--piston-type", "T", "The piston: the atoms of type "
+                                    "T.")]
+
+WallLayerOpt = Annotated[Num, _opt("--wall-layer", "W", "The far wall: the grains within W "
+                                   "of the high-x end (default: no far-wall grains).")]
+
+WallTypeOpt = Annotated[Int, _opt("--wall-type", "T", "The far wall: the atoms of type T.")]
+
+DataOpt = Annotated[Optional[Path], _opt(  # noqa: UP045
+    "--data", "DATAFILE", "LAMMPS data file (atom_style sphere) with the radii of a "
+    "dump that has no radius or diameter column.")]
+
+AlphaOpt = Annotated[float, _opt("--alpha", "A", "Contact law exponent, U = eps/alpha "
+                                 "delta^alpha.")]
+
+PrefactorOpt = Annotated[Prefactor, _opt("--prefactor", "P", "hertz: 4/3 sqrt(R_ij); paper: "
+                                         "4/3 R_ij; constant: --eps.")]
+
+EpsOpt = Annotated[float, _opt("--eps", "EPS", "The prefactor for --prefactor "
+                               "constant.")]
+
+MassOpt = Annotated[Mass, _opt("--mass", "MODEL", "Grain masses at density 1: disk pi R^2 "
+                               "or sphere 4/3 pi R^3 (as the run had them).")]
+
+UnitsOpt = Annotated[UnitSystem, _opt("--units", "SYSTEM", "granshock (lengths in d, times "
+                                      "in d sqrt(rho/E*)) or lj (give --modulus and "
+                                      "--density).")]
+
+ModulusOpt = Annotated[Num, _opt("--modulus", "E", "With --units lj: E* in LJ units "
+                                 "(3/4 Kn of gran/hertz/history).")]
+
+DensityOpt = Annotated[Num, _opt("--density", "RHO", "With --units lj: the grains' "
+                                 "density in LJ units.")]
+
+LengthUnitOpt = Annotated[Num, _opt("--length-unit", "L", "With --units lj: the length "
+                                    "of d (default: the first frame's mean diameter).")]
+
+DtOpt = Annotated[Num, _opt("--dt", "DT", "The engine's timestep (file units), for frames "
+                            "without a time (a dump without ITEM: TIME).")]
+
+BinWidthOpt = Annotated[float, _opt("--bin-width", "D", "Width of the profiles' x bins "
+                                    "[d].")]
+
+StripsOpt = Annotated[Int, _opt("--strips", "N", "y strips of the roughness (default: "
+                                "strips ~5 d high).")]
+
+
 @handle_errors
 def import_run(
     source: Annotated[Path, typer.Argument(
@@ -49,46 +102,23 @@ def import_run(
         "is read from its content.")],
     output: Annotated[Path, typer.Option(
         "-o", "--output", metavar="RUN.h5", help="The run file to write (HDF5).")],
-    piston_speed: Annotated[Num, _opt("--piston-speed", "U", "The piston's speed in the "
-                                      "file's units; default: measured from the frames.")]
-    = None,
-    piston_layer: Annotated[Num, _opt("--piston-layer", "W", "The piston: the grains whose "
-                                      "centre is within W of the low-x end (file lengths).")]
-    = None,
-    piston_type: Annotated[Int, _opt("--piston-type", "T", "The piston: the atoms of type "
-                                     "T.")] = None,
-    wall_layer: Annotated[Num, _opt("--wall-layer", "W", "The far wall: the grains within W "
-                                    "of the high-x end (default: no far-wall grains).")]
-    = None,
-    wall_type: Annotated[Int, _opt("--wall-type", "T", "The far wall: the atoms of type T.")]
-    = None,
-    data: Annotated[Optional[Path], _opt(  # noqa: UP045
-        "--data", "DATAFILE", "LAMMPS data file (atom_style sphere) with the radii of a "
-        "dump that has no radius or diameter column.")] = None,
-    alpha: Annotated[float, _opt("--alpha", "A", "Contact law exponent, U = eps/alpha "
-                                 "delta^alpha.")] = 2.5,
-    prefactor: Annotated[Prefactor, _opt("--prefactor", "P", "hertz: 4/3 sqrt(R_ij); paper: "
-                                         "4/3 R_ij; constant: --eps.")] = Prefactor.hertz,
-    eps: Annotated[float, _opt("--eps", "EPS", "The prefactor for --prefactor "
-                               "constant.")] = 1.0,
-    mass: Annotated[Mass, _opt("--mass", "MODEL", "Grain masses at density 1: disk pi R^2 "
-                               "or sphere 4/3 pi R^3 (as the run had them).")] = Mass.disk,
-    units: Annotated[UnitSystem, _opt("--units", "SYSTEM", "granshock (lengths in d, times "
-                                      "in d sqrt(rho/E*)) or lj (give --modulus and "
-                                      "--density).")] = UnitSystem.granshock,
-    modulus: Annotated[Num, _opt("--modulus", "E", "With --units lj: E* in LJ units "
-                                 "(3/4 Kn of gran/hertz/history).")] = None,
-    density: Annotated[Num, _opt("--density", "RHO", "With --units lj: the grains' "
-                                 "density in LJ units.")] = None,
-    length_unit: Annotated[Num, _opt("--length-unit", "L", "With --units lj: the length "
-                                     "of d (default: the first frame's mean diameter).")]
-    = None,
-    dt: Annotated[Num, _opt("--dt", "DT", "The engine's timestep (file units), for frames "
-                            "without a time (a dump without ITEM: TIME).")] = None,
-    bin_width: Annotated[float, _opt("--bin-width", "D", "Width of the profiles' x bins "
-                                     "[d].")] = 1.0,
-    strips: Annotated[Int, _opt("--strips", "N", "y strips of the roughness (default: "
-                                "strips ~5 d high).")] = None,
+    piston_speed: PistonSpeedOpt = None,
+    piston_layer: PistonLayerOpt = None,
+    piston_type: PistonTypeOpt = None,
+    wall_layer: WallLayerOpt = None,
+    wall_type: WallTypeOpt = None,
+    data: DataOpt = None,
+    alpha: AlphaOpt = 2.5,
+    prefactor: PrefactorOpt = Prefactor.hertz,
+    eps: EpsOpt = 1.0,
+    mass: MassOpt = Mass.disk,
+    units: UnitsOpt = UnitSystem.granshock,
+    modulus: ModulusOpt = None,
+    density: DensityOpt = None,
+    length_unit: LengthUnitOpt = None,
+    dt: DtOpt = None,
+    bin_width: BinWidthOpt = 1.0,
+    strips: StripsOpt = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
     quiet: QuietOption = False,
