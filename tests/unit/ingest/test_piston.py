@@ -75,5 +75,5 @@ def test_a_stated_speed_must_be_the_frames_own():
     track = PistonTrack(x0=0.0, t0=0.0, stated=2.01e-3)  # within 1 %: the stated one is used
     track.update(1, 10, 1.0, 2e-3)
     assert track.speed == 2.01e-3 and track.measured == pytest.approx(2e-3, rel=1e-15)
-    with pytest.raises(InputError, match="--piston-speed: 0.003 d/t stated"):
+    with pytest.raises(InputError, match=r"--piston-speed: 0\.003 d/t stated"):
         PistonTrack(x0=0.0, t0=0.0, stated=3e-3).update(1, 10, 1.0, 2e-3)
