@@ -1,6 +1,7 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
     python -m benchmarks.run [md] [fire_step] [pack] [shock] [sweep] [scenes] [startup]
+                             [import_memory]
 
 (the speed/accuracy study is make accuracy: benchmarks/accuracy.py)
 """
@@ -11,6 +12,7 @@ import sys
 
 from benchmarks import (
     bench_fire_step,
+    bench_import,
     bench_md,
     bench_pack,
     bench_scenes,
@@ -22,7 +24,7 @@ from benchmarks.common import reference_available
 
 SUITES = {"md": bench_md.run, "fire_step": bench_fire_step.run, "pack": bench_pack.run,
           "shock": bench_shock.run, "sweep": bench_sweep.run, "scenes": bench_scenes.run,
-          "startup": bench_startup.run}
+          "startup": bench_startup.run, "import_memory": bench_import.run}
 
 
 def main(argv=None) -> int:
