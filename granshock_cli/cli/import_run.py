@@ -29,6 +29,12 @@ class UnitSystem(enum.StrEnum):
     lj = "lj"
 
 
+class Moduli(enum.StrEnum):
+    auto = "auto"
+    yes = "yes"
+    no = "no"
+
+
 class Mass(enum.StrEnum):
     disk = "disk"
     sphere = "sphere"
@@ -91,6 +97,10 @@ DtOpt = Annotated[Num, _opt("--dt", "DT", "The engine's timestep (file units), f
 BinWidthOpt = Annotated[float, _opt("--bin-width", "D", "Width of the profiles' x bins "
                                     "[d].")]
 
+ModuliOpt = Annotated[Moduli, _opt("--moduli", "WHEN", "The first frame's moduli (c0 "
+                                   "through the exact Hessian): auto (up to 10^5 atoms, "
+                                   "~5 KB a grain), yes or no.")]
+
 StripsOpt = Annotated[Int, _opt("--strips", "N", "y strips of the roughness (default: "
                                 "strips ~5 d high).")]
 
@@ -119,6 +129,7 @@ def import_run(
     dt: DtOpt = None,
     bin_width: BinWidthOpt = 1.0,
     strips: StripsOpt = None,
+    moduli: ModuliOpt = Moduli.auto,
     force: ForceOption = False,
     as_json: JsonOption = False,
     quiet: QuietOption = False,
@@ -154,7 +165,7 @@ def import_run(
             data=str(data) if data is not None else None, alpha=alpha,
             prefactor=prefactor.value, eps=eps, mass=mass.value, units=units.value,
             modulus=modulus, density=density, length_unit=length_unit, dt=dt,
-            bin_width=bin_width, strips=strips)
+            bin_width=bin_width, strips=strips, moduli=moduli.value)
     if as_json:
         write_json(summary)
     else:

@@ -73,14 +73,18 @@ def _root(excess, edge: float, sign: float, scale: float) -> float:
 
 
 def measure(pos: np.ndarray, radius: np.ndarray, mass: np.ndarray, ly: float,
-            law: ContactLaw, log=None) -> dict:
-    """The pack diagnostics and moduli of the first frame's grains between walls
-    placed by :func:`wall_planes`, with the planes as ``wall_plane_lo`` / ``_hi``."""
+            law: ContactLaw, log=None, with_moduli: bool = True) -> dict:
+    """The pack diagnostics and (``with_moduli``) moduli of the first frame's grains
+    between walls placed by :func:`wall_planes`, with the planes as ``wall_plane_lo``
+    / ``_hi``."""
     free = free_system(pos, np.zeros_like(pos), radius, mass, ly, law)
     lo, hi = wall_planes(free)
     walled = System(pos.copy(), np.zeros_like(pos), radius, mass, Box(lo, hi, float(ly)),
                     law, skin=SKIN)
     diag = diagnose(walled)
-    diag.update(moduli.measure(walled, diag["delta0"], box_dof=2, log=log))
+    if with_moduli:
+        diag.update(moduli.measure(walled, diag["delta0"], box_dof=2, log=log))
+    else:
+        diag["moduli_measured"] = False
     diag.update(wall_plane_lo=lo, wall_plane_hi=hi)
     return diag

@@ -43,6 +43,13 @@ from granshock_cli.progress import Progress, emitter
 from granshock_cli.scenes import Packing
 
 FORMAT_NAMES = {"lammps-dump": "LAMMPS text dump", "gsd": "GSD trajectory"}
+# --moduli auto measures the first frame's moduli up to this many atoms: the sparse LU
+# of scenes.moduli costs ~4.8 KB a grain (measured: peak RSS 0.76 GB at 10^5 grains,
+# 2.6 GB at 3 x 10^5, against 0.28 GB at 10^5 without it), so auto keeps an import
+# within 2 GB at any size; --moduli yes measures them anyway (to scenes.moduli's own
+# MAX_GRAINS).
+MODULI_AUTO_ATOMS = 100_000
+MODULI = ("auto", "yes", "no")
 
 
 @dataclass(frozen=True)
@@ -67,6 +74,7 @@ class Options:
     dt: float | None = None
     bin_width: float = 1.0
     strips: int | None = None
+    moduli: str = "auto"
 
 
 def sha256(path: Path) -> str:
@@ -139,6 +147,18 @@ def layout_of(first: Frame, opts: Options, law: ContactLaw) -> Layout:
     return Layout.build(first, piston, wall, mass, law, opts.bin_width, opts.strips)
 
 
+def wants_moduli(choice: str, n: int, log) -> bool:
+    """Whether the first frame's moduli are measured (``--moduli``, see
+    :data:`MODULI_AUTO_ATOMS`)."""
+    if choice not in MODULI:
+        raise InputError(f"--moduli {choice}: one of {', '.join(MODULI)}")
+    if choice == "auto" and n > MODULI_AUTO_ATOMS:
+        log(f"moduli not measured: {n} atoms > {MODULI_AUTO_ATOMS} (--moduli auto; the sparse "
+            "LU needs ~5 KB a grain): c0 from the 1D theory; --moduli yes measures them")
+        return False
+    return choice != "no"
+
+
 def scaled(opts: Options, units: Units) -> Options:
     """``opts`` with its lengths and speed in granshock's units (dt stays the engine's)."""
     def length(v):
@@ -168,9 +188,12 @@ class Importer:
                  f"{len(lay.grains)} grains, piston {int(lay.piston.sum())}, far wall "
                  f"{int(lay.wall.sum())}; length unit {self.units.length:.6g}, time unit "
                  f"{self.units.time:.6g} ({self.units.system})")
-        self.log("the first frame's packing: contacts, delta0 and moduli (exact Hessian)")
+        with_moduli = wants_moduli(opts.moduli, first.n, self.log)
+        self.log("the first frame's packing: contacts, delta0" + (
+            " and moduli (exact Hessian)" if with_moduli else ""))
         self.diagnostics = first_frame.measure(lay.positions(self.first), lay.radius,
-                                               lay.mass, lay.box.ly, self.law, log=self.log)
+                                               lay.mass, lay.box.ly, self.law, log=self.log,
+                                               with_moduli=with_moduli)
         self.t0 = frame_time(self.first, self.units, opts)
         self.step0 = self.first.step
         self.track = PistonTrack(self.piston_x(self.first), self.t0,

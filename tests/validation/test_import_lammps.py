@@ -29,7 +29,7 @@ import math
 import numpy as np
 import pytest
 
-from granshock_cli import api
+from granshock_cli import api, storage
 from granshock_cli import config as cfgmod
 from granshock_cli.experiment.source import build_and_write
 from tests.data import make_lammps_dump as lmp
@@ -68,9 +68,11 @@ def both(packing, ratio: float) -> tuple[dict, dict]:
                          nsteps=native["n_steps"], every=int(plan["record_every"]), wall=WALL)
     imported = api.import_run(out["dump"], work / "lammps.h5", piston_type=2, wall_type=3,
                               data=str(out["data"]))
+    for summary, run in ((native, "native.h5"), (imported, "lammps.h5")):
+        summary["width_err"] = width_err(storage.read_run(work / run).analysis)
     print(json.dumps({"u_P/u_P*": ratio, **{k: (native.get(k), imported.get(k)) for k in
                       ("v_S", "v_S_err", "c0", "u_behind", "u_behind_err", "width",
-                       "n_records")}, "width_err": (width_err(native), width_err(imported))}))
+                       "width_err", "n_records")}}))
     return native, imported
 
 
@@ -87,13 +89,14 @@ def test_lammps_and_granshock_measure_the_same_shock(packing, ratio):
     assert within(imported["v_S"], native["v_S"], imported["v_S_err"], native["v_S_err"])
     assert within(imported["u_behind"], native["u_behind"], imported["u_behind_err"],
                   native["u_behind_err"])
-    assert within(imported["width"], native["width"], width_err(imported), width_err(native))
+    assert within(imported["width"], native["width"], imported["width_err"],
+                  native["width_err"])
 
 
-def width_err(summary: dict) -> float:
+def width_err(analysis: dict) -> float:
     """The width's standard error: the scatter of the widths of the steady window's
     sub-windows (analysis.width) over the root of their number (the width of the whole
     window has no error of its own)."""
-    w = np.asarray(summary["width_series"]["width"], float)
+    w = np.asarray(analysis["width_series"]["width"], float)
     w = w[np.isfinite(w)]
     return float(w.std(ddof=1) / math.sqrt(len(w))) if len(w) > 1 else math.inf
