@@ -88,7 +88,7 @@ def write_dump(path: Path, n: int, frames: int) -> dict:
                     f"{len(pos)}\nITEM: BOX BOUNDS ff pp pp\n-2.0 {lx + 2.0!r}\n0.0 {ly!r}\n"
                     "-0.5 0.5\nITEM: ATOMS id type x y vx vy radius\n").encode()
             piston, _ = lines(ids[: 2 * rows], types[: 2 * rows],
-                              pos[: 2 * rows] + [U_P * t, 0.0], np.full(2 * rows, U_P))
+                              pos[: 2 * rows] + np.array([U_P * t, 0.0]), np.full(2 * rows, U_P))
             for chunk in (head, piston, moving[: moving_at[cut]], rest[rest_at[cut]:]):
                 f.write(chunk)
                 written += len(chunk)
