@@ -26,7 +26,8 @@ from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, SWEEP_COLLAPSE_KEYS, or
 from granshock_cli.sweep import folder, grid, plan
 
 PROVENANCE = ("granshock_version", "git_revision", "created_utc", "host", "command",
-              "python", "numpy", "numba", "threads")
+              "python", "numpy", "numba", "threads", "imported_from", "import_sha256",
+              "piston_speed_source")
 KINDS = ("packing", "run", "checkpoint")
 
 

@@ -76,6 +76,7 @@ def test_analyze_info_export_and_report_take_it(imported, tmp_path):
     assert res.exit_code == 0, res.output
     info = json.loads(res.stdout)
     assert info["kind"] == "run" and info["records"]["count"] == 16
+    assert DUMP.name in info["provenance"]["imported_from"]
     res = invoke("export", out, "-o", tmp_path / "run.gsd", "--json")
     assert res.exit_code == 0, res.output
     assert json.loads(res.stdout)["frames"] == 16
