@@ -238,16 +238,17 @@ def export(source, output, fmt=None, *, force=False) -> dict:
     return plain(exporting.export(Path(source), Path(output), fmt))
 
 
-def import_run(source, output="run.h5", *, log=None, progress=None, force=False,
-               **options) -> dict:
+def import_run(source, output="run.h5", options=None, *, log=None, progress=None,
+               force=False) -> dict:
     """Import another engine's piston run (a LAMMPS text dump or a GSD file) as a
     granshock run file ``output``, analyse it there, and return the shock summary.
 
-    ``options``: the fields of :class:`granshock_cli.ingest.to_run.Options`
-    (piston_speed, piston_layer or piston_type, wall_layer or wall_type, data,
-    alpha, prefactor, eps, mass, units, modulus, density, length_unit, dt,
-    bin_width, strips). The file appears at ``output`` only complete and analysed;
-    an existing ``output`` is an InputError unless ``force``.
+    ``options``: what the frames cannot say, as a mapping of the fields of
+    :class:`granshock_cli.ingest.to_run.Options` (piston_speed, piston_layer or
+    piston_type, wall_layer or wall_type, data, alpha, prefactor, eps, mass, units,
+    modulus, density, length_unit, dt, bin_width, strips, moduli) or an Options.
+    The file appears at ``output`` only complete and analysed; an existing
+    ``output`` is an InputError unless ``force``.
     """
     from dataclasses import fields
 
@@ -255,10 +256,14 @@ def import_run(source, output="run.h5", *, log=None, progress=None, force=False,
     from granshock_cli.experiment import pipeline
     from granshock_cli.ingest import to_run
 
-    known = {f.name for f in fields(to_run.Options)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise InputError(f"import: unknown option {unknown[0]} (known: {', '.join(sorted(known))})")
+    if not isinstance(options, to_run.Options):
+        options = dict(options or {})
+        known = {f.name for f in fields(to_run.Options)}
+        unknown = sorted(set(options) - known)
+        if unknown:
+            raise InputError(f"import: unknown option {unknown[0]} (known: "
+                             f"{', '.join(sorted(known))})")
+        options = to_run.Options(**options)
     source = Path(source)
     if not source.is_file():
         raise InputError(f"{source}: file not found" if not source.exists() else
@@ -266,7 +271,7 @@ def import_run(source, output="run.h5", *, log=None, progress=None, force=False,
     output = atomic.check_writable(Path(output), force)
     tmp = atomic.temporary_sibling(output)
     try:
-        run = to_run.convert(source, tmp, to_run.Options(**options), log=log, progress=progress)
+        run = to_run.convert(source, tmp, options, log=log, progress=progress)
         summary = pipeline.analyze(tmp, log=log, save=True)
         atomic.publish(tmp, output)
     except BaseException:

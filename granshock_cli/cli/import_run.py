@@ -158,14 +158,15 @@ def import_run(
     from granshock_cli import api
 
     with import_bar(quiet) as progress:
-        summary = api.import_run(
-            source, output, log=logger(quiet), progress=progress, force=force,
-            piston_speed=piston_speed, piston_layer=piston_layer, piston_type=piston_type,
-            wall_layer=wall_layer, wall_type=wall_type,
-            data=str(data) if data is not None else None, alpha=alpha,
-            prefactor=prefactor.value, eps=eps, mass=mass.value, units=units.value,
-            modulus=modulus, density=density, length_unit=length_unit, dt=dt,
-            bin_width=bin_width, strips=strips, moduli=moduli.value)
+        options = {"piston_speed": piston_speed, "piston_layer": piston_layer,
+                   "piston_type": piston_type, "wall_layer": wall_layer, "wall_type": wall_type,
+                   "data": str(data) if data is not None else None, "alpha": alpha,
+                   "prefactor": prefactor.value, "eps": eps, "mass": mass.value,
+                   "units": units.value, "modulus": modulus, "density": density,
+                   "length_unit": length_unit, "dt": dt, "bin_width": bin_width,
+                   "strips": strips, "moduli": moduli.value}
+        summary = api.import_run(source, output, options, log=logger(quiet),
+                                 progress=progress, force=force)
     if as_json:
         write_json(summary)
     else:

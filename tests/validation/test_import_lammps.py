@@ -66,8 +66,8 @@ def both(packing, ratio: float) -> tuple[dict, dict]:
     plan = api.info(work / "native.h5")["plan"]
     out = lmp.run_piston(pk, work, u_p=native["piston_speed"], dt=native["dt"],
                          nsteps=native["n_steps"], every=int(plan["record_every"]), wall=WALL)
-    imported = api.import_run(out["dump"], work / "lammps.h5", piston_type=2, wall_type=3,
-                              data=str(out["data"]))
+    imported = api.import_run(out["dump"], work / "lammps.h5",
+                              {"piston_type": 2, "wall_type": 3, "data": str(out["data"])})
     for summary, run in ((native, "native.h5"), (imported, "lammps.h5")):
         summary["width_err"] = width_err(storage.read_run(work / run).analysis)
     print(json.dumps({"u_P/u_P*": ratio, **{k: (native.get(k), imported.get(k)) for k in
