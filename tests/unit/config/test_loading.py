@@ -81,7 +81,7 @@ def test_hash_is_stable_and_sensitive():
     ("integration.dt=.nan", "integration.dt: should be a finite number or 'auto'"),
     ("contact.eps=.inf", "contact.eps: Input should be a finite number"),
     ("record.every=0", "record.every: should be greater than or equal to 1 or 'auto'"),
-    ("analysis.c0=-1", "analysis.c0: should be 'measure' or 'theory' or greater than 0"),
+    ("analysis.c0=-1", "analysis.c0: should be 'measure', 'theory' or 'moduli' or greater than 0"),
     ("piston.speed=.nan", "piston.speed: Input should be a finite number"),
 ])
 def test_bad_numbers_are_refused_with_one_line_naming_the_key(setting, needle):
