@@ -32,13 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.common import ROOT, write
+from benchmarks.common import RESULTS, ROOT, write
 
 DELTA = 1e-3  # [d] the lattice's overlap
 U_P = 1e-3  # [d/t] the piston's speed
 ROWS_PER_1000 = 0.2  # lattice rows per 1000 grains (10^6 grains: 200 rows, 5000 columns)
 BOUND_BYTES = 2 * 1024**3  # the bound: 10^6 grains x 100 frames within 2 GB
-SCALING = [(100_000, 10), (100_000, 40), (300_000, 10)]  # (grains, frames)
+# (grains, frames): frames at 10^5 (the moduli measured, --moduli auto), grains at 10
+# frames (3 x 10^5 and 10^6: beyond auto's moduli)
+SCALING = [(100_000, 10), (100_000, 40), (300_000, 10), (1_000_000, 10)]
 FULL = (1_000_000, 100)
 LINE_FORMAT = "%d %d %.12g %.12g %.6g %.6g %.3g"
 
@@ -147,6 +149,12 @@ def run(log=print, full: tuple[int, int] | None = FULL, scaling=SCALING) -> dict
         big = point(*full, directory, log) if full else None
     finally:
         shutil.rmtree(directory, ignore_errors=True)
+    previous = RESULTS / "import_memory.json"
+    if big is None and previous.exists():  # --scaling-only keeps the last full-size point
+        old = json.loads(previous.read_text())
+        if old.get("full"):
+            big = {**old["full"], "environment": old["full"].get("environment",
+                                                                 old.get("environment"))}
     result = {"bound_bytes": BOUND_BYTES, "scaling": points, "full": big,
               "within_bound": None if big is None else big["peak_rss_bytes"] <= BOUND_BYTES}
     write("import_memory", result)

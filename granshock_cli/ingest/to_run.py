@@ -43,12 +43,9 @@ from granshock_cli.progress import Progress, emitter
 from granshock_cli.scenes import Packing
 
 FORMAT_NAMES = {"lammps-dump": "LAMMPS text dump", "gsd": "GSD trajectory"}
-# --moduli auto measures the first frame's moduli up to this many atoms: the sparse LU
-# of scenes.moduli costs ~4.8 KB a grain (measured: peak RSS 0.76 GB at 10^5 grains,
-# 2.6 GB at 3 x 10^5, against 0.28 GB at 10^5 without it), so auto keeps an import
-# within 2 GB at any size; --moduli yes measures them anyway (to scenes.moduli's own
-# MAX_GRAINS).
-MODULI_AUTO_ATOMS = 100_000
+# --moduli auto measures the first frame's moduli up to this many atoms, so that an
+# import stays within 2 GB at any size (--moduli yes: to scenes.moduli's MAX_GRAINS).
+MODULI_AUTO_ATOMS = 100_000  # measured: their sparse LU ~4.8 KB a grain (benchmarks/NOTES.md)
 MODULI = ("auto", "yes", "no")
 
 
