@@ -152,6 +152,11 @@ def _packing_source(run_path: Path, config: dict) -> str:
     src = str(config.get("packing") or "")
     with storage.h5_attrs(run_path, "parameters") as par:
         src = str(par.get("packing_source", src))
+        imported = "import_source" in par
+    if imported:
+        raise InputError(f"{run_path}: analysis.c0 = measure: an imported run has no packing "
+                         "file to run a weak piston on; use --set analysis.c0=moduli (its "
+                         "first frame's), theory, or --c0 VALUE")
     if not Path(src).exists():
         raise InputError(
             f"{run_path}: analysis.c0 = measure needs the packing file {src}, which is not "

@@ -86,6 +86,12 @@ def test_analyze_info_export_and_report_take_it(imported, tmp_path):
     assert "imported_from" in page and DUMP.name in page
 
 
+def test_an_imported_run_has_no_packing_for_a_weak_piston(imported):
+    out, _ = imported
+    res = invoke("analyze", out, "--set", "analysis.c0=measure")
+    assert res.exit_code == 2 and "analysis.c0=moduli" in res.output
+
+
 def test_a_layer_selects_the_grains_a_type_does(imported, tmp_path):
     _, by_type = imported
     res = import_dump(DUMP, tmp_path / "layer.h5", "--piston-layer", 1.0, "--wall-layer", 1.0)
