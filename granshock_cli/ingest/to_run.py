@@ -47,6 +47,7 @@ FORMAT_NAMES = {"lammps-dump": "LAMMPS text dump", "gsd": "GSD trajectory"}
 # import stays within 2 GB at any size (--moduli yes: to scenes.moduli's MAX_GRAINS).
 MODULI_AUTO_ATOMS = 100_000  # measured: their sparse LU ~4.8 KB a grain (benchmarks/NOTES.md)
 MODULI = ("auto", "yes", "no")
+MASS_MODELS = ("disk", "sphere")
 
 
 @dataclass(frozen=True)
@@ -140,6 +141,12 @@ def layout_of(first: Frame, opts: Options, law: ContactLaw) -> Layout:
                  option="--wall")
     if np.any(piston & wall):
         raise InputError("--piston-* and --wall-*: some grains are in both")
+    if not opts.bin_width > 0.0:
+        raise InputError(f"--bin-width {opts.bin_width:g} (record.bin_width): must be > 0 [d]")
+    if opts.strips is not None and opts.strips < 1:
+        raise InputError(f"--strips {opts.strips} (record.strips): at least 1")
+    if opts.mass not in MASS_MODELS:
+        raise InputError(f"--mass {opts.mass}: one of {', '.join(MASS_MODELS)}")
     mass = grain_mass(first.radius, opts.mass)
     return Layout.build(first, piston, wall, mass, law, opts.bin_width, opts.strips)
 
@@ -213,6 +220,9 @@ class Importer:
                                  f"{t_prev:.6g} t")
             self.track.update(frame.index, frame.step, t, self.piston_x(frame))
             if self.recorder is None:  # the first record waits for the piston's speed
+                # the options a run config refuses (piston.speed, record.*) fail here,
+                # not after the last frame
+                run_config(self, float(self.track.speed), 1, t - self.t0, t - self.t0)
                 self.recorder = FrameRecorder(self.layout, float(self.track.speed))
                 self._record(self.first)
             self._record(frame)
@@ -250,15 +260,16 @@ def time_step(imp: Importer, rec: FrameRecorder) -> float:
     return float((s["time"][-1] - s["time"][0]) / max(s["step"][-1] - s["step"][0], 1))
 
 
-def run_config(imp: Importer, rec: FrameRecorder, dt: float) -> cfgmod.ShockConfig:
+def run_config(imp: Importer, u_p: float, stride: int, dt: float,
+               duration: float) -> cfgmod.ShockConfig:
     """The shock config an imported run is stored with: the piston, the records and
     the analysis; c0 from the first frame's moduli when they were measured."""
     moduli = bool(imp.diagnostics.get("moduli_measured")) and \
         imp.diagnostics.get("c_longitudinal") is not None
-    data = {"packing": str(imp.path), "piston": {"speed": rec.u_p},
+    data = {"packing": str(imp.path), "piston": {"speed": u_p},
             "record": {"bin_width": imp.opts.bin_width, "strips": imp.layout.n_strips,
-                       "trajectory": True, "trajectory_every": rec.stride},
-            "integration": {"dt": dt, "duration": float(rec.series["time"][-1])},
+                       "trajectory": True, "trajectory_every": stride},
+            "integration": {"dt": dt, "duration": duration},
             "activation": {"enabled": False}, "checkpoint": {"every": 0},
             "analysis": {"c0": "moduli" if moduli else "theory"}}
     return cfgmod.validate(cfgmod.ShockConfig, data, f"{imp.path} (import options)")
@@ -292,7 +303,7 @@ def write(imp: Importer, rec: FrameRecorder, output: Path, wall_seconds: float) 
     """Write the run file of an import (atomically); its summary."""
     lay, diag = imp.layout, imp.diagnostics
     dt = time_step(imp, rec)
-    cfg = run_config(imp, rec, dt)
+    cfg = run_config(imp, rec.u_p, rec.stride, dt, float(rec.series["time"][-1]))
     resolved = cfgmod.resolved(cfg)
     chash = cfgmod.config_hash(resolved)
     delta0 = float(diag["delta0"])

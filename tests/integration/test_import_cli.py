@@ -142,6 +142,7 @@ BAD = {
     "no piston": (lambda fr: fr, (), "--piston-layer W"),
     "speed disagrees": (lambda fr: fr, (*GROUPS, "--piston-speed", "0.01"), "--piston-speed"),
     "lj without modulus": (lambda fr: fr, (*GROUPS, "--units", "lj"), "--modulus"),
+    "bad bin width": (lambda fr: fr, (*GROUPS, "--bin-width", "0"), "record.bin_width"),
 }
 
 
