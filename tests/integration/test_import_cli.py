@@ -216,3 +216,34 @@ def test_a_gsd_written_with_the_gsd_package_imports(imported, tmp_path):
     assert got["v_S"] == pytest.approx(from_dump["v_S"], abs=from_dump["v_S_err"])
     assert got["delta0"] == pytest.approx(from_dump["delta0"], rel=1e-3)
     assert storage.read_run(out).summary["piston_speed"] == pytest.approx(U_P, rel=1e-5)
+
+
+def test_lj_units_give_the_run_in_granshock_units(imported, tmp_path):
+    """The fixture in LJ units with d = 2 sigma, E* = 4 and rho = 1, so that granshock's
+    time unit d sqrt(rho/E*) is 1 tau: lengths and speeds double, times stay. Imported
+    with --units lj it is the same run."""
+    _, from_dump = imported
+    radius = {int(r[0]): 0.5 * float(r[2]) for r in
+              (line.split() for line in RADII.read_text().split("Atoms # sphere")[1]
+               .strip().splitlines())}
+    lo, hi, ly = -2.0, 34.883040143766102, 8.7736226183194574  # the dump's box
+    path = tmp_path / "lj.dump"
+    with open(path, "w") as f:
+        for step, time, ids, types, x, y, vx, vy in parse_dump(DUMP):
+            f.write(f"ITEM: TIME\n{time!r}\nITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n"
+                    f"{len(ids)}\nITEM: BOX BOUNDS ff pp pp\n{2 * lo!r} {2 * hi!r}\n0.0 "
+                    f"{2 * ly!r}\n-0.5 0.5\nITEM: ATOMS id type x y vx vy radius\n")
+            for row in zip(ids, types, 2 * x, 2 * y, 2 * vx, 2 * vy, strict=True):
+                f.write(" ".join(repr(v.item()) for v in row)
+                        + f" {2 * radius[int(row[0])]!r}\n")
+    res = invoke("import", path, "-o", tmp_path / "lj.h5", *GROUPS, "--units", "lj",
+                 "--modulus", 4, "--density", 1, "--length-unit", 2, "--piston-speed",
+                 2 * U_P, "--json", "-q")
+    assert res.exit_code == 0, res.output
+    got = json.loads(res.stdout)
+    # doubling is exact in binary: the same numbers up to the last bits, and the width
+    # from a nonlinear profile fit to that fit's convergence (~1e-8, measured 5e-9)
+    for key in ("v_S", "delta0", "c0", "u_behind"):
+        assert got[key] == pytest.approx(from_dump[key], rel=1e-9), key
+    assert got["width"] == pytest.approx(from_dump["width"], rel=1e-7)
+    assert got["piston_speed"] == pytest.approx(U_P, rel=1e-12)
