@@ -141,6 +141,16 @@ def layout_of(first: Frame, opts: Options, law: ContactLaw) -> Layout:
                  option="--wall")
     if np.any(piston & wall):
         raise InputError("--piston-* and --wall-*: some grains are in both")
+    x = first.pos[:, 0]
+    mobile = ~piston & ~wall
+    for name, behind in (("--piston", x[mobile] < x[piston].min()),
+                         ("--wall", x[mobile] > x[wall].max() if wall.any()
+                          else np.zeros(0, bool))):
+        if behind.any():
+            side = "low" if name == "--piston" else "high"
+            raise InputError(f"{name}-*: {int(behind.sum())} grains lie beyond it on the "
+                             f"{side}-x side; the {name[2:]} must be the {side}-x end of the "
+                             "packing")
     if not opts.bin_width > 0.0:
         raise InputError(f"--bin-width {opts.bin_width:g} (record.bin_width): must be > 0 [d]")
     if opts.strips is not None and opts.strips < 1:

@@ -132,13 +132,25 @@ def drop_last(header, rows):
     return header, rows[:-1]
 
 
+def piston_at_rest(frames):
+    """Every frame's piston rows as in the first frame (rows are sorted by id)."""
+    first = frames[0].partition("ITEM: ATOMS ")[2].splitlines()[1:]
+
+    def keep(header, rows):
+        return header, [f.split() if r[1] == "2" else r for f, r in zip(first, rows,
+                                                                         strict=True)]
+
+    return [with_atoms(f, keep) for f in frames]
+
+
 BAD = {
     "missing column": (lambda fr: [with_atoms(f, drop_vx) for f in fr], GROUPS, "'vx'"),
     "atom count": (lambda fr: [*fr[:3], with_atoms(fr[3], drop_last), *fr[4:]], GROUPS,
                    "frame 3"),
     "3D": (lambda fr: [with_atoms(f, add_z) for f in fr], GROUPS, "3D import waits"),
-    "piston at rest": (lambda fr: fr, ("--piston-type", "3"), "piston has not moved"),
+    "piston at rest": (piston_at_rest, GROUPS, "piston has not moved"),
     "unknown type": (lambda fr: fr, ("--piston-type", "7"), "--piston-type 7"),
+    "piston not at the end": (lambda fr: fr, ("--piston-type", "1"), "grains lie beyond it"),
     "no piston": (lambda fr: fr, (), "--piston-layer W"),
     "speed disagrees": (lambda fr: fr, (*GROUPS, "--piston-speed", "0.01"), "--piston-speed"),
     "lj without modulus": (lambda fr: fr, (*GROUPS, "--units", "lj"), "--modulus"),
