@@ -106,6 +106,11 @@ def frames_of(path: Path, opts: Options):
     first = next(frames)
     if first.dimension == 3:
         raise InputError(f"{path}: a 3D run (z varies); 3D import waits for the 3D scene")
+    if first.radius is None and opts.data is None and detect_format(path) == "gsd":
+        # a GSD file stores a chunk only where it differs from the default: no
+        # particles/diameter chunk means every diameter is GSD's default, 1
+        frames = open_frames(path, radius=np.full(first.n, 0.5))
+        first = next(frames)
     if first.radius is None:
         if opts.data is None:
             raise InputError(f"{path}: no radius or diameter column; give the radii with "

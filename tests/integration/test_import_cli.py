@@ -259,3 +259,35 @@ def test_lj_units_give_the_run_in_granshock_units(imported, tmp_path):
         assert got[key] == pytest.approx(from_dump[key], rel=1e-9), key
     assert got["width"] == pytest.approx(from_dump["width"], rel=1e-7)
     assert got["piston_speed"] == pytest.approx(U_P, rel=1e-12)
+
+
+def test_a_gsd_without_diameters_has_gsds_default_diameter(tmp_path):
+    """Two frames of a square lattice at contact (diameter 1, GSD's default, so no
+    particles/diameter chunk is written), its first column moved by the piston."""
+    n_x, n_y = 12, 6
+    x0 = np.repeat(np.arange(n_x) + 0.5, n_y) - 0.5 * n_x
+    y = np.tile(np.arange(n_y) + 0.5, n_x) - 0.5 * n_y
+    piston = np.arange(n_x * n_y) < n_y
+    path = tmp_path / "unit.gsd"
+    with gsd.hoomd.open(str(path), "w") as traj:
+        for k in range(3):
+            snap = gsd.hoomd.Frame()
+            snap.configuration.step = 100 * k
+            snap.configuration.dimensions = 2
+            snap.configuration.box = [n_x + 4.0, float(n_y), 0.0, 0.0, 0.0, 0.0]
+            snap.particles.N = n_x * n_y
+            snap.particles.types = ["grain", "piston"]
+            snap.particles.typeid = piston.astype(np.uint32)
+            x = x0 + np.where(piston, 1e-3 * k, 0.0)
+            snap.particles.position = np.c_[x, y, 0 * x]
+            snap.particles.velocity = np.c_[np.where(piston, 1e-3, 0.0), 0 * x, 0 * x]
+            traj.append(snap)
+    with gsd.hoomd.open(str(path), "r") as traj:
+        assert not traj.file.chunk_exists(frame=0, name="particles/diameter")
+    res = invoke("import", path, "-o", tmp_path / "unit.h5", "--piston-type", 1, "--dt",
+                 0.01, "--json", "-q")
+    assert res.exit_code == 0, res.output
+    run = storage.read_run(tmp_path / "unit.h5")
+    np.testing.assert_array_equal(run.radius, 0.5)
+    # 1e-3 d every 100 steps of 0.01 t, from float32 positions (5e-7 d at |x| ~ 5 d)
+    assert run.summary["piston_speed"] == pytest.approx(1e-3, rel=1e-3)
