@@ -64,7 +64,8 @@ WallTypeOpt = Annotated[Int, _opt("--wall-type", "T", "The far wall: the atoms o
 
 DataOpt = Annotated[Optional[Path], _opt(  # noqa: UP045
     "--data", "DATAFILE", "LAMMPS data file (atom_style sphere) with the radii of a "
-    "dump that has no radius or diameter column.")]
+    "dump that has no radius or diameter column (a GSD file without diameters has "
+    "GSD's default, 1).")]
 
 AlphaOpt = Annotated[float, _opt("--alpha", "A", "Contact law exponent, U = eps/alpha "
                                  "delta^alpha.")]
