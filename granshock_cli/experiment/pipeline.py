@@ -127,7 +127,7 @@ def analyze(run_path: Path, overrides: list[str] | None = None, c0: float | None
         _warn_versions(Path(src), "a c0 measured on it now comes from another build than "
                        "the packing", log)
     c0v, c0_err, c0_src = sound.resolve_c0(cfg.analysis, packing, src, cfg, data.summary,
-                                           log=log)
+                                           log=log, diagnostics=data.packing_diagnostics)
     result = shock_mod.analyze_file(run_path, c0v, c0_err, c0_src, cfg.analysis, save=save)
     result["saved"] = save
     for key in ("scene_kind", "n_particles", "speed_ratio", "u_star", "n_records"):
@@ -152,6 +152,11 @@ def _packing_source(run_path: Path, config: dict) -> str:
     src = str(config.get("packing") or "")
     with storage.h5_attrs(run_path, "parameters") as par:
         src = str(par.get("packing_source", src))
+        imported = "import_source" in par
+    if imported:
+        raise InputError(f"{run_path}: analysis.c0 = measure: an imported run has no packing "
+                         "file to run a weak piston on; use --set analysis.c0=moduli (its "
+                         "first frame's), theory, or --c0 VALUE")
     if not Path(src).exists():
         raise InputError(
             f"{run_path}: analysis.c0 = measure needs the packing file {src}, which is not "
