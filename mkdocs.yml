@@ -43,6 +43,7 @@ nav:
       - Analysis: analysis.md
       - Sweeps: sweeps.md
       - Report: report.md
+      - Importing other engines' runs: importing.md
   - Results:
       - Validation: validation.md
       - Performance: performance.md
