@@ -42,7 +42,7 @@ import lammps_ref as lr
 DECK3D = Path(__file__).with_name("in.flatwall3d")
 KN_HERTZ = lr.KN_HERTZ
 MODES = lr.MODES
-PAIRS = ("granular", "hertzhist", "lepton")
+PAIRS = ("hertzhist", "granular", "lepton")
 
 
 # --------------------------------------------------------------------------- data files
@@ -276,13 +276,13 @@ def deck_variables(data_path, nsteps, nwarm, dt, skin, u_piston, *, pair, wallmo
 
 
 def run_lammps3d(data_path, nsteps: int, dt: float, skin: float, u_piston: float, mode: str,
-                 nwarm: int = 200, dump=None, *, pair: str = "granular",
+                 nwarm: int = 200, dump=None, *, pair: str = "hertzhist",
                  wallmodel: str = "granular", wallband: float | None = None, traj=None,
                  trajevery: int = 100, timeout: float | None = None) -> dict:
     """Run ``in.flatwall3d`` on a 3D data file; the same dict as ``lammps_ref.run_lammps``.
 
-    mode: serial / omp2 / mpi2 (``lammps_ref.lammps_command``). pair: granular,
-    hertzhist or lepton (the same law, see the deck). dump: final state (id x y
+    mode: serial / omp2 / mpi2 (``lammps_ref.lammps_command``). pair: hertzhist
+    (the fastest), granular or lepton (the same law, see the deck). dump: final state (id x y
     z ix iy iz vx vy vz fx fy fz radius mass, sorted, %.17g); traj: an ``id x
     vx`` dump every ``trajevery`` steps from step 0. Adds ``pair``, ``traj``
     and ``potential_energy`` (non-zero only for lepton: granular styles tally none).
@@ -337,7 +337,7 @@ def _main(argv=None) -> int:
     run = sub.add_parser("run", help="run in.flatwall3d on a data file")
     run.add_argument("data")
     run.add_argument("--mode", choices=MODES, default="serial")
-    run.add_argument("--pair", choices=PAIRS, default="granular")
+    run.add_argument("--pair", choices=PAIRS, default="hertzhist")
     run.add_argument("--nsteps", type=int, default=1000)
     run.add_argument("--nwarm", type=int, default=200)
     run.add_argument("--dt", type=float, default=0.01)

@@ -7,8 +7,9 @@ the load average:
   (granular hertz, gran/hertz/history, lepton/sphere) and the 3D form of the
   frozen-layer deck in.frozen, serial, a short run on the same packings, to
   pick LAMMPS's best serial 3D deck;
-- ``throughput``: that deck's particle-steps per second on the fcc crystal
-  and the polydisperse configuration, serial and mpi2, repeats interleaved, median.
+- ``throughput``: in.flatwall3d with the fastest pair style (gran/hertz/history)
+  and in.frozen in 3D, particle-steps per second on the fcc crystal and the
+  polydisperse configuration, serial and mpi2, repeats interleaved, median.
 
 Usage: python time_lammps3d.py [pairs|throughput|all] [--repeat 3]
 """
@@ -103,7 +104,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("what", choices=("pairs", "throughput", "all"), nargs="?", default="all")
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--pair", default="granular", help="the deck the throughput study times")
+    ap.add_argument("--pair", default="hertzhist", help="in.flatwall3d's pair style to time")
     ap.add_argument("--pair-steps", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=4000)
     ns = ap.parse_args(argv)
@@ -116,7 +117,8 @@ def main(argv=None) -> int:
             out["pairs"] = {"settings": {**COMMON, "nsteps": ns.pair_steps, "mode": "serial"},
                             "runs": study(cases, list(SCENES), ns.pair_steps, ns.repeat, work)}
         if ns.what in ("throughput", "all"):
-            cases = [(ns.pair, "serial"), (ns.pair, "mpi2")]
+            cases = [(ns.pair, "serial"), (ns.pair, "mpi2"), ("frozen", "serial"),
+                     ("frozen", "mpi2")]
             out["throughput"] = {"settings": {**COMMON, "nsteps": ns.steps, "pair": ns.pair},
                                  "runs": study(cases, list(SCENES), ns.steps, ns.repeat, work)}
     scenes = {name: {"n_atoms": len(SCENES[name]()["radius"])} for name in SCENES}

@@ -299,9 +299,9 @@ def check_trajectories(work: Path, modes) -> dict:
                "numpy_energy_balance": bal}
         res["balance"] = check(f"{name}: numpy run's (E1 - E0 - W) / W", bal["balance"], 1e-4,
                                "velocity Verlet at dt 0.01; the 2D harness measured 2e-6")
-        runs = [(mode, "granular") for mode in modes]
+        runs = [(mode, "hertzhist") for mode in modes]
         if name.startswith("fcc"):
-            runs += [("serial", "hertzhist"), ("serial", "lepton")]
+            runs += [("serial", "granular"), ("serial", "lepton")]
         for mode, pair in runs:
             dump = work / f"{name}_{mode}_{pair}.dump"
             r = l3.run_lammps3d(data, nsteps - 100, dt, 0.1, u_p, mode, nwarm=100, dump=dump,
