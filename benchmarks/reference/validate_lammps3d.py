@@ -3,7 +3,8 @@
 Checks, each printed with its measured error and asserted against its tolerance:
 
 1. masses: LAMMPS's per-atom mass equals granshock's 4/3 pi R^3 bit for bit
-   with the mass file, and to one ulp from the density column alone;
+   with the mass file, and to one ulp from the density column alone; the fcc
+   crystal with its wall overlap is static;
 2. pair law: isolated pairs in random 3D orientations give 4/3 sqrt(R_ij)
    delta^1.5 for the three pair styles, lepton's energy is the integral;
 3. wall law: spheres on the piston and the far plane give 4/3 sqrt(R_i) delta^1.5;
@@ -188,6 +189,25 @@ def check_masses(work: Path) -> dict:
         "masses from the density column alone, max ulps", out["density_column_only"]["max_ulps"],
         1.0, "density_for_mass picks the nearest reachable product")
     return out
+
+
+def check_static_fcc(work: Path, delta0=1e-3) -> dict:
+    """The fcc crystal with fcc_wall_overlap is static: no net force on any sphere,
+    and the far wall carries each boundary sphere's 4/3 sqrt(R) dw^1.5."""
+    cfg = l3.fcc_crystal(6, 3, 3, delta0)
+    data = l3.write_lammps_data3d(work / "static.data", **cfg)
+    dump = work / "static.dump"
+    r = l3.run_lammps3d(data, 0, 0.01, 0.1, 0.0, "serial", nwarm=0, dump=dump)
+    f = dumped(dump, len(cfg["radius"]))[2]
+    f0 = l3.fcc_contact_stiffness(delta0)[1]
+    wall = 18 * KN * math.sqrt(0.5) * l3.fcc_wall_overlap(delta0) ** 1.5
+    why = "overlaps of 1e-3 from positions of ulp 1e-16: 1e-12 relative at worst"
+    return {"max_force_over_f0": check("static fcc 6x3x3: max |F_i| / F0", np.abs(f).max() / f0,
+                                       1e-10, why),
+            "far_wall": check("static fcc: far-wall force / (18 x 4/3 sqrt(R) dw^1.5) - 1",
+                              r["far_wall_force"] / wall - 1, 1e-10, why),
+            "piston": check("static fcc: piston force + far-wall force, / far-wall",
+                            (r["piston_force"] + r["far_wall_force"]) / wall, 1e-10, why)}
 
 
 def contact_expectations(cfg, meta):
@@ -386,7 +406,8 @@ def main(argv=None) -> int:
     modes = [m for m in ns.modes.split(",") if m]
     with tempfile.TemporaryDirectory(prefix="lmp_validate3d_") as tmp:
         work = Path(tmp)
-        results = {"masses": check_masses(work), "laws": check_laws(work),
+        results = {"masses": check_masses(work), "static_fcc": check_static_fcc(work),
+                   "laws": check_laws(work),
                    "collisions": check_collisions(work),
                    "trajectories": check_trajectories(work, modes)}
         if not ns.no_sound:
