@@ -11,7 +11,8 @@ the load average:
   and in.frozen in 3D, particle-steps per second on the fcc crystal and the
   polydisperse configuration, serial and mpi2, repeats interleaved, median.
 
-Usage: python time_lammps3d.py [pairs|throughput|all] [--repeat 3]
+Usage: python time_lammps3d.py [pairs|throughput|all] [--repeat 3] [--data FILE ...] [--out NAME]
+(``--data``: e.g. granshock's 3D packing exported as LAMMPS data, timed on the same decks.)
 """
 
 from __future__ import annotations
@@ -81,12 +82,28 @@ def sample(kind: str, data: Path, nsteps: int, mode: str, deck: Path | None) -> 
     return {"load_1min_before": load, **{k: r.get(k) for k in keep}}
 
 
-def study(cases, scenes, nsteps: int, repeat: int, work: Path) -> dict:
-    """Interleaved repeats of every (kind, mode) on every scene; medians of the rates."""
+def scene_files(work: Path, data_files) -> dict[str, Path]:
+    """The built-in scenes written to ``work``, or the given data files (e.g. a
+    granshock 3D packing exported as LAMMPS data) by their stems."""
+    if data_files:
+        return {Path(d).stem: Path(d).resolve() for d in data_files}
+    return {name: l3.write_lammps_data3d(work / f"{name}.data", **build())
+            for name, build in SCENES.items()}
+
+
+def data_atoms(path: Path) -> int:
+    """The atom count of a LAMMPS data file's header."""
+    with open(path, encoding="ascii") as fh:
+        for line in fh:
+            if line.strip().endswith(" atoms"):
+                return int(line.split()[0])
+    raise ValueError(f"{path}: no 'N atoms' line")
+
+
+def study(cases, datas: dict[str, Path], nsteps: int, repeat: int, work: Path) -> dict:
+    """Interleaved repeats of every (kind, mode) on every data file; medians of the rates."""
     deck = frozen3d_deck(work)
-    datas = {}
-    for name in scenes:
-        datas[name] = l3.write_lammps_data3d(work / f"{name}.data", **SCENES[name]())
+    scenes = list(datas)
     runs = {f"{name}/{kind}/{mode}": [] for name in scenes for kind, mode in cases}
     for rep in range(repeat):
         for name in scenes:
@@ -107,22 +124,26 @@ def main(argv=None) -> int:
     ap.add_argument("--pair", default="hertzhist", help="in.flatwall3d's pair style to time")
     ap.add_argument("--pair-steps", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=4000)
+    ap.add_argument("--data", nargs="+", default=None,
+                    help="time these 3D data files instead of the built-in scenes")
+    ap.add_argument("--out", default="lammps3d", help="results name (benchmarks/results/)")
     ns = ap.parse_args(argv)
-    path = common.RESULTS / "lammps3d.json"
+    path = common.RESULTS / f"{ns.out}.json"
     out = json.loads(path.read_text())["studies"] if path.exists() else {}
     with tempfile.TemporaryDirectory(prefix="lmp_time3d_") as tmp:
         work = Path(tmp)
+        datas = scene_files(work, ns.data)
+        scenes = {name: {"data": str(p), "n_atoms": data_atoms(p)} for name, p in datas.items()}
         if ns.what in ("pairs", "all"):
             cases = [(k, "serial") for k in ("granular", "hertzhist", "lepton", "frozen")]
             out["pairs"] = {"settings": {**COMMON, "nsteps": ns.pair_steps, "mode": "serial"},
-                            "runs": study(cases, list(SCENES), ns.pair_steps, ns.repeat, work)}
+                            "runs": study(cases, datas, ns.pair_steps, ns.repeat, work)}
         if ns.what in ("throughput", "all"):
             cases = [(ns.pair, "serial"), (ns.pair, "mpi2"), ("frozen", "serial"),
                      ("frozen", "mpi2")]
             out["throughput"] = {"settings": {**COMMON, "nsteps": ns.steps, "pair": ns.pair},
-                                 "runs": study(cases, list(SCENES), ns.steps, ns.repeat, work)}
-    scenes = {name: {"n_atoms": len(SCENES[name]()["radius"])} for name in SCENES}
-    print(common.write("lammps3d", {"deck": "benchmarks/reference/in.flatwall3d",
+                                 "runs": study(cases, datas, ns.steps, ns.repeat, work)}
+    print(common.write(ns.out, {"deck": "benchmarks/reference/in.flatwall3d",
                                     "scenes": scenes, "studies": out}))
     return 0
 
