@@ -117,6 +117,20 @@ def study(cases, datas: dict[str, Path], nsteps: int, repeat: int, work: Path) -
                   "samples": samples} for key, samples in runs.items()}
 
 
+def merged(old: dict | None, new: dict) -> dict:
+    """``new`` with the samples of ``old`` (a session with the same settings) in front,
+    medians over both: repeated sessions on a shared machine pool into one figure."""
+    if not old or old["settings"] != new["settings"]:
+        return new
+    runs = {}
+    for key, run in new["runs"].items():
+        samples = old["runs"].get(key, {"samples": []})["samples"] + run["samples"]
+        runs[key] = {"median_particle_steps_per_second":
+                     statistics.median(x["particle_steps_per_second"] for x in samples),
+                     "samples": samples}
+    return {"settings": new["settings"], "sessions": old.get("sessions", 1) + 1, "runs": runs}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("what", choices=("pairs", "throughput", "all"), nargs="?", default="all")
@@ -127,6 +141,8 @@ def main(argv=None) -> int:
     ap.add_argument("--data", nargs="+", default=None,
                     help="time these 3D data files instead of the built-in scenes")
     ap.add_argument("--out", default="lammps3d", help="results name (benchmarks/results/)")
+    ap.add_argument("--append", action="store_true",
+                    help="add the throughput samples to the recorded ones (same settings)")
     ns = ap.parse_args(argv)
     path = common.RESULTS / f"{ns.out}.json"
     out = json.loads(path.read_text())["studies"] if path.exists() else {}
@@ -141,8 +157,9 @@ def main(argv=None) -> int:
         if ns.what in ("throughput", "all"):
             cases = [(ns.pair, "serial"), (ns.pair, "mpi2"), ("frozen", "serial"),
                      ("frozen", "mpi2")]
-            out["throughput"] = {"settings": {**COMMON, "nsteps": ns.steps, "pair": ns.pair},
-                                 "runs": study(cases, datas, ns.steps, ns.repeat, work)}
+            new = {"settings": {**COMMON, "nsteps": ns.steps, "pair": ns.pair},
+                   "runs": study(cases, datas, ns.steps, ns.repeat, work)}
+            out["throughput"] = merged(out.get("throughput") if ns.append else None, new)
     print(common.write(ns.out, {"deck": "benchmarks/reference/in.flatwall3d",
                                     "scenes": scenes, "studies": out}))
     return 0
