@@ -136,6 +136,26 @@ def read_trajectory(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(steps), np.array(xs), np.array(vs)
 
 
+def momentum_front_speed(traj, mass, u_piston: float, line_mass: float, dt: float,
+                         window=(0.2, 0.8)) -> tuple[float, float]:
+    """Front speed from an ``id x vx`` trajectory (``run_lammps3d(traj=...)``).
+
+    The momentum centroid X(t) = sum_i m_i v_x,i / (u_P line_mass), the length
+    of material at rest ahead (mass line_mass per unit x length) that the
+    piston's momentum would fill at u_P, fitted by a line over ``window``
+    (fractions of the run): a fixed velocity level of a dispersive front lags
+    as t^(1/3), X does not (the Airy profile's first moment is zero). Valid
+    until the front reaches the far wall. Returns (speed, fit rms / X's span).
+    """
+    steps, _, vx = read_trajectory(traj)
+    x = vx @ np.asarray(mass, dtype=np.float64) / (u_piston * line_mass)
+    t = steps * dt
+    sel = (t >= window[0] * t[-1]) & (t <= window[1] * t[-1])
+    p = np.polyfit(t[sel], x[sel], 1)
+    resid = x[sel] - np.polyval(p, t[sel])
+    return float(p[0]), float(np.sqrt(np.mean(resid**2)) / (x[sel].max() - x[sel].min()))
+
+
 # --------------------------------------------------------------------------- test scenes
 
 

@@ -346,22 +346,6 @@ def check_trajectories(work: Path, modes) -> dict:
     return out
 
 
-def front_speed(cfg, traj, dt, u_p, per_layer, window):
-    """Front speed from a trajectory: the momentum centroid X(t) = b sum_i v_x,i / (u_P n_layer)
-    (how many layer spacings b the piston's momentum fills), fitted by a line over
-    ``window`` (fractions of the run). X moves at the front speed without the
-    t^(1/3) lag of a fixed velocity level: the first moment of the Airy profile of
-    a dispersive linear front is zero. Returns (speed, rms residual / span)."""
-    steps, _, vx = l3.read_trajectory(traj)
-    b = cfg["pos"][per_layer, 0] - cfg["pos"][0, 0]
-    x = b * vx.sum(1) / (u_p * per_layer)
-    t = steps * dt
-    sel = (t >= window[0] * t[-1]) & (t <= window[1] * t[-1])
-    p = np.polyfit(t[sel], x[sel], 1)
-    resid = x[sel] - np.polyval(p, t[sel])
-    return float(p[0]), float(np.sqrt(np.mean(resid**2)) / (x[sel].max() - x[sel].min()))
-
-
 def check_sound(work: Path, mode="mpi2", delta0=1e-3, fractions=(0.01, 0.02)) -> dict:
     """Weak-piston front speed of an 80-layer fcc crystal against the closed form."""
     c = l3.fcc_sound_speed(delta0)
@@ -380,7 +364,9 @@ def check_sound(work: Path, mode="mpi2", delta0=1e-3, fractions=(0.01, 0.02)) ->
         u_p = frac * out["u_star"]
         traj = work / f"sound_{frac}.traj"
         r = l3.run_lammps3d(data, nsteps, dt, 0.1, u_p, mode, nwarm=0, traj=traj, trajevery=100)
-        v, resid = front_speed(cfg, traj, dt, u_p, per_layer, (0.2, 0.8))
+        b = cfg["pos"][per_layer, 0] - cfg["pos"][0, 0]  # the (100) layer spacing
+        v, resid = l3.momentum_front_speed(traj, cfg["mass"], u_p, cfg["mass"][0] * per_layer / b,
+                                           dt, (0.2, 0.8))
         speeds[frac] = v
         out[f"uP/u*={frac}"] = {"u_piston": u_p, "front_speed": v, "fit_rms_rel": resid,
                                 "v_over_c_minus_1": v / c - 1, "weak_shock_x_over_8": frac / 8,
