@@ -266,7 +266,7 @@ def fcc_lattice_sum_speed(delta0: float, direction=(1.0, 0.0, 0.0), radius: floa
 def fcc_ustar(delta0: float, radius: float = 0.5) -> float:
     """Piston speed at which a [100] wave doubles the contact overlap: a layer
     strain e gives u_P = c e and a bond overlap change e b / sqrt(2) = e r / 2,
-    so u_P* = 2 c delta0 / r (four times the 1D chain's c delta0 / 2R)."""
+    so u_P* = 2 c delta0 / r (twice the 1D chain's c delta0 / 2R at r = 2R)."""
     return 2.0 * fcc_sound_speed(delta0, radius) * delta0 / (2.0 * radius - delta0)
 
 
