@@ -72,6 +72,19 @@ def noise_model(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
     return sigma, infl
 
 
+def window_noise(t, x, tw, xw) -> tuple[float, float]:
+    """The noise model of the fit window (t, x: every kept record; tw, xw: the window).
+
+    The window's own late half, unless that half has fewer than 3 records: a line
+    through two points leaves no residual, so its noise would be 0 and the drift
+    error of the steadiness verdict round-off (a short imported run showed a drift
+    "1.7e11 sigma" off). Then the late half of every kept record measures it.
+    """
+    if len(tw) - len(tw) // 2 >= 3:
+        return noise_model(tw, xw)
+    return noise_model(t, x)
+
+
 def _halves(t, x, noise):
     """Slopes of the two halves of (t, x) and their errors under the ``noise`` model.
 
@@ -131,7 +144,7 @@ def fit_front_speed(t: np.ndarray, x: np.ndarray, x_min: float, x_max: float,
     tw, xw = t[start:], x[start:]
     b, a, se, res = linear_fit(tw, xw)
     err, rho = corrected_error(se, res)
-    b1, b2, e1, e2 = _halves(tw, xw, noise_model(tw, xw))
+    b1, b2, e1, e2 = _halves(tw, xw, window_noise(t, x, tw, xw))
     steady = bool(b > 0 and abs(b1 - b2) <= steady_tol * b)
     return SpeedFit(
         v_s=b, v_s_err=err, x0=a, t_start=float(tw[0]), t_end=float(tw[-1]), n_points=len(tw),

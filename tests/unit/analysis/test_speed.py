@@ -236,3 +236,21 @@ def test_fit_trajectory_slope_and_error():
     assert 0.8 <= fits[:, 0].std() / fits[:, 1].mean() <= 1.25
     x = np.where(t < 45, np.nan, t)
     assert all(math.isnan(v) for v in fit_trajectory(t, x))
+
+
+def test_a_short_window_gets_its_drift_error_from_the_noise_it_cannot_measure_itself():
+    """Eight records, the first four a faster transient: the window is the last four,
+    and a line through each pair of its halves has no residual. The drift error must
+    still come from the records' noise (sigma = 0.05 d, the dt = 1 halves of two points:
+    slope error ~ sigma sqrt(2) per half), not be round-off (before: ~1e-16 d/t, and a
+    short imported run read "differs by 1.7e11 sigma")."""
+    rng = np.random.default_rng(3)
+    t = np.arange(8.0)
+    x = np.where(t < 4, 2.0 * t, 6.0 + 0.5 * (t - 3)) + rng.normal(0, 0.05, 8)
+    fit = fit_front_speed(t, x, x_min=-1e9, x_max=1e9)
+    assert fit.n_points == 4
+    drift_err = math.hypot(fit.slope_first_err, fit.slope_second_err)
+    # the late half of all 8 records (4 points, 2 dof) estimates sigma to within ~3x
+    # at 95 %; the drift error is 2 sigma (two halves of sqrt(2) sigma each) times
+    # the correlation inflation (>= 1)
+    assert 2 * 0.05 / 4 < drift_err < 2 * 0.05 * 4 * math.sqrt((1 + 0.95) / (1 - 0.95))
