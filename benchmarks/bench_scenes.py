@@ -10,9 +10,9 @@
 * crystal: the Fig. 3 runs of configs/sweep_crystal.yaml (N = 1500, aspect 12,
   delta0 = 0, u_P = 1e-3, eta in {0, 0.02, 0.25}) at ``scene.height: minimal``
   (3 rows) and ``full`` (10 rows).
-* dashpot: the 2D Verlet step at eta = 0 as run (an ElasticLaw: the dashpot
-  compiled out) against the same step with the dashpot branches compiled in and
-  not taken (a Law with eta = 0), on the same system, alternately.
+* dashpot: the 2D Verlet step at eta = 0 as run (md.parts.NoDamping: the dashpot
+  compiled out) against the same step with the dashpot compiled in, eta = 0 (a
+  Dashpot part of eta = 0), on the same system, alternately.
 
 Runs and steps are timed in this process after one untimed warm-up of each
 variant (the JIT cache is loaded then), interleaved, one thread; figures are
@@ -160,12 +160,13 @@ def crystal(repeats: int = 5, log=print) -> dict:
 
 @contextlib.contextmanager
 def _dashpot_branches():
-    """VelocityVerlet with the eta = 0 step compiled with its dashpot branches (a
-    Law with eta = 0 instead of an ElasticLaw)."""
+    """VelocityVerlet with the eta = 0 step compiled with its dashpot (a Dashpot
+    part of eta = 0 instead of NoDamping)."""
     from granshock_cli.md import bundles, integrate
+    from granshock_cli.md.parts import Dashpot
 
     def with_branches(law, eta=0.0):
-        return bundles.Law(**bundles.law_terms(law, eta)._asdict())
+        return bundles.law_terms(law, eta)._replace(damping=Dashpot(eta=float(eta)))
 
     integrate.law_terms = with_branches
     try:

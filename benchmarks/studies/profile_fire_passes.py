@@ -123,7 +123,7 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
         "fire_iteration": lambda: F.minimize(fs, fprm, unit, pressure, report_every=k_rep + 1),
         "md_step": lambda: vv.run(k_rep),
         "move": lambda: k["move"](g, pl, k_rep, flags),
-        "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law, s.acc),
+        "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law.normal, s.acc),
         "cols+sums(2pass)": lambda: k["cols"](g, pl, k_rep, red),
         "scatter_stats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, True),
         "scatter_nostats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, False),

@@ -18,8 +18,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import types
-from numba.extending import overload
+
+from granshock_cli.md.parts import Dashpot, Hookean, NoDamping, PowerLaw
 
 
 class Grains(NamedTuple):
@@ -102,59 +102,18 @@ class Line(NamedTuple):
 
 
 class Law(NamedTuple):
-    """The contact law as the kernels evaluate it, with a normal dashpot.
+    """The contact model as the kernels evaluate it: a bundle of parts (md/parts.py).
 
-    alpha (float): exponent of the potential U = eps / alpha delta^alpha.
-    am1 (float): alpha - 1, the exponent of the force (general path).
-    exponent_code (int): fast path for the common exponents, see
-        :func:`granshock_cli.md.contact.force_magnitude`.
-    eta (float): normal dashpot coefficient [E* d t] (> 0; see :class:`ElasticLaw`).
+    normal (PowerLaw or Hookean): the force and energy of an overlap.
+    damping (Dashpot or NoDamping): the force of the normal relative velocity.
     """
 
-    alpha: float
-    am1: float
-    exponent_code: int
-    eta: float
+    normal: PowerLaw | Hookean
+    damping: Dashpot | NoDamping
 
 
-class ElasticLaw(NamedTuple):
-    """The contact law without a dashpot: the fields of :class:`Law`, eta = 0.
-
-    A type of its own, so that the kernels are compiled for it with the dashpot
-    branches removed (:func:`damped` is the constant False for it): with the
-    branches present and not taken, a Verlet step at eta = 0 was measured
-    1.6-3.5 % slower (N = 300 to 10^4; benchmarks/bench_scenes.py, dashpot).
-    """
-
-    alpha: float
-    am1: float
-    exponent_code: int
-    eta: float
-
-
-def law_terms(law, eta: float = 0.0) -> Law | ElasticLaw:
-    """The kernel bundle of a :class:`~granshock_cli.md.contact.ContactLaw`: a
-    :class:`Law` with a dashpot ``eta`` > 0, else an :class:`ElasticLaw`."""
-    cls = Law if eta > 0.0 else ElasticLaw
-    return cls(alpha=float(law.alpha), am1=law.alpha - 1.0, exponent_code=int(law.law),
-               eta=float(eta))
-
-
-def damped(law) -> bool:
-    """Whether the kernels apply the dashpot of ``law`` (a Law or an ElasticLaw).
-
-    In compiled code the answer for an ElasticLaw is the constant False, so
-    LLVM drops the branch it guards (see the overload below).
-    """
-    return isinstance(law, Law) and law.eta > 0.0
-
-
-# Not inline="always": inlined at the Numba IR level, this overload made Numba drop
-# a later array write of chain_forces (the far wall's force; numba 0.68). LLVM
-# inlines the one-line function and folds the constant all the same (checked on
-# the optimized IR: no call left, and the dashpot's two divisions gone).
-@overload(damped)
-def _damped(law):
-    if isinstance(law, types.BaseNamedTuple) and law.instance_class is ElasticLaw:
-        return lambda law: False
-    return lambda law: law.eta > 0.0
+def law_terms(law, eta: float = 0.0) -> Law:
+    """The kernel bundle of a :class:`~granshock_cli.md.contact.ContactLaw`: its power
+    law, with a :class:`Dashpot` of ``eta`` > 0, else :class:`NoDamping`."""
+    normal = PowerLaw(alpha=float(law.alpha), am1=law.alpha - 1.0, exponent_code=int(law.law))
+    return Law(normal=normal, damping=Dashpot(eta=float(eta)) if eta > 0.0 else NoDamping())

@@ -9,7 +9,7 @@ beyond the divergence guard of a run (``Plan.delta_limit`` = 0.45 d). So grain
 i touches only i - 1 and i + 1, the piston only grain 0 and the far wall only
 grain N - 1: no neighbour list, no cell grid, no y arithmetic.
 
-The law, the dashpot, the wall contacts, the piston work and dissipation
+The contact parts (md/parts.py), the wall contacts, the piston work and dissipation
 (:func:`~granshock_cli.md.integrate.close_totals`), the divergence guard and
 the two half kicks of a step are those of the 2D kernels
 (:mod:`granshock_cli.md.forces`, :mod:`granshock_cli.md.integrate`), so the
@@ -23,7 +23,8 @@ and drifted, the bond (i, i + 1) is evaluated at the new positions, and grain
 i, whose two bonds are then known, gets its force and its second half kick.
 Every kernel call starts and ends at a whole step (x, v, F at one time), so a
 run split into calls, or stopped and resumed, is bit-identical. Under the
-Hertz law the sweep is vectorized (~1 ns a grain-step against ~20 ns for the
+Hertz law (and any normal part :func:`~granshock_cli.md.parts.sweeps` admits)
+the sweep is vectorized (~1 ns a grain-step against ~20 ns for the
 2D kernels on the same chain; benchmarks/bench_scenes.py), with a dashpot too:
 there the scalar sweep cost 3.2x the vectorized elastic one (13.7 against 4.3
 ns, CPU time on a loaded AMD EPYC), the vectorized damped one 1.3x (5.5 ns).
@@ -37,8 +38,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from granshock_cli.md.bundles import Line, Walls, damped, law_terms
-from granshock_cli.md.contact import LAW_HERTZ, ContactLaw, force_magnitude
+from granshock_cli.md.bundles import Line, Walls, law_terms
+from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.forces import add_terms, wall_force, wall_observables
 from granshock_cli.md.grain_table import (
     G_CONTACTS,
@@ -57,6 +58,14 @@ from granshock_cli.md.integrate import (
     close_totals,
 )
 from granshock_cli.md.jit import inline, serial
+from granshock_cli.md.parts import (
+    dissipates,
+    lean_force,
+    line_damping,
+    normal_energy,
+    normal_force,
+    sweeps,
+)
 from granshock_cli.md.system import Box, ForceSummary, grain_arrays
 
 
@@ -64,18 +73,13 @@ from granshock_cli.md.system import Box, ForceSummary, grain_arrays
 def bond_force(xi, vi, xj, vj, sr, eps, law):
     """The contact of grain i with its right neighbour j (x_j > x_i); ``sr`` = R_i + R_j.
 
-    Returns (x force of j on i [E* d^2], dashpot power [E* d^3 / t], overlap
-    [d]), all 0 unless the grains overlap. With ``eta > 0`` the normal dashpot
-    -eta (v_i - v_j) acts along the line, as in :func:`forces.row_forces`.
+    Returns (x force of j on i [E* d^2], dissipated power [E* d^3 / t], overlap
+    [d]), all 0 unless the grains overlap. The law's damping part acts along
+    the line, as in :func:`forces.row_forces`.
     """
     d = sr - (xj - xi)
     if d > 0.0:
-        f = -eps * force_magnitude(d, law.am1, law.exponent_code)
-        p = 0.0
-        if damped(law):
-            dv = vi - vj
-            f -= law.eta * dv
-            p = law.eta * dv * dv
+        f, p = line_damping(law.damping, -normal_force(law.normal, eps, d), vi - vj)
         return f, p, d
     return 0.0, 0.0, 0.0
 
@@ -145,19 +149,31 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
 
 
 @inline
-def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond_max, am1, h,
-                 dt, limit):
-    """Grains [lo, hi) of the sweep under the Hertz law without a dashpot, for
-    grains that touch no wall and whose right neighbour is active.
+def _sweep(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f, bond_p, law,
+           step):
+    """Grains [lo, hi) of the sweep, for grains that touch no wall and whose right
+    neighbour is active, under a normal part with a branch-free force
+    (:func:`parts.sweeps`); ``state`` = (x, v of grain lo, carry), ``step`` =
+    (h, dt, delta_limit). Returns diverged.
 
     The arithmetic of :func:`_grain`, written so that LLVM vectorizes it: no
-    branch (max(delta, 0) gives the same force, 0 apart), the largest overlap
-    kept per bond in ``bond_max`` (a floating-point max reduction would not
-    vectorize without fastmath) and the divergence test as an integer OR.
-    Called with ``lo`` = 1, a literal: with a runtime start LLVM could not
-    bound the indices (the negative-index wraparound) and left it scalar.
-    Returns (x, v of grain hi, carry, diverged).
+    branch (max(delta, 0) gives the same force, 0 apart; the damping takes the
+    relative velocity only while the grains overlap, as a select), the largest
+    overlap kept per bond in ``bond_max`` (a floating-point max reduction would
+    not vectorize without fastmath) and the divergence test as an integer OR.
+    Two things of the scalar sweep cannot stay in such a loop: the in-order sum
+    of the dissipated power (a floating-point reduction) and the half-kicked
+    velocity of grain hi - 1, which the sweep overwrites; so with a damping that
+    dissipates, each bond's power and force go to ``bond_p`` and ``bond_f``
+    (summed by :func:`_lane_sum`, read back by :func:`_resume`); without, the
+    stores are not compiled. Called with ``lo`` = 1, a literal: with a runtime
+    start LLVM could not bound the indices (the negative-index wraparound) and
+    left it scalar.
     """
+    xi, vi, carry = state
+    h, dt, limit = step
+    normal, damping = law.normal, law.damping
+    keep = dissipates(damping)
     over = 0
     for i in range(lo, hi):
         vj = v[i + 1] + h * (f[i + 1] * inv_mass[i + 1])
@@ -165,57 +181,11 @@ def _elastic_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bon
         x[i + 1] = xj
         d = radius[i] + radius[i + 1] - (xj - xi)
         dp = max(d, 0.0)
-        bond = -bond_eps[i] * force_magnitude(dp, am1, LAW_HERTZ)
-        bond_max[i] = max(bond_max[i], dp)
-        over |= d > limit
-        fi = bond - carry
-        f[i] = fi
-        v[i] = vi + h * (fi * inv_mass[i])
-        carry = bond
-        xi = xj
-        vi = vj
-    return xi, vi, carry, over != 0
-
-
-@inline
-def _resume_at(j, x, v, f, radius, inv_mass, bond_eps, am1, h):
-    """(x, half-kicked v of grain j, force of grain j on grain j - 1) after
-    :func:`_elastic_run` has drifted grain j: read back from memory with the
-    loop's arithmetic, not carried out of the loop, so the vectorized loop
-    has no live-out recurrence."""
-    i = max(j - 1, 0)
-    xj = x[j]
-    dp = max(radius[i] + radius[j] - (xj - x[i]), 0.0)
-    return (xj, v[j] + h * (f[j] * inv_mass[j]),
-            -bond_eps[i] * force_magnitude(dp, am1, LAW_HERTZ))
-
-
-@inline
-def _damped_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f,
-                bond_p, am1, eta, h, dt, limit):
-    """:func:`_elastic_run` with the normal dashpot of :func:`bond_force`.
-
-    The same arithmetic as :func:`_grain` (the dashpot ``eta (v_i - v_j)`` taken
-    only while the grains overlap, as a select), so the trajectory keeps its
-    bits. Two things of the scalar sweep cannot stay in a loop that LLVM
-    vectorizes: the in-order sum of the dashpot power (a floating-point
-    reduction) and the half-kicked velocity of grain hi - 1, which the sweep
-    overwrites; so each bond's power and force go to ``bond_p`` and ``bond_f``
-    (summed by :func:`_lane_sum`, read back by :func:`_resume_damped`).
-    Returns diverged.
-    """
-    over = 0
-    for i in range(lo, hi):
-        vj = v[i + 1] + h * (f[i + 1] * inv_mass[i + 1])
-        xj = x[i + 1] + dt * vj
-        x[i + 1] = xj
-        d = radius[i] + radius[i + 1] - (xj - xi)
-        dp = max(d, 0.0)
-        dv = vi - vj
-        g = eta * dv if d > 0.0 else 0.0
-        bond = -bond_eps[i] * force_magnitude(dp, am1, LAW_HERTZ) - g
-        bond_f[i] = bond
-        bond_p[i] = g * dv
+        dv = vi - vj if d > 0.0 else 0.0
+        bond, p = line_damping(damping, -lean_force(normal, bond_eps[i], dp), dv)
+        if keep:
+            bond_f[i] = bond
+            bond_p[i] = p
         bond_max[i] = max(bond_max[i], dp)
         over |= d > limit
         fi = bond - carry
@@ -225,6 +195,28 @@ def _damped_run(lo, hi, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps, bond
         xi = xj
         vi = vj
     return over != 0
+
+
+@inline
+def _resume(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_f, law, h):
+    """(x, half-kicked v of grain hi, force of grain hi on grain hi - 1) after
+    :func:`_sweep` over [lo, hi); the sweep's ``state`` as given if [lo, hi) was
+    empty. Read back from memory, not carried out of the loop, so that the
+    vectorized loop has no live-out recurrence: the bond is recomputed with the
+    loop's arithmetic, or, with a damping that dissipates (its force took a
+    velocity the sweep has since overwritten), read from ``bond_f``."""
+    xi, vi, carry = state
+    j = min(hi, x.shape[0] - 1)
+    i = max(hi - 1, 0)
+    xj = x[j]
+    vj = v[j] + h * (f[j] * inv_mass[j])
+    if dissipates(law.damping):
+        bond = bond_f[i]
+    else:
+        dp = max(radius[i] + radius[j] - (xj - x[i]), 0.0)
+        bond = -lean_force(law.normal, bond_eps[i], dp)
+    swept = hi > lo
+    return xj if swept else xi, vj if swept else vi, bond if swept else carry
 
 
 @inline
@@ -255,18 +247,6 @@ def _lane_sum(a, lo, hi):
 
 
 @inline
-def _resume_damped(lo, hi, xi, vi, carry, x, v, f, inv_mass, bond_f, h):
-    """(x, half-kicked v of grain hi, force of grain hi on grain hi - 1) after
-    :func:`_damped_run` over [lo, hi): as :func:`_resume_at`, but the bond is
-    read back from ``bond_f`` (its dashpot took a velocity that the sweep has
-    since overwritten); the sweep's state as given if [lo, hi) was empty."""
-    j = min(hi, x.shape[0] - 1)
-    xj, vj, bond = x[j], v[j] + h * (f[j] * inv_mass[j]), bond_f[max(hi - 1, 0)]
-    swept = hi > lo
-    return xj if swept else xi, vj if swept else vi, bond if swept else carry
-
-
-@inline
 def _fold_bond_max(tot, bond_max):
     """Fold the per-bond overlaps of a call into the running largest overlap (a
     max, exact in any order) and clear them for the next call."""
@@ -282,31 +262,29 @@ def chain_verlet(line, n, walls, law, steps, totals):
     """Advance grains [0, n) by ``steps.n_steps`` steps: the sweep of the module
     docstring, step after step.
 
-    line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law or
-    ElasticLaw); steps (Steps: ``start_mid``, ``rebuild_d2`` and ``runaway_d2`` are
+    line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law: its
+    parts decide the sweep); steps (Steps: ``start_mid``, ``rebuild_d2`` and ``runaway_d2`` are
     not used, there is no list); totals ((1,) TOTALS): updated in place, as by the 2D
     kernel (the overlaps of the vectorized bonds are folded in at the end of
     the call; the largest overlap is a max, so the value is the same). Returns
     (steps done, STATUS_DONE or STATUS_DIVERGED).
 
     Each step: grain 0 (the piston) in [0, head), the interior [1, last)
-    (vectorized for Hertz, with or without a dashpot, else :func:`_grain`), the last
-    active grain (a neighbour at rest, or the far wall) in [last, n); every
-    range may be empty, and the helpers that take arrays are called in loops,
-    never under a branch of their own: so placed, Numba counts no references
+    (vectorized where the normal part allows it, :func:`parts.sweeps`, with or
+    without damping, else :func:`_grain`), the last active grain (a neighbour at
+    rest, or the far wall) in [last, n); every range may be empty, and the
+    helpers that take arrays are called in loops, never under a branch of their
+    own: so placed, Numba counts no references
     (with branches and early returns it left an atomic incref/decref per array
     and call, measured 85-170 ns a step), and the bundle is taken apart once.
     """
     x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
     wall_eps, bond_eps, bond_max = line.wall_eps, line.bond_eps, line.bond_max
     bond_f, bond_p = line.bond_f, line.bond_p
-    n_all = radius.shape[0]
     dt = steps.dt
     h = 0.5 * dt
     tot = totals[0]
-    hertz = law.exponent_code == LAW_HERTZ
-    vectorized = not damped(law) and hertz
-    vectorized_damped = damped(law) and hertz
+    sweep = sweeps(law.normal)
     head = min(n, 1)
     last = max(1, n - 1)
     done = 0
@@ -323,17 +301,13 @@ def chain_verlet(line, n, walls, law, steps, totals):
             xi, vi, carry, f_lo, p_diss, dmax = _grain(i, n, xi, vi, carry, x, v, f, radius,
                                                        inv_mass, wall_eps, bond_eps, walls,
                                                        x_lo, law, h, dt)
-        if vectorized:
-            _, _, _, over = _elastic_run(1, last, xi, vi, carry, x, v, f, radius, inv_mass,
-                                         bond_eps, bond_max, law.am1, h, dt, steps.delta_limit)
-            xi, vi, carry = _resume_at(min(last, n_all - 1), x, v, f, radius, inv_mass,
-                                       bond_eps, law.am1, h)
-        elif vectorized_damped:
-            over = _damped_run(1, last, xi, vi, carry, x, v, f, radius, inv_mass, bond_eps,
-                               bond_max, bond_f, bond_p, law.am1, law.eta, h, dt,
-                               steps.delta_limit)
-            p_diss += _lane_sum(bond_p, 1, last)
-            xi, vi, carry = _resume_damped(1, last, xi, vi, carry, x, v, f, inv_mass, bond_f, h)
+        if sweep:
+            over = _sweep(1, last, (xi, vi, carry), x, v, f, radius, inv_mass, bond_eps,
+                          bond_max, bond_f, bond_p, law, (h, dt, steps.delta_limit))
+            if dissipates(law.damping):
+                p_diss += _lane_sum(bond_p, 1, last)
+            xi, vi, carry = _resume(1, last, (xi, vi, carry), x, v, f, radius, inv_mass,
+                                    bond_eps, bond_f, law, h)
         else:
             for i in range(1, last):
                 xi, vi, carry, _, p, d = _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass,
@@ -385,7 +359,7 @@ def chain_forces(line, n_active, walls, law, stats):
             bond, p, d = bond_force(x[i], v[i], x[i + 1], v[i + 1], radius[i] + radius[i + 1],
                                     bond_eps[i], law)
             if stats and d > 0.0:
-                fm = bond_eps[i] * force_magnitude(d, law.am1, law.exponent_code)
+                fm = normal_force(law.normal, bond_eps[i], d)
                 tot = add_terms(tot, (bond * (x[i] - x[i + 1]), 0.0, 1.0, fm, p, d))
             else:
                 tot = add_terms(tot, (0.0, 0.0, 0.0, 0.0, p, d))
@@ -434,8 +408,8 @@ def chain_observables(line, walls, law, out):
         r = x[i + 1] - x[i]
         d = radius[i] + radius[i + 1] - r
         if d > 0.0:
-            fm = bond_eps[i] * force_magnitude(d, law.am1, law.exponent_code)
-            u = 0.5 * fm * d / law.alpha
+            fm = normal_force(law.normal, bond_eps[i], d)
+            u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
             w = 0.5 * fm * r
             for k in (i, i + 1):
                 out[k, G_ENERGY] += u

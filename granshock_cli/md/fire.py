@@ -48,7 +48,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from granshock_cli.md.bundles import ElasticLaw, Walls, law_terms
+from granshock_cli.md.bundles import Law, Walls, law_terms
 from granshock_cli.md.forces import (
     A_FSUM,
     A_NCONTACT,
@@ -60,6 +60,7 @@ from granshock_cli.md.forces import (
     row_chunk,
 )
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
+from granshock_cli.md.parts import NoDamping
 from granshock_cli.md.system import Box, System
 
 CONVERGED, REBUILD, MAX_ITER, STALLED, NO_PROGRESS = 0, 1, 2, 3, 4
@@ -194,7 +195,7 @@ class FireParams:
 class PlainMix(NamedTuple):
     """FIRE 2.0's velocity mix (the default). A type of its own, as
     :class:`BiasCorrected`, so that the kernel is compiled without the ABC-FIRE
-    code (see :func:`bias_corrected`), as bundles.ElasticLaw drops the dashpot."""
+    code (see :func:`bias_corrected`), as parts.NoDamping drops the dashpot."""
 
     abc: bool
 
@@ -381,15 +382,15 @@ def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
 
 
 @loop_body
-def _rows(lo, hi, g, pl, lx, ly, law, acc):
+def _rows(lo, hi, g, pl, lx, ly, normal, acc):
     """The row pass of grains [lo, hi) in the FIRE box, with contact statistics.
 
-    The walls are built here, as literals inside the parallel loop's body, so
-    that LLVM drops the piston terms; an ElasticLaw has no dashpot code at all.
+    The walls and the law (the normal part, NoDamping: there is no dashpot code
+    at all) are built here, as literals inside the parallel loop's body, so
+    that LLVM drops the piston terms.
     """
-    no_dashpot = ElasticLaw(alpha=law.alpha, am1=law.am1, exponent_code=law.exponent_code,
-                            eta=0.0)
-    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), no_dashpot, True, acc)
+    elastic = Law(normal=normal, damping=NoDamping())
+    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), elastic, True, acc)
 
 
 @loop_body
@@ -508,10 +509,11 @@ def _check(st, prm, ncont, fsum):
     return _RUNNING
 
 
-def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags, mix):
+def _fire(g, pl, skin, ref_ly, prm, state, start_mid, normal, acc, red, flags, mix):
     """FIRE iterations (module docstring) until a status other than running.
 
-    g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
+    g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal: the
+    law's normal part (md/parts.py; FIRE minimises the energy, there is no damping);
     skin, ref_ly: of the neighbour list [d]; prm (Controls); state ((1,)
     STATE): updated in place; start_mid: the forces are stale (after a list
     rebuild), evaluate them before the next step; acc, red, flags: per-chunk
@@ -552,7 +554,7 @@ def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags, mix)
         lx = st.lx
         ly = st.ly
         for ch in numba.prange(nch):
-            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, law, acc[ch])
+            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, normal, acc[ch])
         for ch in numba.prange(nch):
             _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch])
         ncont, fsum = _gather(st, acc, red, nch)
@@ -618,7 +620,7 @@ def minimize(
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
             system.grains(), system.pair_list(), system.nl.skin, system.nl.ref_ly, prm, state,
-            mid, law_terms(system.law), system.acc, red, flags, mix,
+            mid, law_terms(system.law).normal, system.acc, red, flags, mix,
         )
         system.box = Box(0.0, float(st["lx"]), float(st["ly"]))
         if status == REBUILD:

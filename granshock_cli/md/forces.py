@@ -40,8 +40,7 @@ import math
 import numba
 import numpy as np
 
-from granshock_cli.md.bundles import damped
-from granshock_cli.md.contact import force_magnitude
+from granshock_cli.md.bundles import Law
 from granshock_cli.md.geometry import separation
 from granshock_cli.md.grain_table import (
     G_CONTACTS,
@@ -54,6 +53,7 @@ from granshock_cli.md.grain_table import (
     WIDTH,
 )
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
+from granshock_cli.md.parts import line_damping, normal_energy, normal_force, pair_damping
 
 # Columns of the per-chunk accumulator.
 A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA = range(8)
@@ -86,7 +86,7 @@ def pair_contact(gi, pos, radius, j, eps, k, period, law):
     if touch:
         r = math.sqrt(r2)
         d = sr - r
-        fm = eps[k] * force_magnitude(d, law.am1, law.exponent_code)
+        fm = normal_force(law.normal, eps[k], d)
     return touch, dx, dy, r2, r, d, fm
 
 
@@ -108,7 +108,7 @@ def wall_contact(x, r, eps, plane, normal, law):
     """
     d = r - normal * (x - plane)
     if d > 0.0:
-        return d, eps * force_magnitude(d, law.am1, law.exponent_code)
+        return d, normal_force(law.normal, eps, d)
     return d, 0.0
 
 
@@ -131,8 +131,8 @@ def row_forces(i, g, pl, n_active, ly, law, stats, scatter):
     reaction of each pair on its j goes to its slot ``pair_force[k]`` (the
     column pass gathers it), or with ``scatter`` (a literal: the other branch
     is compiled out) is subtracted from ``force[j]`` at once if j < n_active
-    (the serial Verlet pass, :func:`scatter_chunk`). With ``eta > 0`` a normal
-    dashpot acts on every overlapping pair. The row's sums stay in registers:
+    (the serial Verlet pass, :func:`scatter_chunk`). The law's damping part
+    acts on every overlapping pair. The row's sums stay in registers:
     accumulating into ``force[i]`` here would force a store per contact (the
     arrays may alias).
     """
@@ -140,19 +140,16 @@ def row_forces(i, g, pl, n_active, ly, law, stats, scatter):
     start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
     period = (0.5 * ly, ly)
     gi = (pos[i, 0], pos[i, 1], radius[i])
-    eta = law.eta
-    dashpot = damped(law)  # the constant False for an ElasticLaw: the branch is compiled out
+    damping = law.damping
     fx = fy = 0.0
     wxx = wyy = ncont = fsum = diss = dmax = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
         touch, dx, dy, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
         if touch:
-            f = fm / r
-            if dashpot:
-                vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
-                f -= eta * vn / r2
-                diss += eta * vn * vn / r2
+            # unused, and so not compiled, without damping
+            vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
+            f, diss = pair_damping(damping, fm / r, diss, vn, r2)
             dmax = max(dmax, d)
             if stats:
                 wxx += f * dx * dx
@@ -193,11 +190,7 @@ def wall_force(x, v, r, eps, wall, law, stats):
     touch = d > 0.0
     fw = wxx = ncont = diss = overlap = 0.0
     if touch:
-        fw = normal * fm
-        if damped(law):
-            vr = v - u_wall
-            fw -= law.eta * vr
-            diss = law.eta * vr * vr
+        fw, diss = line_damping(law.damping, normal * fm, v - u_wall)
         overlap = d
         if stats:
             wxx = fw * (x - plane)
@@ -361,13 +354,17 @@ def column_chunk(lo, hi, pl, force):
         column_forces(j, tr_start, tr_slot, pair_force, force)
 
 
-def _compute_forces(g, pl, n_active, walls, law, stats, acc):
+def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):
     """Forces on grains [0, n_active) into ``g.force``; per-chunk totals into
-    ``acc`` ((n_chunks, ACC_WIDTH) float64); statistics only with ``stats``."""
+    ``acc`` ((n_chunks, ACC_WIDTH) float64); statistics only with ``stats``.
+
+    The law comes as its two parts (normal, damping), put together inside the
+    parallel loop: a ``prange`` loop takes a namedtuple of numbers (Numba passes
+    its fields), not a namedtuple of namedtuples."""
     n_chunks = (n_active + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
-        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls, law, stats,
-                  acc[ch])
+        row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls,
+                  Law(normal=normal, damping=damping), stats, acc[ch])
     for ch in numba.prange(n_chunks):
         column_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pl, g.force)
 
@@ -388,7 +385,7 @@ def _row_observables(i, grains, pl, period, law, out):
         j = index[k]
         touch, dx, dy, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
         if touch:
-            u = 0.5 * fm * d / law.alpha
+            u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
             f = 0.5 * fm / r
             for g in (i, j):
                 out[g, G_ENERGY] += u
@@ -410,7 +407,7 @@ def wall_observables(x, r, eps, plane, normal, law):
     """
     d, fm = wall_contact(x, r, eps, plane, normal, law)
     fw = normal * fm
-    return d > 0.0, fw, fm, fm * d / law.alpha, fw * (x - plane)
+    return d > 0.0, fw, fm, normal_energy(law.normal, fm, d), fw * (x - plane)
 
 
 @serial

@@ -49,7 +49,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from granshock_cli.md.bundles import Walls, law_terms
+from granshock_cli.md.bundles import Law, Walls, law_terms
 from granshock_cli.md.forces import (
     A_DISS,
     A_MAXDELTA,
@@ -215,10 +215,12 @@ def _scatter_pass(n_active, nch, g, pl, w, law, acc):
         scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, w, law, False, acc[ch])
 
 
-def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):
+def _verlet(g, pl, n_active, walls, normal, damping, steps, acc, flags, totals, serial):
     """The loop of the module docstring for grains [0, n_active).
 
-    g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
+    g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal,
+    damping: the law's parts (md/parts.py), apart, as forces._compute_forces
+    takes them, for the parallel loops;
     walls (Walls): ``x_lo`` is the piston at step 0; steps (Steps); acc,
     flags ((n_chunks, ACC_WIDTH) float64, (n_chunks,) int64): scratch;
     totals ((1,) TOTALS): the running totals, updated in place; serial: the
@@ -230,6 +232,7 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):
     r2 = steps.runaway_d2
     nch = (n_active + CHUNK - 1) // CHUNK
     tot = totals[0]
+    law = Law(normal=normal, damping=damping)
     if not steps.start_mid:
         for ch in numba.prange(nch):
             lo = ch * CHUNK
@@ -241,7 +244,8 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):
         _scatter_pass(n_active, nch, g, pl, w, law, acc)
     else:
         for ch in numba.prange(nch):
-            row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False, acc[ch])
+            row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w,
+                      Law(normal=normal, damping=damping), False, acc[ch])
     for s in range(steps.n_steps):
         if _close_step(acc, nch, tot, walls.u_lo, h) > steps.delta_limit:
             return s, STATUS_DIVERGED
@@ -261,8 +265,8 @@ def _verlet(g, pl, n_active, walls, law, steps, acc, flags, totals, serial):
                                                r2, more, True)
             if more:
                 for ch in numba.prange(nch):
-                    row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w, law, False,
-                              acc[ch])
+                    row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w,
+                              Law(normal=normal, damping=damping), False, acc[ch])
         if more and any_set(flags, nch):
             return s + 1, _drift_status(flags, nch)
     return steps.n_steps, STATUS_DONE
@@ -406,10 +410,11 @@ class VelocityVerlet(PistonVerlet):
             steps = Steps(step0=self.step, dt=self.dt, n_steps=remaining,
                           start_mid=self.mid_step, delta_limit=self.delta_limit,
                           rebuild_d2=(0.5 * s.nl.skin) ** 2, runaway_d2=s.nl.skin ** 2)
+            law = law_terms(s.law, self.eta)
             done, status = fn(
-                s.grains(), s.pair_list(), self.n_active, self._walls(),
-                law_terms(s.law, self.eta), steps, s.acc, self.flags,
-                self.totals.view(TOTALS), fn is verlet_kernel.serial,
+                s.grains(), s.pair_list(), self.n_active, self._walls(), law.normal,
+                law.damping, steps, s.acc, self.flags, self.totals.view(TOTALS),
+                fn is verlet_kernel.serial,
             )
             self.step += done
             remaining -= done

@@ -34,6 +34,11 @@ CHUNK = 512
 _CACHE = os.environ.get("GRANSHOCK_NO_JIT_CACHE", "") == ""
 _FLAGS = {"cache": _CACHE, "fastmath": False, "nogil": True, "error_model": "numpy"}
 
+PART_FLAGS = {k: _FLAGS[k] for k in ("fastmath", "error_model")}
+"""The flags of the contact parts' implementations (``overload(jit_options=...)``,
+:mod:`granshock_cli.md.parts`): the kernels' arithmetic flags (the numpy error
+model: a division is not guarded by a ZeroDivisionError test)."""
+
 inline = numba.njit(inline="always", **_FLAGS)
 """Decorator for small device functions inlined into the kernels."""
 

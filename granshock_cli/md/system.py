@@ -211,9 +211,10 @@ class System:
         """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all)."""
         n_active = self.n if n_active is None else int(n_active)
         self.ensure_list(n_active)
+        law = law_terms(self.law, eta)
         compute_forces_kernel.for_size(n_active)(
-            self.grains(), self.pair_list(), n_active, self.walls(u_lo),
-            law_terms(self.law, eta), bool(stats), self.acc,
+            self.grains(), self.pair_list(), n_active, self.walls(u_lo), law.normal,
+            law.damping, bool(stats), self.acc,
         )
         return summarize(self.acc[: n_chunks(n_active)])
 

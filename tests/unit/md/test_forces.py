@@ -68,7 +68,8 @@ def test_pair_helper_of_both_kernels_matches_naive(alpha, kind):
     obs, _ = s.grain_observables()
     nl, ly = s.nl, s.box.ly
     terms = law_terms(law)
-    wrong = terms._replace(am1=terms.am1 + 1e-3, exponent_code=0)
+    wrong = terms._replace(normal=terms.normal._replace(am1=terms.normal.am1 + 1e-3,
+                                                        exponent_code=0))
     want = np.zeros((s.n, 7))
     n_touch = 0
     for i in range(s.n):

@@ -1,0 +1,222 @@
+"""Contact models as parts: a normal part and a damping part, composed at compile time.
+
+As in LAMMPS's granular package (``pair granular``: normal, damping, ...
+slots), a contact model is a bundle of parts (:class:`~granshock_cli.md.bundles.Law`)
+and the kernels call each part's functions, never the arithmetic of one
+model. A part is a small NamedTuple type; each function below is compiled
+for the type of the part it is given (``numba.extending.overload``), so a
+kernel holds only the code of its parts: with :class:`NoDamping` no dashpot
+arithmetic is compiled at all (a not-taken dashpot branch cost a Verlet step
+1.6-3.5 % at eta = 0, N = 300 to 10^4; benchmarks/bench_scenes.py, dashpot).
+
+Normal parts, for an overlap delta > 0 and the pair prefactor eps of
+:mod:`granshock_cli.md.material`:
+
+* :class:`PowerLaw`: U = eps / alpha delta^alpha, force eps delta^(alpha - 1);
+* :class:`Hookean`: a linear spring, U = k / 2 delta^2, force k delta (eps unused).
+
+Damping parts, for the normal relative velocity of a contact:
+
+* :class:`Dashpot`: the force -eta v_n along the line of centres, power eta v_n^2;
+* :class:`NoDamping`: nothing.
+
+Adding a part: its type, one implementation per function of its slot in the
+tables below, and its name in :func:`granshock_cli.md.bundles.law_terms` if a
+config selects it. Units: lengths [d], forces [E* d^2], eta [E* d t].
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from numba.extending import overload
+
+from granshock_cli.md.contact import LAW_HERTZ, force_magnitude
+from granshock_cli.md.jit import PART_FLAGS
+
+
+class PowerLaw(NamedTuple):
+    """U = eps / alpha delta^alpha.
+
+    alpha (float): exponent of the potential (>= 2). am1 (float): alpha - 1.
+    exponent_code (int): fast path of :func:`~granshock_cli.md.contact.force_magnitude`.
+    """
+
+    alpha: float
+    am1: float
+    exponent_code: int
+
+
+class Hookean(NamedTuple):
+    """A linear spring: force k delta whatever the grains' radii.
+
+    k (float): stiffness [E* d].
+    """
+
+    k: float
+
+
+class Dashpot(NamedTuple):
+    """The normal dashpot: force -eta v_n on each grain of an overlapping contact.
+
+    eta (float): coefficient [E* d t] (> 0).
+    """
+
+    eta: float
+
+
+class NoDamping(NamedTuple):
+    """No damping: the kernels are compiled without dashpot code."""
+
+
+def _kind(part):
+    """The Python class of a part, given the part or (in compiled code) its Numba type."""
+    return getattr(part, "instance_class", type(part))
+
+
+# The normal slot.
+
+def _power_force(normal, eps, d):
+    return eps * force_magnitude(d, normal.am1, normal.exponent_code)
+
+
+def _hooke_force(normal, eps, d):
+    return normal.k * d
+
+
+def _power_lean_force(normal, eps, d):
+    return eps * force_magnitude(d, normal.am1, LAW_HERTZ)
+
+
+def _power_energy(normal, fm, d):
+    return fm * d / normal.alpha
+
+
+def _hooke_energy(normal, fm, d):
+    return fm * d / 2.0
+
+
+def _power_sweeps(normal):
+    return normal.exponent_code == LAW_HERTZ
+
+
+def _hooke_sweeps(normal):
+    return True
+
+
+_FORCE = {PowerLaw: _power_force, Hookean: _hooke_force}
+_LEAN_FORCE = {PowerLaw: _power_lean_force, Hookean: _hooke_force}
+_ENERGY = {PowerLaw: _power_energy, Hookean: _hooke_energy}
+_SWEEPS = {PowerLaw: _power_sweeps, Hookean: _hooke_sweeps}
+
+
+def normal_force(normal, eps, d):
+    """Force magnitude [E* d^2] of a contact of overlap d > 0 and prefactor eps."""
+    return _FORCE[_kind(normal)](normal, eps, d)
+
+
+def normal_energy(normal, fm, d):
+    """Energy [E* d^3] of a contact of overlap d > 0 whose force magnitude is fm
+    (linear in fm: half of fm gives half of the energy)."""
+    return _ENERGY[_kind(normal)](normal, fm, d)
+
+
+def sweeps(normal) -> bool:
+    """Whether :func:`lean_force` is the part's force (the chain's vectorized sweep)."""
+    return _SWEEPS[_kind(normal)](normal)
+
+
+def lean_force(normal, eps, d):
+    """:func:`normal_force` without a branch, exact also at d = 0 (force 0), so that a
+    loop over contacts vectorizes; valid where :func:`sweeps` says so (a PowerLaw:
+    the Hertz exponent, whose fast path is a product and a square root)."""
+    return _LEAN_FORCE[_kind(normal)](normal, eps, d)
+
+
+# The damping slot.
+
+def _dashpot_pair(damp, f, diss, vn, r2):
+    return f - damp.eta * vn / r2, diss + damp.eta * vn * vn / r2
+
+
+def _undamped_pair(damp, f, diss, vn, r2):
+    return f, diss
+
+
+def _dashpot_line(damp, f, dv):
+    return f - damp.eta * dv, damp.eta * dv * dv
+
+
+def _undamped_line(damp, f, dv):
+    return f, 0.0
+
+
+def _dashpot_dissipates(damp):
+    return True
+
+
+def _undamped_dissipates(damp):
+    return False
+
+
+_PAIR = {Dashpot: _dashpot_pair, NoDamping: _undamped_pair}
+_LINE = {Dashpot: _dashpot_line, NoDamping: _undamped_line}
+_DISSIPATES = {Dashpot: _dashpot_dissipates, NoDamping: _undamped_dissipates}
+
+
+def pair_damping(damp, f, diss, vn, r2):
+    """A 2D pair: (f, diss) with the damping added. f: the pair's force on grain i
+    divided by |r| along r = x_i - x_j [E* d]; vn = (v_i - v_j) . r [d^2 / t];
+    r2 = |r|^2; diss: a running dissipated power [E* d^3 / t]."""
+    return _PAIR[_kind(damp)](damp, f, diss, vn, r2)
+
+
+def line_damping(damp, f, dv):
+    """A contact along x (a wall, a chain bond): (f with the damping force added, the
+    dissipated power). f: the contact's x force on the grain; dv: the grain's x
+    velocity relative to the other body [d / t]."""
+    return _LINE[_kind(damp)](damp, f, dv)
+
+
+def dissipates(damp) -> bool:
+    """Whether the part removes energy: a constant of the part's type in compiled code."""
+    return _DISSIPATES[_kind(damp)](damp)
+
+
+# Each function compiled for the type of its part; not inline="always": inlined at
+# the Numba IR level, such an overload made Numba drop a later array write of
+# chain_forces (numba 0.68). LLVM inlines these one-liners all the same.
+
+@overload(normal_force, jit_options=PART_FLAGS)
+def _normal_force(normal, eps, d):
+    return _FORCE[_kind(normal)]
+
+
+@overload(normal_energy, jit_options=PART_FLAGS)
+def _normal_energy(normal, fm, d):
+    return _ENERGY[_kind(normal)]
+
+
+@overload(sweeps, jit_options=PART_FLAGS)
+def _sweeps(normal):
+    return _SWEEPS[_kind(normal)]
+
+
+@overload(lean_force, jit_options=PART_FLAGS)
+def _lean_force(normal, eps, d):
+    return _LEAN_FORCE[_kind(normal)]
+
+
+@overload(pair_damping, jit_options=PART_FLAGS)
+def _pair_damping(damp, f, diss, vn, r2):
+    return _PAIR[_kind(damp)]
+
+
+@overload(line_damping, jit_options=PART_FLAGS)
+def _line_damping(damp, f, dv):
+    return _LINE[_kind(damp)]
+
+
+@overload(dissipates, jit_options=PART_FLAGS)
+def _dissipates(damp):
+    return _DISSIPATES[_kind(damp)]
