@@ -19,12 +19,12 @@ so R_ij -> R_i against a wall.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 PREFACTORS = ("hertz", "paper", "constant")
 HERTZ, PAPER, CONSTANT = 0, 1, 2
 PREFACTOR_CODE = {"hertz": HERTZ, "paper": PAPER, "constant": CONSTANT}
 
-MASS_MODELS = ("disk", "sphere")
 
 
 def prefactor_code(name: str) -> int:
@@ -52,16 +52,38 @@ def prefactor(code, r_eff, eps):
     return eps
 
 
-def mass_factor(model: str) -> tuple[float, float]:
-    """(c, k) with a grain's mass c R^k at density 1: disk pi R^2, sphere 4/3 pi R^3."""
-    if model == "disk":
-        return math.pi, 2.0
-    if model == "sphere":
-        return 4.0 / 3.0 * math.pi, 3.0
-    raise ValueError(f"unknown mass model {model!r} (one of {', '.join(MASS_MODELS)})")
+class MassModel(NamedTuple):
+    """How a grain's mass follows from its radius: density x factor x R^power.
+
+    The mass model is a part of its own, as the contact parts of md/parts.py
+    are: a new one (another shape, another dimension) is one entry of
+    :data:`MASS_MODELS`, and every mass (scenes, limits, cost, theory) is
+    made by :func:`grain_mass`.
+    """
+
+    factor: float
+    power: float
+
+    def mass(self, radius, density: float = 1.0):
+        """Mass of grains of ``radius`` (a number or a numpy array) [rho d^3]."""
+        return density * self.factor * radius**self.power
+
+
+MASS_MODELS = {
+    "disk": MassModel(factor=math.pi, power=2.0),  # pi R^2, a 2D grain
+    "sphere": MassModel(factor=4.0 / 3.0 * math.pi, power=3.0),  # 4/3 pi R^3
+}
+"""The mass models by config name (``contact.mass``)."""
+
+
+def mass_model(name: str) -> MassModel:
+    """The mass model of a config name (ValueError if unknown)."""
+    try:
+        return MASS_MODELS[name]
+    except KeyError:
+        raise ValueError(f"unknown mass model {name!r} (one of {', '.join(MASS_MODELS)})") from None
 
 
 def grain_mass(radius, model: str, density: float = 1.0):
     """Mass of grains of ``radius`` (a number or a numpy array) [rho d^3]."""
-    c, k = mass_factor(model)
-    return density * c * radius**k
+    return mass_model(model).mass(radius, density)

@@ -84,3 +84,11 @@ def test_unknown_mass_model():
         material.grain_mass(np.ones(2), "cube")
     with pytest.raises(ValueError, match="unknown mass model"):
         masses(np.ones(2), "cube")
+
+
+def test_a_mass_model_is_one_entry(monkeypatch):
+    """A new mass model is one MassModel in MASS_MODELS: grain_mass then makes it."""
+    monkeypatch.setitem(material.MASS_MODELS, "rod", material.MassModel(factor=2.0, power=1.0))
+    r = np.array([0.4, 0.5])
+    assert np.array_equal(material.grain_mass(r, "rod", density=3.0), 3.0 * 2.0 * r)
+    assert material.mass_model("disk").mass(0.5) == math.pi * 0.5**2
