@@ -222,12 +222,12 @@ def test_the_column_check_sees_a_bare_column(tmp_path):
     assert lines == ["m.py:14", "m.py:17", "m.py:3", "m.py:4", "m.py:8"]
 
 
-def test_force_and_list_kernels_take_at_most_8_positional_parameters():
+def test_force_list_and_integrator_kernels_take_at_most_8_positional_parameters():
     """Longer argument lists go into bundles (md/bundles.py, neighbors.CellGrid,
     Scan, Rows) or tuples of scalars (issue 24): a long positional list is where
     two arguments of one type get swapped unseen."""
     wide = []
-    for name in ("forces.py", "neighbors.py"):
+    for name in ("forces.py", "neighbors.py", "integrate.py", "fire.py"):
         tree = ast.parse((PACKAGE / "md" / name).read_text())
         wide += [f"{name} {n.name} ({len(_positional(n))})" for n in tree.body
                  if isinstance(n, ast.FunctionDef) and len(_positional(n)) > 8]

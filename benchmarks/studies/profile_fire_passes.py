@@ -42,8 +42,8 @@ def _k_move(g, pl, k_rep, flags):
     for _ in range(k_rep):
         for ch in numba.prange(nch):
             lo = ch * CHUNK
-            flags[ch] = F._move(lo, min(n, lo + CHUNK), g, pl.ref_pos, 0.0, 1.0, 0.0, False, 1.0,
-                                1.0, 0.05, 1.0)
+            flags[ch] = F._move(lo, min(n, lo + CHUNK), g, pl.ref_pos, (0.0, 1.0, 0.0, False),
+                                (1.0, 1.0), (0.05, 1.0))
 
 
 def _k_rows(g, pl, k_rep, lx, ly, law, acc):

@@ -258,9 +258,9 @@ def _fold_bond_max(tot, bond_max):
 
 
 @serial
-def chain_verlet(line, n, walls, law, steps, totals):
-    """Advance grains [0, n) by ``steps.n_steps`` steps: the sweep of the module
-    docstring, step after step.
+def chain_verlet(line, walls, law, steps, totals):
+    """Advance grains [0, steps.n_active) by ``steps.n_steps`` steps: the sweep of
+    the module docstring, step after step.
 
     line (Line); walls (Walls): ``x_lo`` is the piston at step 0; law (Law: its
     parts decide the sweep); steps (Steps: ``start_mid``, ``rebuild_d2`` and ``runaway_d2`` are
@@ -281,6 +281,7 @@ def chain_verlet(line, n, walls, law, steps, totals):
     x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
     wall_eps, bond_eps, bond_max = line.wall_eps, line.bond_eps, line.bond_max
     bond_f, bond_p = line.bond_f, line.bond_p
+    n = steps.n_active
     dt = steps.dt
     h = 0.5 * dt
     tot = totals[0]
@@ -520,11 +521,11 @@ class ChainVerlet(PistonVerlet):
     def run(self, n_steps: int) -> None:
         s = self.sys
         if n_steps > 0:
-            steps = Steps(step0=self.step, dt=self.dt, n_steps=int(n_steps), start_mid=False,
+            steps = Steps(step0=self.step, dt=self.dt, n_steps=int(n_steps),
+                          n_active=self.n_active, start_mid=False,
                           delta_limit=self.delta_limit, rebuild_d2=np.inf, runaway_d2=np.inf)
-            done, status = chain_verlet(s.line(), self.n_active, self._walls(),
-                                        law_terms(s.law, self.eta), steps,
-                                        self.totals.view(TOTALS))
+            done, status = chain_verlet(s.line(), self._walls(), law_terms(s.law, self.eta),
+                                        steps, self.totals.view(TOTALS))
             self.step += done
             if status == STATUS_DIVERGED:
                 raise self._diverged()

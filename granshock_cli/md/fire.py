@@ -345,10 +345,14 @@ def _strain_box(st, prm, c1, c2, reset, cap):
 
 
 @loop_body
-def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
-    """The FIRE velocity and position update of grains [lo, hi), with the affine
-    box rescaling (sx, sy); a step is capped at ``dmax`` [d]. Returns 1 if a
-    grain moved by sqrt(thr) or more since the list build."""
+def _move(lo, hi, g, ref_pos, step, strain, limits):
+    """The FIRE velocity and position update of grains [lo, hi): ``step`` = (dt,
+    c1, c2, reset) of :func:`_mixing`, the affine box rescaling ``strain`` =
+    (sx, sy), ``limits`` = (dmax, thr): a step is capped at dmax [d]. Returns 1
+    if a grain moved by sqrt(thr) or more since the list build."""
+    dt, c1, c2, reset = step
+    sx, sy = strain
+    dmax, thr = limits
     pos, vel, force = g.pos, g.vel, g.force  # once, outside the loop: see forces.row_chunk
     flag = 0
     for j in range(lo, hi):
@@ -509,17 +513,20 @@ def _check(st, prm, ncont, fsum):
     return _RUNNING
 
 
-def _fire(g, pl, skin, ref_ly, prm, state, start_mid, normal, acc, red, flags, mix):
+def _fire(g, pl, start, prm, state, normal, scratch, mix):
     """FIRE iterations (module docstring) until a status other than running.
 
     g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal: the
     law's normal part (md/parts.py; FIRE minimises the energy, there is no damping);
-    skin, ref_ly: of the neighbour list [d]; prm (Controls); state ((1,)
-    STATE): updated in place; start_mid: the forces are stale (after a list
-    rebuild), evaluate them before the next step; acc, red, flags: per-chunk
-    scratch ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64); mix
+    start = (skin, ref_ly, start_mid): the neighbour list's skin and period at
+    its build [d], and whether the forces are stale (after a list rebuild:
+    evaluate them before the next step); prm (Controls); state ((1,) STATE):
+    updated in place; scratch = (acc, red, flags): per-chunk scratch
+    ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64); mix
     (PlainMix or BiasCorrected): FIRE 2.0 or ABC-FIRE, by type (compiled apart).
     """
+    skin, ref_ly, start_mid = start
+    acc, red, flags = scratch
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
     st = state[0]
@@ -541,10 +548,10 @@ def _fire(g, pl, skin, ref_ly, prm, state, start_mid, normal, acc, red, flags, m
             new_ly = st.ly * sy
             room = skin - abs(new_ly - ref_ly)
             thr = 0.25 * room * room if room > 0.0 else -1.0
+            step, strain, limits = (dt, c1, c2, reset), (sx, sy), (prm.max_step, thr)
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
-                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, dt, c1, c2, reset, sx,
-                                  sy, prm.max_step, thr)
+                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, step, strain, limits)
             st.lx = st.lx * sx
             st.ly = new_ly
             st.it += 1
@@ -619,8 +626,8 @@ def minimize(
     while True:
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
-            system.grains(), system.pair_list(), system.nl.skin, system.nl.ref_ly, prm, state,
-            mid, law_terms(system.law).normal, system.acc, red, flags, mix,
+            system.grains(), system.pair_list(), (system.nl.skin, system.nl.ref_ly, mid), prm,
+            state, law_terms(system.law).normal, (system.acc, red, flags), mix,
         )
         system.box = Box(0.0, float(st["lx"]), float(st["ly"]))
         if status == REBUILD:

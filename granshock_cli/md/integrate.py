@@ -87,6 +87,7 @@ class Steps(NamedTuple):
     step0 (int): global index of the step the state is at (times are step * dt).
     dt (float): time step [t].
     n_steps (int): steps to advance at most.
+    n_active (int): the grains [0, n_active) are integrated, the rest stay at rest.
     start_mid (bool): the state is mid-step (drifted, half-kicked, rows stale).
     delta_limit (float): overlap above which the run has diverged [d].
     rebuild_d2 (float): squared displacement since the list build that calls
@@ -98,6 +99,7 @@ class Steps(NamedTuple):
     step0: int
     dt: float
     n_steps: int
+    n_active: int
     start_mid: bool
     delta_limit: float
     rebuild_d2: float
@@ -105,10 +107,13 @@ class Steps(NamedTuple):
 
 
 @inline
-def _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2, runaway_d2):
-    """Half kick and drift of grain j; FLAG_REBUILD if it is far enough from the
-    list's reference for a rebuild, FLAG_RUNAWAY if farther than sqrt(runaway_d2),
-    else 0."""
+def _kick_drift(j, accel, vel, pos, ref_pos, kick):
+    """Half kick and drift of grain j at acceleration ``accel`` = (ax, ay);
+    ``kick`` = (h, dt, rebuild_d2, runaway_d2), see :class:`Steps`. Returns
+    FLAG_REBUILD if the grain is far enough from the list's reference for a
+    rebuild, FLAG_RUNAWAY if farther than sqrt(runaway_d2), else 0."""
+    ax, ay = accel
+    h, dt, rebuild_d2, runaway_d2 = kick
     vel[j, 0] += h * ax
     vel[j, 1] += h * ay
     pos[j, 0] += dt * vel[j, 0]
@@ -122,9 +127,9 @@ def _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2, runaway_d2):
 
 
 @loop_body
-def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2, runaway_d2):
-    """First half kick and drift of grains [lo, hi); returns the largest flag of
-    :func:`_kick_drift` over them.
+def _start_step(lo, hi, g, ref_pos, kick):
+    """First half kick and drift of grains [lo, hi) (``kick`` as in
+    :func:`_kick_drift`); returns the largest flag of :func:`_kick_drift` over them.
 
     Bundles are taken apart once, outside the loop (see forces.row_chunk).
     """
@@ -133,16 +138,17 @@ def _start_step(lo, hi, g, ref_pos, h, dt, rebuild_d2, runaway_d2):
     for j in range(lo, hi):
         ax = force[j, 0] * inv_mass[j]  # same rounding as the fused kick
         ay = force[j, 1] * inv_mass[j]
-        flag = max(flag, _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2,
-                                     runaway_d2))
+        flag = max(flag, _kick_drift(j, (ax, ay), vel, pos, ref_pos, kick))
     return flag
 
 
 @loop_body
-def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, runaway_d2, more, gather):
+def _columns_and_drift(lo, hi, g, pl, kick, more, gather):
     """Complete the forces of grains [lo, hi) (with ``gather``: the column pass;
-    the serial pass leaves them complete), finish the step, start the next.
-    Returns the largest flag of :func:`_kick_drift` over them (0 if not ``more``)."""
+    the serial pass leaves them complete), finish the step, start the next
+    (``kick`` as in :func:`_kick_drift`). Returns the largest flag of
+    :func:`_kick_drift` over them (0 if not ``more``)."""
+    h = kick[0]
     pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
     tr_start, tr_slot, pair_force, ref_pos = pl.tr_start, pl.tr_slot, pl.pair_force, pl.ref_pos
     flag = 0
@@ -154,8 +160,7 @@ def _columns_and_drift(lo, hi, g, pl, h, dt, rebuild_d2, runaway_d2, more, gathe
         vel[j, 0] += h * ax
         vel[j, 1] += h * ay
         if more:
-            flag = max(flag, _kick_drift(j, ax, ay, vel, pos, ref_pos, h, dt, rebuild_d2,
-                                         runaway_d2))
+            flag = max(flag, _kick_drift(j, (ax, ay), vel, pos, ref_pos, kick))
     return flag
 
 
@@ -215,28 +220,29 @@ def _scatter_pass(n_active, nch, g, pl, w, law, acc):
         scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, w, law, False, acc[ch])
 
 
-def _verlet(g, pl, n_active, walls, normal, damping, steps, acc, flags, totals, serial):
-    """The loop of the module docstring for grains [0, n_active).
+def _verlet(g, pl, walls, normal, damping, steps, scratch, serial):
+    """The loop of the module docstring for grains [0, steps.n_active).
 
     g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal,
     damping: the law's parts (md/parts.py), apart, as forces._compute_forces
     takes them, for the parallel loops;
-    walls (Walls): ``x_lo`` is the piston at step 0; steps (Steps); acc,
-    flags ((n_chunks, ACC_WIDTH) float64, (n_chunks,) int64): scratch;
-    totals ((1,) TOTALS): the running totals, updated in place; serial: the
-    one-thread force pass (reactions scattered). Returns (steps done, STATUS_*).
+    walls (Walls): ``x_lo`` is the piston at step 0; steps (Steps); scratch =
+    (acc, flags, totals): per-chunk scratch ((n_chunks, ACC_WIDTH) float64,
+    (n_chunks,) int64) and the running totals ((1,) TOTALS, updated in place);
+    serial: the one-thread force pass (reactions scattered). Returns (steps
+    done, STATUS_*).
     """
+    acc, flags, totals = scratch
+    n_active = steps.n_active
     h = 0.5 * steps.dt
-    dt = steps.dt
-    d2 = steps.rebuild_d2
-    r2 = steps.runaway_d2
+    kick = (h, steps.dt, steps.rebuild_d2, steps.runaway_d2)
     nch = (n_active + CHUNK - 1) // CHUNK
     tot = totals[0]
     law = Law(normal=normal, damping=damping)
     if not steps.start_mid:
         for ch in numba.prange(nch):
             lo = ch * CHUNK
-            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, h, dt, d2, r2)
+            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, kick)
         if any_set(flags, nch):
             return 0, _drift_status(flags, nch)
     w = _walls_at(walls, steps, 1)
@@ -254,15 +260,15 @@ def _verlet(g, pl, n_active, walls, normal, damping, steps, acc, flags, totals, 
         if serial:
             for ch in range(nch):
                 lo = ch * CHUNK
-                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
-                                               r2, more, False)
+                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, kick, more,
+                                               False)
             if more:
                 _scatter_pass(n_active, nch, g, pl, w, law, acc)
         else:
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
-                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, h, dt, d2,
-                                               r2, more, True)
+                flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, kick, more,
+                                               True)
             if more:
                 for ch in numba.prange(nch):
                     row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w,
@@ -408,13 +414,13 @@ class VelocityVerlet(PistonVerlet):
                 self._rebuild()
             fn = verlet_kernel.for_size(self.n_active)
             steps = Steps(step0=self.step, dt=self.dt, n_steps=remaining,
-                          start_mid=self.mid_step, delta_limit=self.delta_limit,
-                          rebuild_d2=(0.5 * s.nl.skin) ** 2, runaway_d2=s.nl.skin ** 2)
+                          n_active=self.n_active, start_mid=self.mid_step,
+                          delta_limit=self.delta_limit, rebuild_d2=(0.5 * s.nl.skin) ** 2,
+                          runaway_d2=s.nl.skin ** 2)
             law = law_terms(s.law, self.eta)
             done, status = fn(
-                s.grains(), s.pair_list(), self.n_active, self._walls(), law.normal,
-                law.damping, steps, s.acc, self.flags, self.totals.view(TOTALS),
-                fn is verlet_kernel.serial,
+                s.grains(), s.pair_list(), self._walls(), law.normal, law.damping, steps,
+                (s.acc, self.flags, self.totals.view(TOTALS)), fn is verlet_kernel.serial,
             )
             self.step += done
             remaining -= done

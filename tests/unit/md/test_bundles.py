@@ -70,7 +70,7 @@ def test_the_elastic_step_is_the_step_with_a_zero_dashpot(jammed, monkeypatch):
         vv.prime()
         vv.run(400)
         out.append((s.pos.copy(), s.vel.copy(), s.force.copy(), vv.totals.copy()))
-    parts = {str(sig[5]) for sig in integrate.verlet_kernel.serial.signatures}
+    parts = {str(sig[4]) for sig in integrate.verlet_kernel.serial.signatures}
     assert any("Dashpot" in p for p in parts) and any("NoDamping" in p for p in parts)
     for a, b in zip(*out, strict=True):
         assert np.array_equal(a, b)
