@@ -60,7 +60,7 @@ from granshock_cli.md.integrate import (
 from granshock_cli.md.jit import inline, serial
 from granshock_cli.md.parts import (
     dissipates,
-    lean_force,
+    lean_pull,
     line_damping,
     normal_energy,
     normal_force,
@@ -182,7 +182,7 @@ def _sweep(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f,
         d = radius[i] + radius[i + 1] - (xj - xi)
         dp = max(d, 0.0)
         dv = vi - vj if d > 0.0 else 0.0
-        bond, p = line_damping(damping, -lean_force(normal, bond_eps[i], dp), dv)
+        bond, p = line_damping(damping, lean_pull(normal, bond_eps[i], dp), dv)
         if keep:
             bond_f[i] = bond
             bond_p[i] = p
@@ -214,7 +214,7 @@ def _resume(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_f, law, h):
         bond = bond_f[i]
     else:
         dp = max(radius[i] + radius[j] - (xj - x[i]), 0.0)
-        bond = -lean_force(law.normal, bond_eps[i], dp)
+        bond = lean_pull(law.normal, bond_eps[i], dp)
     swept = hi > lo
     return xj if swept else xi, vj if swept else vi, bond if swept else carry
 
