@@ -106,9 +106,10 @@ def closed_form(zeta: float, omega0: float):
 def test_elastic_hookean_collision_restores_the_speed(kind, monkeypatch):
     """Without damping e = 1 to 1e-6 and the contact lasts pi / omega_0: velocity
     Verlet conserves a harmonic oscillator's energy up to an oscillating error
-    O((omega_0 dt)^2) = 1e-6, and its frequency is off by (omega_0 dt)^2 / 24; the
-    crossing is interpolated between steps, a straight line there to
-    O(omega_0 dt)^2 of a step. So 1e-6 for e and 1e-5 relative for the time."""
+    O((omega_0 dt)^2) = 1e-6 (measured |e - 1| = 1.2e-7, 3.2e-7 at omega_0 dt =
+    2e-3), and its frequency is off by (omega_0 dt)^2 / 24; the crossing is
+    interpolated between steps, a straight line there to O(omega_0 dt)^2 of a
+    step (measured 4e-8 relative). So 1e-6 for e and 1e-5 relative for the time."""
     t_end, e, dissipated, omega0 = collide(kind, 0.0, monkeypatch)
     t_th, _ = closed_form(0.0, omega0)
     assert abs(e - 1.0) < 1e-6
@@ -122,13 +123,14 @@ def test_damped_hookean_collision_is_the_damped_oscillator(kind, monkeypatch):
 
     The discrete dashpot is first order in dt: it acts from the first step with
     an overlap (not from the touching instant, an impulse eta v dt / 2 missed)
-    and takes the half-kicked velocity (half a step late). Both shift e by about
-    zeta omega_0 dt = 2e-4 relative; the tolerance is 5 zeta omega_0 dt = 1e-3,
-    against 1 - e = 0.47 (the elastic value fails by 470 tolerances). The
-    contact time is off by at most about one step (the onset): 2 dt. The
-    dissipation the kernels book (trapezoid rule in time, the power of a
-    dashpot switched on between steps) matches the kinetic energy lost to
-    O(omega_0 dt): 1e-3 relative.
+    and takes the half-kicked velocity (half a step late); each shifts e by up
+    to about zeta omega_0 dt = 2e-4 relative (measured: 4e-5 here, 5.7e-4 at
+    omega_0 dt = 2e-3). The tolerance is 5 zeta omega_0 dt = 1e-3 relative,
+    against 1 - e = 0.47 (the elastic e = 1 lies 900 tolerances away). The
+    contact time is off by about one step at most (the onset; measured -0.31
+    dt): 2 dt. The dissipation the kernels book (trapezoid rule in time, the
+    power of a dashpot switched on between steps) matches the kinetic energy
+    lost to O(zeta omega_0 dt) (measured 2.0e-4): 1e-3 relative.
     """
     t_end, e, booked, omega0 = collide(kind, ZETA, monkeypatch)
     t_th, e_th = closed_form(ZETA, omega0)
