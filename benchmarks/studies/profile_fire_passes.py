@@ -42,8 +42,8 @@ def _k_move(g, pl, k_rep, flags):
     for _ in range(k_rep):
         for ch in numba.prange(nch):
             lo = ch * CHUNK
-            flags[ch] = F._move(lo, min(n, lo + CHUNK), g, pl.ref_pos, 0.0, 1.0, 0.0, False, 1.0,
-                                1.0, 0.05, 1.0)
+            flags[ch] = F._move(lo, min(n, lo + CHUNK), g, pl.ref_pos, (0.0, 1.0, 0.0, False),
+                                (1.0, 1.0), (0.05, 1.0))
 
 
 def _k_rows(g, pl, k_rep, lx, ly, law, acc):
@@ -123,7 +123,7 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
         "fire_iteration": lambda: F.minimize(fs, fprm, unit, pressure, report_every=k_rep + 1),
         "md_step": lambda: vv.run(k_rep),
         "move": lambda: k["move"](g, pl, k_rep, flags),
-        "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law, s.acc),
+        "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law.normal, s.acc),
         "cols+sums(2pass)": lambda: k["cols"](g, pl, k_rep, red),
         "scatter_stats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, True),
         "scatter_nostats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, False),

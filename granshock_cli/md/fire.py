@@ -48,7 +48,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from granshock_cli.md.bundles import ElasticLaw, Walls, law_terms
+from granshock_cli.md.bundles import Law, Walls, law_terms
 from granshock_cli.md.forces import (
     A_FSUM,
     A_NCONTACT,
@@ -60,6 +60,7 @@ from granshock_cli.md.forces import (
     row_chunk,
 )
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
+from granshock_cli.md.parts import NoDamping
 from granshock_cli.md.system import Box, System
 
 CONVERGED, REBUILD, MAX_ITER, STALLED, NO_PROGRESS = 0, 1, 2, 3, 4
@@ -194,7 +195,7 @@ class FireParams:
 class PlainMix(NamedTuple):
     """FIRE 2.0's velocity mix (the default). A type of its own, as
     :class:`BiasCorrected`, so that the kernel is compiled without the ABC-FIRE
-    code (see :func:`bias_corrected`), as bundles.ElasticLaw drops the dashpot."""
+    code (see :func:`bias_corrected`), as parts.NoDamping drops the dashpot."""
 
     abc: bool
 
@@ -344,10 +345,14 @@ def _strain_box(st, prm, c1, c2, reset, cap):
 
 
 @loop_body
-def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
-    """The FIRE velocity and position update of grains [lo, hi), with the affine
-    box rescaling (sx, sy); a step is capped at ``dmax`` [d]. Returns 1 if a
-    grain moved by sqrt(thr) or more since the list build."""
+def _move(lo, hi, g, ref_pos, step, strain, limits):
+    """The FIRE velocity and position update of grains [lo, hi): ``step`` = (dt,
+    c1, c2, reset) of :func:`_mixing`, the affine box rescaling ``strain`` =
+    (sx, sy), ``limits`` = (dmax, thr): a step is capped at dmax [d]. Returns 1
+    if a grain moved by sqrt(thr) or more since the list build."""
+    dt, c1, c2, reset = step
+    sx, sy = strain
+    dmax, thr = limits
     pos, vel, force = g.pos, g.vel, g.force  # once, outside the loop: see forces.row_chunk
     flag = 0
     for j in range(lo, hi):
@@ -381,15 +386,15 @@ def _move(lo, hi, g, ref_pos, dt, c1, c2, reset, sx, sy, dmax, thr):
 
 
 @loop_body
-def _rows(lo, hi, g, pl, lx, ly, law, acc):
+def _rows(lo, hi, g, pl, lx, ly, normal, acc):
     """The row pass of grains [lo, hi) in the FIRE box, with contact statistics.
 
-    The walls are built here, as literals inside the parallel loop's body, so
-    that LLVM drops the piston terms; an ElasticLaw has no dashpot code at all.
+    The walls and the law (the normal part, NoDamping: there is no dashpot code
+    at all) are built here, as literals inside the parallel loop's body, so
+    that LLVM drops the piston terms.
     """
-    no_dashpot = ElasticLaw(alpha=law.alpha, am1=law.am1, exponent_code=law.exponent_code,
-                            eta=0.0)
-    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), no_dashpot, True, acc)
+    elastic = Law(normal=normal, damping=NoDamping())
+    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), elastic, True, acc)
 
 
 @loop_body
@@ -508,16 +513,20 @@ def _check(st, prm, ncont, fsum):
     return _RUNNING
 
 
-def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags, mix):
+def _fire(g, pl, start, prm, state, normal, scratch, mix):
     """FIRE iterations (module docstring) until a status other than running.
 
-    g (Grains), pl (PairList), law (Law): see :mod:`granshock_cli.md.bundles`;
-    skin, ref_ly: of the neighbour list [d]; prm (Controls); state ((1,)
-    STATE): updated in place; start_mid: the forces are stale (after a list
-    rebuild), evaluate them before the next step; acc, red, flags: per-chunk
-    scratch ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64); mix
+    g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal: the
+    law's normal part (md/parts.py; FIRE minimises the energy, there is no damping);
+    start = (skin, ref_ly, start_mid): the neighbour list's skin and period at
+    its build [d], and whether the forces are stale (after a list rebuild:
+    evaluate them before the next step); prm (Controls); state ((1,) STATE):
+    updated in place; scratch = (acc, red, flags): per-chunk scratch
+    ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64); mix
     (PlainMix or BiasCorrected): FIRE 2.0 or ABC-FIRE, by type (compiled apart).
     """
+    skin, ref_ly, start_mid = start
+    acc, red, flags = scratch
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
     st = state[0]
@@ -539,10 +548,10 @@ def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags, mix)
             new_ly = st.ly * sy
             room = skin - abs(new_ly - ref_ly)
             thr = 0.25 * room * room if room > 0.0 else -1.0
+            step, strain, limits = (dt, c1, c2, reset), (sx, sy), (prm.max_step, thr)
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
-                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, dt, c1, c2, reset, sx,
-                                  sy, prm.max_step, thr)
+                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, step, strain, limits)
             st.lx = st.lx * sx
             st.ly = new_ly
             st.it += 1
@@ -552,7 +561,7 @@ def _fire(g, pl, skin, ref_ly, prm, state, start_mid, law, acc, red, flags, mix)
         lx = st.lx
         ly = st.ly
         for ch in numba.prange(nch):
-            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, law, acc[ch])
+            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, normal, acc[ch])
         for ch in numba.prange(nch):
             _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch])
         ncont, fsum = _gather(st, acc, red, nch)
@@ -617,8 +626,8 @@ def minimize(
     while True:
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
-            system.grains(), system.pair_list(), system.nl.skin, system.nl.ref_ly, prm, state,
-            mid, law_terms(system.law), system.acc, red, flags, mix,
+            system.grains(), system.pair_list(), (system.nl.skin, system.nl.ref_ly, mid), prm,
+            state, law_terms(system.law).normal, (system.acc, red, flags), mix,
         )
         system.box = Box(0.0, float(st["lx"]), float(st["ly"]))
         if status == REBUILD:
