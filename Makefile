@@ -124,6 +124,7 @@ lint: $(STAMP)
 # edits to inlined helpers in other files, so clear it after changing md/.
 clean-cache:
 	find granshock_cli -name '*.nbi' -delete -o -name '*.nbc' -delete
+	find granshock_cli -type d -name 'granshock-*' -prune -exec rm -rf {} +
 
 clean: clean-cache
 	rm -rf $(VENV) .pytest_cache .hypothesis

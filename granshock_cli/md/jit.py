@@ -13,9 +13,10 @@ thread-count independence and bit-identical restarts.
 The on-disk cache of a kernel holds the machine code of everything it calls
 or inlines, but is invalidated only by a change to the kernel's own file
 (Numba does not track callees in other modules): after editing, say,
-``forces.py`` alone, ``integrate``'s cached Verlet kernel still runs the old
-forces. Set ``GRANSHOCK_NO_JIT_CACHE=1`` when trying kernel changes (a
-mutation test of the Verlet forces passed on the stale cache, failed without).
+``forces.py`` alone, ``integrate``'s cached Verlet kernel would run the old
+forces. :mod:`granshock_cli.md.jit_cache` keeps the cache in a folder named
+by a digest of md/'s sources, so any edit of md/ starts a fresh cache.
+``GRANSHOCK_NO_JIT_CACHE=1`` turns the cache off.
 """
 
 from __future__ import annotations
@@ -26,6 +27,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numba
+
+from granshock_cli.md import jit_cache
+
+jit_cache.install()  # before the first decorator: every kernel's cache under md/'s digest
 
 # Fixed reduction granularity (particles per chunk). Partial sums are formed per
 # chunk and then added in chunk order, so the total is independent of threads.
