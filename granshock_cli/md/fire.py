@@ -55,7 +55,7 @@ from granshock_cli.md.forces import (
     A_WXX,
     A_WYY,
     any_set,
-    column_forces,
+    column_first,
     n_chunks,
     row_chunk,
 )
@@ -411,7 +411,7 @@ def _columns(lo, hi, g, pl, red):
     v2 = 0.0
     fm2 = 0.0
     for j in range(lo, hi):
-        column_forces(j, tr_start, tr_slot, pair_force, force)
+        column_first(j, tr_start, tr_slot, pair_force, force)
         fx = force[j, 0]
         fy = force[j, 1]
         fv += fx * vel[j, 0] + fy * vel[j, 1]

@@ -6,7 +6,8 @@ The force evaluation is two conflict-free passes over the half list:
    pair's slot (``pair_force[k]``) and summed into ``force[i]``, together with
    the wall forces on i;
 2. columns: for each j, the stored pair forces of the slots that name j (the
-   transposed index) are subtracted, in slot order.
+   transposed index) are subtracted from 0, in slot order, and the row's
+   force is added (:func:`column_first`).
 
 Each pass writes only its own rows, so it can run in parallel; every sum is
 formed in an order that does not depend on the thread count.
@@ -17,8 +18,8 @@ reaction from ``force[j]`` at once, with no slot stores and no gather (the
 two passes cost 1.3x a scatter loop on the same list, N = 10^4); in parallel,
 rows and then :func:`column_first`, which adds in the scatter's order (the
 reactions first), so the step's bits do not depend on the thread count. The
-force evaluation of a packing and FIRE keep :func:`column_forces` (the row
-first), so packings keep their bits. Per-chunk
+force evaluation of a packing and FIRE use the same column pass: one order
+everywhere. Per-chunk
 accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.
@@ -316,12 +317,11 @@ def clear_forces(n, g):
 
 @inline
 def column_first(j, tr_start, tr_slot, pair_force, force):
-    """The parallel Verlet column pass for column j: its reactions, in slot
-    order, subtracted from 0, then added to the row's forces in ``force[j]``.
+    """The column pass for column j: its reactions, in slot order, subtracted
+    from 0, then added to the row's forces in ``force[j]``.
 
-    The order of :func:`scatter_chunk` (not of :func:`column_forces`, which
-    starts from the row's forces): compute_forces and FIRE keep theirs, so
-    packings keep their bits.
+    The order of :func:`scatter_chunk`, so that every force evaluation (the
+    packing's, FIRE's, the Verlet step's, serial or parallel) adds in one order.
     """
     cx = 0.0
     cy = 0.0
@@ -333,25 +333,12 @@ def column_first(j, tr_start, tr_slot, pair_force, force):
     force[j, 1] = cy + force[j, 1]
 
 
-@inline
-def column_forces(j, tr_start, tr_slot, pair_force, force):
-    """Pass 2 for column j: subtract the reactions stored in the slots naming j."""
-    fx = force[j, 0]
-    fy = force[j, 1]
-    for m in range(tr_start[j], tr_start[j + 1]):
-        k = tr_slot[m]
-        fx -= pair_force[k, 0]
-        fy -= pair_force[k, 1]
-    force[j, 0] = fx
-    force[j, 1] = fy
-
-
 @loop_body
 def column_chunk(lo, hi, pl, force):
     """Pass 2 for the columns [lo, hi)."""
     tr_start, tr_slot, pair_force = pl.tr_start, pl.tr_slot, pl.pair_force
     for j in range(lo, hi):
-        column_forces(j, tr_start, tr_slot, pair_force, force)
+        column_first(j, tr_start, tr_slot, pair_force, force)
 
 
 def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):

@@ -33,10 +33,9 @@ the reactions of each grain through the transposed index
 (:func:`forces.column_first`), because two threads may not write one grain.
 Both end with, for grain i, (its reactions in slot order, subtracted from 0)
 + ((its row's sum + its left wall) + its right wall): the same operations in
-the same order, so results do not depend on the thread count. (The order
-differs from :func:`forces.column_forces`, which the force evaluation of a
-packing and FIRE keep: the Verlet forces agree with theirs to round-off.)
-The two half kicks are applied as two additions (never as one ``dt``
+the same order, so results do not depend on the thread count; the force
+evaluation of a packing and FIRE add in the same order (one column pass,
+:func:`forces.column_first`). The two half kicks are applied as two additions (never as one ``dt``
 kick), so stopping and restarting at any step gives bit-identical runs.
 """
 
