@@ -202,7 +202,8 @@ def test_a_gsd_written_with_the_gsd_package_imports(imported, tmp_path):
               (line.split() for line in RADII.read_text().split("Atoms # sphere")[1]
                .strip().splitlines())}
     frames = parse_dump(DUMP)
-    lo, hi, ly = -2.0, 34.883040143766102, 8.7736226183194574  # the dump's box
+    bounds = DUMP.read_text().split("ITEM: BOX BOUNDS ff pp pp\n", 1)[1].splitlines()
+    (lo, hi), (_, ly) = (map(float, line.split()) for line in bounds[:2])
     path = tmp_path / "hoomd.gsd"
     with gsd.hoomd.open(str(path), "w") as traj:
         for step, _, ids, types, x, y, vx, vy in frames:
@@ -238,7 +239,8 @@ def test_lj_units_give_the_run_in_granshock_units(imported, tmp_path):
     radius = {int(r[0]): 0.5 * float(r[2]) for r in
               (line.split() for line in RADII.read_text().split("Atoms # sphere")[1]
                .strip().splitlines())}
-    lo, hi, ly = -2.0, 34.883040143766102, 8.7736226183194574  # the dump's box
+    bounds = DUMP.read_text().split("ITEM: BOX BOUNDS ff pp pp\n", 1)[1].splitlines()
+    (lo, hi), (_, ly) = (map(float, line.split()) for line in bounds[:2])
     path = tmp_path / "lj.dump"
     with open(path, "w") as f:
         for step, time, ids, types, x, y, vx, vy in parse_dump(DUMP):
