@@ -35,13 +35,14 @@ def detect_format(path) -> str:
                      "file")
 
 
-def open_frames(path, radius=None):
+def open_frames(path, radius=None, kind: str | None = None):
     """The frames of ``path`` one at a time (see :mod:`granshock_cli.ingest.frames`).
 
     radius: per-atom radii by atom id order, for a dump without a radius or
     diameter column (from a LAMMPS data file, :func:`lammps_dump.read_data_radii`).
+    kind: the file's :func:`detect_format`, when the caller has it already.
     """
-    kind = detect_format(path)
+    kind = kind or detect_format(path)
     if kind == "lammps-dump":
         return lammps_dump.frames(path, radius=radius)
     from granshock_cli.ingest import gsd_file

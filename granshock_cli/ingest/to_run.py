@@ -21,7 +21,7 @@ import hashlib
 import json
 import math
 import time as clock
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -100,28 +100,37 @@ def law_of(opts: Options) -> ContactLaw:
             from None
 
 
-def frames_of(path: Path, opts: Options):
-    """(the first frame with radii, the iterator of the others)."""
-    frames = open_frames(path)
+def frames_of(path: Path, opts: Options, kind: str):
+    """(the first frame with radii, the iterator of the others); ``kind`` is the file's
+    format. Radii from --data (or GSD's default) are attached to the frames as they
+    stream, so the first frame is parsed once."""
+    frames = open_frames(path, kind=kind)
     first = next(frames)
     if first.dimension == 3:
         raise InputError(f"{path}: a 3D run (z varies); 3D import waits for the 3D scene")
-    if first.radius is None and opts.data is None and detect_format(path) == "gsd":
-        # a GSD file stores a chunk only where it differs from the default: no
-        # particles/diameter chunk means every diameter is GSD's default, 1
-        frames = open_frames(path, radius=np.full(first.n, 0.5))
-        first = next(frames)
     if first.radius is None:
-        if opts.data is None:
+        if opts.data is not None:
+            radius = data_radii(opts.data, first)
+        elif kind == "gsd":
+            # a GSD file stores a chunk only where it differs from the default: no
+            # particles/diameter chunk means every diameter is GSD's default, 1
+            radius = np.full(first.n, 0.5)
+        else:
             raise InputError(f"{path}: no radius or diameter column; give the radii with "
                              "--data DATAFILE (the LAMMPS data file the run read)")
-        radius = data_radii(opts.data, first)
-        frames = open_frames(path, radius=radius)
-        first = next(frames)
+        first = replace(first, radius=radius)
+        frames = with_radius(frames, radius)
     if not first.periodic[1]:
         raise InputError(f"{path}: y is not periodic in the first frame: granshock's "
                          "scene has walls in x and a periodic y")
     return first, frames
+
+
+def with_radius(frames, radius: np.ndarray):
+    """The frames of a file without radii, each given ``radius`` (by atom id; the
+    readers refuse a frame whose atom count differs from the first's)."""
+    for frame in frames:
+        yield frame if frame.radius is not None else replace(frame, radius=radius)
 
 
 def frame_time(frame: Frame, units: Units, opts: Options) -> float:
@@ -197,7 +206,7 @@ class Importer:
         self.report = emitter(progress)
         self.format = detect_format(self.path)
         self.law = law_of(opts)
-        first, self.frames = frames_of(self.path, opts)
+        first, self.frames = frames_of(self.path, opts, self.format)
         self.units = units_of(opts.units, first.radius, opts.modulus, opts.density,
                               opts.length_unit)
         self.first = self.units.frame(first)

@@ -59,3 +59,24 @@ def test_the_theory_values_are_the_chains_of_mean_grains():
     assert got["c0_theory"] == pytest.approx(float(theory.sound_speed(1e-3, **tk)), rel=1e-15)
     assert got["u_star"] == pytest.approx(
         math.sqrt(1.5 * eps / m) * 1e-3**1.25, rel=1e-12)
+
+
+def test_radii_from_the_data_file_reach_every_frame_with_each_frame_parsed_once(monkeypatch):
+    """The committed LAMMPS fixture has no radius column: --data gives them. Each frame
+    is read once (the first used to be parsed again after its radii were found), and
+    every frame, the first included, carries the data file's radii."""
+    from pathlib import Path
+
+    from granshock_cli.ingest import lammps_dump
+
+    data = Path(__file__).resolve().parents[2] / "data"
+    calls = []
+    body = lammps_dump._body
+    monkeypatch.setattr(lammps_dump, "_body", lambda *a: calls.append(1) or body(*a))
+    opts = to_run.Options(data=data / "lammps_piston_300.data")
+    first, rest = to_run.frames_of(data / "lammps_piston_300.dump", opts, "lammps-dump")
+    frames = [first, *rest]
+    expected = to_run.data_radii(opts.data, first)
+    assert len(calls) == len(frames) > 2
+    assert all(np.array_equal(f.radius, expected) for f in frames)
+    assert 0.4 < expected.min() < expected.max() < 0.75  # the packing's radius spread, in d
