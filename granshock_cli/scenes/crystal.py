@@ -107,6 +107,39 @@ def build_hexagonal(cfg: PackConfig, log=None, progress=None) -> Packing:
     return _finish("hexagonal", cfg, pos, radius, box, law, t0, delta0, False, log)
 
 
+def fcc_layers(n_particles: int, aspect_ratio: float) -> tuple[int, int]:
+    """(layers along x, conventional cells along y and along z) of an fcc crystal of
+    about ``n_particles`` spheres with lx / ly = ``aspect_ratio`` and a square y-z
+    section: each (100) layer holds 2 n^2 spheres at spacing a/2 in x and the
+    section is n a, so N = 4 aspect n^3. At least 2 cells across (a period
+    below 2 a would see its own images) and 2 layers."""
+    n = max(2, round((n_particles / (4.0 * aspect_ratio)) ** (1.0 / 3.0)))
+    return max(2, round(n_particles / (2 * n * n))), n
+
+
+def fcc_lattice(law, nx: int, n: int, delta0: float):
+    """The uniformly compressed fcc crystal between flat walls, cube axes along x, y, z.
+
+    Every one of the 12 contacts overlaps by delta0: nearest neighbours at
+    r = 2R - delta0, cube side a = r sqrt(2); ``nx`` (100) layers along x at a / 2,
+    each of 2 n^2 spheres filling the periodic n a x n a section exactly. A
+    boundary sphere has 4 contacts with the next layer at 45 degrees to x (the 4
+    in its own layer are normal to x), so the wall force balances 4 cos 45 =
+    2 sqrt(2) contact forces. Returns (pos (N, 3), radius (N,), x_hi, period),
+    spheres ordered by layer, the walls at x = 0 and x_hi.
+    """
+    r = spacing(delta0)
+    a = r * math.sqrt(2.0)
+    dw = _wall_overlap(law, delta0, 2.0 * math.sqrt(2.0))
+    k, j, m = np.meshgrid(np.arange(nx), np.arange(2 * n), np.arange(2 * n), indexing="ij")
+    keep = ((k + j + m) % 2 == 0).ravel()
+    half = a / 2.0
+    pos = np.column_stack([(RADIUS - dw) + k.ravel()[keep] * half, j.ravel()[keep] * half,
+                           m.ravel()[keep] * half])
+    x_hi = 2.0 * (RADIUS - dw) + (nx - 1) * half
+    return pos, np.full(len(pos), RADIUS), x_hi, n * a
+
+
 def build_chain(cfg: PackConfig, log=None, progress=None) -> Packing:
     """N equal grains on the line y = CHAIN_PERIOD / 2."""
     t0 = time.perf_counter()

@@ -136,3 +136,49 @@ def test_height_is_a_hexagonal_key():
             pack_config(scene__kind=kind, scene__height="minimal")
     hexagonal = pack_config(scene__kind="hexagonal", scene__height="full")
     assert cfgmod.resolved(hexagonal)["scene"]["height"] == "full"
+
+
+def _reference3d():
+    """benchmarks/reference: the LAMMPS harness's own fcc builder and O(N^2) model forces,
+    written apart from granshock's scenes."""
+    import sys
+    from pathlib import Path
+
+    ref = Path(__file__).resolve().parents[3] / "benchmarks" / "reference"
+    sys.path.insert(0, str(ref))
+    import lammps_ref3d
+    import validate_lammps3d
+
+    return lammps_ref3d, validate_lammps3d
+
+
+@pytest.mark.parametrize("delta0", [1e-3, 1e-2])
+def test_fcc_lattice_is_the_harness_crystal_and_force_balanced(delta0):
+    from granshock_cli.md.contact import ContactLaw
+    from granshock_cli.scenes.crystal import fcc_lattice
+
+    l3, v3 = _reference3d()
+    pos, radius, x_hi, period = fcc_lattice(ContactLaw(), 6, 2, delta0)
+    ref = l3.fcc_crystal(6, 2, 2, delta0)
+    assert np.allclose(pos, ref["pos"], rtol=0, atol=1e-14)  # same lattice, to round-off
+    assert x_hi == pytest.approx(ref["x_hi"], abs=1e-14)
+    assert period == pytest.approx(ref["y_hi"], abs=1e-14) and period == ref["z_hi"]
+    f, *_ = v3.model_forces3d(pos, radius, 0.0, x_hi, (period, period))
+    f0 = l3.fcc_contact_stiffness(delta0)[1]
+    # each of the 12 contacts carries f0; the sums cancel by symmetry to round-off of f0
+    assert np.abs(f).max() < 1e-11 * f0
+    # the counter-check: a crystal whose walls are not balanced has a net force ~ f0
+    f_bad, *_ = v3.model_forces3d(pos, radius, 0.0, 1.001 * x_hi, (period, period))
+    assert np.abs(f_bad).max() > 0.1 * f0
+
+
+@pytest.mark.parametrize(("n", "aspect"), [(2000, 4.0), (20000, 2.0), (100, 1.0)])
+def test_fcc_layers_give_the_count_and_the_shape_asked(n, aspect):
+    from granshock_cli.scenes.crystal import fcc_layers
+
+    nx, cells = fcc_layers(n, aspect)
+    layer = 2 * cells**2
+    assert abs(nx * layer - n) <= layer / 2  # the layer count is rounded
+    # the cube root is rounded: cells off by <= 1/2 moves N / cells^3, so the aspect,
+    # by a factor (1 + 1/(2 cells))^3 ~ 1 + 1.5 / cells, plus the layers' rounding
+    assert nx / (2 * cells) == pytest.approx(aspect, rel=1.5 / cells + 0.5 / nx)
