@@ -82,7 +82,7 @@ def _pairs(system: System):
              + (system.radius > box.x_hi - x).astype(np.int64))
     rattler = find_rattlers(system.n, c.i, c.j, walls)
     loose = rattler | unstable_grains(system.n, c.i, c.j, c.k, c.f / c.r, c.nvec, walls)
-    return c.i, c.j, c.f, c.k, c.nvec, c.r, c.s, loose[c.i] | loose[c.j]
+    return c.i, c.j, c.f, c.k, c.nvec, c.r, c.s[:, 0], loose[c.i] | loose[c.j]
 
 
 def unstable_grains(n, i, j, k, t, nvec, walls) -> np.ndarray:

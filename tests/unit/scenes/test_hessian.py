@@ -82,12 +82,12 @@ def test_contact_geometry_is_the_naive_one(alpha, prefactor):
                                              s.box.x_hi, alpha, prefactor) if j >= 0}
     assert len(c.i) == len(want) == 14  # 6 in the rows, 3 + 3 between them, 2 through y
     # the image shift undoes the minimum image: d = pos_i - pos_j - s Ly e_y
-    assert np.count_nonzero(c.s) == 2
+    assert c.s.shape == (len(c.i), 1) and np.count_nonzero(c.s) == 2
     for m in range(len(c.i)):
         i, j = int(c.i[m]), int(c.j[m])
         sign = 1.0 if i < j else -1.0
         r, f = want[(min(i, j), max(i, j))]
-        d = s.pos[i] - s.pos[j] - np.array([0.0, c.s[m] * s.box.ly])
+        d = s.pos[i] - s.pos[j] - np.array([0.0, c.s[m, 0] * s.box.ly])
         # rounding of a few operations on O(1) numbers: 1e-14 leaves room
         np.testing.assert_allclose(c.r[m] * c.nvec[m], sign * r, rtol=0, atol=1e-14)
         np.testing.assert_allclose(d, sign * r, rtol=0, atol=1e-14)
