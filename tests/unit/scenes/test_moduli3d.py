@@ -226,9 +226,12 @@ def test_fcc_crystal_has_its_lattice_constants(delta0):
     closed forms): 1e-6 is 10^3 below C11's pre-stress terms at delta0 = 1e-3
     (6.7e-4) and 10^4 below them at 1e-2, which the springs alone (2k / a) miss."""
     g, _ = fcc_grains(delta0)
-    d = moduli.measure(g, delta0)
     c11, c12, rho = fcc_constants(delta0)
-    k, _ = l3.fcc_contact_stiffness(delta0)
+    k, f0 = l3.fcc_contact_stiffness(delta0)
+    # fcc_wall_overlap balances the wall layers: the crystal is static (measured
+    # 6e-12 f0, rounding), and its moduli are those of its minimum
+    assert np.abs(g.forces()).max() < 1e-10 * f0
+    d = moduli.measure(g, delta0)
     a = (1.0 - delta0) * math.sqrt(2.0)
     assert d["moduli_measured"] and d["hessian_negative_modes"] == 0
     assert d["longitudinal_modulus"] == pytest.approx(c11, rel=1e-6)
