@@ -321,18 +321,29 @@ def test_2d_arrays_give_the_system_moduli(jammed):
     assert arrays["bulk_modulus"] != pytest.approx(1.002 * system["bulk_modulus"], rel=1e-8)
 
 
-def test_2d_moduli_of_the_stored_packing_keep_their_bits(jammed):
+def test_2d_moduli_of_the_stored_packing_are_the_stored_ones(jammed):
     """The stored packing's diagnostics were written by the packing protocol before
     the moduli had an array core (tests/data/make_fixtures.py): measured again on
-    its grains now, every moduli key is the same float, bit for bit. (On another
-    CPU than the fixture's builder, OpenBLAS's kernels inside SuperLU may round
-    differently: rebuild the fixture there, see tests/data/compare.py.)"""
+    its grains now, every moduli key agrees with the stored one to the fixture
+    comparison's tolerance for derived numbers (tests/data/compare.py: a solve on
+    the Hessian amplifies the rounding that OpenBLAS's per-CPU kernels leave, 1.3e-9
+    measured across CPUs, while one contact more or less moves a modulus ~2e-3),
+    every count exactly. On one machine the values are bit-identical (checked when
+    the array core landed, against the previous tree)."""
+    from tests.data.compare import DERIVED_RTOL
+
     stored = jammed.diagnostics
     fresh = moduli.measure(jammed.system(), stored["delta0"])
     keys = [*moduli.MODULI_KEYS, "isostatic_contacts", "excess_contacts",
             "excess_contact_number", "moduli_strain", "moduli_bulk_grains"]
     assert all(k in stored for k in keys)
-    assert {k: fresh[k] for k in keys} == {k: stored[k] for k in keys}
-    # the comparison is exact: the last bit of one modulus is seen
-    nudged = dict(fresh, shear_modulus=np.nextafter(fresh["shear_modulus"], 1.0))
-    assert {k: nudged[k] for k in keys} != {k: stored[k] for k in keys}
+
+    def same(got):
+        return all(got[k] == stored[k] if isinstance(stored[k], int | np.integer)
+                   else got[k] == pytest.approx(stored[k], rel=DERIVED_RTOL, abs=1e-300)
+                   for k in keys)
+
+    assert same(fresh)
+    # the comparison sees a change far below a contact's worth
+    assert not same(dict(fresh, shear_modulus=fresh["shear_modulus"] * (1 + 10 * DERIVED_RTOL)))
+    assert not same(dict(fresh, isostatic_contacts=fresh["isostatic_contacts"] + 1))
