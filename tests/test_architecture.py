@@ -222,13 +222,28 @@ def test_the_column_check_sees_a_bare_column(tmp_path):
     assert lines == ["m.py:14", "m.py:17", "m.py:3", "m.py:4", "m.py:8"]
 
 
+# The md modules whose functions take at most 8 positional parameters.
+NARROW = ("forces.py", "neighbors.py", "integrate.py", "fire.py", "chain.py")
+
+
+def wide_functions(path: Path) -> list[str]:
+    """The module-level functions of ``path`` with more than 8 positional parameters."""
+    tree = ast.parse(path.read_text())
+    return [f"{path.name} {n.name} ({len(_positional(n))})" for n in tree.body
+            if isinstance(n, ast.FunctionDef) and len(_positional(n)) > 8]
+
+
 def test_force_list_and_integrator_kernels_take_at_most_8_positional_parameters():
     """Longer argument lists go into bundles (md/bundles.py, neighbors.CellGrid,
     Scan, Rows) or tuples of scalars (issue 24): a long positional list is where
     two arguments of one type get swapped unseen."""
-    wide = []
-    for name in ("forces.py", "neighbors.py", "integrate.py", "fire.py"):
-        tree = ast.parse((PACKAGE / "md" / name).read_text())
-        wide += [f"{name} {n.name} ({len(_positional(n))})" for n in tree.body
-                 if isinstance(n, ast.FunctionDef) and len(_positional(n)) > 8]
+    wide = [f for name in NARROW for f in wide_functions(PACKAGE / "md" / name)]
     assert wide == []
+
+
+def test_the_parameter_check_sees_a_wide_function(tmp_path):
+    """Nine positional parameters are refused, eight (and keyword-only ones) pass."""
+    src = tmp_path / "m.py"
+    src.write_text("def wide(a, b, c, d, e, f, g, h, i):\n    pass\n"
+                   "def narrow(a, b, c, d, e, f, g, h, *, i=0):\n    pass\n")
+    assert wide_functions(src) == ["m.py wide (9)"]

@@ -85,12 +85,13 @@ def bond_force(xi, vi, xj, vj, sr, eps, law):
 
 
 @inline
-def _end_walls(i, n_all, x, v, r, eps, walls, x_lo, law, f):
-    """Add the walls' forces on grain i (centre x, velocity v, radius r, wall
-    prefactor eps) to ``f``: the piston (the plane ``x_lo`` now) acts on grain 0,
-    the far wall on grain n_all - 1 (a line keeps its order). Returns (f, x
-    force of the piston, dashpot power, largest overlap); the piston's force is
+def _end_walls(i, n_all, grain, walls, x_lo, law, f):
+    """Add the walls' forces on grain i, ``grain`` = (centre x, velocity v, radius
+    r, wall prefactor eps), to ``f``: the piston (the plane ``x_lo`` now) acts on
+    grain 0, the far wall on grain n_all - 1 (a line keeps its order). Returns (f,
+    x force of the piston, dashpot power, largest overlap); the piston's force is
     added first, then the far wall's, as :func:`forces.wall_forces` adds them."""
+    x, v, r, eps = grain
     f_lo = p = dmax = 0.0
     if i == 0:
         touch, fw, t = wall_force(x, v, r, eps, (x_lo, 1.0, walls.u_lo), law, False)
@@ -109,9 +110,9 @@ def _end_walls(i, n_all, x, v, r, eps, walls, x_lo, law, f):
 
 
 @inline
-def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, walls, x_lo,
-           law, h, dt):
-    """Grain i of the sweep (any grain: the general, scalar path).
+def _grain(i, n, state, line, walls, x_lo, law, step):
+    """Grain i of the sweep (any grain: the general, scalar path); ``state`` =
+    (xi, vi, carry), ``step`` = (h, dt).
 
     Grain i is drifted (centre xi, velocity vi); grain i + 1 is kicked and
     drifted if active (the same arithmetic as integrate._kick_drift), the bond
@@ -126,6 +127,9 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
     left an atomic incref/decref of each array per call (measured: 80 ns per
     grain, twice a step).
     """
+    xi, vi, carry = state
+    h, dt = step
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
     n_all = radius.shape[0]
     j = i + 1
     k = min(j, n_all - 1)  # grain i + 1, or grain i itself past the last grain
@@ -136,12 +140,12 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
     xj = xk + dt * vj if moves else xk
     x[k] = xj
     sr = radius[i] + radius[k]
-    eps = bond_eps[min(i, n_all - 2)]
+    eps = line.bond_eps[min(i, n_all - 2)]
     bond = p = d = 0.0
     if j < n_all:
         bond, p, d = bond_force(xi, vi, xj, vj, sr, eps, law)
-    fi, f_lo, pw, dw = _end_walls(i, n_all, xi, vi, radius[i], wall_eps[i], walls, x_lo, law,
-                                  bond)
+    fi, f_lo, pw, dw = _end_walls(i, n_all, (xi, vi, radius[i], line.wall_eps[i]), walls, x_lo,
+                                  law, bond)
     fi -= carry
     f[i] = fi
     v[i] = vi + h * (fi * inv_mass[i])
@@ -149,8 +153,7 @@ def _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass, wall_eps, bond_eps, w
 
 
 @inline
-def _sweep(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f, bond_p, law,
-           step):
+def _sweep(lo, hi, state, line, law, step):
     """Grains [lo, hi) of the sweep, for grains that touch no wall and whose right
     neighbour is active, under a normal part with a branch-free force
     (:func:`parts.sweeps`); ``state`` = (x, v of grain lo, carry), ``step`` =
@@ -172,6 +175,8 @@ def _sweep(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f,
     """
     xi, vi, carry = state
     h, dt, limit = step
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
+    bond_eps, bond_max, bond_f, bond_p = line.bond_eps, line.bond_max, line.bond_f, line.bond_p
     normal, damping = law.normal, law.damping
     keep = dissipates(damping)
     over = 0
@@ -198,7 +203,7 @@ def _sweep(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_max, bond_f,
 
 
 @inline
-def _resume(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_f, law, h):
+def _resume(lo, hi, state, line, law, h):
     """(x, half-kicked v of grain hi, force of grain hi on grain hi - 1) after
     :func:`_sweep` over [lo, hi); the sweep's ``state`` as given if [lo, hi) was
     empty. Read back from memory, not carried out of the loop, so that the
@@ -206,6 +211,8 @@ def _resume(lo, hi, state, x, v, f, radius, inv_mass, bond_eps, bond_f, law, h):
     loop's arithmetic, or, with a damping that dissipates (its force took a
     velocity the sweep has since overwritten), read from ``bond_f``."""
     xi, vi, carry = state
+    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
+    bond_eps, bond_f = line.bond_eps, line.bond_f
     j = min(hi, x.shape[0] - 1)
     i = max(hi - 1, 0)
     xj = x[j]
@@ -278,9 +285,8 @@ def chain_verlet(line, walls, law, steps, totals):
     (with branches and early returns it left an atomic incref/decref per array
     and call, measured 85-170 ns a step), and the bundle is taken apart once.
     """
-    x, v, f, radius, inv_mass = line.x, line.v, line.f, line.radius, line.inv_mass
-    wall_eps, bond_eps, bond_max = line.wall_eps, line.bond_eps, line.bond_max
-    bond_f, bond_p = line.bond_f, line.bond_p
+    x, v, f, inv_mass = line.x, line.v, line.f, line.inv_mass
+    bond_max, bond_p = line.bond_max, line.bond_p
     n = steps.n_active
     dt = steps.dt
     h = 0.5 * dt
@@ -299,25 +305,22 @@ def chain_verlet(line, walls, law, steps, totals):
             xi = x[i] + dt * vi
             x[i] = xi
         for i in range(head):
-            xi, vi, carry, f_lo, p_diss, dmax = _grain(i, n, xi, vi, carry, x, v, f, radius,
-                                                       inv_mass, wall_eps, bond_eps, walls,
-                                                       x_lo, law, h, dt)
+            xi, vi, carry, f_lo, p_diss, dmax = _grain(i, n, (xi, vi, carry), line, walls, x_lo,
+                                                       law, (h, dt))
         if sweep:
-            over = _sweep(1, last, (xi, vi, carry), x, v, f, radius, inv_mass, bond_eps,
-                          bond_max, bond_f, bond_p, law, (h, dt, steps.delta_limit))
+            over = _sweep(1, last, (xi, vi, carry), line, law, (h, dt, steps.delta_limit))
             if dissipates(law.damping):
                 p_diss += _lane_sum(bond_p, 1, last)
-            xi, vi, carry = _resume(1, last, (xi, vi, carry), x, v, f, radius, inv_mass,
-                                    bond_eps, bond_f, law, h)
+            xi, vi, carry = _resume(1, last, (xi, vi, carry), line, law, h)
         else:
             for i in range(1, last):
-                xi, vi, carry, _, p, d = _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass,
-                                                wall_eps, bond_eps, walls, x_lo, law, h, dt)
+                xi, vi, carry, _, p, d = _grain(i, n, (xi, vi, carry), line, walls, x_lo, law,
+                                                (h, dt))
                 p_diss += p
                 dmax = max(dmax, d)
         for i in range(last, n):
-            xi, vi, carry, fw, p, d = _grain(i, n, xi, vi, carry, x, v, f, radius, inv_mass,
-                                             wall_eps, bond_eps, walls, x_lo, law, h, dt)
+            xi, vi, carry, fw, p, d = _grain(i, n, (xi, vi, carry), line, walls, x_lo, law,
+                                             (h, dt))
             f_lo += fw
             p_diss += p
             dmax = max(dmax, d)
@@ -331,10 +334,12 @@ def chain_verlet(line, walls, law, steps, totals):
 
 
 @inline
-def _add_wall(i, x, v, r, eps, plane, normal, u_wall, law, stats, f, tot):
-    """The force of one wall on grain i into ``f``; returns (its x force, ``tot``
-    with its terms, see :func:`forces.add_terms`)."""
-    touch, fw, t = wall_force(x, v, r, eps, (plane, normal, u_wall), law, stats)
+def _add_wall(i, grain, wall, law, stats, f, tot):
+    """The force of one wall, ``wall`` = (plane, normal, u_wall), on grain i,
+    ``grain`` = (x, v, r, eps), into ``f``; returns (its x force, ``tot`` with its
+    terms, see :func:`forces.add_terms`)."""
+    x, v, r, eps = grain
+    touch, fw, t = wall_force(x, v, r, eps, wall, law, stats)
     if touch:
         f[i] += fw
         return fw, add_terms(tot, t)
@@ -368,11 +373,11 @@ def chain_forces(line, n_active, walls, law, stats):
         carry = bond
     f_lo = f_hi = 0.0
     if n_active > 0:  # the walls touch only the end grains (a line keeps its order)
-        f_lo, tot = _add_wall(0, x[0], v[0], radius[0], wall_eps[0], walls.x_lo, 1.0,
-                              walls.u_lo, law, stats, f, tot)
+        f_lo, tot = _add_wall(0, (x[0], v[0], radius[0], wall_eps[0]),
+                              (walls.x_lo, 1.0, walls.u_lo), law, stats, f, tot)
     if n_active == n_all:
         k = n_all - 1
-        f_hi, tot = _add_wall(k, x[k], v[k], radius[k], wall_eps[k], walls.x_hi, -1.0, 0.0,
+        f_hi, tot = _add_wall(k, (x[k], v[k], radius[k], wall_eps[k]), (walls.x_hi, -1.0, 0.0),
                               law, stats, f, tot)
     return f_lo, f_hi, tot
 
