@@ -223,7 +223,7 @@ def test_the_column_check_sees_a_bare_column(tmp_path):
 
 
 # The md modules whose functions take at most 8 positional parameters.
-NARROW = ("forces.py", "neighbors.py", "integrate.py", "fire.py", "chain.py")
+NARROW = ("forces.py", "neighbors.py", "integrate.py", "fire.py", "chain.py", "parts.py")
 
 
 def wide_functions(path: Path) -> list[str]:

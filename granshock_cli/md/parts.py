@@ -27,8 +27,10 @@ config selects it. Units: lengths [d], forces [E* d^2], eta [E* d t].
 
 from __future__ import annotations
 
+import inspect
 from typing import NamedTuple
 
+from numba.core.errors import TypingError
 from numba.extending import overload
 
 from granshock_cli.md.contact import LAW_HERTZ, force_magnitude
@@ -69,11 +71,6 @@ class NoDamping(NamedTuple):
     """No damping: the kernels are compiled without dashpot code."""
 
 
-def _kind(part):
-    """The Python class of a part, given the part or (in compiled code) its Numba type."""
-    return getattr(part, "instance_class", type(part))
-
-
 # The normal slot.
 
 def _power_force(normal, eps, d):
@@ -108,36 +105,67 @@ def _hooke_sweeps(normal):
     return True
 
 
+def _slot(name: str, table: dict, doc: str):
+    """The part function ``name``: a Python function calling the implementation
+    ``table`` holds for its first argument's class, and the Numba overload that
+    compiles that implementation for the argument's type, so a kernel holds the
+    code of its parts only. Every implementation takes the same parameters, the
+    part first; a part type the table lacks is refused, in Python (TypeError)
+    and in compiled code (a TypingError), naming the function and the type."""
+    sig = inspect.signature(next(iter(table.values())))
+    for impl in table.values():
+        if inspect.signature(impl) != sig:
+            raise TypeError(f"{name}: {impl.__name__}{inspect.signature(impl)} does not "
+                            f"take the parameters {sig} of the other implementations")
+
+    def refusal(what: str) -> str:
+        known = ", ".join(k.__name__ for k in table)
+        return f"{name}: no implementation for a part of type {what} (known: {known})"
+
+    def dispatch(*args):
+        kind = type(args[0])
+        if kind not in table:
+            raise TypeError(refusal(kind.__name__))
+        return table[kind](*args)
+
+    def typer(*args):  # args: Numba types
+        kind = getattr(args[0], "instance_class", None)
+        if kind not in table:
+            raise TypingError(refusal(kind.__name__ if kind else str(args[0])))
+        return table[kind]
+
+    dispatch.__name__ = dispatch.__qualname__ = name
+    dispatch.__doc__ = doc
+    dispatch.__signature__ = typer.__signature__ = sig  # Numba matches typer's to the impl's
+    # not inline="always": inlined at the Numba IR level, such an overload made Numba
+    # drop a later array write of chain_forces (numba 0.68). LLVM inlines these
+    # one-liners all the same.
+    overload(dispatch, jit_options=PART_FLAGS)(typer)
+    return dispatch
+
+
 _FORCE = {PowerLaw: _power_force, Hookean: _hooke_force}
 _LEAN_PULL = {PowerLaw: _power_lean_pull, Hookean: _hooke_lean_pull}
 _ENERGY = {PowerLaw: _power_energy, Hookean: _hooke_energy}
 _SWEEPS = {PowerLaw: _power_sweeps, Hookean: _hooke_sweeps}
 
+normal_force = _slot("normal_force", _FORCE, """\
+Force magnitude [E* d^2] of a contact of overlap d > 0 and prefactor eps.""")
 
-def normal_force(normal, eps, d):
-    """Force magnitude [E* d^2] of a contact of overlap d > 0 and prefactor eps."""
-    return _FORCE[_kind(normal)](normal, eps, d)
+normal_energy = _slot("normal_energy", _ENERGY, """\
+Energy [E* d^3] of a contact of overlap d > 0 whose force magnitude is fm
+(linear in fm: half of fm gives half of the energy).""")
 
+sweeps = _slot("sweeps", _SWEEPS, """\
+Whether :func:`lean_pull` is the part's force (the chain's vectorized sweep).""")
 
-def normal_energy(normal, fm, d):
-    """Energy [E* d^3] of a contact of overlap d > 0 whose force magnitude is fm
-    (linear in fm: half of fm gives half of the energy)."""
-    return _ENERGY[_kind(normal)](normal, fm, d)
-
-
-def sweeps(normal) -> bool:
-    """Whether :func:`lean_pull` is the part's force (the chain's vectorized sweep)."""
-    return _SWEEPS[_kind(normal)](normal)
-
-
-def lean_pull(normal, eps, d):
-    """-:func:`normal_force` (the force of a chain bond on its left grain) without a
-    branch, exact also at d = 0 (force 0), so that a loop over bonds vectorizes;
-    valid where :func:`sweeps` says so (a PowerLaw: the Hertz exponent, whose fast
-    path is a product and a square root). The sign goes on the prefactor, not
-    on the product: so placed, the elastic chain sweep was measured 3-5 % faster
-    (LLVM folds it into the prefactor's load)."""
-    return _LEAN_PULL[_kind(normal)](normal, eps, d)
+lean_pull = _slot("lean_pull", _LEAN_PULL, """\
+-:func:`normal_force` (the force of a chain bond on its left grain) without a
+branch, exact also at d = 0 (force 0), so that a loop over bonds vectorizes;
+valid where :func:`sweeps` says so (a PowerLaw: the Hertz exponent, whose fast
+path is a product and a square root). The sign goes on the prefactor, not
+on the product: so placed, the elastic chain sweep was measured 3-5 % faster
+(LLVM folds it into the prefactor's load).""")
 
 
 # The damping slot.
@@ -170,60 +198,15 @@ _PAIR = {Dashpot: _dashpot_pair, NoDamping: _undamped_pair}
 _LINE = {Dashpot: _dashpot_line, NoDamping: _undamped_line}
 _DISSIPATES = {Dashpot: _dashpot_dissipates, NoDamping: _undamped_dissipates}
 
+pair_damping = _slot("pair_damping", _PAIR, """\
+A 2D pair: (f, diss) with the damping added. f: the pair's force on grain i
+divided by |r| along r = x_i - x_j [E* d]; vn = (v_i - v_j) . r [d^2 / t];
+r2 = |r|^2; diss: a running dissipated power [E* d^3 / t].""")
 
-def pair_damping(damp, f, diss, vn, r2):
-    """A 2D pair: (f, diss) with the damping added. f: the pair's force on grain i
-    divided by |r| along r = x_i - x_j [E* d]; vn = (v_i - v_j) . r [d^2 / t];
-    r2 = |r|^2; diss: a running dissipated power [E* d^3 / t]."""
-    return _PAIR[_kind(damp)](damp, f, diss, vn, r2)
+line_damping = _slot("line_damping", _LINE, """\
+A contact along x (a wall, a chain bond): (f with the damping force added, the
+dissipated power). f: the contact's x force on the grain; dv: the grain's x
+velocity relative to the other body [d / t].""")
 
-
-def line_damping(damp, f, dv):
-    """A contact along x (a wall, a chain bond): (f with the damping force added, the
-    dissipated power). f: the contact's x force on the grain; dv: the grain's x
-    velocity relative to the other body [d / t]."""
-    return _LINE[_kind(damp)](damp, f, dv)
-
-
-def dissipates(damp) -> bool:
-    """Whether the part removes energy: a constant of the part's type in compiled code."""
-    return _DISSIPATES[_kind(damp)](damp)
-
-
-# Each function compiled for the type of its part; not inline="always": inlined at
-# the Numba IR level, such an overload made Numba drop a later array write of
-# chain_forces (numba 0.68). LLVM inlines these one-liners all the same.
-
-@overload(normal_force, jit_options=PART_FLAGS)
-def _normal_force(normal, eps, d):
-    return _FORCE[_kind(normal)]
-
-
-@overload(normal_energy, jit_options=PART_FLAGS)
-def _normal_energy(normal, fm, d):
-    return _ENERGY[_kind(normal)]
-
-
-@overload(sweeps, jit_options=PART_FLAGS)
-def _sweeps(normal):
-    return _SWEEPS[_kind(normal)]
-
-
-@overload(lean_pull, jit_options=PART_FLAGS)
-def _lean_pull(normal, eps, d):
-    return _LEAN_PULL[_kind(normal)]
-
-
-@overload(pair_damping, jit_options=PART_FLAGS)
-def _pair_damping(damp, f, diss, vn, r2):
-    return _PAIR[_kind(damp)]
-
-
-@overload(line_damping, jit_options=PART_FLAGS)
-def _line_damping(damp, f, dv):
-    return _LINE[_kind(damp)]
-
-
-@overload(dissipates, jit_options=PART_FLAGS)
-def _dissipates(damp):
-    return _DISSIPATES[_kind(damp)]
+dissipates = _slot("dissipates", _DISSIPATES, """\
+Whether the part removes energy: a constant of the part's type in compiled code.""")

@@ -15,11 +15,13 @@ sqrt(1 - zeta^2).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numba
 import numpy as np
 import pytest
 
-from granshock_cli.md import chain, integrate
+from granshock_cli.md import chain, integrate, parts
 from granshock_cli.md.bundles import Law, law_terms
 from granshock_cli.md.chain import ChainSystem, ChainVerlet
 from granshock_cli.md.contact import ContactLaw
@@ -185,3 +187,65 @@ def test_energies_of_the_normal_parts():
     assert normal_energy(Hookean(k=2.0), 2.0 * d, d) == pytest.approx(d * d)
     law = law_terms(ContactLaw(2.5, "constant", 1.5)).normal
     assert normal_energy(law, 1.5 * d**1.5, d) == pytest.approx(1.5 / 2.5 * d**2.5, rel=1e-15)
+
+
+class Stiffer(NamedTuple):
+    """A normal part no slot has an implementation for."""
+
+    k: float
+
+
+def _doubled(normal, d):
+    return 2.0 * normal.k * d
+
+
+def _tripled(normal, d):
+    return 3.0 * normal.k * d
+
+
+def test_a_slot_calls_its_tables_implementation_in_python_and_compiled_code():
+    """The factory's function picks the implementation by the part's class, in Python
+    and once compiled (2 k d for Hookean, 3 k d for a part entered into the table
+    after the slot was made: adding a part is one table entry); the library slots
+    give the closed forms k d and eps d^(3/2) (Hertz) both ways."""
+    table = {Hookean: _doubled}
+    twice = parts._slot("twice", table, "2 k d")
+    compiled = numba.njit(lambda part, d: twice(part, d))
+    assert twice(Hookean(k=2.0), 3.0) == compiled(Hookean(k=2.0), 3.0) == 12.0
+    table[Stiffer] = _tripled
+    assert twice(Stiffer(k=2.0), 3.0) == compiled(Stiffer(k=2.0), 3.0) == 18.0
+    hertz = law_terms(ContactLaw(2.5, "constant", 1.0)).normal
+    force = numba.njit(lambda part, eps, d: parts.normal_force(part, eps, d))
+    for part, want in ((Hookean(k=2.0), 2.0 * 4e-3), (hertz, 1.5 * 4e-3**1.5)):
+        assert parts.normal_force(part, 1.5, 4e-3) == pytest.approx(want, rel=1e-15)
+        assert force(part, 1.5, 4e-3) == parts.normal_force(part, 1.5, 4e-3)
+
+
+def test_a_slot_refuses_a_part_type_it_has_no_implementation_for():
+    """A part no table entry names is an error naming the function and the type, in
+    Python (TypeError) and when a kernel is compiled (Numba's TypingError); the
+    known part of the same call passes (above), so the refusal is the type's."""
+    with pytest.raises(TypeError, match=r"normal_force: no implementation for a part of "
+                                        r"type Stiffer \(known: PowerLaw, Hookean\)"):
+        parts.normal_force(Stiffer(k=1.0), 1.0, 1e-3)
+    with pytest.raises(TypeError, match="line_damping: no implementation for a part of type "
+                                        "float"):
+        parts.line_damping(0.5, 1.0, 1e-3)
+    kernel = numba.njit(lambda part: parts.normal_force(part, 1.0, 1e-3))
+    with pytest.raises(numba.core.errors.TypingError,
+                       match="normal_force: no implementation for a part of type Stiffer"):
+        kernel(Stiffer(k=1.0))
+    damp = numba.njit(lambda part: parts.dissipates(part))
+    with pytest.raises(numba.core.errors.TypingError,
+                       match="dissipates: no implementation for a part of type float64"):
+        damp(0.5)
+
+
+def test_a_slot_refuses_implementations_with_different_parameters():
+    """Every implementation of a slot takes the same parameters (Numba matches
+    each to the one typing signature): a table mixing (normal, d) with (normal,
+    eps, d) is refused when the slot is made; one signature is accepted."""
+    with pytest.raises(TypeError, match="does not take the parameters"):
+        parts._slot("mixed", {Hookean: _doubled, PowerLaw: parts._power_force}, "mixed")
+    assert parts._slot("same", {Hookean: _doubled, Stiffer: _tripled}, "same")(
+        Stiffer(k=1.0), 1.0) == 3.0
