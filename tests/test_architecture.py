@@ -223,7 +223,8 @@ def test_the_column_check_sees_a_bare_column(tmp_path):
 
 
 # The md modules whose functions take at most 8 positional parameters.
-NARROW = ("forces.py", "neighbors.py", "integrate.py", "fire.py", "chain.py", "parts.py")
+NARROW = ("forces.py", "neighbors.py", "integrate.py", "fire.py", "chain.py", "parts.py",
+          "enthalpy.py")
 
 
 def wide_functions(path: Path) -> list[str]:

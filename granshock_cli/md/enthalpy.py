@@ -21,25 +21,32 @@ from __future__ import annotations
 
 import math
 
-from granshock_cli.md.contact import force_magnitude
 from granshock_cli.md.jit import serial
+from granshock_cli.md.parts import normal_force
 
 
 @serial
-def evaluate(pos, radius, wall_eps, start, index, eps, lx, ly, alpha, am1, code, grad):
+def evaluate(pos, radius, wall_eps, pairs, box, power, grad):
     """U, dU/dq and the contact statistics at ``pos`` ((N, 2), y unwrapped).
 
-    grad ((N, 2)): written with dU/dx_i (minus the net force on each grain).
-    Returns (U, W_xx, W_yy, dU/dLx, dU/dLy, contacts (pairs + walls), sum of
-    contact |f|, max |F_i|^2): W the contact virial (wall branches from the
+    pairs: the half list's (start, index, eps) (see :class:`~granshock_cli.md.bundles.PairList`);
+    box: (Lx, Ly) [d]; power: the :class:`~granshock_cli.md.parts.PowerLaw` part,
+    whose force the contacts take (:func:`~granshock_cli.md.parts.normal_force`);
+    the energy is fm delta times 1 / alpha, as this kernel always had it
+    (:func:`~granshock_cli.md.parts.normal_energy` divides, which moved U by up to
+    3 ulp). grad ((N, 2)): written with dU/dx_i (minus the net force on each
+    grain). Returns (U, W_xx, W_yy, dU/dLx, dU/dLy, contacts (pairs + walls), sum
+    of contact |f|, max |F_i|^2): W the contact virial (wall branches from the
     plane), as :meth:`~granshock_cli.md.system.System.compute_forces` has it.
     """
+    start, index, eps = pairs
+    lx, ly = box
     n = radius.shape[0]
     for i in range(n):
         grad[i, 0] = 0.0
         grad[i, 1] = 0.0
     u = wxx = wyy = dly = fsum = ncont = 0.0
-    inv_a = 1.0 / alpha
+    inv_a = 1.0 / power.alpha
     for i in range(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -56,7 +63,7 @@ def evaluate(pos, radius, wall_eps, start, index, eps, lx, ly, alpha, am1, code,
             if r2 < sr * sr:
                 r = math.sqrt(r2)
                 d = sr - r
-                fm = eps[k] * force_magnitude(d, am1, code)
+                fm = normal_force(power, eps[k], d)
                 u += fm * d * inv_a
                 f = fm / r
                 wxx += f * dx * dx
@@ -76,7 +83,7 @@ def evaluate(pos, radius, wall_eps, start, index, eps, lx, ly, alpha, am1, code,
         ri = radius[i]
         d = ri - x  # the left wall, x = 0
         if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, code)
+            fm = normal_force(power, wall_eps[i], d)
             u += fm * d * inv_a
             grad[i, 0] -= fm
             wxx += fm * x
@@ -84,7 +91,7 @@ def evaluate(pos, radius, wall_eps, start, index, eps, lx, ly, alpha, am1, code,
             fsum += fm
         d = ri - (lx - x)
         if d > 0.0:
-            fm = wall_eps[i] * force_magnitude(d, am1, code)
+            fm = normal_force(power, wall_eps[i], d)
             u += fm * d * inv_a
             grad[i, 0] += fm
             wxx += fm * (lx - x)

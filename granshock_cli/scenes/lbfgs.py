@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from granshock_cli.md import enthalpy, linesearch
+from granshock_cli.md.bundles import law_terms
 from granshock_cli.md.jit import serial
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes import precon as pmod
@@ -106,8 +107,7 @@ class Enthalpy:
         self.n = system.n
         self.nb = BOX_DOFS[box_mode]
         self.lx0, self.ly0 = system.box.x_hi, system.box.ly
-        law = system.law
-        self.law = (float(law.alpha), float(law.alpha) - 1.0, int(law.law))
+        self.power = law_terms(system.law).normal
         self.evals = 0
         self.rebuilds = 0
         system.ensure_list()
@@ -162,7 +162,7 @@ class Enthalpy:
         self._ensure_list(zpos, ly)
         nl, s = self.system.nl, self.system
         u, wxx, wyy, dlx, dly, ncont, fsum, fmax2 = enthalpy.evaluate(
-            zpos, s.radius, s.wall_eps, nl.start, nl.index, nl.eps, lx, ly, *self.law,
+            zpos, s.radius, s.wall_eps, (nl.start, nl.index, nl.eps), (lx, ly), self.power,
             g[: 2 * n].reshape(n, 2))
         self.evals += 1
         p = self.p

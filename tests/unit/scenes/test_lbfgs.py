@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from granshock_cli.md import enthalpy
+from granshock_cli.md.bundles import law_terms
 from granshock_cli.scenes import lbfgs, newton, precon
 from granshock_cli.scenes.packing import diagnose
 from tests.unit.scenes.test_newton import loose_state, network_rattlers
@@ -65,9 +66,8 @@ def test_evaluate_matches_the_force_kernel(handover):
     grad = np.empty_like(system.pos)
     nl = system.nl
     u, wxx, wyy, _, _, ncont, fsum, fmax2 = enthalpy.evaluate(
-        system.pos, system.radius, system.wall_eps, nl.start, nl.index, nl.eps,
-        system.box.lx, system.box.ly, system.law.alpha, system.law.alpha - 1.0,
-        system.law.law, grad)
+        system.pos, system.radius, system.wall_eps, (nl.start, nl.index, nl.eps),
+        (system.box.lx, system.box.ly), law_terms(system.law).normal, grad)
     assert np.allclose(-grad, system.force, rtol=0, atol=1e-13 * np.abs(system.force).max()
                        + 1e-18)
     table, _ = system.grain_observables()
