@@ -283,7 +283,9 @@ def chain_verlet(line, walls, law, steps, totals):
     helpers that take arrays are called in loops, never under a branch of their
     own: so placed, Numba counts no references
     (with branches and early returns it left an atomic incref/decref per array
-    and call, measured 85-170 ns a step), and the bundle is taken apart once.
+    and call, measured 85-170 ns a step). The helpers take the Line bundle and
+    read its fields before their own loops: inlined, that compiled to the same
+    machine code, instruction for instruction, as the arrays passed one by one.
     """
     x, v, f, inv_mass = line.x, line.v, line.f, line.inv_mass
     bond_max, bond_p = line.bond_max, line.bond_p
