@@ -17,6 +17,7 @@ import pytest
 
 from granshock_cli.md import enthalpy
 from granshock_cli.md.bundles import law_terms
+from granshock_cli.md.grain_table import G_ENERGY
 from granshock_cli.scenes import lbfgs, newton, precon
 from granshock_cli.scenes.packing import diagnose
 from tests.unit.scenes.test_newton import loose_state, network_rattlers
@@ -71,7 +72,7 @@ def test_evaluate_matches_the_force_kernel(handover):
     assert np.allclose(-grad, system.force, rtol=0, atol=1e-13 * np.abs(system.force).max()
                        + 1e-18)
     table, _ = system.grain_observables()
-    assert u == pytest.approx(table[:, 0].sum(), rel=1e-12)
+    assert u == pytest.approx(table[:, G_ENERGY].sum(), rel=1e-12)
     assert (wxx, wyy) == pytest.approx((summ.virial_xx, summ.virial_yy), rel=1e-12)
     assert (ncont, fsum) == pytest.approx((summ.n_contacts, summ.force_sum), rel=1e-12)
     assert math.sqrt(fmax2) == pytest.approx(np.hypot(*system.force.T).max(), rel=1e-12)
