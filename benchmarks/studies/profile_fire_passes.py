@@ -29,6 +29,7 @@ from granshock_cli.md.forces import (
     clear_forces,
     scatter_chunk,
 )
+from granshock_cli.md.geometry import period
 from granshock_cli.md.integrate import Piston, VelocityVerlet
 from granshock_cli.md.jit import CHUNK, kernel, set_threads
 from granshock_cli.md.law_scales import time_unit
@@ -54,12 +55,12 @@ def _k_rows(g, pl, k_rep, lx, ly, law, acc):
             F._rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, law, acc[ch])
 
 
-def _k_cols(g, pl, k_rep, red):
+def _k_cols(g, pl, k_rep, red, ly):
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
     for _ in range(k_rep):
         for ch in numba.prange(nch):
-            F._columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch])
+            F._columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch], ly)
 
 
 def _k_scatter(g, pl, k_rep, lx, ly, law, acc, stats):
@@ -67,7 +68,7 @@ def _k_scatter(g, pl, k_rep, lx, ly, law, acc, stats):
     nch = (n + CHUNK - 1) // CHUNK
     w = Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly)
     for _ in range(k_rep):
-        clear_forces(n, g)
+        clear_forces(n, g, period(ly))
         for ch in range(nch):
             lo = ch * CHUNK
             if stats:
@@ -124,7 +125,7 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
         "md_step": lambda: vv.run(k_rep),
         "move": lambda: k["move"](g, pl, k_rep, flags),
         "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law.normal, s.acc),
-        "cols+sums(2pass)": lambda: k["cols"](g, pl, k_rep, red),
+        "cols+sums(2pass)": lambda: k["cols"](g, pl, k_rep, red, ly),
         "scatter_stats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, True),
         "scatter_nostats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, False),
         "gather+check": lambda: k["gather"](state[0], s.acc, red, k_rep, prm),

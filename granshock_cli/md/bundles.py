@@ -25,9 +25,9 @@ from granshock_cli.md.parts import Dashpot, Hookean, NoDamping, PowerLaw
 class Grains(NamedTuple):
     """The N grains.
 
-    pos ((N, 2) float64): positions [d].
-    vel ((N, 2) float64): velocities [d / t].
-    force ((N, 2) float64): force on each grain [E* d^2] (written by the force pass).
+    pos ((N, D) float64, D = 2 or 3, C order): positions [d].
+    vel ((N, D) float64): velocities [d / t].
+    force ((N, D) float64): force on each grain [E* d^2] (written by the force pass).
     radius ((N,) float64): radii [d].
     inv_mass ((N,) float64): 1 / mass [1 / (rho d^3)].
     wall_eps ((N,) float64): prefactor of each grain against a flat wall.
@@ -48,9 +48,9 @@ class PairList(NamedTuple):
     index ((capacity,) int64): the neighbour j > i of each slot.
     eps ((capacity,) float64): the pair prefactor eps_ij of each slot.
     tr_start ((N + 1,) int64), tr_slot ((capacity,) int64): the transposed index.
-    pair_force ((capacity, 2) float64): force of slot k's pair on its row grain
+    pair_force ((capacity, D) float64): force of slot k's pair on its row grain
         [E* d^2] (written by the row pass, read by the column pass).
-    ref_pos ((N, 2) float64): positions at the last list build [d].
+    ref_pos ((N, D) float64): positions at the last list build [d].
     """
 
     start: np.ndarray
@@ -63,15 +63,21 @@ class PairList(NamedTuple):
 
 
 class Walls(NamedTuple):
-    """The box: walls at x = x_lo (the piston, moving at u_lo) and x = x_hi; period ly in y.
+    """The box: walls at x = x_lo (the piston, moving at u_lo) and x = x_hi; period ly
+    in y and, in 3D, lz in z.
 
-    x_lo, x_hi, ly [d]; u_lo [d / t].
+    x_lo, x_hi, ly [d]; u_lo [d / t]; lz [d], None in 2D: its type picks the
+    kernels' dimension when Numba compiles them (md/geometry.py ``period``).
+    Compiled code that builds one passes lz explicitly: Numba's namedtuple
+    constructor leaves a default field out (numba 0.68: the value is one field
+    short of its type, and reading lz fails the lowering).
     """
 
     x_lo: float
     x_hi: float
     u_lo: float
     ly: float
+    lz: float | None = None
 
 
 class Line(NamedTuple):

@@ -16,6 +16,7 @@ import numpy as np
 
 from granshock_cli.md.bundles import law_terms
 from granshock_cli.md.forces import LEFT, pair_contact, wall_contact, wall_plane
+from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import serial
 
 # Columns of the table.
@@ -25,14 +26,12 @@ WALL_LO, WALL_HI = -1, -2  # the j of a wall contact
 
 
 @serial
-def _rows(i, pos, radius, start, index, eps, half, ly, law, out, n):
-    xi = pos[i, 0]
-    yi = pos[i, 1]
-    ri = radius[i]
+def _rows(i, pos, radius, start, index, eps, ly, law, out, n):
+    gi = ((pos[i, 0], pos[i, 1]), radius[i])
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, _, r, _, fm = pair_contact((xi, yi, ri), pos, radius, j, eps, k,
-                                                  (half, ly), law)
+        touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, eps, k, period(ly),
+                                                    law)
         if touch:
             f = fm / r
             out[n, C_I] = i
@@ -49,15 +48,12 @@ def _rows(i, pos, radius, start, index, eps, half, ly, law, out, n):
 def _table(g, rows, tail, split, walls, law, out):
     pos, radius, wall_eps = g.pos, g.radius, g.wall_eps
     n_grains = radius.shape[0]
-    half = 0.5 * walls.ly
     n = 0
     for i in range(n_grains):
         if i < split:
-            n = _rows(i, pos, radius, rows.start, rows.index, rows.eps, half, walls.ly, law,
-                      out, n)
+            n = _rows(i, pos, radius, rows.start, rows.index, rows.eps, walls.ly, law, out, n)
         else:
-            n = _rows(i, pos, radius, tail.start, tail.index, tail.eps, half, walls.ly, law,
-                      out, n)
+            n = _rows(i, pos, radius, tail.start, tail.index, tail.eps, walls.ly, law, out, n)
         for side in range(2):
             plane, normal = wall_plane(walls, side)
             d, fm = wall_contact(pos[i, 0], radius[i], wall_eps[i], plane, normal, law)

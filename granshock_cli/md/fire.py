@@ -59,6 +59,7 @@ from granshock_cli.md.forces import (
     n_chunks,
     row_chunk,
 )
+from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.parts import NoDamping
 from granshock_cli.md.system import Box, System
@@ -394,12 +395,15 @@ def _rows(lo, hi, g, pl, lx, ly, normal, acc):
     that LLVM drops the piston terms.
     """
     elastic = Law(normal=normal, damping=NoDamping())
-    row_chunk(lo, hi, g, pl, Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly), elastic, True, acc)
+    # lz given: Numba's constructor of a namedtuple leaves a default field out (0.68)
+    walls = Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly, lz=None)
+    row_chunk(lo, hi, g, pl, walls, elastic, True, acc)
 
 
 @loop_body
-def _columns(lo, hi, g, pl, red):
-    """The column pass of grains [lo, hi) and the chunk's sums into ``red``.
+def _columns(lo, hi, g, pl, red, ly):
+    """The column pass of grains [lo, hi) and the chunk's sums into ``red``; ``ly``:
+    the box's period, for the geometry of the column pass (FIRE is 2D: a Plane).
 
     Sums stay in registers with one store per chunk: rows of ``red`` share
     cache lines between threads.
@@ -410,8 +414,9 @@ def _columns(lo, hi, g, pl, red):
     f2 = 0.0
     v2 = 0.0
     fm2 = 0.0
+    geo = period(ly)
     for j in range(lo, hi):
-        column_first(j, tr_start, tr_slot, pair_force, force)
+        column_first(j, tr_start, tr_slot, pair_force, force, geo)
         fx = force[j, 0]
         fy = force[j, 1]
         fv += fx * vel[j, 0] + fy * vel[j, 1]
@@ -563,7 +568,7 @@ def _fire(g, pl, start, prm, state, normal, scratch, mix):
         for ch in numba.prange(nch):
             _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, normal, acc[ch])
         for ch in numba.prange(nch):
-            _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch])
+            _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch], ly)
         ncont, fsum = _gather(st, acc, red, nch)
         status = _check(st, prm, ncont, fsum)
         if status != _RUNNING:

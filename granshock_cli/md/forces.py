@@ -30,7 +30,10 @@ the per-grain observables kernel alike. Kernels take the named bundles of
 :mod:`granshock_cli.md.bundles`.
 
 Walls are the planes x = x_lo (the piston, moving at ``u_lo``) and x = x_hi;
-y is periodic with period ``ly``. Units: lengths [d], forces [E* d^2],
+y is periodic with period ``ly``, and in 3D z with period ``lz``. The kernels are
+compiled per dimension from this one source: the walls' ``lz`` (None in 2D)
+picks the geometry part (:func:`granshock_cli.md.geometry.period`), and every
+vector is a D-tuple (md/geometry.py). Units: lengths [d], forces [E* d^2],
 energies [E* d^3].
 """
 
@@ -40,9 +43,26 @@ import math
 
 import numba
 import numpy as np
+from numba.extending import overload
 
 from granshock_cli.md.bundles import Law
-from granshock_cli.md.geometry import separation
+from granshock_cli.md.geometry import (
+    add,
+    add_at,
+    diag,
+    dim_of,
+    norm2,
+    period,
+    put,
+    rel_dot,
+    row,
+    scale,
+    separation,
+    sub,
+    sub_at,
+    with_x,
+    zero,
+)
 from granshock_cli.md.grain_table import (
     G_CONTACTS,
     G_ENERGY,
@@ -50,15 +70,17 @@ from granshock_cli.md.grain_table import (
     G_WALL_CONTACTS,
     G_WXX,
     G_WXY,
+    G_WXZ,
     G_WYY,
-    WIDTH,
+    G_WYZ,
+    G_WZZ,
 )
-from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial
+from granshock_cli.md.jit import CHUNK, PART_FLAGS, inline, kernel, loop_body, serial
 from granshock_cli.md.parts import line_damping, normal_energy, normal_force, pair_damping
 
-# Columns of the per-chunk accumulator.
-A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA = range(8)
-ACC_WIDTH = 8
+# Columns of the per-chunk accumulator (A_WZZ: 3D only, 0 in 2D).
+A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA, A_WZZ = range(9)
+ACC_WIDTH = 9
 
 # The two walls; the left one is the piston. Loops over ``side`` in range(2)
 # are unrolled by LLVM.
@@ -66,29 +88,29 @@ LEFT, RIGHT = 0, 1
 
 
 @inline
-def pair_contact(gi, pos, radius, j, eps, k, period, law):
-    """The contact of grain i, ``gi`` = (centre xi, yi, radius ri), with grain j,
-    list slot k; ``period`` = (half, ly), the period in y and its half [d].
+def pair_contact(gi, pos, radius, j, eps, k, geo, law):
+    """The contact of grain i, ``gi`` = (centre p_i as a D-tuple, radius ri), with
+    grain j, list slot k, in the geometry ``geo`` (md/geometry.py).
 
-    Returns (touching, dx, dy, r2, r, delta, fm): the separation x_i - x_j with
-    the minimum image in y [d], its square and length, the overlap
-    R_i + R_j - r [d] and the force magnitude eps_k delta^(alpha-1) [E* d^2];
-    r, delta and fm are 0 for grains apart. The test is r^2 < (R_i + R_j)^2,
-    so no square root is taken for the listed pairs that do not touch. Grain
-    i's scalars come as one tuple, read once per row, not once per pair.
+    Returns (touching, dr, r2, r, delta, fm): the separation x_i - x_j (a
+    D-tuple) with the minimum image in the periodic directions [d], its square
+    and length, the overlap R_i + R_j - r [d] and the force magnitude
+    eps_k delta^(alpha-1) [E* d^2]; r, delta and fm are 0 for grains apart. The
+    test is r^2 < (R_i + R_j)^2, so no square root is taken for the listed
+    pairs that do not touch. Grain i's scalars come as one tuple, read once per
+    row, not once per pair.
     """
-    xi, yi, ri = gi
-    half, ly = period
-    dx, dy = separation(xi, yi, pos, j, half, ly)
+    p, ri = gi
+    dr = separation(geo, p, pos, j)
     sr = ri + radius[j]
-    r2 = dx * dx + dy * dy
+    r2 = norm2(dr)
     touch = r2 < sr * sr
     r = d = fm = 0.0
     if touch:
         r = math.sqrt(r2)
         d = sr - r
         fm = normal_force(law.normal, eps[k], d)
-    return touch, dx, dy, r2, r, d, fm
+    return touch, dr, r2, r, d, fm
 
 
 @inline
@@ -101,7 +123,7 @@ def wall_plane(walls, side):
 
 @inline
 def wall_contact(x, r, eps, plane, normal, law):
-    """The contact of a disk (centre x, radius r, wall prefactor eps) with the wall
+    """The contact of a grain (centre x, radius r, wall prefactor eps) with the wall
     x = plane whose inward normal is ``normal`` (+1 left, -1 right).
 
     Returns (delta, fm): the overlap r - normal (x - plane) [d] and the force
@@ -116,15 +138,37 @@ def wall_contact(x, r, eps, plane, normal, law):
 @inline
 def add_terms(tot, r):
     """Add the contact terms ``r`` to the running ``tot``: both are (W_xx, W_yy,
-    contacts, sum of |f|, dashpot power, largest overlap)."""
+    contacts, sum of |f|, dashpot power, largest overlap), the form of one wall
+    contact (:func:`wall_force`) and of the chain (md/chain.py)."""
     return (tot[0] + r[0], tot[1] + r[1], tot[2] + r[2], tot[3] + r[3], tot[4] + r[4],
             max(tot[5], r[5]))
 
 
 @inline
-def row_forces(i, g, pl, n_active, ly, law, stats, scatter):
-    """The pairs of row i; returns (x force, y force) of the row's pairs on i and
-    the terms of :func:`add_terms` (the virial and force statistics only with
+def add_dterms(tot, r):
+    """Add the contact terms ``r`` to the running ``tot`` of grains in D dimensions:
+    both are (the virial's diagonal (W_xx, W_yy[, W_zz]) as a D-tuple, contacts,
+    sum of |f|, dashpot power, largest overlap)."""
+    return add(tot[0], r[0]), tot[1] + r[1], tot[2] + r[2], tot[3] + r[3], max(tot[4], r[4])
+
+
+@inline
+def no_dterms(geo):
+    """The terms of :func:`add_dterms` before the first contact."""
+    return zero(geo), 0.0, 0.0, 0.0, 0.0
+
+
+@inline
+def wall_dterms(geo, t):
+    """A wall contact's terms (:func:`add_terms`' form) in :func:`add_dterms`' form:
+    the walls are normal to x, so their virial is W_xx alone."""
+    return with_x(zero(geo), t[0]), t[2], t[3], t[4], t[5]
+
+
+@inline
+def row_forces(i, g, pl, n_active, geo, law, stats, scatter):
+    """The pairs of row i; returns (the force of the row's pairs on i as a D-tuple,
+    the terms of :func:`add_dterms`) (the virial and force statistics only with
     ``stats``).
 
     g (Grains) and pl (PairList) are taken apart here, once per row before the
@@ -139,45 +183,38 @@ def row_forces(i, g, pl, n_active, ly, law, stats, scatter):
     """
     pos, vel, radius, force = g.pos, g.vel, g.radius, g.force
     start, index, eps, pair_force = pl.start, pl.index, pl.eps, pl.pair_force
-    period = (0.5 * ly, ly)
-    gi = (pos[i, 0], pos[i, 1], radius[i])
+    gi = (row(geo, pos, i), radius[i])
     damping = law.damping
-    fx = fy = 0.0
-    wxx = wyy = ncont = fsum = diss = dmax = 0.0
+    fi = zero(geo)
+    w = zero(geo)
+    ncont = fsum = diss = dmax = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
+        touch, dr, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
-            # unused, and so not compiled, without damping
-            vn = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy
+            vn = rel_dot(vel, i, j, dr)  # unused, and so not compiled, without damping
             f, diss = pair_damping(damping, fm / r, diss, vn, r2)
             dmax = max(dmax, d)
             if stats:
-                wxx += f * dx * dx
-                wyy += f * dy * dy
+                w = add(w, diag(f, dr))
                 ncont += 1.0
                 fsum += fm
-            px = f * dx
-            py = f * dy
+            p = scale(f, dr)
             if scatter:
                 if j < n_active:
-                    force[j, 0] -= px
-                    force[j, 1] -= py
+                    sub_at(force, j, p)
             else:
-                pair_force[k, 0] = px
-                pair_force[k, 1] = py
-            fx += px
-            fy += py
+                put(pair_force, k, p)
+            fi = add(fi, p)
         elif not scatter:
-            pair_force[k, 0] = 0.0
-            pair_force[k, 1] = 0.0
-    return fx, fy, (wxx, wyy, ncont, fsum, diss, dmax)
+            put(pair_force, k, zero(geo))
+    return fi, (w, ncont, fsum, diss, dmax)
 
 
 @inline
 def wall_force(x, v, r, eps, wall, law, stats):
     """The force of one wall, ``wall`` = (plane, inward normal, speed u_wall), on a
-    disk (centre x, velocity v along x, radius r, wall prefactor eps).
+    grain (centre x, velocity v along x, radius r, wall prefactor eps).
 
     Returns (touching, x force, the terms of :func:`add_terms`), all 0 without
     contact; W_xx, contacts and |f| only with ``stats``. Scalars in, scalars
@@ -203,13 +240,14 @@ def wall_force(x, v, r, eps, wall, law, stats):
 
 @inline
 def grain_walls(disk, fx, wlo, whi, tot, walls, law, stats):
-    """Both walls on one disk, ``disk`` = (centre x, x velocity v, radius r, wall
+    """Both walls on one grain, ``disk`` = (centre x, x velocity v, radius r, wall
     prefactor eps): returns (touching either, fx plus the left then the right wall's
     force, the walls' running x forces wlo and whi, the running terms ``tot``
-    of :func:`add_terms`). Scalars in, scalars out (see :func:`wall_force`);
+    of :func:`add_dterms`). Scalars in, scalars out (see :func:`wall_force`);
     shared by :func:`wall_forces` and :func:`scatter_chunk`, so the walls add
     in the same order in both."""
     x, v, r, eps = disk
+    geo = period(walls.ly, walls.lz)
     hit = False
     for side in range(2):
         plane, normal = wall_plane(walls, side)
@@ -222,7 +260,7 @@ def grain_walls(disk, fx, wlo, whi, tot, walls, law, stats):
                 wlo += fw
             else:
                 whi += fw
-            tot = add_terms(tot, terms)
+            tot = add_dterms(tot, wall_dterms(geo, terms))
     return hit, fx, wlo, whi, tot
 
 
@@ -233,17 +271,82 @@ def wall_forces(lo, hi, g, walls, law, stats):
     A separate loop from the pairs: with the two wall tests inside the row
     loop, LLVM generated a pair loop 1.5x slower (measured, N = 4096).
     Returns (left wall x force, right wall x force, the terms of
-    :func:`add_terms`).
+    :func:`add_dterms`).
     """
     pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
     wlo = whi = 0.0
-    tot = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    tot = no_dterms(period(walls.ly, walls.lz))
     for i in range(lo, hi):
         disk = (pos[i, 0], vel[i, 0], radius[i], wall_eps[i])
         hit, fx, wlo, whi, tot = grain_walls(disk, force[i, 0], wlo, whi, tot, walls, law, stats)
         if hit:  # rare: the store off the path of the grains away from walls
             force[i, 0] = fx
     return wlo, whi, tot
+
+
+def _put_totals2(acc, rows, walls):
+    w_rows, w_walls = rows[0], walls[0]
+    acc[A_WXX] = w_rows[0] + w_walls[0]
+    acc[A_WYY] = w_rows[1]
+    acc[A_NCONTACT] = rows[1] + walls[1]
+    acc[A_FSUM] = rows[2] + walls[2]
+    acc[A_DISS] = rows[3] + walls[3]
+    acc[A_MAXDELTA] = max(rows[4], walls[4])
+
+
+def _put_totals3(acc, rows, walls):
+    w_rows, w_walls = rows[0], walls[0]
+    acc[A_WXX] = w_rows[0] + w_walls[0]
+    acc[A_WYY] = w_rows[1]
+    acc[A_WZZ] = w_rows[2]
+    acc[A_NCONTACT] = rows[1] + walls[1]
+    acc[A_FSUM] = rows[2] + walls[2]
+    acc[A_DISS] = rows[3] + walls[3]
+    acc[A_MAXDELTA] = max(rows[4], walls[4])
+
+
+def _pair_virial2(out, g, f, dr):
+    out[g, G_WXX] += f * dr[0] * dr[0]
+    out[g, G_WYY] += f * dr[1] * dr[1]
+    out[g, G_WXY] += f * dr[0] * dr[1]
+
+
+def _pair_virial3(out, g, f, dr):
+    out[g, G_WXX] += f * dr[0] * dr[0]
+    out[g, G_WYY] += f * dr[1] * dr[1]
+    out[g, G_WXY] += f * dr[0] * dr[1]
+    out[g, G_WZZ] += f * dr[2] * dr[2]
+    out[g, G_WXZ] += f * dr[0] * dr[2]
+    out[g, G_WYZ] += f * dr[1] * dr[2]
+
+
+_PUT_TOTALS = {2: _put_totals2, 3: _put_totals3}
+_PAIR_VIRIAL = {2: _pair_virial2, 3: _pair_virial3}
+
+
+def put_totals(acc, rows, walls):
+    """Write a chunk's totals into its accumulator row ``acc``: ``rows`` and
+    ``walls``, the terms of :func:`add_dterms` of its pairs and of its walls
+    (the walls are normal to x: they add to W_xx only; A_WZZ in 3D only)."""
+    _PUT_TOTALS[dim_of(rows[0])](acc, rows, walls)
+
+
+def add_pair_virial(out, g, f, dr):
+    """Add f dr (x) dr to grain g's virial columns of the per-grain table ``out``
+    (W_xx, W_yy, W_xy; in 3D also W_zz, W_xz, W_yz)."""
+    _PAIR_VIRIAL[dim_of(dr)](out, g, f, dr)
+
+
+# Compiled for the dimension of their D-tuple, as md/geometry.py's helpers.
+
+@overload(put_totals, jit_options=PART_FLAGS)
+def _put_totals(acc, rows, walls):
+    return _PUT_TOTALS[dim_of(rows.types[0])]
+
+
+@overload(add_pair_virial, jit_options=PART_FLAGS)
+def _add_pair_virial(out, g, f, dr):
+    return _PAIR_VIRIAL[dim_of(dr)]
 
 
 @loop_body
@@ -254,21 +357,16 @@ def row_chunk(lo, hi, g, pl, walls, law, stats, acc):
     loop sees arrays and numbers only.
     """
     force = g.force
-    rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    geo = period(walls.ly, walls.lz)
+    rows = no_dterms(geo)
     for i in range(lo, hi):
-        fx, fy, terms = row_forces(i, g, pl, 0, walls.ly, law, stats, False)
-        force[i, 0] = fx
-        force[i, 1] = fy
-        rows = add_terms(rows, terms)
+        fi, terms = row_forces(i, g, pl, 0, geo, law, stats, False)
+        put(force, i, fi)
+        rows = add_dterms(rows, terms)
     wlo, whi, w = wall_forces(lo, hi, g, walls, law, stats)
     acc[A_WALL_LO] = wlo
     acc[A_WALL_HI] = whi
-    acc[A_WXX] = rows[0] + w[0]
-    acc[A_WYY] = rows[1]  # the walls are normal to x
-    acc[A_NCONTACT] = rows[2] + w[2]
-    acc[A_FSUM] = rows[3] + w[3]
-    acc[A_DISS] = rows[4] + w[4]
-    acc[A_MAXDELTA] = max(rows[5], w[5])
+    put_totals(acc, rows, w)
 
 
 @loop_body
@@ -286,59 +384,49 @@ def scatter_chunk(span, g, pl, walls, law, stats, acc):
     """
     lo, hi, n_active = span
     pos, vel, radius, wall_eps, force = g.pos, g.vel, g.radius, g.wall_eps, g.force
-    rows = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    w = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    geo = period(walls.ly, walls.lz)
+    rows = no_dterms(geo)
+    w = no_dterms(geo)
     wlo = whi = 0.0
     for i in range(lo, hi):
-        fx, fy, terms = row_forces(i, g, pl, n_active, walls.ly, law, stats, True)
-        rows = add_terms(rows, terms)
+        fi, terms = row_forces(i, g, pl, n_active, geo, law, stats, True)
+        rows = add_dterms(rows, terms)
         disk = (pos[i, 0], vel[i, 0], radius[i], wall_eps[i])
-        _, fx, wlo, whi, w = grain_walls(disk, fx, wlo, whi, w, walls, law, stats)
-        force[i, 0] += fx
-        force[i, 1] += fy
+        _, fx, wlo, whi, w = grain_walls(disk, fi[0], wlo, whi, w, walls, law, stats)
+        add_at(force, i, with_x(fi, fx))
     acc[A_WALL_LO] = wlo
     acc[A_WALL_HI] = whi
-    acc[A_WXX] = rows[0] + w[0]
-    acc[A_WYY] = rows[1]
-    acc[A_NCONTACT] = rows[2] + w[2]
-    acc[A_FSUM] = rows[3] + w[3]
-    acc[A_DISS] = rows[4] + w[4]
-    acc[A_MAXDELTA] = max(rows[5], w[5])
+    put_totals(acc, rows, w)
 
 
 @loop_body
-def clear_forces(n, g):
+def clear_forces(n, g, geo):
     """Zero ``g.force[:n]`` (before the chunks of :func:`scatter_chunk`)."""
     force = g.force
     for j in range(n):
-        force[j, 0] = 0.0
-        force[j, 1] = 0.0
+        put(force, j, zero(geo))
 
 
 @inline
-def column_first(j, tr_start, tr_slot, pair_force, force):
+def column_first(j, tr_start, tr_slot, pair_force, force, geo):
     """The column pass for column j: its reactions, in slot order, subtracted
     from 0, then added to the row's forces in ``force[j]``.
 
     The order of :func:`scatter_chunk`, so that every force evaluation (the
     packing's, FIRE's, the Verlet step's, serial or parallel) adds in one order.
     """
-    cx = 0.0
-    cy = 0.0
+    c = zero(geo)
     for m in range(tr_start[j], tr_start[j + 1]):
-        k = tr_slot[m]
-        cx -= pair_force[k, 0]
-        cy -= pair_force[k, 1]
-    force[j, 0] = cx + force[j, 0]
-    force[j, 1] = cy + force[j, 1]
+        c = sub(c, row(geo, pair_force, tr_slot[m]))
+    put(force, j, add(c, row(geo, force, j)))
 
 
 @loop_body
-def column_chunk(lo, hi, pl, force):
+def column_chunk(lo, hi, pl, force, geo):
     """Pass 2 for the columns [lo, hi)."""
     tr_start, tr_slot, pair_force = pl.tr_start, pl.tr_slot, pl.pair_force
     for j in range(lo, hi):
-        column_first(j, tr_start, tr_slot, pair_force, force)
+        column_first(j, tr_start, tr_slot, pair_force, force, geo)
 
 
 def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):
@@ -347,38 +435,39 @@ def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):
 
     The law comes as its two parts (normal, damping), put together inside the
     parallel loop: a ``prange`` loop takes a namedtuple of numbers (Numba passes
-    its fields), not a namedtuple of namedtuples."""
+    its fields), not a namedtuple of namedtuples. The geometry part too is built
+    inside the loop: a namedtuple made before it fails the parfor lowering
+    (NameError on its class, numba 0.68)."""
     n_chunks = (n_active + CHUNK - 1) // CHUNK
     for ch in numba.prange(n_chunks):
         row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, walls,
                   Law(normal=normal, damping=damping), stats, acc[ch])
     for ch in numba.prange(n_chunks):
-        column_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pl, g.force)
+        column_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), pl, g.force,
+                     period(walls.ly, walls.lz))
 
 
 compute_forces_kernel = kernel(_compute_forces)
 
 
 @inline
-def _row_observables(i, grains, pl, period, law, out):
+def _row_observables(i, grains, pl, geo, law, out):
     """The pairs of row i (of the list ``pl``) into ``out``; returns (contacts,
     sum of |f|). Serial, at recording times: the bundles are read per row."""
     pos, radius = grains.pos, grains.radius
     start, index, eps = pl.start, pl.index, pl.eps
-    gi = (pos[i, 0], pos[i, 1], radius[i])
+    gi = (row(geo, pos, i), radius[i])
     n_contacts = 0
     f_sum = 0.0
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, dx, dy, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, period, law)
+        touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
             f = 0.5 * fm / r
             for g in (i, j):
                 out[g, G_ENERGY] += u
-                out[g, G_WXX] += f * dx * dx
-                out[g, G_WYY] += f * dy * dy
-                out[g, G_WXY] += f * dx * dy
+                add_pair_virial(out, g, f, dr)
                 out[g, G_CONTACTS] += 1.0
                 out[g, G_OVERLAP] += d
             n_contacts += 1
@@ -388,7 +477,7 @@ def _row_observables(i, grains, pl, period, law, out):
 
 @inline
 def wall_observables(x, r, eps, plane, normal, law):
-    """One wall contact of a disk (scalars in and out, see :func:`wall_force`).
+    """One wall contact of a grain (scalars in and out, see :func:`wall_force`).
 
     Returns (touching, x force of the wall, |f|, energy, W_xx).
     """
@@ -405,28 +494,25 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     ``tail``: a shock run passes its partial list and a list of the untouched
     packing, whose grains beyond the active rows have not moved.
 
-    out ((N, WIDTH) float64): the per-grain table, its columns named in
-    :mod:`granshock_cli.md.grain_table`. Returns (x force of the left wall on the grains,
-    of the right wall, number of grain-grain contacts, sum of their |f|, sum of
-    wall contact |f|).
+    out ((N, WIDTH) float64 in 2D, (N, WIDTH_3D) in 3D): the per-grain table, its
+    columns named in :mod:`granshock_cli.md.grain_table`. Returns (x force of the
+    left wall on the grains, of the right wall, number of grain-grain contacts,
+    sum of their |f|, sum of wall contact |f|).
     """
     pos, radius, wall_eps = g.pos, g.radius, g.wall_eps  # once: see row_chunk
     n = radius.shape[0]
-    half = 0.5 * walls.ly
-    for i in range(n):
-        for c in range(WIDTH):
-            out[i, c] = 0.0
+    out[:, :] = 0.0
     f_left = 0.0
     f_right = 0.0
     n_contacts = 0
     f_sum = 0.0
     fw_sum = 0.0
-    period = (half, walls.ly)
+    geo = period(walls.ly, walls.lz)
     for i in range(n):
         if i < split:
-            nc, fs = _row_observables(i, g, rows, period, law, out)
+            nc, fs = _row_observables(i, g, rows, geo, law, out)
         else:
-            nc, fs = _row_observables(i, g, tail, period, law, out)
+            nc, fs = _row_observables(i, g, tail, geo, law, out)
         n_contacts += nc
         f_sum += fs
         for side in range(2):

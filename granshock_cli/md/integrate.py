@@ -37,12 +37,16 @@ the same order, so results do not depend on the thread count; the force
 evaluation of a packing and FIRE add in the same order (one column pass,
 :func:`forces.column_first`). The two half kicks are applied as two additions (never as one ``dt``
 kick), so stopping and restarting at any step gives bit-identical runs.
+
+One source for disks and spheres: the walls' ``lz`` (None in 2D) picks the
+geometry part (md/geometry.py) when Numba compiles the kernel, and the
+per-grain updates go through its D-tuple helpers.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numba
@@ -60,8 +64,8 @@ from granshock_cli.md.forces import (
     row_chunk,
     scatter_chunk,
 )
+from granshock_cli.md.geometry import add_at, norm2, period, row, sub, times
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
-from granshock_cli.md.system import Box
 
 STATUS_DONE, STATUS_REBUILD, STATUS_DIVERGED, STATUS_RUNAWAY = 0, 1, 2, 3
 # Per-chunk flags of a drift: a grain needs a list rebuild; a grain moved farther
@@ -106,43 +110,38 @@ class Steps(NamedTuple):
 
 
 @inline
-def _kick_drift(j, accel, vel, pos, ref_pos, kick):
-    """Half kick and drift of grain j at acceleration ``accel`` = (ax, ay);
+def _kick_drift(j, accel, vel, pos, ref_pos, kick, geo):
+    """Half kick and drift of grain j at acceleration ``accel`` (a D-tuple);
     ``kick`` = (h, dt, rebuild_d2, runaway_d2), see :class:`Steps`. Returns
     FLAG_REBUILD if the grain is far enough from the list's reference for a
     rebuild, FLAG_RUNAWAY if farther than sqrt(runaway_d2), else 0."""
-    ax, ay = accel
     h, dt, rebuild_d2, runaway_d2 = kick
-    vel[j, 0] += h * ax
-    vel[j, 1] += h * ay
-    pos[j, 0] += dt * vel[j, 0]
-    pos[j, 1] += dt * vel[j, 1]
-    dx = pos[j, 0] - ref_pos[j, 0]
-    dy = pos[j, 1] - ref_pos[j, 1]
-    d2 = dx * dx + dy * dy
+    add_at(vel, j, times(accel, h))
+    add_at(pos, j, times(row(geo, vel, j), dt))
+    d2 = norm2(sub(row(geo, pos, j), row(geo, ref_pos, j)))
     if d2 < rebuild_d2:
         return 0
     return FLAG_RUNAWAY if d2 > runaway_d2 else FLAG_REBUILD
 
 
 @loop_body
-def _start_step(lo, hi, g, ref_pos, kick):
+def _start_step(lo, hi, g, ref_pos, kick, geo):
     """First half kick and drift of grains [lo, hi) (``kick`` as in
-    :func:`_kick_drift`); returns the largest flag of :func:`_kick_drift` over them.
+    :func:`_kick_drift`; ``geo``: the geometry, md/geometry.py); returns the
+    largest flag of :func:`_kick_drift` over them.
 
     Bundles are taken apart once, outside the loop (see forces.row_chunk).
     """
     pos, vel, force, inv_mass = g.pos, g.vel, g.force, g.inv_mass
     flag = 0
     for j in range(lo, hi):
-        ax = force[j, 0] * inv_mass[j]  # same rounding as the fused kick
-        ay = force[j, 1] * inv_mass[j]
-        flag = max(flag, _kick_drift(j, (ax, ay), vel, pos, ref_pos, kick))
+        accel = times(row(geo, force, j), inv_mass[j])  # same rounding as the fused kick
+        flag = max(flag, _kick_drift(j, accel, vel, pos, ref_pos, kick, geo))
     return flag
 
 
 @loop_body
-def _columns_and_drift(lo, hi, g, pl, kick, more, gather):
+def _columns_and_drift(lo, hi, g, pl, kick, more, gather, geo):
     """Complete the forces of grains [lo, hi) (with ``gather``: the column pass;
     the serial pass leaves them complete), finish the step, start the next
     (``kick`` as in :func:`_kick_drift`). Returns the largest flag of
@@ -153,13 +152,11 @@ def _columns_and_drift(lo, hi, g, pl, kick, more, gather):
     flag = 0
     for j in range(lo, hi):
         if gather:
-            column_first(j, tr_start, tr_slot, pair_force, force)
-        ax = force[j, 0] * inv_mass[j]
-        ay = force[j, 1] * inv_mass[j]
-        vel[j, 0] += h * ax
-        vel[j, 1] += h * ay
+            column_first(j, tr_start, tr_slot, pair_force, force, geo)
+        accel = times(row(geo, force, j), inv_mass[j])
+        add_at(vel, j, times(accel, h))
         if more:
-            flag = max(flag, _kick_drift(j, (ax, ay), vel, pos, ref_pos, kick))
+            flag = max(flag, _kick_drift(j, accel, vel, pos, ref_pos, kick, geo))
     return flag
 
 
@@ -197,7 +194,7 @@ def close_totals(tot, f_lo, p_diss, dmax, u_lo, h):
 def _walls_at(walls, steps, k):
     """The walls at step step0 + k; ``walls.x_lo`` is the piston at step 0."""
     x_lo = walls.x_lo + walls.u_lo * ((steps.step0 + k) * steps.dt)
-    return Walls(x_lo=x_lo, x_hi=walls.x_hi, u_lo=walls.u_lo, ly=walls.ly)
+    return Walls(x_lo=x_lo, x_hi=walls.x_hi, u_lo=walls.u_lo, ly=walls.ly, lz=walls.lz)
 
 
 @inline
@@ -213,7 +210,7 @@ def _drift_status(flags, nch):
 def _scatter_pass(n_active, nch, g, pl, w, law, acc):
     """The serial force pass: every pair once, reactions scattered (see
     forces.scatter_chunk), chunk by chunk in increasing order."""
-    clear_forces(n_active, g)
+    clear_forces(n_active, g, period(w.ly, w.lz))
     for ch in range(nch):
         lo = ch * CHUNK
         scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, w, law, False, acc[ch])
@@ -241,7 +238,8 @@ def _verlet(g, pl, walls, normal, damping, steps, scratch, serial):
     if not steps.start_mid:
         for ch in numba.prange(nch):
             lo = ch * CHUNK
-            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, kick)
+            flags[ch] = _start_step(lo, min(n_active, lo + CHUNK), g, pl.ref_pos, kick,
+                                    period(walls.ly, walls.lz))
         if any_set(flags, nch):
             return 0, _drift_status(flags, nch)
     w = _walls_at(walls, steps, 1)
@@ -260,14 +258,14 @@ def _verlet(g, pl, walls, normal, damping, steps, scratch, serial):
             for ch in range(nch):
                 lo = ch * CHUNK
                 flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, kick, more,
-                                               False)
+                                               False, period(walls.ly, walls.lz))
             if more:
                 _scatter_pass(n_active, nch, g, pl, w, law, acc)
         else:
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
                 flags[ch] = _columns_and_drift(lo, min(n_active, lo + CHUNK), g, pl, kick, more,
-                                               True)
+                                               True, period(walls.ly, walls.lz))
             if more:
                 for ch in numba.prange(nch):
                     row_chunk(ch * CHUNK, min(n_active, (ch + 1) * CHUNK), g, pl, w,
@@ -328,7 +326,7 @@ class PistonVerlet(ABC):
     def prime(self) -> None:
         """Forces at the current state (call once before the first run)."""
         s = self.sys
-        s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+        s.box = replace(s.box, x_lo=self.piston_position())
         summ = s.compute_forces(self.eta, self.piston.speed, stats=False, n_active=s.n)
         tot = self._totals()
         tot["f_lo"] = summ.wall_lo
@@ -337,8 +335,9 @@ class PistonVerlet(ABC):
     def _walls(self) -> Walls:
         """The walls as the kernels take them: ``x_lo`` is the piston at step 0."""
         s = self.sys
+        lz = None if s.box.lz is None else float(s.box.lz)
         return Walls(x_lo=float(self.piston.x0), x_hi=float(s.box.x_hi),
-                     u_lo=float(self.piston.speed), ly=float(s.box.ly))
+                     u_lo=float(self.piston.speed), ly=float(s.box.ly), lz=lz)
 
     def _diverged(self) -> Diverged:
         return Diverged(f"the largest overlap {self.max_overlap:.4g} d exceeded its bound, the "
@@ -376,7 +375,7 @@ class PistonVerlet(ABC):
         self.totals[:] = arrays["totals"]
         self.step = int(attrs["step"])
         self.n_active = int(attrs["n_active"])
-        s.box = Box(float(attrs["box_x_lo"]), s.box.x_hi, s.box.ly)
+        s.box = replace(s.box, x_lo=float(attrs["box_x_lo"]))
 
     @property
     def work(self) -> float:
@@ -430,7 +429,7 @@ class VelocityVerlet(PistonVerlet):
             self.mid_step = bool(status == STATUS_REBUILD)
             if self.mid_step:
                 self._rebuild()
-        s.box = Box(self.piston_position(), s.box.x_hi, s.box.ly)
+        s.box = replace(s.box, x_lo=self.piston_position())
 
     def _rebuild(self) -> None:
         self.sys.rebuild(min(self.sys.n, max(self.n_active, self.n_rows)))
@@ -446,7 +445,7 @@ class VelocityVerlet(PistonVerlet):
                        f"farther than its bound, the neighbour skin {s.nl.skin:.4g} d, at step "
                        f"{self.step} (a rebuild follows any grain that moves skin/2, so its "
                        f"last step alone was longer than skin/2; speed "
-                       f"{float(np.hypot(*s.vel[j])):.4g} d/t): a step this long does not "
+                       f"{float(np.linalg.norm(s.vel[j])):.4g} d/t): a step this long does not "
                        "resolve a contact")
 
     def rows_cover(self, n_active: int) -> bool:
@@ -463,6 +462,8 @@ class VelocityVerlet(PistonVerlet):
         nl = self.sys.nl
         arrays["nl_ref_pos"] = nl.ref_pos
         attrs.update({"nl_n_rows": nl.n_rows, "nl_ref_ly": nl.ref_ly, "vv_n_rows": self.n_rows})
+        if nl.ref_lz is not None:  # 3D only: a 2D checkpoint keeps its attributes
+            attrs["nl_ref_lz"] = nl.ref_lz
         return arrays, attrs
 
     def restore_state(self, arrays: dict, attrs: dict) -> None:
@@ -471,5 +472,6 @@ class VelocityVerlet(PistonVerlet):
         self.n_rows = int(attrs["vv_n_rows"])
         nl.ref_pos[:] = arrays["nl_ref_pos"]
         nl.ref_ly = float(attrs["nl_ref_ly"])
+        nl.ref_lz = float(attrs["nl_ref_lz"]) if "nl_ref_lz" in attrs else None
         nl.n_rows = int(attrs["nl_n_rows"])
         self.sys.rebuild_from_reference()

@@ -1,7 +1,9 @@
 """Cell list and Verlet neighbour list with a skin.
 
 The list is a *half* list in CSR form: row ``i`` holds the ``j > i`` with
-``|x_i - x_j| < R_i + R_j + skin`` (minimum image in y), together with the pair
+``|x_i - x_j| < R_i + R_j + skin`` (minimum image in y, and in z in 3D: the
+cells are then boxes in x, y and z, the geometry part of md/geometry.py picked
+by the period ``lz``, None in 2D), together with the pair
 prefactor eps_ij, so the force loop never recomputes it. A transposed index
 (for each ``j``, the slots ``k`` with ``index[k] == j``, in increasing ``k``)
 lets the force kernel gather the reaction forces without write conflicts,
@@ -11,7 +13,7 @@ Only rows ``i < n_rows`` are built: when particles are ordered by x and only a
 prefix is being integrated (the activation front of a shock run), the rest of
 the list is never needed.
 
-The list is valid while ``2 * max|x - x_ref| + |Ly - Ly_ref| < skin`` (a pair
+The list is valid while ``2 * max|x - x_ref| + |Ly - Ly_ref| (+ |Lz - Lz_ref|) < skin`` (a pair
 missing from the list was farther apart than R_i + R_j + skin at the build);
 :func:`needs_rebuild` is the check, the integrators evaluate it inline.
 Building counts first and fills second, so capacity is allocated exactly (with
@@ -28,7 +30,7 @@ import numba
 import numpy as np
 
 from granshock_cli.md.contact import pair_prefactor
-from granshock_cli.md.geometry import separation
+from granshock_cli.md.geometry import depth, norm2, period, row, separation
 from granshock_cli.md.jit import CHUNK, kernel, loop_body, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
@@ -37,8 +39,9 @@ SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
 class CellGrid(NamedTuple):
     """Uniform grid of cells of side >= the largest cutoff (a kernel bundle).
 
-    x0 [d]: the grid's left edge; inv_wx, inv_wy [1 / d]: cells per unit length
-    in x and y; ncx, ncy: cells in x and y (cell c = cx * ncy + cy);
+    x0 [d]: the grid's left edge; inv_wx, inv_wy, inv_wz [1 / d]: cells per unit
+    length in x, y and z; ncx, ncy, ncz: cells in x, y and z (ncz = 1 in 2D; cell
+    c = (cx * ncy + cy) * ncz + cz);
     start ((ncx*ncy + 1,) int64): offsets of each cell's members;
     members ((N,) int64): particle indices sorted by cell, stable;
     cell_of ((N,) int64): the cell of each particle.
@@ -47,8 +50,10 @@ class CellGrid(NamedTuple):
     x0: float
     inv_wx: float
     inv_wy: float
+    inv_wz: float
     ncx: int
     ncy: int
+    ncz: int
     start: np.ndarray
     members: np.ndarray
     cell_of: np.ndarray
@@ -58,6 +63,7 @@ class Scan(NamedTuple):
     """What one pass of :func:`_scan_rows` is asked to do.
 
     n_rows: rows [0, n_rows) are scanned; skin [d]; ly: the period in y [d];
+    lz: the period in z [d] (None in 2D, see :mod:`granshock_cli.md.geometry`);
     count_only: count each row's pairs into ``start[i + 1]`` (True) or fill
     the slots from ``start[i]`` (False); pref_code, eps_const: the prefactor
     rule, see :func:`granshock_cli.md.contact.pair_prefactor`.
@@ -66,6 +72,7 @@ class Scan(NamedTuple):
     n_rows: int
     skin: float
     ly: float
+    lz: float | None
     count_only: bool
     pref_code: int
     eps_const: float
@@ -89,8 +96,9 @@ class NeighborList:
     index ((capacity,) int64): neighbour j > i.
     eps ((capacity,) float64): eps_ij for the slot.
     tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index.
-    ref_pos ((N, 2) float64): positions at the last build [d].
+    ref_pos ((N, D) float64): positions at the last build [d].
     ref_ly (float): the periodic length at the last build [d].
+    ref_lz (float or None): the period in z at the last build [d] (None in 2D).
     """
 
     skin: float
@@ -103,6 +111,7 @@ class NeighborList:
     ref_pos: np.ndarray
     ref_ly: float = 0.0
     n_builds: int = 0
+    ref_lz: float | None = None
 
     @property
     def n_pairs(self) -> int:
@@ -110,11 +119,13 @@ class NeighborList:
 
 
 @serial
-def _bin_particles(pos, n, grid):
-    """Fill ``grid``'s cell_of, start and members with particles [0, n)."""
+def _bin_particles(pos, n, grid, geo):
+    """Fill ``grid``'s cell_of, start and members with particles [0, n) (``geo``:
+    the geometry, md/geometry.py, whose type says whether pos has a z column)."""
     x0, inv_wx, inv_wy, ncx, ncy = grid.x0, grid.inv_wx, grid.inv_wy, grid.ncx, grid.ncy
+    inv_wz, ncz = grid.inv_wz, grid.ncz
     cell_of, start, members = grid.cell_of, grid.start, grid.members
-    ncell = ncx * ncy
+    ncell = ncx * ncy * ncz
     for c in range(ncell + 1):
         start[c] = 0
     for i in range(n):
@@ -122,7 +133,9 @@ def _bin_particles(pos, n, grid):
         cx = min(max(cx, 0), ncx - 1)
         cy = int(pos[i, 1] * inv_wy)
         cy = min(max(cy, 0), ncy - 1)
-        c = cx * ncy + cy
+        cz = int(depth(geo, pos, i) * inv_wz)
+        cz = min(max(cz, 0), ncz - 1)
+        c = (cx * ncy + cy) * ncz + cz
         cell_of[i] = c
         start[c + 1] += 1
     for c in range(ncell):
@@ -136,27 +149,30 @@ def _bin_particles(pos, n, grid):
 
 @loop_body
 def _scan_chunk(lo, hi, pos, radius, grid, scan, rows):
-    """Rows [lo, hi) of the half list: the j > i in the 3 x 3 cells around i's
-    (one row of cells when the grid has fewer than 3), within R_i + R_j + skin.
+    """Rows [lo, hi) of the half list: the j > i in the 3 x 3 (x 3 in 3D) cells
+    around i's (one row of cells in a periodic direction that has fewer than 3),
+    within R_i + R_j + skin.
 
     Called, not inlined, in the prange of :func:`_scan_rows` (it writes through
     bundle fields: see :data:`granshock_cli.md.jit.loop_body`); the bundles are
     taken apart here, before the loops.
     """
     cell_of, cstart, members = grid.cell_of, grid.start, grid.members
-    ncx, ncy = grid.ncx, grid.ncy
-    skin, ly, count_only = scan.skin, scan.ly, scan.count_only
+    ncx, ncy, ncz = grid.ncx, grid.ncy, grid.ncz
+    skin, count_only = scan.skin, scan.count_only
     pref_code, eps_const = scan.pref_code, scan.eps_const
     start, index, eps = rows.start, rows.index, rows.eps
-    half = 0.5 * ly
+    geo = period(scan.ly, scan.lz)
     ny_scan = 3 if ncy >= 3 else 1
+    nz_scan = 3 if ncz >= 3 else 1
     for i in range(lo, hi):
-        xi = pos[i, 0]
-        yi = pos[i, 1]
+        p = row(geo, pos, i)
         ri = radius[i]
         c = cell_of[i]
-        cx = c // ncy
-        cy = c - cx * ncy
+        cxy = c // ncz
+        cz = c - cxy * ncz
+        cx = cxy // ncy
+        cy = cxy - cx * ncy
         k = 0 if count_only else start[i]
         for dcx in range(-1, 2):
             ox = cx + dcx
@@ -164,18 +180,20 @@ def _scan_chunk(lo, hi, pos, radius, grid, scan, rows):
                 continue
             for dcy in range(ny_scan):
                 oy = cy if ny_scan == 1 else (cy + dcy - 1) % ncy
-                oc = ox * ncy + oy
-                for m in range(cstart[oc], cstart[oc + 1]):
-                    j = members[m]
-                    if j <= i:
-                        continue
-                    dx, dy = separation(xi, yi, pos, j, half, ly)
-                    rc = ri + radius[j] + skin
-                    if dx * dx + dy * dy < rc * rc:
-                        if not count_only:
-                            index[k] = j
-                            eps[k] = pair_prefactor(ri, radius[j], pref_code, eps_const)
-                        k += 1
+                for dcz in range(nz_scan):
+                    oz = cz if nz_scan == 1 else (cz + dcz - 1) % ncz
+                    oc = (ox * ncy + oy) * ncz + oz
+                    for m in range(cstart[oc], cstart[oc + 1]):
+                        j = members[m]
+                        if j <= i:
+                            continue
+                        dr = separation(geo, p, pos, j)
+                        rc = ri + radius[j] + skin
+                        if norm2(dr) < rc * rc:
+                            if not count_only:
+                                index[k] = j
+                                eps[k] = pair_prefactor(ri, radius[j], pref_code, eps_const)
+                            k += 1
         if count_only:
             start[i + 1] = k
 
@@ -215,29 +233,40 @@ def max_cutoff(radius: np.ndarray, skin: float) -> float:
     return 2.0 * float(np.max(radius)) + skin
 
 
-def make_grid(pos: np.ndarray, radius: np.ndarray, skin: float, ly: float) -> CellGrid:
-    """Bin all particles into cells of side >= 2 R_max + skin."""
-    rc = max_cutoff(radius, skin)
-    if ly < 2.0 * rc:
+def _cells(length: float, rc: float, name: str) -> tuple[int, float]:
+    """(cells, cells per unit length) of a periodic direction of ``length`` [d]."""
+    if length < 2.0 * rc:
         raise ValueError(
-            f"periodic length Ly = {ly:.6g} is shorter than twice the contact cutoff "
+            f"periodic length {name} = {length:.6g} is shorter than twice the contact cutoff "
             f"{rc:.6g}: a pair would interact through two images"
         )
+    nc = int(length / rc)
+    if nc < 3:  # fewer than 3 cell rows would scan one cell twice
+        nc = 1
+    return nc, nc / length
+
+
+def make_grid(pos: np.ndarray, radius: np.ndarray, skin: float, ly: float,
+              lz: float | None = None) -> CellGrid:
+    """Bin all particles into cells of side >= 2 R_max + skin (in x, y and, with a
+    period ``lz``, z)."""
+    rc = max_cutoff(radius, skin)
+    ncy, inv_wy = _cells(ly, rc, "Ly")
+    ncz, inv_wz = (1, 0.0) if lz is None else _cells(lz, rc, "Lz")
     n = len(radius)
     x0 = float(pos[:, 0].min())
     extent = max(float(pos[:, 0].max()) - x0, rc)
     ncx = max(1, int(extent / rc))
-    ncy = int(ly / rc)
-    if ncy < 3:  # fewer than 3 cell rows would scan one cell twice
-        ncy = 1
-    grid = CellGrid(x0=x0, inv_wx=ncx / extent * (1.0 - 1e-12), inv_wy=ncy / ly, ncx=ncx,
-                    ncy=ncy, start=np.empty(ncx * ncy + 1, dtype=np.int64),
+    grid = CellGrid(x0=x0, inv_wx=ncx / extent * (1.0 - 1e-12), inv_wy=inv_wy,
+                    inv_wz=inv_wz, ncx=ncx, ncy=ncy, ncz=ncz,
+                    start=np.empty(ncx * ncy * ncz + 1, dtype=np.int64),
                     members=np.empty(n, dtype=np.int64), cell_of=np.empty(n, dtype=np.int64))
-    _bin_particles(pos, n, grid)
+    _bin_particles(pos, n, grid, period(float(ly), None if lz is None else float(lz)))
     return grid
 
 
-def empty_list(n: int, skin: float) -> NeighborList:
+def empty_list(n: int, skin: float, dim: int = 2) -> NeighborList:
+    """An unbuilt list for ``n`` grains in ``dim`` = 2 or 3 dimensions."""
     cap = max(16, 4 * n)
     return NeighborList(
         skin=float(skin),
@@ -247,7 +276,7 @@ def empty_list(n: int, skin: float) -> NeighborList:
         eps=np.empty(cap, dtype=np.float64),
         tr_start=np.zeros(n + 1, dtype=np.int64),
         tr_slot=np.empty(cap, dtype=np.int64),
-        ref_pos=np.zeros((n, 2)),
+        ref_pos=np.zeros((n, dim)),
     )
 
 
@@ -258,16 +287,19 @@ def build(
     ly: float,
     law,
     n_rows: int | None = None,
+    lz: float | None = None,
 ) -> NeighborList:
-    """(Re)build ``nl`` in place for rows ``[0, n_rows)`` (default: all).
+    """(Re)build ``nl`` in place for rows ``[0, n_rows)`` (default: all); ``lz``: the
+    period in z of (N, 3) positions, None for (N, 2).
 
-    ``pos`` y coordinates must lie in [0, Ly); callers wrap them first (the
-    integrators let them drift by less than the skin between builds).
+    ``pos`` y (and z) coordinates must lie in [0, Ly) (and [0, Lz)); callers wrap
+    them first (the integrators let them drift by less than the skin between builds).
     """
     n = len(radius)
     n_rows = n if n_rows is None else int(n_rows)
-    grid = make_grid(pos, radius, nl.skin, ly)
-    count = Scan(n_rows=n_rows, skin=nl.skin, ly=ly, count_only=True,
+    lz = None if lz is None else float(lz)
+    grid = make_grid(pos, radius, nl.skin, ly, lz)
+    count = Scan(n_rows=n_rows, skin=nl.skin, ly=ly, lz=lz, count_only=True,
                  pref_code=law.prefactor_code, eps_const=float(law.eps))
     start = nl.start
     start[0] = 0
@@ -287,12 +319,17 @@ def build(
     nl.n_rows = n_rows
     nl.ref_pos[:] = pos
     nl.ref_ly = float(ly)
+    nl.ref_lz = lz
     nl.n_builds += 1
     return nl
 
 
-def needs_rebuild(nl: NeighborList, pos: np.ndarray, ly: float) -> bool:
+def needs_rebuild(nl: NeighborList, pos: np.ndarray, ly: float,
+                  lz: float | None = None) -> bool:
     """True when a pair could have come within contact unseen by the list."""
     d = pos[: nl.n_rows] - nl.ref_pos[: nl.n_rows]
     dmax = math.sqrt(float(np.max(np.einsum("ij,ij->i", d, d)))) if nl.n_rows else 0.0
-    return 2.0 * dmax + abs(ly - nl.ref_ly) >= nl.skin
+    strain = abs(ly - nl.ref_ly)
+    if lz is not None:
+        strain += abs(lz - nl.ref_lz)
+    return 2.0 * dmax + strain >= nl.skin

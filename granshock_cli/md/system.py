@@ -2,7 +2,8 @@
 
 Parameters (:class:`Box`, :class:`~granshock_cli.md.contact.ContactLaw`) are
 frozen; the arrays of :class:`System` are mutated in place by the kernels,
-because copying (N, 2) arrays every step would cost more than the step.
+because copying (N, D) arrays every step would cost more than the step.
+Disks in 2D and spheres in 3D: the box's ``lz`` (None in 2D) says which.
 """
 
 from __future__ import annotations
@@ -24,23 +25,31 @@ from granshock_cli.md.forces import (
     A_WALL_LO,
     A_WXX,
     A_WYY,
+    A_WZZ,
     compute_forces_kernel,
     grain_observables,
     n_chunks,
     new_acc,
 )
-from granshock_cli.md.grain_table import WIDTH
+from granshock_cli.md.grain_table import width
 
 DEFAULT_SKIN = 0.1
 
 
 @dataclass(frozen=True)
 class Box:
-    """Walls at x = x_lo (piston) and x = x_hi; periodic in y with period ly [d]."""
+    """Walls at x = x_lo (piston) and x = x_hi; periodic in y with period ly [d] and,
+    for spheres (D = 3), in z with period lz [d] (None: disks, D = 2)."""
 
     x_lo: float
     x_hi: float
     ly: float
+    lz: float | None = None
+
+    @property
+    def dim(self) -> int:
+        """D: 2 for disks, 3 for spheres."""
+        return 2 if self.lz is None else 3
 
     @property
     def lx(self) -> float:
@@ -48,7 +57,21 @@ class Box:
 
     @property
     def area(self) -> float:
+        """The 2D box's area [d^2] (a 3D box has a :attr:`volume`)."""
+        if self.lz is not None:
+            raise ValueError("a 3D box has a volume, not an area")
         return self.lx * self.ly
+
+    @property
+    def volume(self) -> float:
+        """The box's D-dimensional measure: lx ly [d^2] in 2D, lx ly lz [d^3] in 3D."""
+        return self.area if self.lz is None else self.lx * self.ly * self.lz
+
+    @property
+    def section(self) -> float:
+        """The measure of a wall, what a wall force is divided by for a pressure:
+        ly [d] in 2D, ly lz [d^2] in 3D."""
+        return self.ly if self.lz is None else self.ly * self.lz
 
 
 @dataclass(frozen=True)
@@ -63,6 +86,7 @@ class ForceSummary:
     force_sum: float  # sum of contact force magnitudes
     dissipation: float  # dashpot power [E* d^3 / t]
     max_overlap: float  # [d]
+    virial_zz: float = 0.0  # 3D only
 
 
 @runtime_checkable
@@ -93,26 +117,30 @@ class GrainSystem(Protocol):
 
 
 def grain_arrays(state, order: str) -> int:
-    """Make ``state``'s pos, vel (N, 2) in ``order`` ("C": a row per grain, as the 2D
+    """Make ``state``'s pos, vel (N, D) in ``order`` ("C": a row per grain, as the
     kernels read them; "F": a column per coordinate, as the chain's) and radius, mass
-    (N,) float64 arrays, and check their shapes; returns N. Both systems use it."""
+    (N,) float64 arrays, and check their shapes, D = ``state.box.dim``; returns N.
+    Both systems use it."""
     n = len(state.radius)
+    d = state.box.dim
     state.pos = np.asarray(state.pos, dtype=np.float64, order=order)
     state.vel = np.asarray(state.vel, dtype=np.float64, order=order)
     state.radius = np.ascontiguousarray(state.radius, dtype=np.float64)
     state.mass = np.ascontiguousarray(state.mass, dtype=np.float64)
-    if state.pos.shape != (n, 2) or state.vel.shape != (n, 2) or state.mass.shape != (n,):
-        raise ValueError("pos, vel must be (N, 2) and radius, mass (N,)")
+    if state.pos.shape != (n, d) or state.vel.shape != (n, d) or state.mass.shape != (n,):
+        raise ValueError(f"pos, vel must be (N, {d}) in a {d}D box and radius, mass (N,)")
     return n
 
 
 @dataclass
 class System:
-    """Positions, velocities, forces and the neighbour list of N disks.
+    """Positions, velocities, forces and the neighbour list of N disks (a 2D box) or
+    spheres (a 3D box, ``box.lz`` set), D = ``box.dim``.
 
-    pos ((N, 2) float64): positions [d]; y kept in [0, ly) up to the skin.
-    vel ((N, 2) float64): velocities [d / t].
-    force ((N, 2) float64): force on each grain at ``pos`` [E* d^2].
+    pos ((N, D) float64): positions [d]; y (and z) kept in [0, ly) (and [0, lz))
+        up to the skin.
+    vel ((N, D) float64): velocities [d / t].
+    force ((N, D) float64): force on each grain at ``pos`` [E* d^2].
     radius ((N,) float64): radii [d]. mass ((N,) float64): masses [rho d^3].
     """
 
@@ -129,13 +157,13 @@ class System:
     def __post_init__(self):
         n = grain_arrays(self, "C")
         if self.force is None:
-            self.force = np.zeros((n, 2))
+            self.force = np.zeros((n, self.box.dim))
         self.inv_mass = 1.0 / self.mass
         self.wall_eps = np.ascontiguousarray(self.law.wall_eps(self.radius))
         self.acc = new_acc(n)
         if self.nl is None:
-            self.nl = neighbors.empty_list(n, self.skin)
-        self.pair_force = np.zeros((len(self.nl.index), 2))
+            self.nl = neighbors.empty_list(n, self.skin, self.box.dim)
+        self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
 
     @property
     def n(self) -> int:
@@ -154,13 +182,17 @@ class System:
 
     def walls(self, u_lo: float = 0.0) -> Walls:
         """The box as the kernels take it, the piston moving at ``u_lo`` [d / t]."""
+        lz = None if self.box.lz is None else float(self.box.lz)
         return Walls(x_lo=float(self.box.x_lo), x_hi=float(self.box.x_hi), u_lo=float(u_lo),
-                     ly=float(self.box.ly))
+                     ly=float(self.box.ly), lz=lz)
 
     def wrap(self) -> None:
-        """Bring y into [0, ly): done only at list builds, so it is deterministic."""
-        y = self.pos[:, 1]
-        np.subtract(y, self.box.ly * np.floor(y / self.box.ly), out=y)
+        """Bring y into [0, ly) (and z into [0, lz)): done only at list builds, so it
+        is deterministic."""
+        for axis, length in ((1, self.box.ly), (2, self.box.lz)):
+            if length is not None:
+                c = self.pos[:, axis]
+                np.subtract(c, length * np.floor(c / length), out=c)
 
     def set_skin(self, skin: float) -> None:
         """Change the neighbour skin (the list is exact for any skin; only the
@@ -181,28 +213,33 @@ class System:
             raise ValueError("order must be a permutation of the grains")
         for name in ("pos", "vel", "force", "radius", "mass", "inv_mass", "wall_eps"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
-        self.nl = neighbors.empty_list(self.n, self.skin)
-        self.pair_force = np.zeros((len(self.nl.index), 2))
+        self.nl = neighbors.empty_list(self.n, self.skin, self.box.dim)
+        self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
 
     def rebuild(self, n_rows: int | None = None) -> None:
         self.wrap()
-        neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows)
-        if len(self.pair_force) < len(self.nl.index):
-            self.pair_force = np.zeros((len(self.nl.index), 2))
+        neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows,
+                        self.box.lz)
+        self._fit_pair_force()
 
     def rebuild_from_reference(self) -> None:
         """Rebuild the list exactly as it was last built (for bit-identical resume)."""
         ref = self.nl.ref_pos.copy()
-        neighbors.build(self.nl, ref, self.radius, self.nl.ref_ly, self.law, self.nl.n_rows)
+        neighbors.build(self.nl, ref, self.radius, self.nl.ref_ly, self.law, self.nl.n_rows,
+                        self.nl.ref_lz)
+        self._fit_pair_force()
+
+    def _fit_pair_force(self) -> None:
+        """Grow the pair-force slots to the list's capacity."""
         if len(self.pair_force) < len(self.nl.index):
-            self.pair_force = np.zeros((len(self.nl.index), 2))
+            self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
 
     def ensure_list(self, n_rows: int | None = None) -> None:
         n_rows = self.n if n_rows is None else n_rows
         if (
             self.nl.n_builds == 0
             or self.nl.n_rows < n_rows
-            or neighbors.needs_rebuild(self.nl, self.pos, self.box.ly)
+            or neighbors.needs_rebuild(self.nl, self.pos, self.box.ly, self.box.lz)
         ):
             self.rebuild(n_rows)
 
@@ -221,7 +258,7 @@ class System:
     def grain_observables(
         self, static: neighbors.NeighborList | None = None
     ) -> tuple[np.ndarray, tuple]:
-        """Per-grain (N, WIDTH) table (md/grain_table.py) and totals, see
+        """Per-grain (N, width(D)) table (md/grain_table.py) and totals, see
         :func:`forces.grain_observables`.
 
         static: a full list of the starting configuration, for a run whose grains
@@ -234,7 +271,7 @@ class System:
         else:
             self.ensure_list()
             tail = self.nl
-        out = np.empty((self.n, WIDTH))
+        out = np.empty((self.n, width(self.box.dim)))
         totals = grain_observables(
             self.grains(), self.pair_list(), self.pair_list(tail), self.nl.n_rows, self.walls(),
             law_terms(self.law), out,
@@ -265,4 +302,5 @@ def summarize(acc: np.ndarray) -> ForceSummary:
         force_sum=float(tot[A_FSUM]),
         dissipation=float(tot[A_DISS]),
         max_overlap=float(acc[:, A_MAXDELTA].max()),
+        virial_zz=float(tot[A_WZZ]),
     )

@@ -11,6 +11,7 @@ import pytest
 from granshock_cli.md.bundles import law_terms
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.forces import pair_contact, wall_contact
+from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import set_threads
 from granshock_cli.md.system import Box, System
 from tests.conftest import random_system
@@ -75,9 +76,9 @@ def test_pair_helper_of_both_kernels_matches_naive(alpha, kind):
     for i in range(s.n):
         for k in range(nl.start[i], nl.start[i + 1]):
             j = nl.index[k]
-            args = ((s.pos[i, 0], s.pos[i, 1], s.radius[i]), s.pos, s.radius, j, nl.eps, k,
-                    (0.5 * ly, ly))
-            touch, dx, dy, _, r, d, fm = pair_contact(*args, terms)
+            args = (((s.pos[i, 0], s.pos[i, 1]), s.radius[i]), s.pos, s.radius, j, nl.eps, k,
+                    period(ly))
+            touch, (dx, dy), _, r, d, fm = pair_contact(*args, terms)
             f, e, w = naive_pair(s, i, j, kind, 0.8)
             f = f[0]  # the force on i
             assert touch == (e > 0.0)
@@ -96,7 +97,7 @@ def test_pair_helper_of_both_kernels_matches_naive(alpha, kind):
             rtol = 1e-12 + (alpha - 1.0) * 1e-14 / d  # the force inherits delta's error
             assert fm == pytest.approx(np.hypot(*f), rel=rtol)
             np.testing.assert_allclose(s.pair_force[k], f, rtol=rtol, atol=1e-300)
-            assert pair_contact(*args, wrong)[6] != pytest.approx(fm, rel=1e-6)
+            assert pair_contact(*args, wrong)[5] != pytest.approx(fm, rel=1e-6)
             for g in (i, j):
                 want[g, 0] += 0.5 * e
                 want[g, 1:4] += 0.5 * np.array([w[0, 0], w[1, 1], w[0, 1]])

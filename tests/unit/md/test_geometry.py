@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granshock_cli.md.geometry import separation
+from granshock_cli.md.geometry import period, separation
 
 LY = 10.0
 
@@ -15,7 +15,7 @@ LY = 10.0
 def test_minimum_image(yi, yj, want):
     """|dy| <= ly / 2 after the image; the x separation is never wrapped."""
     pos = np.array([[0.0, 0.0], [7.0, yj]])
-    dx, dy = separation(2.0, yi, pos, 1, 0.5 * LY, LY)
+    dx, dy = separation(period(LY), (2.0, yi), pos, 1)
     assert dx == -5.0
     assert dy == pytest.approx(want, abs=1e-14)
 
@@ -23,5 +23,5 @@ def test_minimum_image(yi, yj, want):
 def test_drift_beyond_the_period():
     """Valid up to 1.5 ly: y that drifted past the period (between list builds)."""
     pos = np.array([[0.0, 0.0], [0.0, -0.3]])
-    _, dy = separation(0.0, 10.4, pos, 1, 0.5 * LY, LY)
+    _, dy = separation(period(LY), (0.0, 10.4), pos, 1)
     assert dy == pytest.approx(0.7, abs=1e-14)

@@ -1,0 +1,254 @@
+"""The MD layer in 3D: Hertzian spheres between flat walls in x, periodic in y and z.
+
+The references are independent of granshock's kernels: the O(N^2) numpy model of
+the LAMMPS harness (benchmarks/reference/validate_lammps3d.py ``model_forces3d``:
+forces, energies, the piston force), the per-grain table and the virial written
+out again below in numpy, brute-force pair lists, and the compressed fcc crystal
+of lammps_ref3d (force-balanced by construction: every contact overlapped by
+delta0, the walls by the overlap that balances a boundary layer).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granshock_cli.md import neighbors
+from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.geometry import Plane, Space, period, separation
+from granshock_cli.md.grain_table import (
+    G_CONTACTS,
+    G_ENERGY,
+    G_OVERLAP,
+    G_WALL_CONTACTS,
+    G_WXX,
+    G_WXY,
+    G_WXZ,
+    G_WYY,
+    G_WYZ,
+    G_WZZ,
+    WIDTH,
+    WIDTH_3D,
+)
+from granshock_cli.md.system import Box, System
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks" / "reference"))
+from lammps_ref3d import fcc_crystal, sphere_mass
+from validate_lammps3d import model_forces3d
+
+HERTZ = ContactLaw(2.5, "hertz")
+KN = 4.0 / 3.0
+LX, LY, LZ = 6.0, 4.6, 4.2
+# Forces agree to round-off on the scale of the largest contact force: both codes
+# round delta = R_i + R_j - r to ~1e-16 d and sum at most ~20 contacts per sphere.
+FORCE_RTOL = 1e-12
+
+
+def random_spheres(n=160, seed=4, lx=LX, ly=LY, lz=LZ, skin=0.1):
+    """Random (overlapping, not balanced) polydisperse spheres, radii 0.4-0.6, with
+    spheres placed across the y and z periods and on both walls."""
+    rng = np.random.default_rng(seed)
+    radius = 0.5 * rng.uniform(0.8, 1.2, n)
+    pos = np.column_stack([rng.uniform(0.3, lx - 0.3, n), rng.uniform(0.0, ly, n),
+                           rng.uniform(0.0, lz, n)])
+    # pairs across the y period, the z period and the yz corner; spheres on each wall
+    pos[0] = (2.0, 0.05, 1.0)
+    pos[1] = (2.1, ly - 0.3, 1.1)
+    pos[2] = (4.0, 2.0, 0.1)
+    pos[3] = (4.2, 2.1, lz - 0.4)
+    pos[4] = (3.0, 0.1, 0.1)
+    pos[5] = (3.1, ly - 0.2, lz - 0.3)
+    pos[6] = (radius[6] - 0.02, 1.0, 2.0)
+    pos[7] = (lx - radius[7] + 0.03, 3.0, 3.0)
+    vel = rng.normal(scale=1e-3, size=(n, 3))
+    return System(pos, vel, radius, sphere_mass(radius), Box(0.0, lx, ly, lz), HERTZ, skin=skin)
+
+
+def naive_table(s, periods):
+    """The per-grain table and the total virial (3, 3), O(N^2) in numpy: half of
+    each pair's energy, r_ij (x) f_ij and overlap to each sphere, the walls' in full."""
+    n = s.n
+    d = s.pos[:, None, :] - s.pos[None, :, :]
+    for k, length in ((1, periods[0]), (2, periods[1])):
+        d[..., k] -= length * np.round(d[..., k] / length)
+    r = np.sqrt((d**2).sum(-1))
+    np.fill_diagonal(r, np.inf)
+    rs = s.radius[:, None] + s.radius[None, :]
+    delta = np.clip(rs - r, 0.0, None)
+    eps = KN * np.sqrt(s.radius[:, None] * s.radius[None, :] / rs)
+    fmag = eps * delta**1.5
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fr = np.where(delta > 0, fmag / r, 0.0)  # f_ij = fr r_ij
+    w = 0.5 * np.einsum("ij,ija,ijb->iab", fr, d, d)  # half of each pair to each sphere
+    table = np.zeros((n, WIDTH_3D))
+    table[:, G_ENERGY] = 0.5 * (eps * delta**2.5 / 2.5).sum(1)
+    table[:, G_CONTACTS] = (delta > 0).sum(1)
+    table[:, G_OVERLAP] = delta.sum(1)
+    x = s.pos[:, 0]
+    ew = KN * np.sqrt(s.radius)
+    for plane, normal in ((s.box.x_lo, 1.0), (s.box.x_hi, -1.0)):
+        dw = np.clip(s.radius - normal * (x - plane), 0.0, None)
+        table[:, G_ENERGY] += ew * dw**2.5 / 2.5
+        w[:, 0, 0] += normal * ew * dw**1.5 * (x - plane)
+        table[:, G_WALL_CONTACTS] += dw > 0
+    for col, (a, b) in ((G_WXX, (0, 0)), (G_WYY, (1, 1)), (G_WZZ, (2, 2)), (G_WXY, (0, 1)),
+                        (G_WXZ, (0, 2)), (G_WYZ, (1, 2))):
+        table[:, col] = w[:, a, b]
+    return table, w.sum(0)
+
+
+def test_the_geometry_parts_pick_the_dimension_and_the_images():
+    """period(ly) is a Plane, period(ly, lz) a Space; the minimum image folds y and
+    z by their own periods, never x; and a Plane ignores a z column."""
+    assert isinstance(period(4.0), Plane) and isinstance(period(4.0, 5.0), Space)
+    pos = np.array([[0.0, 0.0, 0.0], [7.0, 3.9, 0.2]])
+    dx, dy, dz = separation(period(4.0, 5.0), (2.0, 0.1, 4.9), pos, 1)
+    assert (dx, dy, dz) == pytest.approx((-5.0, 0.2, -0.3), abs=1e-14)
+    assert separation(period(4.0), (2.0, 0.1), pos, 1) == pytest.approx((-5.0, 0.2), abs=1e-14)
+    # the periods swapped: the z image is wrong, so the check above can fail
+    assert separation(period(5.0, 4.0), (2.0, 0.1, 4.9), pos, 1)[2] != pytest.approx(-0.3)
+
+
+@pytest.mark.parametrize("lz", [LZ, 3.2])
+def test_the_3d_list_is_every_pair_within_the_cutoff_once(lz):
+    """Rows j > i, no duplicates, every pair with |r_ij| < R_i + R_j + skin under the
+    minimum image in y and z: with 3 cells in z (lz = 4.2) and with one (3.2 < 3
+    cutoffs of 1.3); the same pairs without the z image differ (the check sees them)."""
+    s = random_spheres(n=140 if lz == LZ else 80, lz=lz)
+    s.ensure_list()
+    nl = s.nl
+    got = [(i, int(j)) for i in range(s.n) for j in nl.index[nl.start[i]:nl.start[i + 1]]]
+    assert len(got) == len(set(got)) and all(j > i for i, j in got)
+
+    def brute(periods):
+        d = s.pos[:, None, :] - s.pos[None, :, :]
+        for k, length in ((1, periods[0]), (2, periods[1])):
+            d[..., k] -= length * np.round(d[..., k] / length)
+        cut = s.radius[:, None] + s.radius[None, :] + s.skin
+        i, j = np.nonzero(np.triu(np.sqrt((d**2).sum(-1)) < cut, 1))
+        return set(zip(i.tolist(), j.tolist(), strict=True))
+
+    want = brute((LY, lz))
+    assert set(got) == want
+    assert brute((LY, 1e9)) != want  # pairs across the z period are in the list
+    assert nl.ref_lz == lz and nl.ref_pos.shape == (s.n, 3)
+
+
+def test_a_3d_list_refuses_a_period_below_two_cutoffs():
+    with pytest.raises(ValueError, match="Lz"):
+        random_spheres(n=20, lz=2.0).ensure_list()
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_3d_forces_and_walls_match_the_numpy_model(threads):
+    """Every sphere's force, both wall forces and Newton's third law against the
+    O(N^2) model, in the serial and the parallel force pass; a model that ignores
+    the z image, or an exponent off by 1e-3, fails the same comparison."""
+    from granshock_cli.md.jit import set_threads
+
+    set_threads(threads)
+    s = random_spheres()
+    summ = s.compute_forces()
+    f_ref, _, _, f_piston = model_forces3d(s.pos, s.radius, 0.0, LX, (LY, LZ))
+    scale = np.abs(f_ref).max()
+    err = np.abs(s.force - f_ref).max()
+    assert err <= FORCE_RTOL * scale, err / scale
+    no_z = model_forces3d(s.pos, s.radius, 0.0, LX, (LY, 1e9))[0]
+    assert np.abs(s.force - no_z).max() > 1e3 * FORCE_RTOL * scale
+    off = System(s.pos.copy(), s.vel, s.radius, s.mass, s.box, ContactLaw(2.501, "hertz"))
+    off.compute_forces()
+    assert np.abs(off.force - f_ref).max() > 1e3 * FORCE_RTOL * scale
+    assert summ.wall_lo == pytest.approx(-f_piston, rel=1e-13)
+    x, ew = s.pos[:, 0], KN * np.sqrt(s.radius)
+    f_far = -(ew * np.clip(s.radius - (LX - x), 0.0, None) ** 1.5).sum()
+    assert summ.wall_lo > 0.0 > summ.wall_hi  # both walls touched
+    assert summ.wall_hi == pytest.approx(f_far, rel=1e-13)
+    # Newton's third law: the pairs cancel, the grains' total is the walls' force
+    total = s.force.sum(0)
+    sum_abs = np.abs(s.force).sum()
+    np.testing.assert_allclose(total, [summ.wall_lo + summ.wall_hi, 0.0, 0.0], rtol=0,
+                               atol=1e-14 * sum_abs)
+    s.force[9, 1] += 1e-9 * scale  # one reaction off by a part in 1e9: caught
+    assert abs(s.force.sum(0)[1]) > 1e-14 * sum_abs
+
+
+def test_3d_virials_and_the_per_grain_table_match_numpy():
+    """The force pass's virial diagonal and the (N, WIDTH_3D) table column by column
+    against numpy; the 2D table's columns are the 3D one's first; a table of the
+    wrong geometry (no z image) differs."""
+    s = random_spheres()
+    summ = s.compute_forces()
+    obs, totals = s.grain_observables()
+    want, w = naive_table(s, (LY, LZ))
+    assert obs.shape == (s.n, WIDTH_3D) and WIDTH_3D == WIDTH + 3
+    for col in range(WIDTH_3D):
+        np.testing.assert_allclose(obs[:, col], want[:, col], rtol=0,
+                                   atol=FORCE_RTOL * np.abs(want[:, col]).max())
+    for got, ref in ((summ.virial_xx, w[0, 0]), (summ.virial_yy, w[1, 1]),
+                     (summ.virial_zz, w[2, 2])):
+        assert got == pytest.approx(ref, rel=1e-12)
+    assert obs[:, G_WXZ].any() and obs[:, G_WYZ].any()  # off-diagonal terms in play
+    f_left, f_right, n_contacts, _, _ = totals
+    assert f_left == pytest.approx(summ.wall_lo, rel=1e-14)
+    assert f_right == pytest.approx(summ.wall_hi, rel=1e-14)
+    assert n_contacts == int(want[:, G_CONTACTS].sum()) // 2
+    wrong, _ = naive_table(s, (LY, 1e9))
+    assert np.abs(obs[:, G_WZZ] - wrong[:, G_WZZ]).max() > 1e-6 * np.abs(want[:, G_WZZ]).max()
+
+
+def fcc_system(nx=4, ny=3, nz=3, delta0=1e-3):
+    cfg = fcc_crystal(nx, ny, nz, delta0=delta0)
+    box = Box(cfg["x_lo"], cfg["x_hi"], cfg["y_hi"] - cfg["y_lo"], cfg["z_hi"] - cfg["z_lo"])
+    pos = cfg["pos"].copy()
+    return System(pos, np.zeros_like(pos), cfg["radius"], cfg["mass"], box, HERTZ)
+
+
+def test_a_compressed_fcc_crystal_is_static():
+    """Every sphere of the uniformly compressed fcc crystal (12 contacts at delta0,
+    the walls balancing the boundary layers) feels no net force, to round-off on
+    the scale of one contact force F0 = eps delta0^1.5: delta0 = 1e-3 carries the
+    positions' rounding (1e-16 d) as 1e-13 relative, summed over 12 contacts
+    (measured: 2.2e-12 F0). One sphere moved by 1e-9 d (a force k 1e-9 ~ 1e-6 F0)
+    is caught."""
+    delta0 = 1e-3
+    s = fcc_system(delta0=delta0)
+    s.compute_forces()
+    obs, _ = s.grain_observables()
+    f0 = KN * math.sqrt(0.25) * delta0**1.5
+    wall = obs[:, G_WALL_CONTACTS] == 1  # the two boundary layers: 8 spheres and a wall
+    assert wall.sum() == 2 * 18 and np.all(obs[wall, G_CONTACTS] == 8)
+    assert np.all(obs[~wall, G_CONTACTS] == 12)
+    assert np.abs(s.force).max() < 1e-11 * f0
+    moved = fcc_system(delta0=delta0)
+    moved.pos[30, 2] += 1e-9
+    moved.compute_forces()
+    assert np.abs(moved.force).max() > 1e-8 * f0
+
+
+def test_a_system_checks_its_arrays_against_the_box_dimension():
+    """(N, 3) arrays need a 3D box, (N, 2) a 2D one; a 3D box has a volume, not an area."""
+    pos, r = np.zeros((3, 3)), np.full(3, 0.5)
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        System(pos, pos, r, r, Box(0.0, 5.0, 5.0), HERTZ)
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        System(pos[:, :2], pos[:, :2], r, r, Box(0.0, 5.0, 5.0, 5.0), HERTZ)
+    box = Box(0.0, 5.0, 4.0, 3.0)
+    assert box.dim == 3 and box.volume == 60.0 and box.section == 12.0
+    with pytest.raises(ValueError, match="volume"):
+        _ = box.area
+    flat = Box(0.0, 5.0, 4.0)
+    assert flat.dim == 2 and flat.area == flat.volume == 20.0 and flat.section == 4.0
+
+
+def test_needs_rebuild_counts_the_z_period_change():
+    """The list is stale once 2 max|x - x_ref| + |dLy| + |dLz| reaches the skin."""
+    s = random_spheres(n=60)
+    s.ensure_list()
+    assert not neighbors.needs_rebuild(s.nl, s.pos, LY, LZ + 0.099)
+    assert neighbors.needs_rebuild(s.nl, s.pos, LY, LZ + 0.101)
+    assert neighbors.needs_rebuild(s.nl, s.pos, LY + 0.05, LZ + 0.051)
+
