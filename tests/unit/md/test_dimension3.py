@@ -34,11 +34,12 @@ from granshock_cli.md.grain_table import (
     WIDTH,
     WIDTH_3D,
 )
+from granshock_cli.md.integrate import Piston, VelocityVerlet
 from granshock_cli.md.system import Box, System
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks" / "reference"))
 from lammps_ref3d import fcc_crystal, sphere_mass
-from validate_lammps3d import model_forces3d
+from validate_lammps3d import model_forces3d, model_verlet3d
 
 HERTZ = ContactLaw(2.5, "hertz")
 KN = 4.0 / 3.0
@@ -252,3 +253,158 @@ def test_needs_rebuild_counts_the_z_period_change():
     assert neighbors.needs_rebuild(s.nl, s.pos, LY, LZ + 0.101)
     assert neighbors.needs_rebuild(s.nl, s.pos, LY + 0.05, LZ + 0.051)
 
+
+# The velocity-Verlet step in 3D (md/integrate.py).
+
+
+def total_energy(s):
+    obs, _ = s.grain_observables()
+    return obs[:, G_ENERGY].sum() + 0.5 * np.sum(s.mass[:, None] * s.vel**2)
+
+
+def thermal_fcc(seed=0, scale=3e-4, **shape):
+    """The fcc crystal with random velocities: displacements ~ scale / omega ~ delta0,
+    so contacts open and close (the Hertz law's non-linear part in play)."""
+    s = fcc_system(**shape)
+    s.vel[:] = np.random.default_rng(seed).normal(scale=scale, size=s.vel.shape)
+    return s
+
+
+def nve_error(dt, t_end=200.0, eta=0.0):
+    """(max |E - E0| / E0 at 20 times, the momentum's largest change (3,),
+    the momentum's scale sum |m v|) of an NVE run of the thermal crystal."""
+    s = thermal_fcc()
+    vv = VelocityVerlet(s, dt, eta=eta)
+    vv.prime()
+    e0 = total_energy(s)
+    p0 = (s.mass[:, None] * s.vel).sum(0)
+    err, dp = 0.0, np.zeros(3)
+    steps = round(t_end / dt)
+    for _ in range(20):
+        vv.run(steps // 20)
+        err = max(err, abs(total_energy(s) - e0) / e0)
+        dp = np.maximum(dp, np.abs((s.mass[:, None] * s.vel).sum(0) - p0))
+    return err, dp, np.abs(s.mass[:, None] * s.vel).sum()
+
+
+def test_3d_nve_energy_error_is_second_order_and_y_z_momentum_is_conserved():
+    """Halving dt divides the largest energy error by ~4 (dt^2: 3-5 allows the O(dt^4)
+    terms and the sampling at 20 times); a dashpot's loss is far above that error.
+    The walls are normal to x: the momentum along y and z stays to round-off (the
+    pair forces cancel pair by pair; measured 3e-16 of sum |m v| over 2000 steps,
+    bound 1e-14), along x it does not (the walls push: the check can fail).
+    Measured: ratio 4.07, largest error 7.4e-4 at dt = 0.2."""
+    e1, dp1, scale = nve_error(0.2)
+    e2, dp2, _ = nve_error(0.1)
+    assert e1 < 1e-3
+    assert 3.0 < e1 / e2 < 5.0, e1 / e2
+    for dp in (dp1, dp2):
+        assert dp[1] < 1e-14 * scale and dp[2] < 1e-14 * scale, dp / scale
+        assert dp[0] > 1e-6 * scale
+    damped, _, _ = nve_error(0.1, eta=0.05)
+    assert damped > 100.0 * e2
+
+
+def test_3d_verlet_follows_the_numpy_velocity_verlet_with_a_moving_piston():
+    """200 steps of the fcc crystal pushed by the piston, against the numpy Verlet of
+    the LAMMPS harness's model (its own forces, kick factor dt / 2m): the two round
+    differently, so they agree to round-off grown over the run (measured 2.5e-14
+    of the largest displacement, 2.2e-13 of the largest speed; bound 1e-11), not
+    bit for bit; the piston's speed off by 1 % is caught."""
+    cfg = fcc_crystal(4, 3, 3, delta0=1e-3)
+    vel = np.random.default_rng(2).normal(scale=3e-4, size=cfg["pos"].shape)
+    s = fcc_system()
+    s.vel[:] = vel
+    vv = VelocityVerlet(s, 0.1, piston=Piston(s.box.x_lo, 2e-3))
+    vv.prime()
+    vv.run(200)
+    pos, v_ref, _, _ = model_verlet3d(cfg, 2e-3, 0.1, 200, vel=vel)
+    moved = np.abs(pos - cfg["pos"]).max()
+    assert np.abs(s.pos - pos).max() < 1e-11 * moved
+    assert np.abs(s.vel - v_ref).max() < 1e-11 * np.abs(v_ref).max()
+    slow, _, _, _ = model_verlet3d(cfg, 1.98e-3, 0.1, 200, vel=vel)
+    assert np.abs(s.pos - slow).max() > 1e-6 * moved
+
+
+V_IN = 1e-2  # approach speed [d / t]: the largest overlap ~0.019 d
+NORMAL = np.array([0.6, 0.64, 0.48])  # the line of centres, oblique to every axis
+
+
+def collide(v_in=V_IN, eta=0.0, dt=5e-3):
+    """Two equal spheres touching at the box centre along NORMAL, closing at v_in;
+    returns (contact time, restitution, momentum change (3,) / m v_in)."""
+    c = np.array([10.0, 5.0, 5.0])
+    pos = np.array([c - 0.5 * NORMAL, c + 0.5 * NORMAL])
+    vel = np.array([0.5 * v_in * NORMAL, -0.5 * v_in * NORMAL])
+    radius = np.full(2, 0.5)
+    s = System(pos, vel, radius, sphere_mass(radius), Box(0.0, 20.0, 10.0, 10.0), HERTZ)
+    p0 = (s.mass[:, None] * s.vel).sum(0)
+    vv = VelocityVerlet(s, dt, eta=eta)
+    vv.prime()
+    touching, steps = 0, 0
+    while steps < 10**5:
+        vv.run(1)
+        steps += 1
+        if 1.0 - np.linalg.norm(s.pos[1] - s.pos[0]) > 0.0:
+            touching += 1
+        elif touching:
+            break
+    e = float((s.vel[1] - s.vel[0]) @ NORMAL) / v_in
+    dp = ((s.mass[:, None] * s.vel).sum(0) - p0) / (s.mass[0] * v_in)
+    return touching * dt, e, dp
+
+
+def hertz_contact_time(v_in):
+    """The closed form: m_eff delta'' = -eps delta^1.5, eps = 4/3 sqrt(R_eff), gives
+    delta_max = (5 m_eff v^2 / (4 eps))^(2/5) and t_c = 2 delta_max / v
+    int_0^1 dx / sqrt(1 - x^(5/2)) = 2 delta_max / v sqrt(pi) Gamma(7/5) / Gamma(9/10)."""
+    m_eff = 0.5 * sphere_mass(np.array([0.5]))[0]
+    eps = KN * math.sqrt(0.25)
+    dmax = (5.0 * m_eff * v_in**2 / (4.0 * eps)) ** 0.4
+    return 2.0 * dmax / v_in * math.sqrt(math.pi) * math.gamma(1.4) / math.gamma(0.9)
+
+
+def test_a_3d_head_on_hertz_collision_has_the_closed_form_time_and_no_loss():
+    """An oblique head-on pair: the contact time within 2 steps of the closed form
+    (the onset and the end are resolved to a step each; measured -0.37 dt),
+    restitution 1 to the step's O((omega dt)^2) error (measured |e - 1| = 1.2e-8 at
+    1100 steps of contact, bound 1e-6), no momentum created in any direction.
+    Twice the speed shortens the contact by 2^(1/5) (13 %, caught by the same
+    tolerance), and a dashpot makes e < 1."""
+    dt = 5e-3
+    t_c, e, dp = collide(dt=dt)
+    assert t_c == pytest.approx(hertz_contact_time(V_IN), abs=2 * dt)
+    assert abs(e - 1.0) < 1e-6
+    assert np.abs(dp).max() < 1e-13
+    fast, _, _ = collide(v_in=2 * V_IN, dt=dt)
+    assert fast == pytest.approx(hertz_contact_time(2 * V_IN), abs=2 * dt)
+    assert abs(fast - hertz_contact_time(V_IN)) > 2 * dt
+    _, e_damped, _ = collide(eta=0.01, dt=dt)
+    assert e_damped < 1.0 - 1e-3
+
+
+def test_3d_verlet_is_thread_independent():
+    """The serial build (reactions scattered) and the parallel one (rows, then
+    columns) give the same bits in 3D, with a moving piston, a dashpot and list
+    rebuilds; a run with another time step differs (the comparison can fail)."""
+    import numba
+
+    from granshock_cli.md import jit
+    from granshock_cli.md.jit import set_threads
+
+    if numba.config.NUMBA_NUM_THREADS < 2 or jit.PARALLEL_MIN > 1000:
+        pytest.skip("needs 2 Numba threads and the parallel build at N ~ 1000")
+    out = []
+    for threads, dt in ((1, 0.1), (2, 0.1), (2, 0.1001)):
+        set_threads(threads)
+        s = thermal_fcc(seed=5, scale=1e-3, nx=16, ny=6, nz=6)
+        vv = VelocityVerlet(s, dt, piston=Piston(s.box.x_lo, 1e-2), eta=0.01)
+        vv.prime()
+        vv.run(300)
+        out.append((s.pos.copy(), s.vel.copy(), s.force.copy(), vv.totals.copy(),
+                    s.nl.n_builds))
+    set_threads(1)
+    assert s.n > 2 * jit.CHUNK and out[0][4] > 1  # chunks and rebuilds in play
+    for a, b in zip(out[0], out[1], strict=True):
+        assert np.array_equal(a, b)
+    assert not np.array_equal(out[0][0], out[2][0])
