@@ -37,14 +37,14 @@ from granshock_cli.md.system import System
 from granshock_cli.storage import read_packing
 
 
-def _k_move(g, pl, k_rep, flags):
+def _k_move(g, pl, k_rep, flags, ly):
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
     for _ in range(k_rep):
         for ch in numba.prange(nch):
             lo = ch * CHUNK
             flags[ch] = F._move(lo, min(n, lo + CHUNK), g, pl.ref_pos, (0.0, 1.0, 0.0, False),
-                                (1.0, 1.0), (0.05, 1.0))
+                                (1.0, 1.0), (0.05, 1.0), period(ly))
 
 
 def _k_rows(g, pl, k_rep, lx, ly, law, acc):
@@ -52,7 +52,7 @@ def _k_rows(g, pl, k_rep, lx, ly, law, acc):
     nch = (n + CHUNK - 1) // CHUNK
     for _ in range(k_rep):
         for ch in numba.prange(nch):
-            F._rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, law, acc[ch])
+            F._rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, (lx, ly, None), law, acc[ch])
 
 
 def _k_cols(g, pl, k_rep, red, ly):
@@ -60,7 +60,7 @@ def _k_cols(g, pl, k_rep, red, ly):
     nch = (n + CHUNK - 1) // CHUNK
     for _ in range(k_rep):
         for ch in numba.prange(nch):
-            F._columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch], ly)
+            F._columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch], period(ly))
 
 
 def _k_scatter(g, pl, k_rep, lx, ly, law, acc, stats):
@@ -123,7 +123,7 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
     calls = {
         "fire_iteration": lambda: F.minimize(fs, fprm, unit, pressure, report_every=k_rep + 1),
         "md_step": lambda: vv.run(k_rep),
-        "move": lambda: k["move"](g, pl, k_rep, flags),
+        "move": lambda: k["move"](g, pl, k_rep, flags, ly),
         "rows(2pass)": lambda: k["rows"](g, pl, k_rep, lx, ly, law.normal, s.acc),
         "cols+sums(2pass)": lambda: k["cols"](g, pl, k_rep, red, ly),
         "scatter_stats": lambda: k["scatter"](g, pl, k_rep, lx, ly, law, s.acc, True),

@@ -75,6 +75,8 @@ def contact_table(system, static=None) -> np.ndarray:
     follows (call that first: it brings the list up to date).
     """
     s = system
+    if s.box.lz is not None:  # its columns are the 2D branch and force
+        raise ValueError("contact_table lists the contacts of disks (a 2D box)")
     tail = static if (static is not None and s.nl.n_builds > 0 and s.nl.n_rows < s.n) else s.nl
     rows, tail_list = s.pair_list(), s.pair_list(tail)
     capacity = len(rows.index) + len(tail_list.index) + 2 * s.n  # contacts <= slots

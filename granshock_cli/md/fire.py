@@ -3,12 +3,14 @@
 lengths as degrees of freedom.
 
 With a target pressure P_t the minimised function is the enthalpy
-H = U + P_t Lx Ly. The box degrees of freedom are e_a = c ln(L_a / L_a0)
+H = U + P_t V, V = Lx Ly (Lx Ly Lz for spheres in 3D: the box's ``lz``, None in
+2D, picks the kernel's dimension when Numba compiles it, as for the force
+kernels). The box degrees of freedom are e_a = c ln(L_a / L_a0)
 (``c`` = :attr:`FireParams.cell_factor` * sqrt(N), so that the box mode is as
 stiff as a particle mode); their generalised forces are
-(W_aa - P_t A) / c, with W the contact virial. Changing e_a rescales the
+(W_aa - P_t V) / c, with W the contact virial. Changing e_a rescales the
 positions affinely about the origin (the left wall stays at x = 0). At the
-minimum every grain is force-balanced and sigma_xx = sigma_yy = P_t, which is
+minimum every grain is force-balanced and sigma_xx = sigma_yy (= sigma_zz) = P_t, which is
 how the packing protocol gets isotropic stress at a set pressure.
 
 Pseudocode of one iteration (all vectors include the box)::
@@ -54,12 +56,25 @@ from granshock_cli.md.forces import (
     A_NCONTACT,
     A_WXX,
     A_WYY,
+    A_WZZ,
     any_set,
     column_first,
     n_chunks,
     row_chunk,
 )
-from granshock_cli.md.geometry import period
+from granshock_cli.md.geometry import (
+    add,
+    dot,
+    norm2,
+    period,
+    prod,
+    put,
+    row,
+    scale,
+    sub,
+    times,
+    zero,
+)
 from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
 from granshock_cli.md.parts import NoDamping
 from granshock_cli.md.system import Box, System
@@ -91,6 +106,9 @@ STATE = np.dtype([
     ("win_it", np.int64),  # iteration at which that window ended
     ("excess", np.float64),  # the residual of the last force evaluation, in those units
     ("it_up", np.int64),  # iterations done at the last uphill step or (re)start (ABC-FIRE)
+    ("ez", np.float64), ("vez", np.float64),  # 3D: the z box coordinate and its velocity
+    ("wzz", np.float64),  # 3D: contact virial W_zz [E* d^3]
+    ("lz", np.float64),  # 3D: box length in z [d]
 ], align=True)
 """The mutable state of a minimisation: one record, kept between kernel calls."""
 
@@ -243,6 +261,7 @@ class FireResult:
     # (<= 1 when converged; what a caller judges a stalled state by) and the smallest seen
     excess: float = math.inf
     best_excess: float = math.inf
+    sigma_zz: float | None = None  # 3D only
 
 
 @inline
@@ -314,6 +333,17 @@ def _box_forces(wxx, wyy, area, prm):
 
 
 @inline
+def _box_forces3(w, volume, prm):
+    """3D: generalised forces (W_aa - P_t V) / c on the three box coordinates, w =
+    (W_xx, W_yy, W_zz)."""
+    p_v = prm.p_target * volume
+    if prm.box_mode == _INDEPENDENT:
+        return (w[0] - p_v) / prm.cell, (w[1] - p_v) / prm.cell, (w[2] - p_v) / prm.cell
+    fe = ((w[0] + w[1] + w[2]) / 3.0 - p_v) / prm.cell
+    return fe, fe, fe
+
+
+@inline
 def _box_step(ve, fe, dt, c1, c2, reset, lim, cap):
     """FIRE update of one box coordinate; returns (its velocity, its capped change).
     With ``cap`` (ABC-FIRE) the velocity itself is capped at lim / dt, as a
@@ -330,9 +360,7 @@ def _box_step(ve, fe, dt, c1, c2, reset, lim, cap):
     return ve, min(max(shift + dt * ve, -lim), lim)
 
 
-@inline
-def _strain_box(st, prm, c1, c2, reset, cap):
-    """Move the box coordinates; returns the scale factors (s_x, s_y) of the step."""
+def _strain_box2(st, prm, c1, c2, reset, cap, lz):
     if prm.box_mode == 0:
         return 1.0, 1.0
     cf = prm.cell
@@ -345,65 +373,210 @@ def _strain_box(st, prm, c1, c2, reset, cap):
     return math.exp(step_x / cf), math.exp(step_y / cf)
 
 
+def _strain_box3(st, prm, c1, c2, reset, cap, lz):
+    if prm.box_mode == 0:
+        return 1.0, 1.0, 1.0
+    cf = prm.cell
+    fex, fey, fez = _box_forces3((st.wxx, st.wyy, st.wzz), st.lx * st.ly * st.lz, prm)
+    lim = prm.max_strain * cf
+    st.vex, step_x = _box_step(st.vex, fex, st.dt, c1, c2, reset, lim, cap)
+    st.ex += step_x
+    st.vey, step_y = _box_step(st.vey, fey, st.dt, c1, c2, reset, lim, cap)
+    st.ey += step_y
+    st.vez, step_z = _box_step(st.vez, fez, st.dt, c1, c2, reset, lim, cap)
+    st.ez += step_z
+    return math.exp(step_x / cf), math.exp(step_y / cf), math.exp(step_z / cf)
+
+
+def _box_check2(st, prm, lz):
+    area = st.lx * st.ly
+    wxx = st.wxx
+    wyy = st.wyy
+    fex, fey = _box_forces(wxx, wyy, area, prm)
+    st.power += fex * st.vex + fey * st.vey
+    st.f2 += fex * fex + fey * fey
+    st.v2 += st.vex ** 2 + st.vey ** 2
+    p_t = prm.p_target
+    tol = prm.pressure_tol * p_t
+    if prm.box_mode == _INDEPENDENT:
+        err = max(abs(wxx / area - p_t), abs(wyy / area - p_t))
+        box_ok = abs(wxx / area - p_t) <= tol and abs(wyy / area - p_t) <= tol
+    else:
+        err = abs(0.5 * (wxx + wyy) / area - p_t)
+        box_ok = err <= tol
+    return box_ok, err / tol
+
+
+def _box_check3(st, prm, lz):
+    vol = st.lx * st.ly * st.lz
+    w = (st.wxx, st.wyy, st.wzz)
+    fex, fey, fez = _box_forces3(w, vol, prm)
+    st.power += fex * st.vex + fey * st.vey + fez * st.vez
+    st.f2 += fex * fex + fey * fey + fez * fez
+    st.v2 += st.vex ** 2 + st.vey ** 2 + st.vez ** 2
+    p_t = prm.p_target
+    tol = prm.pressure_tol * p_t
+    if prm.box_mode == _INDEPENDENT:
+        err = max(abs(w[0] / vol - p_t), abs(w[1] / vol - p_t), abs(w[2] / vol - p_t))
+    else:
+        err = abs((w[0] + w[1] + w[2]) / 3.0 / vol - p_t)
+    return err <= tol, err / tol
+
+
+def _lz_none(st, ref_lz):
+    return None
+
+
+def _lz_of(st, ref_lz):
+    return st.lz
+
+
+def _no_room(new_lz, ref_lz):
+    return 0.0
+
+
+def _room_z(new_lz, ref_lz):
+    return abs(new_lz - ref_lz)
+
+
+def _scale_none(lz, strain):
+    return lz
+
+
+def _scale_lz(lz, strain):
+    return lz * strain[2]
+
+
+def _three(lz) -> bool:
+    """Whether ``lz`` (a value or its Numba type) is a 3D box's period."""
+    return not (lz is None or isinstance(lz, (types.NoneType, types.Omitted)))
+
+
+_STRAIN_BOX = {False: _strain_box2, True: _strain_box3}
+_BOX_CHECK = {False: _box_check2, True: _box_check3}
+_LZ_NOW = {False: _lz_none, True: _lz_of}
+_LZ_ROOM = {False: _no_room, True: _room_z}
+_LZ_SCALED = {False: _scale_none, True: _scale_lz}
+
+
+def _strain_box(st, prm, c1, c2, reset, cap, lz):
+    """Move the box coordinates; returns the scale factors (s_x, s_y[, s_z]) of the
+    step (``lz``: the box's period in z, None in 2D, picks the dimension)."""
+    return _STRAIN_BOX[_three(lz)](st, prm, c1, c2, reset, cap, lz)
+
+
+def _box_check(st, prm, lz):
+    """Add the box degrees of freedom to the power and the sums; returns (the
+    stress within pressure_tol of P_t, the stress error in units of it)."""
+    return _BOX_CHECK[_three(lz)](st, prm, lz)
+
+
+def _lz_now(st, ref_lz):
+    """The box's current period in z (None in 2D, from ``ref_lz``'s type)."""
+    return _LZ_NOW[_three(ref_lz)](st, ref_lz)
+
+
+def _lz_room(new_lz, ref_lz):
+    """|Lz - Lz_ref|, the part of the skin the z period has used (0 in 2D)."""
+    return _LZ_ROOM[_three(ref_lz)](new_lz, ref_lz)
+
+
+def _lz_scaled(lz, strain):
+    """lz times the step's z scale (None stays None)."""
+    return _LZ_SCALED[_three(lz)](lz, strain)
+
+
+@overload(_strain_box)
+def _strain_box_impl(st, prm, c1, c2, reset, cap, lz):
+    return _STRAIN_BOX[_three(lz)]
+
+
+@overload(_box_check)
+def _box_check_impl(st, prm, lz):
+    return _BOX_CHECK[_three(lz)]
+
+
+@overload(_lz_now)
+def _lz_now_impl(st, ref_lz):
+    return _LZ_NOW[_three(ref_lz)]
+
+
+@overload(_lz_room)
+def _lz_room_impl(new_lz, ref_lz):
+    return _LZ_ROOM[_three(ref_lz)]
+
+
+@overload(_lz_scaled)
+def _lz_scaled_impl(lz, strain):
+    return _LZ_SCALED[_three(lz)]
+
+
+def _set_lz(st, lz):
+    """st.lz = lz in 3D; nothing in 2D."""
+    if lz is not None:
+        st.lz = lz
+
+
+@overload(_set_lz)
+def _set_lz_impl(st, lz):
+    if _three(lz):
+        def store(st, lz):
+            st.lz = lz
+        return store
+    return lambda st, lz: None
+
+
 @loop_body
-def _move(lo, hi, g, ref_pos, step, strain, limits):
+def _move(lo, hi, g, ref_pos, step, strain, limits, geo):
     """The FIRE velocity and position update of grains [lo, hi): ``step`` = (dt,
     c1, c2, reset) of :func:`_mixing`, the affine box rescaling ``strain`` =
-    (sx, sy), ``limits`` = (dmax, thr): a step is capped at dmax [d]. Returns 1
-    if a grain moved by sqrt(thr) or more since the list build."""
+    (sx, sy[, sz]), ``limits`` = (dmax, thr): a step is capped at dmax [d]; ``geo``:
+    the geometry (md/geometry.py, its type the dimension). Returns 1 if a grain
+    moved by sqrt(thr) or more since the list build."""
     dt, c1, c2, reset = step
-    sx, sy = strain
     dmax, thr = limits
     pos, vel, force = g.pos, g.vel, g.force  # once, outside the loop: see forces.row_chunk
     flag = 0
     for j in range(lo, hi):
-        vx = vel[j, 0]
-        vy = vel[j, 1]
-        x = pos[j, 0]
-        y = pos[j, 1]
+        v = row(geo, vel, j)
+        x = row(geo, pos, j)
         if reset:
-            x -= 0.5 * dt * vx
-            y -= 0.5 * dt * vy
-            vx = 0.0
-            vy = 0.0
-        vx = c1 * (vx + dt * force[j, 0]) + c2 * force[j, 0]
-        vy = c1 * (vy + dt * force[j, 1]) + c2 * force[j, 1]
-        sp2 = dt * dt * (vx * vx + vy * vy)
+            x = sub(x, scale(0.5 * dt, v))
+            v = zero(geo)
+        f = row(geo, force, j)
+        v = add(scale(c1, add(v, scale(dt, f))), scale(c2, f))
+        sp2 = dt * dt * norm2(v)
         if sp2 > dmax * dmax:
             sp = math.sqrt(sp2)
-            vx *= dmax / sp
-            vy *= dmax / sp
-        x = (x + dt * vx) * sx
-        y = (y + dt * vy) * sy
-        vel[j, 0] = vx
-        vel[j, 1] = vy
-        pos[j, 0] = x
-        pos[j, 1] = y
-        ddx = x - ref_pos[j, 0]
-        ddy = y - ref_pos[j, 1]
-        if ddx * ddx + ddy * ddy >= thr:
+            v = times(v, dmax / sp)
+        x = prod(add(x, scale(dt, v)), strain)
+        put(vel, j, v)
+        put(pos, j, x)
+        if norm2(sub(x, row(geo, ref_pos, j))) >= thr:
             flag = 1
     return flag
 
 
 @loop_body
-def _rows(lo, hi, g, pl, lx, ly, normal, acc):
-    """The row pass of grains [lo, hi) in the FIRE box, with contact statistics.
+def _rows(lo, hi, g, pl, box, normal, acc):
+    """The row pass of grains [lo, hi) in the FIRE box ``box`` = (lx, ly, lz) (lz
+    None in 2D), with contact statistics.
 
     The walls and the law (the normal part, NoDamping: there is no dashpot code
     at all) are built here, as literals inside the parallel loop's body, so
     that LLVM drops the piston terms.
     """
     elastic = Law(normal=normal, damping=NoDamping())
+    lx, ly, lz = box
     # lz given: Numba's constructor of a namedtuple leaves a default field out (0.68)
-    walls = Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly, lz=None)
+    walls = Walls(x_lo=0.0, x_hi=lx, u_lo=0.0, ly=ly, lz=lz)
     row_chunk(lo, hi, g, pl, walls, elastic, True, acc)
 
 
 @loop_body
-def _columns(lo, hi, g, pl, red, ly):
-    """The column pass of grains [lo, hi) and the chunk's sums into ``red``; ``ly``:
-    the box's period, for the geometry of the column pass (FIRE is 2D: a Plane).
+def _columns(lo, hi, g, pl, red, geo):
+    """The column pass of grains [lo, hi) and the chunk's sums into ``red``; ``geo``:
+    the geometry (md/geometry.py, its type the dimension).
 
     Sums stay in registers with one store per chunk: rows of ``red`` share
     cache lines between threads.
@@ -414,15 +587,14 @@ def _columns(lo, hi, g, pl, red, ly):
     f2 = 0.0
     v2 = 0.0
     fm2 = 0.0
-    geo = period(ly)
     for j in range(lo, hi):
         column_first(j, tr_start, tr_slot, pair_force, force, geo)
-        fx = force[j, 0]
-        fy = force[j, 1]
-        fv += fx * vel[j, 0] + fy * vel[j, 1]
-        ff = fx * fx + fy * fy
+        f = row(geo, force, j)
+        v = row(geo, vel, j)
+        fv += dot(f, v)
+        ff = norm2(f)
         f2 += ff
-        v2 += vel[j, 0] * vel[j, 0] + vel[j, 1] * vel[j, 1]
+        v2 += norm2(v)
         fm2 = max(fm2, ff)
     red.power = fv
     red.f2 = f2
@@ -440,6 +612,7 @@ def _gather(st, acc, red, nch):
     fmax2 = 0.0
     wxx = 0.0
     wyy = 0.0
+    wzz = 0.0
     ncont = 0.0
     fsum = 0.0
     for ch in range(nch):
@@ -449,6 +622,7 @@ def _gather(st, acc, red, nch):
         fmax2 = max(fmax2, red[ch].fmax2)
         wxx += acc[ch, A_WXX]
         wyy += acc[ch, A_WYY]
+        wzz += acc[ch, A_WZZ]  # 0 in 2D
         ncont += acc[ch, A_NCONTACT]
         fsum += acc[ch, A_FSUM]
     st.power = p
@@ -457,6 +631,7 @@ def _gather(st, acc, red, nch):
     st.fmax2 = fmax2
     st.wxx = wxx
     st.wyy = wyy
+    st.wzz = wzz
     return ncont, fsum
 
 
@@ -481,30 +656,16 @@ def _progress(st, prm, excess):
 
 
 @inline
-def _check(st, prm, ncont, fsum):
-    """Add the box degrees of freedom to the sums and test convergence and progress.
+def _check(st, prm, ncont, fsum, lz):
+    """Add the box degrees of freedom to the sums and test convergence and progress
+    (``lz``: None in 2D, see :func:`_strain_box`).
 
     Returns CONVERGED, NO_PROGRESS, MAX_ITER or _RUNNING.
     """
-    area = st.lx * st.ly
     box_ok = True
     p_excess = 0.0
     if prm.box_mode > 0:
-        wxx = st.wxx
-        wyy = st.wyy
-        fex, fey = _box_forces(wxx, wyy, area, prm)
-        st.power += fex * st.vex + fey * st.vey
-        st.f2 += fex * fex + fey * fey
-        st.v2 += st.vex ** 2 + st.vey ** 2
-        p_t = prm.p_target
-        tol = prm.pressure_tol * p_t
-        if prm.box_mode == _INDEPENDENT:
-            err = max(abs(wxx / area - p_t), abs(wyy / area - p_t))
-            box_ok = abs(wxx / area - p_t) <= tol and abs(wyy / area - p_t) <= tol
-        else:
-            err = abs(0.5 * (wxx + wyy) / area - p_t)
-            box_ok = err <= tol
-        p_excess = err / tol
+        box_ok, p_excess = _box_check(st, prm, lz)
     fmean = fsum / ncont if ncont > 0 else 0.0
     st.fmean = fmean
     f_excess = math.sqrt(st.fmax2) / (prm.force_tol * fmean) if fmean > 0.0 else math.inf
@@ -523,14 +684,15 @@ def _fire(g, pl, start, prm, state, normal, scratch, mix):
 
     g (Grains), pl (PairList): see :mod:`granshock_cli.md.bundles`; normal: the
     law's normal part (md/parts.py; FIRE minimises the energy, there is no damping);
-    start = (skin, ref_ly, start_mid): the neighbour list's skin and period at
-    its build [d], and whether the forces are stale (after a list rebuild:
-    evaluate them before the next step); prm (Controls); state ((1,) STATE):
-    updated in place; scratch = (acc, red, flags): per-chunk scratch
-    ((n_chunks, ACC_WIDTH) float64, (n_chunks,) REDUCTION, int64); mix
+    start = (skin, ref_ly, ref_lz, start_mid): the neighbour list's skin and periods
+    at its build [d] (ref_lz None in 2D: its type picks the dimension), and whether
+    the forces are stale (after a list rebuild: evaluate them before the next step);
+    prm (Controls); state ((1,) STATE): updated in place; scratch = (acc, red,
+    flags): per-chunk scratch ((n_chunks, ACC_WIDTH) float64, (n_chunks,)
+    REDUCTION, int64); mix
     (PlainMix or BiasCorrected): FIRE 2.0 or ABC-FIRE, by type (compiled apart).
     """
-    skin, ref_ly, start_mid = start
+    skin, ref_ly, ref_lz, start_mid = start
     acc, red, flags = scratch
     n = g.radius.shape[0]
     nch = (n + CHUNK - 1) // CHUNK
@@ -548,29 +710,33 @@ def _fire(g, pl, start, prm, state, normal, scratch, mix):
                     st.it_up = st.it
                 else:
                     c1, c2 = _bias_correction(st, c1, c2)
-            sx, sy = _strain_box(st, prm, c1, c2, reset, abc)
+            strain = _strain_box(st, prm, c1, c2, reset, abc, ref_lz)
             dt = st.dt
-            new_ly = st.ly * sy
-            room = skin - abs(new_ly - ref_ly)
+            new_ly = st.ly * strain[1]
+            new_lz = _lz_scaled(_lz_now(st, ref_lz), strain)
+            room = skin - abs(new_ly - ref_ly) - _lz_room(new_lz, ref_lz)
             thr = 0.25 * room * room if room > 0.0 else -1.0
-            step, strain, limits = (dt, c1, c2, reset), (sx, sy), (prm.max_step, thr)
+            step, limits = (dt, c1, c2, reset), (prm.max_step, thr)
             for ch in numba.prange(nch):
                 lo = ch * CHUNK
-                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, step, strain, limits)
-            st.lx = st.lx * sx
+                # the geometry's type is all _move reads of it
+                flags[ch] = _move(lo, min(n, lo + CHUNK), g, pl.ref_pos, step, strain, limits,
+                                  period(new_ly, ref_lz))
+            st.lx = st.lx * strain[0]
             st.ly = new_ly
+            _set_lz(st, new_lz)
             st.it += 1
             if any_set(flags, nch):
                 return REBUILD
         mid = False
-        lx = st.lx
-        ly = st.ly
+        box = (st.lx, st.ly, _lz_now(st, ref_lz))
         for ch in numba.prange(nch):
-            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, lx, ly, normal, acc[ch])
+            _rows(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, box, normal, acc[ch])
         for ch in numba.prange(nch):
-            _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch], ly)
+            _columns(ch * CHUNK, min(n, (ch + 1) * CHUNK), g, pl, red[ch],
+                     period(box[1], box[2]))
         ncont, fsum = _gather(st, acc, red, nch)
-        status = _check(st, prm, ncont, fsum)
+        status = _check(st, prm, ncont, fsum, ref_lz)
         if status != _RUNNING:
             return status
 
@@ -618,6 +784,9 @@ def minimize(
     st["alpha"] = params.alpha_start
     st["lx"] = system.box.x_hi
     st["ly"] = system.box.ly
+    three = system.box.lz is not None
+    if three:
+        st["lz"] = system.box.lz
     st["best"] = st["win_best"] = math.inf
     system.vel[:] = 0.0
     mix = BiasCorrected(abc=True) if params.abc else PlainMix(abc=False)
@@ -631,10 +800,12 @@ def minimize(
     while True:
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
-            system.grains(), system.pair_list(), (system.nl.skin, system.nl.ref_ly, mid), prm,
-            state, law_terms(system.law).normal, (system.acc, red, flags), mix,
+            system.grains(), system.pair_list(),
+            (system.nl.skin, system.nl.ref_ly, system.nl.ref_lz, mid), prm, state,
+            law_terms(system.law).normal, (system.acc, red, flags), mix,
         )
-        system.box = Box(0.0, float(st["lx"]), float(st["ly"]))
+        system.box = Box(0.0, float(st["lx"]), float(st["ly"]),
+                         float(st["lz"]) if three else None)
         if status == REBUILD:
             system.rebuild()
             mid = True
@@ -664,7 +835,7 @@ def _restart(system, st, prm: Controls, params: FireParams, dt_unit: float,
     step resolves it. The stall window starts again."""
     scale = params.restart_dt_factor ** restarts
     system.vel[:] = 0.0
-    st["vex"] = st["vey"] = 0.0
+    st["vex"] = st["vey"] = st["vez"] = 0.0
     st["alpha"] = params.alpha_start
     st["dt"] = params.dt_start * dt_unit * scale
     st["n_pos"] = st["n_neg"] = 0
@@ -675,11 +846,12 @@ def _restart(system, st, prm: Controls, params: FireParams, dt_unit: float,
 
 
 def _result(system, st, status, restarts: int = 0) -> FireResult:
-    area = system.box.area
+    volume = system.box.volume
     fmax = math.sqrt(st["fmax2"])
     fmean = float(st["fmean"])
-    sxx = st["wxx"] / area
-    syy = st["wyy"] / area
+    sxx = st["wxx"] / volume
+    syy = st["wyy"] / volume
+    szz = None if system.box.lz is None else float(st["wzz"] / volume)
     return FireResult(
         converged=status == CONVERGED,
         status=STATUS_NAMES[status],
@@ -687,11 +859,12 @@ def _result(system, st, status, restarts: int = 0) -> FireResult:
         force_residual=fmax / fmean if fmean > 0 else math.inf,
         max_force=fmax,
         mean_contact_force=fmean,
-        pressure=float(0.5 * (sxx + syy)),
+        pressure=float(0.5 * (sxx + syy)) if szz is None else float((sxx + syy + szz) / 3.0),
         sigma_xx=float(sxx),
         sigma_yy=float(syy),
         n_builds=system.nl.n_builds,
         restarts=restarts,
         excess=float(st["excess"]),
         best_excess=float(st["best"]),
+        sigma_zz=szz,
     )

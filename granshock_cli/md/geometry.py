@@ -188,6 +188,14 @@ def _times3(a, s):
     return a[0] * s, a[1] * s, a[2] * s
 
 
+def _prod2(a, b):
+    return a[0] * b[0], a[1] * b[1]
+
+
+def _prod3(a, b):
+    return a[0] * b[0], a[1] * b[1], a[2] * b[2]
+
+
 def _norm2_2(a):
     return a[0] * a[0] + a[1] * a[1]
 
@@ -266,6 +274,7 @@ _ADD = {2: _add2, 3: _add3}
 _SUB = {2: _sub2, 3: _sub3}
 _SCALE = {2: _scale2, 3: _scale3}
 _TIMES = {2: _times2, 3: _times3}
+_PROD = {2: _prod2, 3: _prod3}
 _NORM2 = {2: _norm2_2, 3: _norm2_3}
 _DOT = {2: _dot2, 3: _dot3}
 _DIAG = {2: _diag2, 3: _diag3}
@@ -294,6 +303,11 @@ def scale(f, a):
 def times(a, s):
     """a s (the scalar on the right of each product)."""
     return _TIMES[dim_of(a)](a, s)
+
+
+def prod(a, b):
+    """a_k b_k, component by component (an affine rescaling of the box)."""
+    return _PROD[dim_of(a)](a, b)
 
 
 def norm2(a):
@@ -398,6 +412,11 @@ def _scale(f, a):
 @overload(times, jit_options=PART_FLAGS)
 def _times(a, s):
     return _TIMES[dim_of(a)]
+
+
+@overload(prod, jit_options=PART_FLAGS)
+def _prod(a, b):
+    return _PROD[dim_of(a)]
 
 
 @overload(norm2, jit_options=PART_FLAGS)

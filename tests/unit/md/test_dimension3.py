@@ -19,6 +19,8 @@ import pytest
 
 from granshock_cli.md import neighbors
 from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.contact_table import contact_table
+from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.geometry import Plane, Space, period, separation
 from granshock_cli.md.grain_table import (
     G_CONTACTS,
@@ -35,6 +37,7 @@ from granshock_cli.md.grain_table import (
     WIDTH_3D,
 )
 from granshock_cli.md.integrate import Piston, VelocityVerlet
+from granshock_cli.md.law_scales import time_unit
 from granshock_cli.md.system import Box, System
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks" / "reference"))
@@ -408,3 +411,101 @@ def test_3d_verlet_is_thread_independent():
     for a, b in zip(out[0], out[1], strict=True):
         assert np.array_equal(a, b)
     assert not np.array_equal(out[0][0], out[2][0])
+
+
+# FIRE with the box degrees of freedom in 3D (md/fire.py).
+
+
+def dense_spheres(n=120, seed=6, box=(5.6, 4.2, 4.0)):
+    """Random polydisperse spheres (radii 0.4-0.6) at a packing fraction ~0.75: above
+    jamming, so FIRE ends at a force-balanced, compressed packing."""
+    lx, ly, lz = box
+    rng = np.random.default_rng(seed)
+    radius = 0.5 * rng.uniform(0.8, 1.2, n)
+    pos = np.column_stack([rng.uniform(0.4, lx - 0.4, n), rng.uniform(0.0, ly, n),
+                           rng.uniform(0.0, lz, n)])
+    return System(pos, np.zeros((n, 3)), radius, sphere_mass(radius), Box(0.0, lx, ly, lz),
+                  HERTZ)
+
+
+def wall_pressures(s):
+    """The walls' forces per area, left and right [E*] (the right wall's sign flipped)."""
+    summ = s.compute_forces()
+    return summ.wall_lo / s.box.section, -summ.wall_hi / s.box.section
+
+
+def test_3d_fire_in_a_fixed_box_balances_every_sphere_and_the_walls_read_the_virial():
+    """A fixed box: FIRE ends with max |F_i| below its tolerance (1e-10 of the mean
+    contact force), and then sigma_xx = W_xx / V equals the wall force per area
+    ly lz on both walls (a balanced packing's virial theorem) to ~1e-9; the random
+    start, far from balance, does not satisfy it."""
+    s = dense_spheres()
+    start = wall_pressures(s)
+    _, w0 = naive_table(s, (s.box.ly, s.box.lz))
+    assert abs(start[0] - w0[0, 0] / s.box.volume) > 0.1 * abs(start[0])
+    res = minimize(s, FireParams(force_tol=1e-10), time_unit(s.law, 1e-2))
+    assert res.converged and res.sigma_zz is not None
+    f_lo, f_hi = wall_pressures(s)
+    fmax = np.sqrt((s.force**2).sum(1)).max()
+    assert fmax <= 1e-10 * res.mean_contact_force * (1 + 1e-9)
+    _, w = naive_table(s, (s.box.ly, s.box.lz))
+    sxx = w[0, 0] / s.box.volume
+    assert res.sigma_xx == pytest.approx(sxx, rel=1e-12)
+    assert f_lo == pytest.approx(sxx, rel=1e-8) and f_hi == pytest.approx(sxx, rel=1e-8)
+    assert res.pressure == pytest.approx(np.trace(w) / 3.0 / s.box.volume, rel=1e-12)
+
+
+@pytest.mark.parametrize("box_mode", ["independent", "isotropic"])
+def test_3d_fire_relaxes_the_box_to_the_target_pressure(box_mode):
+    """With the three box lengths free, the stress reaches P_t on every axis (or on
+    average with one scale, which keeps the box's shape); the naive virial over the
+    volume and the walls' force per area agree; a target off by 1 % is not met."""
+    s = dense_spheres(seed=7)
+    shape = np.array([s.box.x_hi, s.box.ly, s.box.lz])
+    p_target = 2e-4
+    res = minimize(s, FireParams(force_tol=1e-9, pressure_tol=1e-5), time_unit(s.law, 5e-3),
+                   target_pressure=p_target, box_mode=box_mode)
+    assert res.converged
+    _, w = naive_table(s, (s.box.ly, s.box.lz))
+    sigma = np.diag(w) / s.box.volume
+    assert res.pressure == pytest.approx(p_target, rel=1e-5)
+    assert sigma.mean() == pytest.approx(p_target, rel=1e-5)
+    assert sigma.mean() != pytest.approx(1.01 * p_target, rel=1e-5)
+    if box_mode == "independent":
+        np.testing.assert_allclose(sigma, p_target, rtol=1e-5)
+        np.testing.assert_allclose([res.sigma_xx, res.sigma_yy, res.sigma_zz], sigma,
+                                   rtol=1e-12)
+    else:
+        now = np.array([s.box.x_hi, s.box.ly, s.box.lz])
+        np.testing.assert_allclose(now / now[0], shape / shape[0], rtol=1e-12)
+    f_lo, f_hi = wall_pressures(s)
+    assert f_lo == pytest.approx(sigma[0], rel=1e-6) and f_hi == pytest.approx(sigma[0], rel=1e-6)
+    assert s.box.x_lo == 0.0 and s.nl.ref_lz == pytest.approx(s.box.lz, abs=s.skin)
+
+
+def test_a_3d_run_resumes_bit_for_bit_from_its_checkpoint():
+    """300 steps at once, or 120 then a checkpoint restored into a fresh system and
+    180 more (the list rebuilt from its reference, z period included): the same
+    bits; the fresh system without the restore differs."""
+    def pushed():
+        s = thermal_fcc(seed=3, scale=1e-3)
+        vv = VelocityVerlet(s, 0.1, piston=Piston(s.box.x_lo, 1e-2), eta=0.01)
+        vv.prime()
+        return s, vv
+
+    s, vv = pushed()
+    vv.run(300)
+    a, b = pushed()
+    b.run(120)
+    arrays, attrs = b.checkpoint_state()
+    assert attrs["nl_ref_lz"] == a.box.lz
+    c, d = pushed()
+    d.restore_state({k: np.array(v) for k, v in arrays.items()}, dict(attrs))
+    d.run(180)
+    assert np.array_equal(c.pos, s.pos) and np.array_equal(c.vel, s.vel)
+    assert np.array_equal(d.totals, vv.totals) and c.box == s.box
+    e, f = pushed()
+    f.run(180)
+    assert not np.array_equal(e.pos, s.pos)
+    with pytest.raises(ValueError, match="2D"):
+        contact_table(s)
