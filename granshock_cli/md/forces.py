@@ -76,7 +76,13 @@ from granshock_cli.md.grain_table import (
     G_WZZ,
 )
 from granshock_cli.md.jit import CHUNK, PART_FLAGS, inline, kernel, loop_body, serial
-from granshock_cli.md.parts import line_damping, normal_energy, normal_force, pair_damping
+from granshock_cli.md.parts import (
+    dissipates,
+    line_damping,
+    normal_energy,
+    normal_force,
+    pair_damping,
+)
 
 # Columns of the per-chunk accumulator (A_WZZ: 3D only, 0 in 2D).
 A_WALL_LO, A_WALL_HI, A_WXX, A_WYY, A_NCONTACT, A_FSUM, A_DISS, A_MAXDELTA, A_WZZ = range(9)
@@ -192,7 +198,9 @@ def row_forces(i, g, pl, n_active, geo, law, stats, scatter):
         j = index[k]
         touch, dr, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
-            vn = rel_dot(vel, i, j, dr)  # unused, and so not compiled, without damping
+            # dissipates: a constant of the part's type; unguarded, the unused relative
+            # velocity was measured to cost the eta = 0 step up to 4 % (0.7 % guarded)
+            vn = rel_dot(vel, i, j, dr) if dissipates(damping) else 0.0
             f, diss = pair_damping(damping, fm / r, diss, vn, r2)
             dmax = max(dmax, d)
             if stats:
