@@ -199,7 +199,7 @@ _LINE = {Dashpot: _dashpot_line, NoDamping: _undamped_line}
 _DISSIPATES = {Dashpot: _dashpot_dissipates, NoDamping: _undamped_dissipates}
 
 pair_damping = _slot("pair_damping", _PAIR, """\
-A 2D pair: (f, diss) with the damping added. f: the pair's force on grain i
+A pair (any dimension): (f, diss) with the damping added. f: the pair's force on grain i
 divided by |r| along r = x_i - x_j [E* d]; vn = (v_i - v_j) . r [d^2 / t];
 r2 = |r|^2; diss: a running dissipated power [E* d^3 / t].""")
 
