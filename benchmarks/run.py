@@ -1,6 +1,6 @@
 """``make bench``: every benchmark, results in benchmarks/results/*.json.
 
-    python -m benchmarks.run [md] [fire_step] [pack] [shock] [sweep] [scenes] [startup]
+    python -m benchmarks.run [md] [md3d] [fire_step] [pack] [shock] [sweep] [scenes] [startup]
                              [import_memory]
 
 (the speed/accuracy study is make accuracy: benchmarks/accuracy.py)
@@ -14,6 +14,7 @@ from benchmarks import (
     bench_fire_step,
     bench_import,
     bench_md,
+    bench_md3d,
     bench_pack,
     bench_scenes,
     bench_shock,
@@ -22,7 +23,8 @@ from benchmarks import (
 )
 from benchmarks.common import reference_available
 
-SUITES = {"md": bench_md.run, "fire_step": bench_fire_step.run, "pack": bench_pack.run,
+SUITES = {"md": bench_md.run, "md3d": bench_md3d.run, "fire_step": bench_fire_step.run,
+          "pack": bench_pack.run,
           "shock": bench_shock.run, "sweep": bench_sweep.run, "scenes": bench_scenes.run,
           "startup": bench_startup.run, "import_memory": bench_import.run}
 

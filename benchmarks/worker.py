@@ -1,6 +1,7 @@
 """Measurements of granshock run in a fresh process each (see benchmarks/common.py).
 
     python -m benchmarks.worker md PACKING --nsteps S --nwarm W --dt DT --skin K --up U
+    python -m benchmarks.worker md3d [--layers L --cells C --delta0 D --nsteps S ...]
     python -m benchmarks.worker bare PACKING --nsteps S --nwarm W --dt DT --skin K
     python -m benchmarks.worker tile PACKING --copies C -o OUT
     python -m benchmarks.worker pack --n N --pressure P [--force-tol T]
@@ -42,6 +43,40 @@ def md(ns) -> dict:
         "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
         "piston_force": float(totals[0]), "far_wall_force": float(-totals[1]),
         "piston_position": vv.piston_position(), "pairs": s.nl.n_pairs,
+    }
+
+
+def md3d(ns) -> dict:
+    """The 3D velocity-Verlet step on the compressed fcc crystal of in.flatwall3d's
+    timing (benchmarks/reference/time_lammps3d.py: 50 (100) layers of 10 x 10 cells,
+    delta0 = 1e-3), the piston at ``up``."""
+    from granshock_cli.md.contact import ContactLaw
+    from granshock_cli.md.integrate import Piston, VelocityVerlet
+    from granshock_cli.md.material import MASS_MODELS
+    from granshock_cli.md.system import Box, System
+    from granshock_cli.scenes.crystal import fcc_lattice
+
+    law = ContactLaw()
+    pos, radius, x_hi, period = fcc_lattice(law, ns.layers, ns.cells, ns.delta0)
+    mass = MASS_MODELS["sphere"].mass(radius)
+    s = System(pos, np.zeros_like(pos), radius, mass, Box(0.0, x_hi, period, lz=period), law,
+               skin=ns.skin)
+    vv = VelocityVerlet(s, ns.dt, piston=Piston(0.0, ns.up))
+    vv.prime()
+    vv.run(ns.nwarm)
+    builds0 = s.nl.n_builds
+    t = time.perf_counter()
+    c = time.thread_time()
+    vv.run(ns.nsteps)
+    cpu = time.thread_time() - c
+    el = time.perf_counter() - t
+    _, totals = s.grain_observables()
+    return {
+        "n": s.n, "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
+        "particle_steps_per_second": s.n * ns.nsteps / el, "rebuilds": s.nl.n_builds - builds0,
+        "cpu_seconds": cpu, "particle_steps_per_cpu_second": s.n * ns.nsteps / cpu,
+        "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
+        "piston_force": float(totals[0]), "pairs": s.nl.n_pairs,
     }
 
 
@@ -129,6 +164,15 @@ def main() -> None:
         a.add_argument("--dt", type=float, default=0.01)
         a.add_argument("--skin", type=float, default=0.1)
     runs[0].add_argument("--up", type=float, default=1e-3)
+    d3 = sub.add_parser("md3d")
+    d3.add_argument("--layers", type=int, default=50)
+    d3.add_argument("--cells", type=int, default=10)
+    d3.add_argument("--delta0", type=float, default=1e-3)
+    for name, default in (("--dt", 0.01), ("--skin", 0.1), ("--up", 1e-3)):
+        d3.add_argument(name, type=float, default=default)
+    for name, default in (("--nsteps", 2000), ("--nwarm", 200)):
+        d3.add_argument(name, type=int, default=default)
+    runs.append(d3)
     b = sub.add_parser("tile")
     b.add_argument("packing")
     b.add_argument("--copies", type=int, required=True)
@@ -144,7 +188,7 @@ def main() -> None:
     from granshock_cli.md.jit import set_threads
 
     set_threads(ns.threads)
-    out = {"md": md, "bare": bare, "tile": tile, "pack": pack}[ns.cmd](ns)
+    out = {"md": md, "md3d": md3d, "bare": bare, "tile": tile, "pack": pack}[ns.cmd](ns)
     out["threads"] = ns.threads
     print(json.dumps(out))
 
