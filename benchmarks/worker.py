@@ -19,14 +19,12 @@ import time
 import numpy as np
 
 
-def md(ns) -> dict:
+def timed_verlet(s, x_piston: float, ns) -> dict:
+    """``ns.nwarm`` then ``ns.nsteps`` timed velocity-Verlet steps of system ``s``, the
+    piston from ``x_piston`` at ``ns.up``: the throughput and the final state."""
     from granshock_cli.md.integrate import Piston, VelocityVerlet
-    from granshock_cli.md.system import System
-    from granshock_cli.storage import read_packing
 
-    p = read_packing(ns.packing)
-    s = System(p.pos.copy(), np.zeros_like(p.pos), p.radius, p.mass, p.box, p.law, skin=ns.skin)
-    vv = VelocityVerlet(s, ns.dt, piston=Piston(p.box.x_lo, ns.up))
+    vv = VelocityVerlet(s, ns.dt, piston=Piston(x_piston, ns.up))
     vv.prime()
     vv.run(ns.nwarm)
     builds0 = s.nl.n_builds
@@ -46,12 +44,20 @@ def md(ns) -> dict:
     }
 
 
+def md(ns) -> dict:
+    from granshock_cli.md.system import System
+    from granshock_cli.storage import read_packing
+
+    p = read_packing(ns.packing)
+    s = System(p.pos.copy(), np.zeros_like(p.pos), p.radius, p.mass, p.box, p.law, skin=ns.skin)
+    return timed_verlet(s, p.box.x_lo, ns)
+
+
 def md3d(ns) -> dict:
     """The 3D velocity-Verlet step on the compressed fcc crystal of in.flatwall3d's
     timing (benchmarks/reference/time_lammps3d.py: 50 (100) layers of 10 x 10 cells,
     delta0 = 1e-3), the piston at ``up``."""
     from granshock_cli.md.contact import ContactLaw
-    from granshock_cli.md.integrate import Piston, VelocityVerlet
     from granshock_cli.md.material import MASS_MODELS
     from granshock_cli.md.system import Box, System
     from granshock_cli.scenes.crystal import fcc_lattice
@@ -61,23 +67,7 @@ def md3d(ns) -> dict:
     mass = MASS_MODELS["sphere"].mass(radius)
     s = System(pos, np.zeros_like(pos), radius, mass, Box(0.0, x_hi, period, lz=period), law,
                skin=ns.skin)
-    vv = VelocityVerlet(s, ns.dt, piston=Piston(0.0, ns.up))
-    vv.prime()
-    vv.run(ns.nwarm)
-    builds0 = s.nl.n_builds
-    t = time.perf_counter()
-    c = time.thread_time()
-    vv.run(ns.nsteps)
-    cpu = time.thread_time() - c
-    el = time.perf_counter() - t
-    _, totals = s.grain_observables()
-    return {
-        "n": s.n, "nsteps": ns.nsteps, "nwarm": ns.nwarm, "seconds": el,
-        "particle_steps_per_second": s.n * ns.nsteps / el, "rebuilds": s.nl.n_builds - builds0,
-        "cpu_seconds": cpu, "particle_steps_per_cpu_second": s.n * ns.nsteps / cpu,
-        "kinetic_energy": float(0.5 * np.sum(s.mass[:, None] * s.vel**2)),
-        "piston_force": float(totals[0]), "pairs": s.nl.n_pairs,
-    }
+    return timed_verlet(s, 0.0, ns)
 
 
 def bare(ns) -> dict:
