@@ -112,11 +112,26 @@ def _write_h5md_header(f: h5py.File) -> None:
 
 
 def _write_box(grp: h5py.Group, box: Box) -> None:
-    """H5MD box: walls in x (boundary none), periodic in y."""
+    """H5MD box: walls in x (boundary none), periodic in y (and z for spheres)."""
     b = grp.create_group("box")
-    b.attrs["dimension"] = np.int32(2)
-    b.attrs["boundary"] = np.array([b"none", b"periodic"], dtype="S8")
-    b.create_dataset("edges", data=np.array([box.x_hi - box.x_lo, box.ly])).attrs["unit"] = "d"
+    b.attrs["dimension"] = np.int32(box.dim)
+    b.attrs["boundary"] = np.array([b"none"] + [b"periodic"] * (box.dim - 1), dtype="S8")
+    edges = [box.x_hi - box.x_lo, box.ly] + ([] if box.lz is None else [box.lz])
+    b.create_dataset("edges", data=np.array(edges)).attrs["unit"] = "d"
+
+
+def _box_attrs(box: Box) -> dict:
+    """The box as parameters attributes; ``lz`` only in 3D, so 2D files keep their layout."""
+    attrs = {"x_lo": box.x_lo, "x_hi": box.x_hi, "ly": box.ly}
+    if box.lz is not None:
+        attrs["lz"] = box.lz
+    return attrs
+
+
+def _box_of(par) -> Box:
+    """The box from parameters attributes (see :func:`_box_attrs`)."""
+    lz = float(par["lz"]) if "lz" in par else None
+    return Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"]), lz)
 
 
 def write_particles(f: h5py.File, pos, vel, radius, mass, box: Box, step=0, time=0.0) -> None:
@@ -173,9 +188,7 @@ def write_packing(path, packing: Packing, provenance: dict) -> None:
                 "scene_kind": packing.kind,
                 "skin": packing.skin,
                 "seed": int(packing.config.get("scene", {}).get("seed", 0)),
-                "x_lo": packing.box.x_lo,
-                "x_hi": packing.box.x_hi,
-                "ly": packing.box.ly,
+                **_box_attrs(packing.box),
                 "mass_model": packing.mass_model,
                 **{k: str(packing.diagnostics[k]) for k in PACK_TEXT
                    if packing.diagnostics.get(k)},
@@ -254,7 +267,7 @@ def read_packing(path) -> Packing:
             mass = grp["mass"][()]
             par = f["parameters"].attrs
             law = ContactLaw(float(par["alpha"]), str(par["prefactor"]), float(par["eps"]))
-            box = Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"]))
+            box = _box_of(par)
             config = json.loads(par["config_json"])
             diag = {k: v[()].item() for k, v in f["observables/pack"].items()}
             diag.update({k: str(par[k]) for k in PACK_TEXT if k in par})
@@ -267,7 +280,7 @@ def read_packing(path) -> Packing:
         except (KeyError, ValueError, TypeError) as exc:
             raise InputError(f"{path}: corrupt packing file ({exc})") from None
     n = len(radius)
-    if pos.shape != (n, 2) or mass.shape != (n,):
+    if pos.shape != (n, box.dim) or mass.shape != (n,):
         raise InputError(f"{path}: corrupt packing file (inconsistent particle arrays)")
     return packing
 
@@ -353,8 +366,7 @@ def write_run(path, *, packing: Packing, records: dict, series_units: dict, prof
             "packing_config_hash": packing.config_hash,
             "packing_config_json": json.dumps(packing.config, sort_keys=True),
             "packing_diagnostics_json": json.dumps(packing.diagnostics, sort_keys=True),
-            "x_lo": packing.box.x_lo, "x_hi": packing.box.x_hi, "ly": packing.box.ly,
-            "skin": packing.skin,
+            **_box_attrs(packing.box), "skin": packing.skin,
         })
         plan = f["parameters"].create_group("plan")
         for key, val in plan_attrs.items():
@@ -429,7 +441,7 @@ def read_run(path, frames: bool = False) -> RunData:
                 radius=grp["radius"][()],
                 mass=grp["mass"][()],
                 alpha=float(par["alpha"]),
-                box=Box(float(par["x_lo"]), float(par["x_hi"]), float(par["ly"])),
+                box=_box_of(par),
                 scene_kind=str(par["scene_kind"]),
             )
             if frames:

@@ -30,6 +30,52 @@ def test_packing_round_trip_is_exact(jammed, tmp_path):
         assert f["parameters"].attrs["mass_model"] == jammed.mass_model
 
 
+def sphere_packing(jammed, rng):
+    """A 3D Packing from arrays (the layout a sphere packing file must hold)."""
+    from dataclasses import replace
+
+    from granshock_cli.md.system import Box
+    n = 40
+    box = Box(0.0, 6.0, 3.0, 2.5)
+    pos = rng.uniform(0.0, 1.0, (n, 3)) * np.array([box.lx, box.ly, box.lz])
+    return replace(jammed, pos=pos, radius=jammed.radius[:n], mass=jammed.mass[:n], box=box,
+                   mass_model="sphere")
+
+
+def test_sphere_packing_round_trip_keeps_the_third_dimension(jammed, tmp_path):
+    sph = sphere_packing(jammed, np.random.default_rng(3))
+    path = tmp_path / "p3.h5"
+    storage.write_packing(path, sph, provenance.record(1))
+    back = storage.read_packing(path)
+    assert back.box == sph.box and back.box.dim == 3
+    assert np.array_equal(back.pos, sph.pos)
+    with h5py.File(path) as f:
+        box = f["particles/all/box"]
+        assert box.attrs["dimension"] == 3
+        assert list(box.attrs["boundary"]) == [b"none", b"periodic", b"periodic"]
+        assert np.array_equal(box["edges"][()], [6.0, 3.0, 2.5])
+    # a 2D file stays as it was: no lz attribute, two edges
+    flat = tmp_path / "p2.h5"
+    storage.write_packing(flat, jammed, provenance.record(1))
+    with h5py.File(flat) as f:
+        assert "lz" not in f["parameters"].attrs
+        assert f["particles/all/box/edges"].shape == (2,)
+    # positions of the wrong width for the stored box are refused
+    with h5py.File(path, "r+") as f:
+        del f["parameters"].attrs["lz"]
+    with pytest.raises(InputError, match="inconsistent"):
+        storage.read_packing(path)
+    rec = fake_records(3, 4, 2, np.random.default_rng(1))
+    run_path = tmp_path / "r3.h5"
+    storage.write_run(run_path, packing=sph, records=rec, series_units=SERIES,
+                      profile_units=FIELDS, edges=np.linspace(0.0, 6.0, 5), frames=None,
+                      config={"a": 1}, config_yaml="a: 1\n", config_hash=config_hash({"a": 1}),
+                      provenance=provenance.record(1), plan_attrs={}, summary={},
+                      packing_source="p3.h5", final_pos=sph.pos, final_vel=sph.pos * 0)
+    run = storage.read_run(run_path, frames=True)
+    assert run.box == sph.box and run.positions.shape == (2, sph.n, 3)
+
+
 def fake_records(n_records: int, n_bins: int, n_strips: int, rng) -> dict:
     rec = {f"series/{k}": rng.normal(size=n_records) for k in SERIES}
     rec["series/step"] = np.arange(n_records) * 10
@@ -53,6 +99,7 @@ def test_run_round_trip(jammed, tmp_path):
                       plan_attrs={"dt": 0.01}, summary=summary, packing_source="p.h5",
                       final_pos=final, final_vel=np.ones_like(final))
     run = storage.read_run(path, frames=True)
+    assert run.box == jammed.box
     assert run.summary == summary and run.config == {"a": 1} and run.plan["dt"] == 0.01
     for k in SERIES:
         assert np.array_equal(run.series[k], rec[f"series/{k}"]), k
