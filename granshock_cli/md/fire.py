@@ -75,7 +75,7 @@ from granshock_cli.md.geometry import (
     times,
     zero,
 )
-from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, slot
 from granshock_cli.md.parts import NoDamping
 from granshock_cli.md.system import Box, System
 
@@ -452,63 +452,31 @@ def _three(lz) -> bool:
     return not (lz is None or isinstance(lz, (types.NoneType, types.Omitted)))
 
 
-_STRAIN_BOX = {False: _strain_box2, True: _strain_box3}
-_BOX_CHECK = {False: _box_check2, True: _box_check3}
-_LZ_NOW = {False: _lz_none, True: _lz_of}
-_LZ_ROOM = {False: _no_room, True: _room_z}
-_LZ_SCALED = {False: _scale_none, True: _scale_lz}
+def _by_lz(position: int):
+    """A slot key: whether argument ``position`` is a 3D box's period (see :func:`_three`)."""
+    return lambda args: _three(args[position])
 
 
-def _strain_box(st, prm, c1, c2, reset, cap, lz):
-    """Move the box coordinates; returns the scale factors (s_x, s_y[, s_z]) of the
-    step (``lz``: the box's period in z, None in 2D, picks the dimension)."""
-    return _STRAIN_BOX[_three(lz)](st, prm, c1, c2, reset, cap, lz)
+def _box_slot(name, table, doc, position):
+    return slot(name, table, doc, _by_lz(position), "a 3D box (lz given):")
 
 
-def _box_check(st, prm, lz):
-    """Add the box degrees of freedom to the power and the sums; returns (the
-    stress within pressure_tol of P_t, the stress error in units of it)."""
-    return _BOX_CHECK[_three(lz)](st, prm, lz)
+_strain_box = _box_slot("_strain_box", {False: _strain_box2, True: _strain_box3}, """\
+Move the box coordinates; returns the scale factors (s_x, s_y[, s_z]) of the
+step (``lz``: the box's period in z, None in 2D, picks the dimension).""", 6)
 
+_box_check = _box_slot("_box_check", {False: _box_check2, True: _box_check3}, """\
+Add the box degrees of freedom to the power and the sums; returns (the
+stress within pressure_tol of P_t, the stress error in units of it).""", 2)
 
-def _lz_now(st, ref_lz):
-    """The box's current period in z (None in 2D, from ``ref_lz``'s type)."""
-    return _LZ_NOW[_three(ref_lz)](st, ref_lz)
+_lz_now = _box_slot("_lz_now", {False: _lz_none, True: _lz_of}, """\
+The box's current period in z (None in 2D, from ``ref_lz``'s type).""", 1)
 
+_lz_room = _box_slot("_lz_room", {False: _no_room, True: _room_z}, """\
+|Lz - Lz_ref|, the part of the skin the z period has used (0 in 2D).""", 1)
 
-def _lz_room(new_lz, ref_lz):
-    """|Lz - Lz_ref|, the part of the skin the z period has used (0 in 2D)."""
-    return _LZ_ROOM[_three(ref_lz)](new_lz, ref_lz)
-
-
-def _lz_scaled(lz, strain):
-    """lz times the step's z scale (None stays None)."""
-    return _LZ_SCALED[_three(lz)](lz, strain)
-
-
-@overload(_strain_box)
-def _strain_box_impl(st, prm, c1, c2, reset, cap, lz):
-    return _STRAIN_BOX[_three(lz)]
-
-
-@overload(_box_check)
-def _box_check_impl(st, prm, lz):
-    return _BOX_CHECK[_three(lz)]
-
-
-@overload(_lz_now)
-def _lz_now_impl(st, ref_lz):
-    return _LZ_NOW[_three(ref_lz)]
-
-
-@overload(_lz_room)
-def _lz_room_impl(new_lz, ref_lz):
-    return _LZ_ROOM[_three(ref_lz)]
-
-
-@overload(_lz_scaled)
-def _lz_scaled_impl(lz, strain):
-    return _LZ_SCALED[_three(lz)]
+_lz_scaled = _box_slot("_lz_scaled", {False: _scale_none, True: _scale_lz}, """\
+lz times the step's z scale (None stays None).""", 0)
 
 
 def _set_lz(st, lz):

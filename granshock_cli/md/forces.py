@@ -43,14 +43,12 @@ import math
 
 import numba
 import numpy as np
-from numba.extending import overload
 
 from granshock_cli.md.bundles import Law
 from granshock_cli.md.geometry import (
     add,
     add_at,
     diag,
-    dim_of,
     norm2,
     period,
     put,
@@ -75,7 +73,7 @@ from granshock_cli.md.grain_table import (
     G_WYZ,
     G_WZZ,
 )
-from granshock_cli.md.jit import CHUNK, PART_FLAGS, inline, kernel, loop_body, serial
+from granshock_cli.md.jit import CHUNK, inline, kernel, loop_body, serial, slot, tuple_length
 from granshock_cli.md.parts import (
     dissipates,
     line_damping,
@@ -328,33 +326,17 @@ def _pair_virial3(out, g, f, dr):
     out[g, G_WYZ] += f * dr[1] * dr[2]
 
 
-_PUT_TOTALS = {2: _put_totals2, 3: _put_totals3}
-_PAIR_VIRIAL = {2: _pair_virial2, 3: _pair_virial3}
-
-
-def put_totals(acc, rows, walls):
-    """Write a chunk's totals into its accumulator row ``acc``: ``rows`` and
-    ``walls``, the terms of :func:`add_dterms` of its pairs and of its walls
-    (the walls are normal to x: they add to W_xx only; A_WZZ in 3D only)."""
-    _PUT_TOTALS[dim_of(rows[0])](acc, rows, walls)
-
-
-def add_pair_virial(out, g, f, dr):
-    """Add f dr (x) dr to grain g's virial columns of the per-grain table ``out``
-    (W_xx, W_yy, W_xy; in 3D also W_zz, W_xz, W_yz)."""
-    _PAIR_VIRIAL[dim_of(dr)](out, g, f, dr)
-
-
 # Compiled for the dimension of their D-tuple, as md/geometry.py's helpers.
 
-@overload(put_totals, jit_options=PART_FLAGS)
-def _put_totals(acc, rows, walls):
-    return _PUT_TOTALS[dim_of(rows.types[0])]
+put_totals = slot("put_totals", {2: _put_totals2, 3: _put_totals3}, """\
+Write a chunk's totals into its accumulator row ``acc``: ``rows`` and
+``walls``, the terms of :func:`add_dterms` of its pairs and of its walls
+(the walls are normal to x: they add to W_xx only; A_WZZ in 3D only).""",
+                  tuple_length(1, item=0), "a virial tuple of length")
 
-
-@overload(add_pair_virial, jit_options=PART_FLAGS)
-def _add_pair_virial(out, g, f, dr):
-    return _PAIR_VIRIAL[dim_of(dr)]
+add_pair_virial = slot("add_pair_virial", {2: _pair_virial2, 3: _pair_virial3}, """\
+Add f dr (x) dr to grain g's virial columns of the per-grain table ``out``
+(W_xx, W_yy, W_xy; in 3D also W_zz, W_xz, W_yz).""", tuple_length(3), "a tuple of length")
 
 
 @loop_body

@@ -20,7 +20,7 @@ from typing import NamedTuple
 from numba import types
 from numba.extending import overload
 
-from granshock_cli.md.jit import PART_FLAGS
+from granshock_cli.md.jit import PART_FLAGS, part_class, slot, tuple_length
 
 
 class Plane(NamedTuple):
@@ -45,17 +45,6 @@ def period(ly, lz=None):
     if lz is None:
         return Plane(ly=ly, half=0.5 * ly)
     return Space(ly=ly, lz=lz, half_y=0.5 * ly, half_z=0.5 * lz)
-
-
-def _kind(geo):
-    """Plane or Space, given the geometry or (in compiled code) its Numba type."""
-    return getattr(geo, "instance_class", type(geo))
-
-
-def dim_of(v) -> int:
-    """D of a D-tuple, given the tuple or its Numba type (for the dispatch of an
-    overload: a Python function, never called from compiled code)."""
-    return len(v.types) if isinstance(v, types.BaseTuple) else len(v)
 
 
 # The geometry: what depends on the periods.
@@ -117,41 +106,28 @@ def _depth3(geo, pos, i):
     return pos[i, 2]
 
 
-_DIM = {Plane: _dim2, Space: _dim3}
-_ROW = {Plane: _row2, Space: _row3}
-_ZERO = {Plane: _zero2, Space: _zero3}
-_SEPARATION = {Plane: _separation2, Space: _separation3}
-_DEPTH = {Plane: _depth2, Space: _depth3}
+def _geometry_slot(name, table, doc):
+    return slot(name, table, doc, part_class(0), "a geometry of type")
 
 
-def dim(geo) -> int:
-    """D (a compile-time constant in compiled code)."""
-    return _DIM[_kind(geo)](geo)
+dim = _geometry_slot("dim", {Plane: _dim2, Space: _dim3}, """\
+D (a compile-time constant in compiled code).""")
 
+row = _geometry_slot("row", {Plane: _row2, Space: _row3}, """\
+Row i of an (N, D) array as a D-tuple.""")
 
-def row(geo, arr, i):
-    """Row i of an (N, D) array as a D-tuple."""
-    return _ROW[_kind(geo)](geo, arr, i)
+zero = _geometry_slot("zero", {Plane: _zero2, Space: _zero3}, """\
+The D-tuple of zeros.""")
 
+separation = _geometry_slot("separation", {Plane: _separation2, Space: _separation3}, """\
+p - pos[j] (p a D-tuple) with the minimum image in the periodic directions.
 
-def zero(geo):
-    """The D-tuple of zeros."""
-    return _ZERO[_kind(geo)](geo)
+Valid for a periodic component below 1.5 periods, which holds for
+coordinates wrapped into [0, L) at the last list build plus a drift below
+the skin.""")
 
-
-def separation(geo, p, pos, j):
-    """p - pos[j] (p a D-tuple) with the minimum image in the periodic directions.
-
-    Valid for a periodic component below 1.5 periods, which holds for
-    coordinates wrapped into [0, L) at the last list build plus a drift below
-    the skin.
-    """
-    return _SEPARATION[_kind(geo)](geo, p, pos, j)
-
-
-def depth(geo, pos, i):
-    """The z coordinate of grain i, 0 in 2D (the cell list's third index)."""
-    return _DEPTH[_kind(geo)](geo, pos, i)
+depth = _geometry_slot("depth", {Plane: _depth2, Space: _depth3}, """\
+The z coordinate of grain i, 0 in 2D (the cell list's third index).""")
 
 
 # D-tuples: compiled for the tuple's length.
@@ -270,92 +246,36 @@ def _sub_at3(arr, i, a):
     arr[i, 2] -= a[2]
 
 
-_ADD = {2: _add2, 3: _add3}
-_SUB = {2: _sub2, 3: _sub3}
-_SCALE = {2: _scale2, 3: _scale3}
-_TIMES = {2: _times2, 3: _times3}
-_PROD = {2: _prod2, 3: _prod3}
-_NORM2 = {2: _norm2_2, 3: _norm2_3}
-_DOT = {2: _dot2, 3: _dot3}
-_DIAG = {2: _diag2, 3: _diag3}
-_REL_DOT = {2: _rel_dot2, 3: _rel_dot3}
-_WITH_X = {2: _with_x2, 3: _with_x3}
-_PUT = {2: _put2, 3: _put3}
-_ADD_AT = {2: _add_at2, 3: _add_at3}
-_SUB_AT = {2: _sub_at2, 3: _sub_at3}
+def _tuple_slot(name, table, doc, position):
+    return slot(name, table, doc, tuple_length(position), "a tuple of length")
 
 
-def add(a, b):
-    """a + b, component by component."""
-    return _ADD[dim_of(a)](a, b)
-
-
-def sub(a, b):
-    """a - b, component by component."""
-    return _SUB[dim_of(a)](a, b)
-
-
-def scale(f, a):
-    """f a (the scalar on the left of each product)."""
-    return _SCALE[dim_of(a)](f, a)
-
-
-def times(a, s):
-    """a s (the scalar on the right of each product)."""
-    return _TIMES[dim_of(a)](a, s)
-
-
-def prod(a, b):
-    """a_k b_k, component by component (an affine rescaling of the box)."""
-    return _PROD[dim_of(a)](a, b)
-
-
-def norm2(a):
-    """|a|^2, summed from x up."""
-    return _NORM2[dim_of(a)](a)
-
-
-def dot(a, b):
-    """a . b, summed from x up."""
-    return _DOT[dim_of(a)](a, b)
-
-
-def diag(f, a):
-    """The diagonal of f a (x) a: (f a_x a_x, f a_y a_y, ...)."""
-    return _DIAG[dim_of(a)](f, a)
-
-
-def rel_dot(arr, i, j, a):
-    """(arr[i] - arr[j]) . a, with a D-tuple (a relative velocity along a branch)."""
-    return _REL_DOT[dim_of(a)](arr, i, j, a)
-
-
-def with_x(a, x):
-    """a with its x component replaced by x."""
-    return _WITH_X[dim_of(a)](a, x)
-
-
-def put(arr, i, a):
-    """arr[i] = a."""
-    _PUT[dim_of(a)](arr, i, a)
-
-
-def add_at(arr, i, a):
-    """arr[i] += a."""
-    _ADD_AT[dim_of(a)](arr, i, a)
-
-
-def sub_at(arr, i, a):
-    """arr[i] -= a."""
-    _SUB_AT[dim_of(a)](arr, i, a)
+add = _tuple_slot("add", {2: _add2, 3: _add3}, "a + b, component by component.", 0)
+sub = _tuple_slot("sub", {2: _sub2, 3: _sub3}, "a - b, component by component.", 0)
+scale = _tuple_slot("scale", {2: _scale2, 3: _scale3},
+                    "f a (the scalar on the left of each product).", 1)
+times = _tuple_slot("times", {2: _times2, 3: _times3},
+                    "a s (the scalar on the right of each product).", 0)
+prod = _tuple_slot("prod", {2: _prod2, 3: _prod3},
+                   "a_k b_k, component by component (an affine rescaling of the box).", 0)
+norm2 = _tuple_slot("norm2", {2: _norm2_2, 3: _norm2_3}, "|a|^2, summed from x up.", 0)
+dot = _tuple_slot("dot", {2: _dot2, 3: _dot3}, "a . b, summed from x up.", 0)
+diag = _tuple_slot("diag", {2: _diag2, 3: _diag3},
+                   "The diagonal of f a (x) a: (f a_x a_x, f a_y a_y, ...).", 1)
+rel_dot = _tuple_slot("rel_dot", {2: _rel_dot2, 3: _rel_dot3}, """\
+(arr[i] - arr[j]) . a, with a D-tuple (a relative velocity along a branch).""", 3)
+with_x = _tuple_slot("with_x", {2: _with_x2, 3: _with_x3},
+                     "a with its x component replaced by x.", 0)
+put = _tuple_slot("put", {2: _put2, 3: _put3}, "arr[i] = a.", 2)
+add_at = _tuple_slot("add_at", {2: _add_at2, 3: _add_at3}, "arr[i] += a.", 2)
+sub_at = _tuple_slot("sub_at", {2: _sub_at2, 3: _sub_at3}, "arr[i] -= a.", 2)
 
 
 def _is_none(t) -> bool:
     return isinstance(t, (types.NoneType, types.Omitted)) or t is None
 
 
-# Each function compiled for its geometry's type or its tuple's length; not
-# inline="always", for the reason of md/parts.py (LLVM inlines them all the same).
+# period's case is lz's type (None or a float), not a table key.
 
 @overload(period, jit_options=PART_FLAGS)
 def _period(ly, lz=None):
@@ -367,93 +287,3 @@ def _period(ly, lz=None):
     def space(ly, lz=None):
         return Space(ly=ly, lz=lz, half_y=0.5 * ly, half_z=0.5 * lz)
     return space
-
-
-@overload(dim, jit_options=PART_FLAGS)
-def _dim_impl(geo):
-    return _DIM[_kind(geo)]
-
-
-@overload(row, jit_options=PART_FLAGS)
-def _row(geo, arr, i):
-    return _ROW[_kind(geo)]
-
-
-@overload(zero, jit_options=PART_FLAGS)
-def _zero(geo):
-    return _ZERO[_kind(geo)]
-
-
-@overload(separation, jit_options=PART_FLAGS)
-def _separation(geo, p, pos, j):
-    return _SEPARATION[_kind(geo)]
-
-
-@overload(depth, jit_options=PART_FLAGS)
-def _depth(geo, pos, i):
-    return _DEPTH[_kind(geo)]
-
-
-@overload(add, jit_options=PART_FLAGS)
-def _add(a, b):
-    return _ADD[dim_of(a)]
-
-
-@overload(sub, jit_options=PART_FLAGS)
-def _sub(a, b):
-    return _SUB[dim_of(a)]
-
-
-@overload(scale, jit_options=PART_FLAGS)
-def _scale(f, a):
-    return _SCALE[dim_of(a)]
-
-
-@overload(times, jit_options=PART_FLAGS)
-def _times(a, s):
-    return _TIMES[dim_of(a)]
-
-
-@overload(prod, jit_options=PART_FLAGS)
-def _prod(a, b):
-    return _PROD[dim_of(a)]
-
-
-@overload(norm2, jit_options=PART_FLAGS)
-def _norm2(a):
-    return _NORM2[dim_of(a)]
-
-
-@overload(dot, jit_options=PART_FLAGS)
-def _dot(a, b):
-    return _DOT[dim_of(a)]
-
-
-@overload(diag, jit_options=PART_FLAGS)
-def _diag(f, a):
-    return _DIAG[dim_of(a)]
-
-
-@overload(rel_dot, jit_options=PART_FLAGS)
-def _rel_dot(arr, i, j, a):
-    return _REL_DOT[dim_of(a)]
-
-
-@overload(with_x, jit_options=PART_FLAGS)
-def _with_x(a, x):
-    return _WITH_X[dim_of(a)]
-
-
-@overload(put, jit_options=PART_FLAGS)
-def _put(arr, i, a):
-    return _PUT[dim_of(a)]
-
-
-@overload(add_at, jit_options=PART_FLAGS)
-def _add_at(arr, i, a):
-    return _ADD_AT[dim_of(a)]
-
-
-@overload(sub_at, jit_options=PART_FLAGS)
-def _sub_at(arr, i, a):
-    return _SUB_AT[dim_of(a)]

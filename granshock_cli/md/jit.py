@@ -21,12 +21,15 @@ by a digest of md/'s sources, so any edit of md/ starts a fresh cache.
 
 from __future__ import annotations
 
+import inspect
 import os
 import types
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numba
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from granshock_cli.md import jit_cache
 
@@ -127,3 +130,73 @@ def set_threads(n: int | None) -> int:
 
 
 _state = {"launched": False}
+
+
+# Functions compiled per part: one Python source per case, picked by a key of the
+# arguments' types when a kernel is compiled.
+
+def slot(name: str, table: dict, doc: str, key: Callable, noun: str = "a part of type"):
+    """The function ``name``: a Python function calling the implementation
+    ``table`` holds for ``key(args)``, and the Numba overload that compiles that
+    implementation for the arguments' types, so a kernel holds the code of its
+    case only (a contact part, a dimension). ``key`` maps the arguments, values
+    in Python and Numba types when compiling, to a table key (see
+    :func:`part_class`, :func:`tuple_length`). Every implementation takes the
+    same parameters; a key the table lacks is refused, in Python (TypeError)
+    and in compiled code (a TypingError), naming the function, ``noun`` and
+    the key."""
+    sig = inspect.signature(next(iter(table.values())))
+    for impl in table.values():
+        if inspect.signature(impl) != sig:
+            raise TypeError(f"{name}: {impl.__name__}{inspect.signature(impl)} does not "
+                            f"take the parameters {sig} of the other implementations")
+
+    def pick(args, error):
+        case = key(args)
+        if case not in table:
+            known = ", ".join(_label(k) for k in table)
+            raise error(f"{name}: no implementation for {noun} {_label(case)} (known: {known})")
+        return table[case]
+
+    def dispatch(*args):
+        return pick(args, TypeError)(*args)
+
+    def typer(*args):  # args: Numba types
+        return pick(args, TypingError)
+
+    dispatch.__name__ = dispatch.__qualname__ = name
+    dispatch.__doc__ = doc
+    dispatch.__signature__ = typer.__signature__ = sig  # Numba matches typer's to the impl's
+    # not inline="always": inlined at the Numba IR level, such an overload made Numba
+    # drop a later array write of chain_forces (numba 0.68). LLVM inlines these
+    # one-liners all the same.
+    overload(dispatch, jit_options=PART_FLAGS)(typer)
+    return dispatch
+
+
+def _label(case) -> str:
+    return getattr(case, "__name__", str(case))
+
+
+def part_class(position: int = 0) -> Callable:
+    """A :func:`slot` key: the class of argument ``position`` (a NamedTuple part),
+    from the value or its Numba type (a Numba type that is no NamedTuple: itself)."""
+    def key(args):
+        arg = args[position]
+        if isinstance(arg, numba.types.Type):
+            return getattr(arg, "instance_class", arg)
+        return type(arg)
+    return key
+
+
+def tuple_length(position: int, item: int | None = None) -> Callable:
+    """A :func:`slot` key: the length D of the tuple argument ``position`` (or of its
+    element ``item``), from the tuple or its Numba type (not a tuple: its type)."""
+    def key(args):
+        arg = args[position] if item is None else args[position][item]
+        if isinstance(arg, numba.types.BaseTuple):
+            return len(arg.types)
+        if isinstance(arg, tuple):
+            return len(arg)
+        return arg if isinstance(arg, numba.types.Type) else type(arg)
+    return key

@@ -27,14 +27,10 @@ config selects it. Units: lengths [d], forces [E* d^2], eta [E* d t].
 
 from __future__ import annotations
 
-import inspect
 from typing import NamedTuple
 
-from numba.core.errors import TypingError
-from numba.extending import overload
-
 from granshock_cli.md.contact import LAW_HERTZ, force_magnitude
-from granshock_cli.md.jit import PART_FLAGS
+from granshock_cli.md.jit import part_class, slot
 
 
 class PowerLaw(NamedTuple):
@@ -106,42 +102,9 @@ def _hooke_sweeps(normal):
 
 
 def _slot(name: str, table: dict, doc: str):
-    """The part function ``name``: a Python function calling the implementation
-    ``table`` holds for its first argument's class, and the Numba overload that
-    compiles that implementation for the argument's type, so a kernel holds the
-    code of its parts only. Every implementation takes the same parameters, the
-    part first; a part type the table lacks is refused, in Python (TypeError)
-    and in compiled code (a TypingError), naming the function and the type."""
-    sig = inspect.signature(next(iter(table.values())))
-    for impl in table.values():
-        if inspect.signature(impl) != sig:
-            raise TypeError(f"{name}: {impl.__name__}{inspect.signature(impl)} does not "
-                            f"take the parameters {sig} of the other implementations")
-
-    def refusal(what: str) -> str:
-        known = ", ".join(k.__name__ for k in table)
-        return f"{name}: no implementation for a part of type {what} (known: {known})"
-
-    def dispatch(*args):
-        kind = type(args[0])
-        if kind not in table:
-            raise TypeError(refusal(kind.__name__))
-        return table[kind](*args)
-
-    def typer(*args):  # args: Numba types
-        kind = getattr(args[0], "instance_class", None)
-        if kind not in table:
-            raise TypingError(refusal(kind.__name__ if kind else str(args[0])))
-        return table[kind]
-
-    dispatch.__name__ = dispatch.__qualname__ = name
-    dispatch.__doc__ = doc
-    dispatch.__signature__ = typer.__signature__ = sig  # Numba matches typer's to the impl's
-    # not inline="always": inlined at the Numba IR level, such an overload made Numba
-    # drop a later array write of chain_forces (numba 0.68). LLVM inlines these
-    # one-liners all the same.
-    overload(dispatch, jit_options=PART_FLAGS)(typer)
-    return dispatch
+    """A part function: :func:`~granshock_cli.md.jit.slot` keyed by the first
+    argument's part class."""
+    return slot(name, table, doc, part_class(0))
 
 
 _FORCE = {PowerLaw: _power_force, Hookean: _hooke_force}

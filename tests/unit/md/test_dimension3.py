@@ -117,6 +117,32 @@ def test_the_geometry_parts_pick_the_dimension_and_the_images():
     assert separation(period(5.0, 4.0), (2.0, 0.1, 4.9), pos, 1)[2] != pytest.approx(-0.3)
 
 
+def test_the_dimension_parts_compile_per_case_and_refuse_an_unknown_one():
+    """The geometry and D-tuple helpers give the same answer in Python and compiled,
+    for D = 2 and 3 (the closed forms |a|^2 and a . b); a D-tuple of length 4 or a
+    geometry that is neither Plane nor Space is refused in both, naming the function
+    and the case."""
+    import numba
+    from numba.core.errors import TypingError
+
+    from granshock_cli.md.geometry import dim, dot, norm2
+    norm_c = numba.njit(lambda a: norm2(a))
+    for a in ((3.0, 4.0), (1.0, 2.0, 2.0)):
+        assert norm2(a) == norm_c(a) == (25.0 if len(a) == 2 else 9.0)
+    assert dot((1.0, 2.0, 3.0), (1.0, 1.0, 1.0)) == 6.0
+    dim_c = numba.njit(lambda g: dim(g))
+    assert (dim(period(4.0)), dim_c(period(4.0, 5.0))) == (2, 3)
+    with pytest.raises(TypeError, match=r"norm2: no implementation for a tuple of length 4 "
+                                        r"\(known: 2, 3\)"):
+        norm2((1.0, 1.0, 1.0, 1.0))
+    with pytest.raises(TypingError, match="norm2: no implementation for a tuple of length 4"):
+        norm_c((1.0, 1.0, 1.0, 1.0))
+    with pytest.raises(TypeError, match="dim: no implementation for a geometry of type tuple"):
+        dim((4.0, 2.0))
+    with pytest.raises(TypingError, match="dim: no implementation for a geometry of type"):
+        dim_c((4.0, 2.0))
+
+
 @pytest.mark.parametrize("lz", [LZ, 3.2])
 def test_the_3d_list_is_every_pair_within_the_cutoff_once(lz):
     """Rows j > i, no duplicates, every pair with |r_ij| < R_i + R_j + skin under the
