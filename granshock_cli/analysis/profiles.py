@@ -27,7 +27,11 @@ from granshock_cli.md.grain_table import (
     G_OVERLAP,
     G_WXX,
     G_WXY,
+    G_WXZ,
     G_WYY,
+    G_WYZ,
+    G_WZZ,
+    WIDTH_3D,
 )
 from granshock_cli.md.jit import serial
 
@@ -49,8 +53,9 @@ FIELDS = {
     "elastic_energy": "E*",
 }
 
-# The spheres' fields: the velocity and kinetic stress gain z; sigma_zz and the
-# pressure would need a W_zz column the per-grain table does not have.
+# The spheres' fields: the velocity, the kinetic stress and the contact stress gain
+# their z components (the 3D table's W_zz, W_xz, W_yz), the pressure is the trace / 3;
+# the disks' fields keep their names and order (a 2D run file is unchanged).
 FIELDS_3D = {
     "count": "1",
     "packing_fraction": "1",
@@ -62,6 +67,10 @@ FIELDS_3D = {
     "sigma_xx": "E*",
     "sigma_yy": "E*",
     "sigma_xy": "E*",
+    "sigma_zz": "E*",
+    "sigma_xz": "E*",
+    "sigma_yz": "E*",
+    "pressure": "E*",
     "kinetic_xx": "E*",
     "kinetic_yy": "E*",
     "kinetic_zz": "E*",
@@ -184,10 +193,14 @@ def profiles(pos, vel, radius, mass, grain, edges, ly, lz=None) -> dict[str, np.
     (x lz). ``packing_fraction`` and ``density`` split each grain between the bins it
     overlaps (:func:`split_totals`; mass in a bin = grain mass x area or volume
     fraction); the other fields bin grains by centre. The temperature is per degree
-    of freedom (D per grain). The table holds W_xx, W_yy and W_xy only, so spheres get
-    those stresses and neither sigma_zz nor the pressure (its trace / 3).
+    of freedom (D per grain). Stresses are the virials per slab area or volume; the
+    pressure is the trace over D. Spheres need the 3D table's W_zz, W_xz, W_yz
+    columns.
     """
     dim = _dimension(pos, lz)
+    if dim == 3 and np.shape(grain)[1] < WIDTH_3D:
+        raise ValueError(f"spheres need the 3D per-grain table ({WIDTH_3D} columns), "
+                         f"not {np.shape(grain)[1]}")
     idx = bin_index(pos[:, 0], edges)
     n = len(edges) - 1
 
@@ -224,6 +237,12 @@ def profiles(pos, vel, radius, mass, grain, edges, ly, lz=None) -> dict[str, np.
         out[f"kinetic_{axis}{axis}"] = ka / area
     if dim == 2:
         out["pressure"] = 0.5 * (sxx + syy)
+    else:
+        szz = total(grain[:, G_WZZ]) / area
+        out["sigma_zz"] = szz
+        out["sigma_xz"] = total(grain[:, G_WXZ]) / area
+        out["sigma_yz"] = total(grain[:, G_WYZ]) / area
+        out["pressure"] = (sxx + syy + szz) / 3.0
     return {k: out[k] for k in (FIELDS if dim == 2 else FIELDS_3D)}
 
 

@@ -193,12 +193,13 @@ def profile_shape(grid: np.ndarray, mean_u: np.ndarray, u_p: float) -> dict:
 
 
 def thermal_comparison(temperature: float, delta_s: float, delta0: float, chain,
-                       alpha: float) -> dict:
+                       alpha: float, dim: int = 2) -> dict:
     """Fluctuation kinetic energy per grain behind the front vs the paper's U_thermal.
 
-    temperature: per grain and degree of freedom [E* d^3], so 2 T per grain in 2D;
-    chain: (R, mass, eps) of the 1D chain of mean grains the theory uses. The
-    theory needs delta_S > delta0 >= 0; NaN otherwise.
+    temperature: per grain and degree of freedom [E* d^3], so ``dim`` T per grain
+    (2 for disks, 3 for spheres); chain: (R, mass, eps) of the 1D chain of mean
+    grains the theory uses, whose U_thermal per grain is taken as it is in any
+    dimension. The theory needs delta_S > delta0 >= 0; NaN otherwise.
     """
     r, _, eps = (float(v) for v in chain)
     if math.isfinite(delta_s) and delta_s > delta0 >= 0:
@@ -206,12 +207,14 @@ def thermal_comparison(temperature: float, delta_s: float, delta0: float, chain,
                                            per="grain"))
     else:
         u_th = NAN
-    return {"thermal_kinetic_per_grain": 2.0 * temperature, "thermal_theory_per_grain": u_th,
-            "thermal_ratio": 2.0 * temperature / u_th if u_th and u_th > 0 else NAN}
+    kinetic = dim * temperature
+    return {"thermal_kinetic_per_grain": kinetic, "thermal_theory_per_grain": u_th,
+            "thermal_ratio": kinetic / u_th if u_th and u_th > 0 else NAN}
 
 
 def front_roughness(strips: np.ndarray, window: list[int]) -> dict:
-    """Delta_x(t) from the strip fronts ((n_records, n_strips)) and its late-window plateau."""
+    """Delta_x(t) from the strip fronts ((n_records, n_strips), or a sphere run's
+    (n_records, n_y, n_z) columns) and its late-window plateau."""
     rough_t = roughness_series(strips)
     return {"roughness": plateau(rough_t, window), "roughness_series": rough_t.tolist()}
 
@@ -296,7 +299,7 @@ def analyze_shock(run, c0: float | None, options, c0_source: str = "",
                              run.packing_diagnostics)
     out.update(shocked_summary(mean, err, bulk, u_p, fit.v_s, fit.v_s_err))
     out.update(thermal_comparison(mean["temperature"], mean["overlap"], out["delta0"],
-                                  run.plan["chain"], run.alpha))
+                                  run.plan["chain"], run.alpha, box.dim))
     out.update(front_roughness(run.strips, window))
     out.update(mach_number(fit.v_s, c0, c0_err, run.summary))
     out.update({key: run.summary.get(key) for key in RUN_KEYS})

@@ -59,7 +59,8 @@ class Subject:
 
     delta0 [d]; lx: box length [d]; residual_force: the largest net force on a grain
     of the static packing [E* d^2]; m_min: the lightest grain's mass [rho d^3];
-    chain: (R, m, eps) of the 1D theory; measured: False for a config's estimate.
+    chain: (R, m, eps) of the 1D theory; measured: False for a config's estimate;
+    dim: 2 for disks, 3 for spheres (the box length's scaling with N).
     """
 
     kind: str
@@ -72,6 +73,7 @@ class Subject:
     chain: tuple
     alpha: float
     measured: bool
+    dim: int = 2
 
 
 def chain_of(packing) -> tuple[float, float, float]:
@@ -109,7 +111,7 @@ def of_packing(packing) -> Subject:
     scene = packing.config.get("scene") or {}
     return Subject(packing.kind, packing.n, float(scene.get("aspect_ratio", box.lx / box.ly)),
                    delta0, box.lx, float(force), float(packing.mass.min()), chain_of(packing),
-                   law.alpha, measured)
+                   law.alpha, measured, box.dim)
 
 
 def of_config(cfg: ShockConfig) -> Subject:
@@ -226,6 +228,12 @@ def window_refusal(cfg: ShockConfig, s: Subject) -> str | None:
     if s.kind == "chain":
         keys = f"scene.n_particles = {s.n}"
         fix = f"raise scene.n_particles to at least {math.ceil(s.n * scale) + 1}"
+    elif s.dim == 3:
+        # spheres on a square y-z section: N ~ Lx^3 / aspect_ratio^2
+        keys = f"scene.n_particles = {s.n}, scene.aspect_ratio = {s.aspect_ratio:g}"
+        fix = (f"raise scene.n_particles to about {math.ceil(s.n * scale**3)} or "
+               f"scene.aspect_ratio to about {s.aspect_ratio * scale**1.5:.3g} (Lx ~ "
+               "(N x aspect_ratio^2)^(1/3))")
     else:
         keys = f"scene.n_particles = {s.n}, scene.aspect_ratio = {s.aspect_ratio:g}"
         fix = (f"raise scene.n_particles to about {math.ceil(s.n * scale**2)} or "

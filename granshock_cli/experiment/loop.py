@@ -28,7 +28,8 @@ nothing the records see (tests/integration/test_shock_cli.py measures it).
 
 The integrator is the least the scene requires (``integration.reduced_models``):
 a chain is a 1D system (:mod:`granshock_cli.md.chain`, no neighbour list),
-anything else the 2D kernels with a neighbour list over the active rows. Both
+anything else the kernels of its dimension (disks in 2D, spheres in 3D) with a
+neighbour list over the active rows. Both
 present the same interface (:class:`~granshock_cli.md.integrate.PistonVerlet`)
 to this loop and to the recorder.
 """
@@ -87,7 +88,8 @@ class PistonLoop:
         rec = cfg.record
         self.recorder = Recorder(plan.edges, packing.box.ly, plan.u_p, plan.n_strips,
                                  rec.trajectory_every if rec.trajectory else 0,
-                                 cfg.analysis.cg_width if cfg.analysis.fields == "cg" else None)
+                                 cfg.analysis.cg_width if cfg.analysis.fields == "cg" else None,
+                                 lz=packing.box.lz)
         self.x_initial = packing.pos[:, 0].copy()
         if np.any(np.diff(self.x_initial) < 0) and cfg.activation.enabled:
             raise InputError("the packing is not sorted by x (write it with granshock pack)")
@@ -313,7 +315,8 @@ class PistonLoop:
 
 def integrator(cfg: ShockConfig, packing: Packing, plan: Plan) -> PistonVerlet:
     """The integrator of a run: the 1D chain for a chain scene with
-    ``integration.reduced_models`` (the default), else the 2D velocity Verlet."""
+    ``integration.reduced_models`` (the default), else the velocity Verlet of the
+    packing's dimension (its box: disks in 2D, spheres in 3D)."""
     piston = Piston(packing.box.x_lo, plan.u_p)
     if cfg.integration.reduced_models and packing.kind == "chain":
         vel = np.zeros_like(packing.pos)
@@ -332,6 +335,13 @@ def integrator(cfg: ShockConfig, packing: Packing, plan: Plan) -> PistonVerlet:
             f"{packing.box.ly:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
             "a pair would meet through two images); use a smaller skin, or build the packing "
             "with this skin (a minimal-height crystal has the rows its own skin needs)"
+        )
+    if packing.box.lz is not None and packing.box.lz < twice:
+        raise InputError(
+            f"neighbors.skin = {cfg.neighbors.skin:g}: the packing's period Lz = "
+            f"{packing.box.lz:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
+            "a pair would meet through two images); use a smaller skin, or a packing with a "
+            "wider z period"
         )
     system = packing.system(skin=cfg.neighbors.skin)
     return VelocityVerlet(system, plan.dt, piston=piston, eta=plan.eta,

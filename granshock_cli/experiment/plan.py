@@ -11,7 +11,9 @@ the step also resolves the damping time m_red / eta.
 The fastest signal ahead of the front: 1.5 x the larger of the theory's v_S and
 its sound speed c0 of the undisturbed packing (a shock is subsonic with respect
 to the material behind it, so nothing from behind overtakes the front, and the
-1D chain is stiffer than the 2D packing, so both are upper bounds). The
+1D chain is stiffer than the 2D packing, so both are upper bounds; the fcc
+crystal's [100] waves, whose layers form a chain, run at the chain's c0 less the
+pre-stress term, 2 delta0 / 3 r). The
 activation boundary is kept ahead of the farthest disturbed grain by what that
 signal covers between two checks plus a margin.
 """
@@ -51,7 +53,8 @@ def sound_ratio(packing, c0_theory: float) -> float:
     disordered packing), else :func:`c0_ratio`. It scales the predicted front
     speed, so that ``record.n_records`` is about the number of records a run makes."""
     c_l = (getattr(packing, "diagnostics", None) or {}).get("c_longitudinal")
-    if packing.kind == "disordered" and c_l and c0_theory > 0 and math.isfinite(c_l):
+    measured = packing.kind == "disordered" or packing.box.lz is not None
+    if measured and c_l and c0_theory > 0 and math.isfinite(c_l):
         return float(c_l) / c0_theory
     return c0_ratio(packing.kind)
 
@@ -100,8 +103,14 @@ def record_strips(cfg: ShockConfig, packing: Packing) -> int:
     """y strips whose fronts the recorder measures (the roughness): strips about 5 d
     high for ``record.strips: auto``; one for a scene uniform in y, whose strips
     would all be the same front (or, on a chain's line, empty: a front at the
-    piston), so more are refused."""
+    piston), so more are refused. Spheres: the side k of a k x k grid of y-z
+    columns (ly / k x lz / k each), about 5 d a side on a square section for
+    ``auto`` (k = sqrt(ly lz) / 5 rounded, at least 1)."""
     strips = cfg.record.strips
+    box = packing.box
+    if box.lz is not None:
+        auto = max(1, round(math.sqrt(box.ly * box.lz) / 5.0))
+        return auto if strips == "auto" else int(strips)
     if not uniform_in_y(packing):
         return max(1, round(packing.box.ly / 5.0)) if strips == "auto" else int(strips)
     if strips != "auto" and strips > 1:
@@ -109,6 +118,14 @@ def record_strips(cfg: ShockConfig, packing: Packing) -> int:
             "a crystal of minimal height is uniform in y (scene.height: full for a roughness)")
         raise InputError(f"record.strips = {strips}: {what}; it has one y strip")
     return 1
+
+
+def fields_refusal(cfg: ShockConfig, packing: Packing) -> str | None:
+    """The coarse-grained fields (``analysis.fields: cg``) are computed for disks only."""
+    if packing.box.lz is not None and cfg.analysis.fields == "cg":
+        return ("analysis.fields = cg: the coarse-grained fields are computed for disks (a 2D "
+                "packing); a sphere packing records the bins' fields (analysis.fields: bins)")
+    return None
 
 
 def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
@@ -119,7 +136,7 @@ def make_plan(cfg: ShockConfig, packing: Packing) -> Plan:
     subject = of_packing(packing)
     delta0 = subject.delta0
     u_star = float(theory.crossover_speed(delta0, alpha=alpha, R=r, m=m, eps=eps))
-    why = refusal(cfg, subject)
+    why = refusal(cfg, subject) or fields_refusal(cfg, packing)
     if why is not None:
         raise InputError(why)
     if cfg.piston.speed_ratio is not None:

@@ -3,7 +3,13 @@
 With ``cg_width`` (``analysis.fields: cg``) each record also holds the
 coarse-grained fields of :mod:`granshock_cli.analysis.coarse` averaged over
 the bins, computed here where the per-grain positions, velocities and contact
-forces are at hand (:func:`granshock_cli.md.contact_table.contact_table`).
+forces are at hand (:func:`granshock_cli.md.contact_table.contact_table`); disks
+only (a sphere run is refused them by the plan).
+
+Spheres (a 3D box, ``lz`` given) record :data:`~granshock_cli.analysis.profiles.FIELDS_3D`
+on slabs of bin width x ly x lz, and the front of each column of an n_strips x
+n_strips grid over the y-z plane (``strips``: (n_records, n_strips, n_strips),
+row y, column z) where disks record one per y strip ((n_records, n_strips)).
 """
 
 from __future__ import annotations
@@ -12,7 +18,13 @@ import numpy as np
 
 from granshock_cli.analysis.coarse import CG_FIELDS, cg_profiles
 from granshock_cli.analysis.front import front_position, strip_fronts
-from granshock_cli.analysis.profiles import FIELDS, profiles, strip_velocity
+from granshock_cli.analysis.profiles import (
+    FIELDS,
+    FIELDS_3D,
+    cell_velocity,
+    profiles,
+    strip_velocity,
+)
 from granshock_cli.md.contact_table import contact_table
 from granshock_cli.md.grain_table import G_ENERGY
 from granshock_cli.storage import SERIES
@@ -24,8 +36,12 @@ class Recorder:
     """Accumulates records in memory; :meth:`state` / :meth:`restore` for checkpoints."""
 
     def __init__(self, edges: np.ndarray, ly: float, u_p: float, n_strips: int,
-                 trajectory_every: int = 0, cg_width: float | None = None):
+                 trajectory_every: int = 0, cg_width: float | None = None,
+                 lz: float | None = None):
+        if lz is not None and cg_width:
+            raise ValueError("the coarse-grained fields are of disks (a 2D box)")
         self.edges = edges
+        self.lz = lz
         self.cg_width = cg_width
         self.centres = 0.5 * (edges[1:] + edges[:-1])
         self.ly = ly
@@ -40,7 +56,9 @@ class Recorder:
     @property
     def profile_units(self) -> dict[str, str]:
         """The profile fields this recorder writes, with units: the bins', and the CG
-        fields when ``cg_width`` is set."""
+        fields when ``cg_width`` is set; a sphere run's :data:`FIELDS_3D`."""
+        if self.lz is not None:
+            return dict(FIELDS_3D)
         return {**FIELDS, **CG_FIELDS} if self.cg_width else dict(FIELDS)
 
     def cg(self, vv, static=None) -> dict[str, np.ndarray]:
@@ -58,11 +76,15 @@ class Recorder:
         """Append one record; ``static``: see :meth:`System.grain_observables`."""
         s = vv.sys
         grain, totals = s.grain_observables(static)
-        prof = profiles(s.pos, s.vel, s.radius, s.mass, grain, self.edges, self.ly)
+        prof = profiles(s.pos, s.vel, s.radius, s.mass, grain, self.edges, self.ly, self.lz)
         if self.cg_width:
             prof.update(self.cg(vv, static))
         front = front_position(self.centres, prof["u_x"], self.u_p)
-        ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)
+        if self.lz is None:
+            ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)
+        else:
+            ustrip = cell_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.lz,
+                                   (self.n_strips, self.n_strips))
         values = {
             "step": vv.step,
             "time": vv.step * vv.dt,

@@ -105,7 +105,8 @@ def resolve_c0(options, packing: Packing | None, packing_path: str | None,
 
 
 def c0_of_moduli(diagnostics: dict) -> tuple[float, None, str]:
-    """c0 = the packing's c_longitudinal, sqrt((B + G) / rho) from its exact Hessian
+    """c0 = the packing's c_longitudinal, sqrt((B + G) / rho) in 2D and
+    sqrt((B + 4G/3) / rho) in 3D, from its exact Hessian
     (scenes.moduli): the long-wavelength sound speed a weak shock tends to, with no
     weak-piston run. InputError when the packing has none."""
     c_l = diagnostics.get("c_longitudinal")
