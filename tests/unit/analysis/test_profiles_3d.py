@@ -1,7 +1,8 @@
 """Profiles of spheres ((N, 3) positions): each sphere's volume split between x slabs
 (spherical caps) against quadrature, Monte Carlo and a naive per-bin reference,
-and the fields whose 3D form differs from the disks' (u_z, kinetic_zz, three
-degrees of freedom per grain)."""
+and the fields whose 3D form differs from the disks' (u_z, kinetic_zz, sigma_zz,
+sigma_xz, sigma_yz, the pressure as the trace over three, three degrees of freedom
+per grain)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from granshock_cli.analysis.profiles import (
     sphere_volume_below,
     split_totals,
 )
+from granshock_cli.md.grain_table import G_WXZ, G_WYZ, G_WZZ, WIDTH, WIDTH_3D
 from tests.naive import sphere_slab_volumes
 
 
@@ -117,7 +119,8 @@ def test_density_of_a_random_configuration_against_the_naive_split():
     n, ly, lz = 400, 6.0, 5.0
     pos, radius, mass = random_spheres(n, rng, ly=ly, lz=lz)
     edges = bin_edges(0.0, 30.0, 0.35)
-    prof = profiles(pos, np.zeros((n, 3)), radius, mass, np.zeros((n, 7)), edges, ly, lz=lz)
+    prof = profiles(pos, np.zeros((n, 3)), radius, mass, np.zeros((n, WIDTH_3D)), edges, ly,
+                    lz=lz)
     vol = sphere_slab_volumes(pos[:, 0], radius, edges)
     slab = np.diff(edges) * ly * lz
     want_phi = vol.sum(axis=0) / slab
@@ -136,21 +139,32 @@ def test_spheres_by_hand_velocity_and_stress():
     """Two spheres in one 2 x 3 x 4 slab (volume 24): m = 1 at v = (1, 0, 2) and m = 3
     at v = (3, 2, -2): u = (2.5, 1.5, -1); fluctuations (-1.5, -1.5, 3) and (0.5, 0.5,
     -1): sum m dv_k^2 = (3, 3, 12), T = 1/2 x 18 / (2 grains x 3 dof) = 1.5. Virials
-    W_xx = 0.6 + 1.2, W_xy = 0.06 - 0.06."""
+    W_xx = 0.6 + 1.2, W_yy = 0.3 + 0.6, W_zz = 0.9 + 0.3, W_xy = 0.06 - 0.06, W_xz =
+    0.02 + 0.04, W_yz = -0.01; the pressure (1.8 + 0.9 + 1.2) / 3 / 24 (the disks'
+    (W_xx + W_yy) / 2 would give 1.35 / 24, not 1.3 / 24)."""
     pos = np.array([[0.5, 0.5, 0.5], [1.5, 2.5, 3.5]])
     vel = np.array([[1.0, 0.0, 2.0], [3.0, 2.0, -2.0]])
-    grain = np.array([[0.1, 0.6, 0.3, 0.06, 2, 0, 0.004],
-                      [0.2, 1.2, 0.6, -0.06, 3, 0, 0.011]])
+    grain = np.zeros((2, WIDTH_3D))
+    grain[:, :WIDTH] = [[0.1, 0.6, 0.3, 0.06, 2, 0, 0.004], [0.2, 1.2, 0.6, -0.06, 3, 0, 0.011]]
+    grain[:, G_WZZ] = [0.9, 0.3]
+    grain[:, G_WXZ] = [0.02, 0.04]
+    grain[:, G_WYZ] = [-0.01, 0.0]
     prof = profiles(pos, vel, np.array([0.5, 0.5]), np.array([1.0, 3.0]), grain,
                     np.array([0.0, 2.0]), 3.0, lz=4.0)
     expected = {"count": 2, "u_x": 2.5, "u_y": 1.5, "u_z": -1.0, "temperature": 1.5,
                 "kinetic_xx": 3 / 24, "kinetic_yy": 3 / 24, "kinetic_zz": 12 / 24,
                 "sigma_xx": 1.8 / 24, "sigma_yy": 0.9 / 24, "sigma_xy": 0.0,
+                "sigma_zz": 1.2 / 24, "sigma_xz": 0.06 / 24, "sigma_yz": -0.01 / 24,
+                "pressure": 1.3 / 24,
                 "overlap": 0.003, "elastic_energy": 0.3 / 24, "density": 4 / 24,
                 "packing_fraction": 2 * (4 / 3) * np.pi * 0.125 / 24}
     for name, value in expected.items():
         np.testing.assert_allclose(prof[name], [value], rtol=1e-12, atol=1e-15, err_msg=name)
-    assert "pressure" not in prof  # needs W_zz, which the table does not hold
+    assert set(prof) == set(FIELDS_3D)
+    # the disks' 7-column table has no z virials: refused, not read as zeros
+    with pytest.raises(ValueError, match="3D per-grain table"):
+        profiles(pos, vel, np.array([0.5, 0.5]), np.array([1.0, 3.0]), grain[:, :WIDTH],
+                 np.array([0.0, 2.0]), 3.0, lz=4.0)
 
 
 def test_temperature_of_a_3d_thermal_gas():
@@ -162,7 +176,7 @@ def test_temperature_of_a_3d_thermal_gas():
     n, s = 100_000, 1e-3
     pos = np.column_stack([rng.uniform(0, 10, n), rng.uniform(0, 4, n), rng.uniform(0, 4, n)])
     vel = rng.normal(scale=s, size=(n, 3)) + np.array([5e-3, 0.0, -2e-3])
-    prof = profiles(pos, vel, np.full(n, 0.5), np.ones(n), np.zeros((n, 7)),
+    prof = profiles(pos, vel, np.full(n, 0.5), np.ones(n), np.zeros((n, WIDTH_3D)),
                     bin_edges(0, 10, 10.0), 4.0, lz=4.0)
     assert prof["temperature"][0] == pytest.approx(0.5 * s**2, rel=0.01)
     assert prof["u_z"][0] == pytest.approx(-2e-3, abs=5 * s / math.sqrt(n))
@@ -170,7 +184,7 @@ def test_temperature_of_a_3d_thermal_gas():
 
 
 def test_the_dimension_comes_from_the_positions():
-    one = (np.zeros((1, 7)), np.array([0.0, 1.0]), 2.0)
+    one = (np.zeros((1, WIDTH_3D)), np.array([0.0, 1.0]), 2.0)
     with pytest.raises(ValueError, match="lz"):
         profiles(np.zeros((1, 3)), np.zeros((1, 3)), np.ones(1), np.ones(1), *one)
     with pytest.raises(ValueError, match="lz"):
