@@ -11,6 +11,7 @@ would give (C11 + C12) / 2 C11 = 0.75 and one missing sigma_zz 0.5, against 0.66
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -184,3 +185,32 @@ def test_cg_fields_and_a_short_z_period_are_refused(tmp_path):
     thin.box = type(thin.box)(thin.box.x_lo, thin.box.x_hi, 2.0 * thin.box.ly, thin.box.lz)
     with pytest.raises(InputError, match="period Lz"):
         PistonLoop(shock_cfg("p.h5"), thin, make_plan(shock_cfg("p.h5"), thin))
+
+
+def test_granshock_shock_and_analyze_on_a_sphere_packing_file(tmp_path):
+    """The commands end to end: a config naming the packing file (``packing: PATH``),
+    ``granshock shock`` writes the run, ``granshock analyze`` reads it again and
+    finds what the shock's own analysis stored (the same v_S to the bit), with c0
+    from the crystal's moduli: its [100] speed in closed form (1e-5, the moduli's
+    central differences)."""
+    from typer.testing import CliRunner
+
+    from granshock_cli.cli import app
+
+    packing, path = write_fcc(tmp_path / "fcc.h5", delta0=DELTA0)
+    config = tmp_path / "shock_3d.yaml"
+    config.write_text(f"packing: {path}\npiston:\n  speed_ratio: {RATIO}\n"
+                      "analysis:\n  c0: moduli\ncheckpoint:\n  every: 0\n")
+    run = tmp_path / "run.h5"
+    runner = CliRunner()
+    res = runner.invoke(app, ["shock", str(config), "-o", str(run), "--json", "--quiet"])
+    assert res.exit_code == 0, res.output
+    shot_summary = json.loads(res.stdout)
+    res = runner.invoke(app, ["analyze", str(run), "--json", "--quiet"])
+    assert res.exit_code == 0, res.output
+    again = json.loads(res.stdout)
+    assert again["v_S"] == shot_summary["v_S"]
+    c = fcc_speed(packing.law, DELTA0, float(packing.mass[0]))
+    assert again["c0"] == pytest.approx(c, rel=1e-5)
+    assert again["mach"] == pytest.approx(1.0, abs=0.03)
+    assert storage.read_run(run).box.lz == packing.box.lz

@@ -1,0 +1,50 @@
+"""Slow physics validation (make validate): in a sphere packing, the c0 a weak-piston
+run measures (experiment.sound.measure_c0: u_P = 0.05 u_P*, divided by the 1D
+theory's Mach number there) against c_L = sqrt((B + 4G/3) / rho) from the
+packing's exact-Hessian moduli (scenes.moduli), the issue's 3 % target.
+
+The packing is the fcc crystal of scenes.crystal.fcc_lattice along [100]
+(tests/unit/experiment/fcc3d.py: no disordered sphere packing can be built from a
+config on this branch), 160 (100) layers of 8 spheres (N = 1280, 113 d long). Its
+B + 4G/3 is C11 (a cube's nearest isotropic medium), so c_L is the [100] wave
+speed the front runs at, and c_L itself is checked against the lattice sums. A
+weak front in a lattice lags its sound speed by a spreading that grows as
+t^(1/3) (the Airy front of a discrete chain): measured -1.4 % on 60 layers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from granshock_cli import config as cfgmod
+from granshock_cli.experiment.sound import measure_c0
+from tests.unit.experiment.fcc3d import fcc_constants, write_fcc
+
+pytestmark = pytest.mark.slow
+
+LAYERS = 160
+
+
+@pytest.mark.parametrize("delta0", [1e-3, 1e-4])
+def test_weak_piston_c0_of_the_fcc_crystal_equals_c_longitudinal(tmp_path, delta0):
+    packing, path = write_fcc(tmp_path / "fcc.h5", nx=LAYERS, n=2, delta0=delta0)
+    d = packing.diagnostics
+    assert d["moduli_measured"]
+    c11, c12, rho = fcc_constants(packing.law, delta0, float(packing.mass[0]))
+    c_l = math.sqrt((d["bulk_modulus"] + 4.0 * d["shear_modulus"] / 3.0) / rho)
+    # the moduli are the lattice's (central differences, 1e-6 in test_moduli3d)
+    assert c_l == pytest.approx(math.sqrt(c11 / rho), rel=1e-5)
+    assert d["c_longitudinal"] == pytest.approx(c_l, rel=1e-5)
+    data = {"packing": str(path), "piston": {"speed_ratio": 1.0},
+            "analysis": {"c0": "measure"}, "checkpoint": {"every": 0}}
+    res = measure_c0(packing, str(path), cfgmod.validate(cfgmod.ShockConfig, data, "weak"))
+    c0 = res["c0"]
+    print(f"delta0 = {delta0:g}, N = {packing.n}: c0 = {c0:.6g} +- {res['c0_err']:.2g}, "
+          f"c_L = {c_l:.6g}, c0 / c_L - 1 = {c0 / c_l - 1:+.2%}")
+    assert c0 == pytest.approx(c_l, rel=0.03)
+    # a shear modulus counted as in 2D (c^2 = (B + G) / rho) is 4 % slower at G/B = 0.37:
+    # outside the 3 % the measurement is held to, on the far side from its lag
+    c_2d = math.sqrt((d["bulk_modulus"] + d["shear_modulus"]) / rho)
+    assert c_2d / c_l - 1.0 < -0.03
