@@ -9,7 +9,9 @@ config on this branch), 160 (100) layers of 8 spheres (N = 1280, 113 d long). It
 B + 4G/3 is C11 (a cube's nearest isotropic medium), so c_L is the [100] wave
 speed the front runs at, and c_L itself is checked against the lattice sums. A
 weak front in a lattice lags its sound speed by a spreading that grows as
-t^(1/3) (the Airy front of a discrete chain): measured -1.4 % on 60 layers.
+t^(1/3) (the Airy front of a discrete chain), so the fitted speed's deficit falls
+as L^(-2/3): measured -1.4 % on 60 layers, -0.75 % on 160 (delta0 = 1e-3 and 1e-4;
+(60/160)^(2/3) x 1.4 % = 0.73 %).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def test_weak_piston_c0_of_the_fcc_crystal_equals_c_longitudinal(tmp_path, delta
     packing, path = write_fcc(tmp_path / "fcc.h5", nx=LAYERS, n=2, delta0=delta0)
     d = packing.diagnostics
     assert d["moduli_measured"]
-    c11, c12, rho = fcc_constants(packing.law, delta0, float(packing.mass[0]))
+    c11, _, rho = fcc_constants(packing.law, delta0, float(packing.mass[0]))
     c_l = math.sqrt((d["bulk_modulus"] + 4.0 * d["shear_modulus"] / 3.0) / rho)
     # the moduli are the lattice's (central differences, 1e-6 in test_moduli3d)
     assert c_l == pytest.approx(math.sqrt(c11 / rho), rel=1e-5)
@@ -44,7 +46,7 @@ def test_weak_piston_c0_of_the_fcc_crystal_equals_c_longitudinal(tmp_path, delta
     print(f"delta0 = {delta0:g}, N = {packing.n}: c0 = {c0:.6g} +- {res['c0_err']:.2g}, "
           f"c_L = {c_l:.6g}, c0 / c_L - 1 = {c0 / c_l - 1:+.2%}")
     assert c0 == pytest.approx(c_l, rel=0.03)
-    # a shear modulus counted as in 2D (c^2 = (B + G) / rho) is 4 % slower at G/B = 0.37:
-    # outside the 3 % the measurement is held to, on the far side from its lag
+    # the 2D c_L, sqrt((B + G) / rho), is 4.2 % slower at G/B = 0.37: the measured c0
+    # is 3.6 % above it (at both delta0), outside the 3 %
     c_2d = math.sqrt((d["bulk_modulus"] + d["shear_modulus"]) / rho)
-    assert c_2d / c_l - 1.0 < -0.03
+    assert abs(c0 / c_2d - 1.0) > 0.03
