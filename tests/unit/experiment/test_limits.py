@@ -151,3 +151,29 @@ def test_the_estimate_before_building_is_lenient_against_the_packing_itself():
     short = shock_cfg({"kind": "chain", "n_particles": 18}, **{"piston.speed_ratio": 10})
     with pytest.raises(InputError, match=r"scene\.n_particles = 18"):
         make_plan(short, build(short.pack_config()))
+
+
+def test_a_sphere_packing_too_short_gets_the_3d_scaling_in_its_suggestion():
+    """The fcc crystal of 24 layers x 3 x 3 cells (N = 432, 17.2 d) from its file's
+    numbers: the suggested N and aspect ratio, with the box length they imply on a
+    square section (Lx ~ (N aspect^2)^(1/3)), fit the window; the disks' suggestion
+    (N scale^2, Lx ~ sqrt(N aspect)) taken in 3D still leaves the box too short."""
+    from dataclasses import replace
+
+    from granshock_cli.experiment.limits import window_refusal
+    from tests.unit.experiment.fcc3d import fcc_packing
+
+    packing = fcc_packing(nx=24, n=3, with_moduli=False)
+    cfg = cfgmod.validate(cfgmod.ShockConfig, {"packing": "p.h5", "checkpoint": {"every": 0}},
+                          "test")
+    s = of_packing(packing)
+    assert s.dim == 3
+    why = window_refusal(cfg, s)
+    assert "(N x aspect_ratio^2)^(1/3)" in why
+    n = suggested(why, r"scene\.n_particles to about (\d+)")
+    aspect = suggested(why, r"scene\.aspect_ratio to about ([\d.]+)")
+    longer = replace(s, n=int(n), lx=s.lx * (n / s.n) ** (1 / 3))
+    assert window_refusal(cfg, longer) is None
+    assert window_refusal(cfg, replace(s, lx=s.lx * (aspect / s.aspect_ratio) ** (2 / 3))) is None
+    n_2d = s.n * (n / s.n) ** (2 / 3)  # the disks' N scale^2 for the same shortfall
+    assert window_refusal(cfg, replace(s, n=int(n_2d), lx=s.lx * (n_2d / s.n) ** (1 / 3)))
