@@ -102,6 +102,15 @@ def test_the_energy_balance_holds_at_the_default_step(weak, tmp_path):
     assert bad["energy_balance_error"] > 1e-4
 
 
+def test_a_strong_shock_keeps_the_energy_and_momentum_balance(tmp_path):
+    """u_P = 100 u_P*: the energy balance at the default step below 1e-4 (measured
+    1.7e-6; 6e-7 at 5 u_P*, 1.7e-6 at 30) and the momentum jump rho0 u v_S within
+    three of its errors (measured -1.3 %, error 1.9 %)."""
+    _, summary, a, _ = shot(tmp_path, "strong", **{"piston.speed_ratio": 100.0})
+    assert summary["energy_balance_error"] < 1e-4
+    assert abs(a["momentum_residual"]) < 3.0 * a["momentum_residual_err"] < 0.1
+
+
 def test_the_run_file_holds_the_3d_records(weak):
     """Profiles FIELDS_3D (the 2D fields and the new z ones); the density split by
     spherical caps holds the crystal's mass in every record (to round-off); the
