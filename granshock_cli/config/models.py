@@ -32,15 +32,25 @@ Count = Annotated[int, Field(ge=1)]
 class Scene(Section):
     """What is packed: the kind of scene, its size and shape, the seed."""
 
-    kind: Literal["disordered", "hexagonal", "chain"] = Field(
-        description="disordered: jammed amorphous packing; hexagonal: monodisperse "
-        "triangular crystal; chain: grains on a line"
+    kind: Literal["disordered", "hexagonal", "chain", "fcc"] = Field(
+        description="disordered: jammed amorphous packing (disks, or spheres with "
+        "dimension: 3); hexagonal: monodisperse triangular crystal (2D); chain: grains on a "
+        "line; fcc: monodisperse face-centred cubic crystal of spheres, cube axes along x, "
+        "y, z, compressed uniformly (every contact at delta0, the piston along [100]; 3D "
+        "only)"
+    )
+    dimension: Literal[2, 3] = Field(
+        2, description="2: disks in a box walled in x, periodic in y; 3: spheres, walled in "
+        "x, periodic in y and z (disordered: Lz = Ly; fcc: a square y-z section). Default 2 "
+        "(fcc: 3)"
     )
     n_particles: int = Field(
-        1000, ge=2, le=20_000_000, description="number of grains (hexagonal: approximate)"
+        1000, ge=2, le=20_000_000, description="number of grains (hexagonal, fcc: "
+        "approximate)"
     )
     aspect_ratio: float = Field(
-        4.0, gt=0.0, le=1e4, description="box length / height Lx/Ly (ignored for chains)"
+        4.0, gt=0.0, le=1e4, description="box length / height Lx/Ly (ignored for chains; "
+        "in 3D Ly = Lz)"
     )
     polydispersity: float | None = Field(
         None,
@@ -78,14 +88,31 @@ class Scene(Section):
                              "uniform in y)")
         return self
 
+    @model_validator(mode="after")
+    def _dimension(self):
+        given = "dimension" in self.model_fields_set
+        if self.kind == "fcc":
+            if given and self.dimension != 3:
+                raise ValueError("dimension: an fcc crystal is 3D: scene.dimension must be 3 "
+                                 "(or left out) for kind fcc")
+            object.__setattr__(self, "dimension", 3)
+        elif self.dimension == 3 and self.kind != "disordered":
+            raise ValueError(f"dimension: a {self.kind} scene is "
+                             f"{'2D' if self.kind == 'hexagonal' else '1D'}; scene.dimension "
+                             "3 takes kind disordered or fcc")
+        return self
+
     @model_serializer(mode="wrap")
     def _without_fixed_height(self, handler):
         """The resolved form leaves ``height`` out where it is fixed (full) by the
         kind: the key then changes no content hash, so the cached and stored
-        disordered and chain packings (FIRE runs) keep their identity."""
+        disordered and chain packings (FIRE runs) keep their identity. Likewise
+        ``dimension`` at 2: every config from before the key keeps its hash."""
         data = handler(self)
         if self.kind != "hexagonal":
             data.pop("height", None)
+        if self.dimension == 2:
+            data.pop("dimension", None)
         return data
 
 
@@ -99,7 +126,11 @@ class Target(Section):
         description="target mean overlap over grain-grain contacts [d] (default 1e-3 "
         "when pressure is not given)",
     )
-    pressure: float | None = Field(None, gt=0.0, le=1.0, description="target pressure [E*]")
+    pressure: float | None = Field(
+        None, gt=0.0, le=1.0, description="target pressure [E*]: the mean normal stress, a "
+        "force per length in 2D (E* d^2 / d: trace/2 of the virial over the area) and a force "
+        "per area in 3D (E* d^2 / d^2, so a number in E*: trace/3 of the virial over the "
+        "volume)")
 
     @model_validator(mode="after")
     def _one_target(self):
@@ -120,7 +151,8 @@ class Contact(Section):
     )
     eps: float = Field(1.0, gt=0.0, description="prefactor for prefactor: constant")
     mass: Literal["disk", "sphere"] = Field(
-        "disk", description="mass from density 1: disk pi R^2 or sphere 4/3 pi R^3"
+        "disk", description="mass from density 1: disk pi R^2 or sphere 4/3 pi R^3 "
+        "(default disk in 2D; in 3D always sphere, the default there)"
     )
 
 
@@ -186,7 +218,8 @@ class Minimize(Section):
     newton: bool = Field(
         True, description="finish each minimisation with Newton's method on the exact "
         "sparse Hessian once FIRE has reached a force residual of 1e-5 (FIRE takes over again "
-        "if Newton does not reach a minimum); false: FIRE alone"
+        "if Newton does not reach a minimum); false: FIRE alone. 2D only: with "
+        "scene.dimension 3 it defaults to (and must be) false"
     )
 
     @model_serializer(mode="wrap")
@@ -226,7 +259,27 @@ class PackConfig(Section):
     def _scene_target(self):
         if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
             raise ValueError("target.delta0: must be > 0 for a disordered packing")
+        resolve_dimension(self.scene, self.contact, self.minimize)
         return self
+
+
+def resolve_dimension(scene: Scene, contact: Contact, minimize: Minimize) -> None:
+    """The keys whose default follows scene.dimension: spheres' masses and FIRE alone
+    in 3D (Newton's finish is 2D only). A 2D config is left as it is, so its resolved
+    form and hash do not change; an explicit 2D-only value in 3D is refused."""
+    if scene.dimension != 3:
+        return
+    if contact.mass != "sphere":
+        if "mass" in contact.model_fields_set:
+            raise ValueError("contact.mass: spheres (scene.dimension 3) have sphere masses "
+                             "4/3 pi R^3; use contact.mass: sphere or leave it out")
+        object.__setattr__(contact, "mass", "sphere")
+    if minimize.newton:
+        if "newton" in minimize.model_fields_set:
+            raise ValueError("minimize.newton: Newton's finish works on disks only; "
+                             "scene.dimension 3 needs minimize.newton: false (or leave it "
+                             "out)")
+        object.__setattr__(minimize, "newton", False)
 
 
 PACK_SECTIONS = ("scene", "target", "contact", "neighbors", "minimize")
@@ -450,6 +503,7 @@ class ShockConfig(Section):
                 object.__setattr__(self, "contact", Contact())
             if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
                 raise ValueError("target.delta0: must be > 0 for a disordered packing")
+            resolve_dimension(self.scene, self.contact, self.minimize)
         return self
 
     def pack_config(self) -> PackConfig:

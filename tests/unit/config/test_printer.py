@@ -83,7 +83,8 @@ def test_printed_config_is_complete(kind):
     data = cfgmod.parse_yaml(text, kind)
     fields = leaf_paths(expected(kind).model_dump(mode="python", round_trip=True))
     if kind == "pack" or kind == "shock":
-        fields.add("scene.height")  # left out of the resolved form of a disordered scene
+        # left out of the resolved form of a disordered 2D scene
+        fields |= {"scene.height", "scene.dimension"}
     if kind == "shock":
         fields |= {"integration.reduced_models",  # left out at its default, likewise
                    "integration.max_energy_error"}
@@ -100,7 +101,21 @@ def test_comments_give_meaning_unit_and_range():
     i = lines.index("  skin: 0.1")
     assert lines[i - 1] == "  # Verlet list skin [d]; accepts a number > 0, <= 2"
     assert "# disordered: jammed amorphous packing" in text
-    assert "accepts disordered | hexagonal | chain; required (no default)" in prose(text)
+    assert "accepts disordered | hexagonal | chain | fcc; required (no default)" in prose(text)
+
+
+def test_dimension_is_printed_and_in_the_schema():
+    """scene.dimension: printed with its values and default, and in the JSON Schema
+    (where a config left out of the resolved form would otherwise go unseen)."""
+    text = api.config_text("pack")
+    lines = text.splitlines()
+    assert "  dimension: 2" in lines
+    assert "2: disks in a box walled in x" in prose(text)
+    assert "Default 2 (fcc: 3); accepts 2 | 3 " in prose(text)
+    schema = printer.json_schema(MODELS["pack"], "pack")
+    scene = schema["$defs"]["Scene"]["properties"]
+    assert scene["dimension"]["enum"] == [2, 3] and scene["dimension"]["default"] == 2
+    assert "fcc" in scene["kind"]["enum"]
 
 
 def test_keys_a_later_edit_would_fight_are_not_fixed():
