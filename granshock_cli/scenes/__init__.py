@@ -5,12 +5,13 @@ from __future__ import annotations
 from granshock_cli import config as cfgmod
 from granshock_cli.config import PackConfig
 from granshock_cli.errors import InputError
-from granshock_cli.scenes.crystal import build_chain, build_hexagonal
+from granshock_cli.scenes.crystal import build_chain, build_fcc, build_hexagonal
 from granshock_cli.scenes.disordered import build as build_disordered
 from granshock_cli.scenes.geometry import height_refusal
 from granshock_cli.scenes.packing import Packing
 
-BUILDERS = {"disordered": build_disordered, "hexagonal": build_hexagonal, "chain": build_chain}
+BUILDERS = {"disordered": build_disordered, "hexagonal": build_hexagonal, "chain": build_chain,
+            "fcc": build_fcc}
 
 
 def build(cfg: PackConfig, log=None, progress=None) -> Packing:

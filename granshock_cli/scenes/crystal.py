@@ -1,10 +1,12 @@
-"""Ordered scenes built in closed form: the hexagonal crystal and the chain.
+"""Ordered scenes built in closed form: the hexagonal crystal, the fcc crystal of
+spheres and the chain.
 
-Both are monodisperse (radius 1/2) with a uniform precompression delta0 >= 0
+All are monodisperse (radius 1/2) with a uniform precompression delta0 >= 0
 (0: grains just touching, the sonic vacuum). The wall overlap is chosen so
-that the grains next to a wall are force-balanced: in the crystal a grain of
-the first column is pushed by two neighbours at +-30 degrees, so the wall
-force is sqrt(3) times a contact force; in the chain it equals it.
+that the grains next to a wall are force-balanced: in the hexagonal crystal a
+grain of the first column is pushed by two neighbours at +-30 degrees, so the
+wall force is sqrt(3) times a contact force; in the fcc crystal by four at 45
+degrees, 2 sqrt(2) times; in the chain it equals it.
 """
 
 from __future__ import annotations
@@ -44,6 +46,48 @@ def crystal_overlap_from_pressure(law, pressure: float, hexagonal: bool) -> floa
     for _ in range(100):  # fixed point: a depends weakly on delta
         a = 2 * RADIUS - delta
         f = pressure * a / math.sqrt(3.0) if hexagonal else pressure
+        new = (f / eps) ** (1.0 / (law.alpha - 1.0))
+        if abs(new - delta) <= 1e-15 * new:
+            break
+        delta = new
+    return new
+
+
+def fcc_pressure(law, delta0: float) -> float:
+    """The fcc crystal's pressure [E*] at overlap delta0: P = 2 sqrt(2) f / r^2, r =
+    1 - delta0 the contact distance, f the contact force. Each sphere carries 12
+    contacts whose normals sum to sum n n^T = 4 I over a volume r^3 / sqrt(2), so
+    this is the bulk stress, sigma_xx exactly between the walls (their force per
+    area), and sigma_yy, sigma_zz to O(1 / layers) (:func:`fcc_stresses`)."""
+    r = spacing(delta0)
+    return 2.0 * math.sqrt(2.0) * _pair_force(law, delta0) / r**2
+
+
+def fcc_stresses(law, nx: int, delta0: float, x_hi: float) -> tuple[float, float]:
+    """(sigma_xx, sigma_yy = sigma_zz) [E*] of :func:`fcc_lattice`'s crystal of ``nx``
+    layers between walls at 0 and ``x_hi``, in closed form: per layer of 2 n^2
+    spheres the in-layer and the next-layer contacts give W_yy = 2 n^2 f r each,
+    2 n^2 f r (2 nx - 1) in all, over V = x_hi 2 n^2 r^2; sigma_xx is the wall
+    pressure :func:`fcc_pressure` (force balance across any plane x = const)."""
+    r = spacing(delta0)
+    f = _pair_force(law, delta0)
+    return fcc_pressure(law, delta0), (2 * nx - 1) * f / (x_hi * r)
+
+
+def _pair_force(law, delta0: float) -> float:
+    """The contact force [E* d^2] of two radius-1/2 grains at overlap delta0."""
+    if delta0 == 0.0:
+        return 0.0
+    return float(law.force(law.pair_eps(RADIUS, RADIUS), delta0))
+
+
+def fcc_overlap_from_pressure(law, pressure: float) -> float:
+    """delta0 giving :func:`fcc_pressure` = ``pressure`` (a fixed point: r depends
+    weakly on delta0)."""
+    eps = float(law.pair_eps(RADIUS, RADIUS))
+    delta = 0.0
+    for _ in range(100):
+        f = pressure * (2 * RADIUS - delta) ** 2 / (2.0 * math.sqrt(2.0))
         new = (f / eps) ** (1.0 / (law.alpha - 1.0))
         if abs(new - delta) <= 1e-15 * new:
             break
@@ -140,6 +184,28 @@ def fcc_lattice(law, nx: int, n: int, delta0: float):
     return pos, np.full(len(pos), RADIUS), x_hi, n * a
 
 
+def fcc_target_overlap(cfg: PackConfig, law) -> float:
+    """The fcc crystal's delta0 [d]: target.delta0, or the overlap of target.pressure."""
+    if cfg.target.pressure is not None:
+        return fcc_overlap_from_pressure(law, cfg.target.pressure)
+    return float(cfg.target.delta0)
+
+
+def build_fcc(cfg: PackConfig, log=None, progress=None) -> Packing:
+    """The fcc crystal of spheres at a uniform overlap, compressed along x ([100],
+    the piston's axis) as along y and z, in a periodic square y-z section."""
+    t0 = time.perf_counter()
+    law = law_from(cfg)
+    delta0 = fcc_target_overlap(cfg, law)
+    nx, n = fcc_layers(cfg.scene.n_particles, cfg.scene.aspect_ratio)
+    pos, radius, x_hi, period = fcc_lattice(law, nx, n, delta0)
+    box = Box(0.0, x_hi, period, period)
+    packing = _finish("fcc", cfg, pos, radius, box, law, t0, delta0, False, log)
+    packing.diagnostics["fcc_layers"] = nx
+    packing.diagnostics["fcc_cells"] = n
+    return packing
+
+
 def build_chain(cfg: PackConfig, log=None, progress=None) -> Packing:
     """N equal grains on the line y = CHAIN_PERIOD / 2."""
     t0 = time.perf_counter()
@@ -159,8 +225,8 @@ def _finish(kind, cfg, pos, radius, box, law, t0, delta0, one_d, log=None) -> Pa
     system = System(pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), box, law,
                     skin=cfg.neighbors.skin)
     diag = diagnose(system, one_dimensional=one_d)
-    # both box lengths are set with the lattice (a chain has only its length)
-    diag.update(moduli.measure(system, float(delta0), box_dof=1 if one_d else 2,
+    # every box length is set with the lattice (a chain has only its length)
+    diag.update(moduli.measure(system, float(delta0), box_dof=1 if one_d else box.dim,
                                one_dimensional=one_d, log=log))
     diag["delta0_lattice"] = float(delta0)
     diag["wall_seconds"] = time.perf_counter() - t0

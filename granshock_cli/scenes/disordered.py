@@ -1,15 +1,17 @@
 """Jammed amorphous packings at a target mean overlap or pressure.
 
-Protocol (walls in x, periodic in y, the geometry of the shock runs):
+Protocol (walls in x, periodic in y, and in z for spheres, the geometry of the
+shock runs; disks in 2D, spheres with ``scene.dimension: 3``):
 
 1. radii uniform in [(1-p), (1+p)]/2, random positions at packing fraction
-   ``minimize.phi_initial`` (over-compressed: every grain starts in contact);
-2. FIRE 2.0 on the enthalpy U + P Lx Ly with the box lengths as degrees of
+   ``minimize.phi_initial`` (over-compressed: every grain starts in contact), in
+   a box Lx = aspect_ratio Ly (and Lz = Ly);
+2. FIRE 2.0 on the enthalpy U + P V (V = Lx Ly, or Lx Ly Lz) with the box lengths as degrees of
    freedom (:mod:`granshock_cli.md.fire`), first loosely (forces and stresses
    to 1 %) at pressures a decade apart from 1e-2 down to the target (tighter
    intermediate stages only polish states the next stage rearranges anyway),
    then to ``minimize.force_tol`` at the target, Newton's method on the exact
-   Hessian (:mod:`granshock_cli.scenes.newton`) finishing it when
+   Hessian (:mod:`granshock_cli.scenes.newton`, disks only) finishing it when
    ``minimize.newton`` is on;
 3. a target overlap is reached by updating the pressure, P <- P (delta0 /
    delta)^(alpha - 1) (the Hertzian scaling), and re-minimising;
@@ -48,6 +50,7 @@ from granshock_cli.scenes.packing import (
     find_rattlers,
     float64_residual_floor,
     masses,
+    min_contacts,
 )
 
 STAGE_TOL = 1e-2  # force and stress tolerance of the intermediate pressure stages
@@ -65,22 +68,34 @@ def mean_network_overlap(system: System) -> float:
     system.compute_forces(stats=False)
     i, j, delta, _ = contact_pairs(system)
     table, _ = system.grain_observables()
-    rattler = find_rattlers(system.n, i, j, table[:, G_WALL_CONTACTS].astype(np.int64))
+    rattler = find_rattlers(system.n, i, j, table[:, G_WALL_CONTACTS].astype(np.int64),
+                            min_contacts(system.box.dim))
     keep = ~(rattler[i] | rattler[j])
     return float(delta[keep].mean()) if keep.any() else 0.0
 
 
 def initial_state(cfg: PackConfig) -> System:
+    """Random positions at packing fraction minimize.phi_initial: disks in Lx x Ly
+    with Lx = aspect_ratio Ly, or spheres (4/3 pi R^3) in Lx x Ly x Ly."""
     sc = cfg.scene
     rng = np.random.default_rng(sc.seed)
     radius = 0.5 * rng.uniform(1.0 - sc.polydispersity, 1.0 + sc.polydispersity, sc.n_particles)
-    area = np.pi * np.sum(radius**2) / cfg.minimize.phi_initial
-    lx = math.sqrt(area * sc.aspect_ratio)
-    ly = area / lx
     n = sc.n_particles
-    pos = np.column_stack([rng.uniform(0.0, lx, n), rng.uniform(0.0, ly, n)])
+    if sc.dimension == 3:
+        volume = 4.0 / 3.0 * np.pi * np.sum(radius**3) / cfg.minimize.phi_initial
+        ly = float(np.cbrt(volume / sc.aspect_ratio))
+        lx = sc.aspect_ratio * ly
+        pos = np.column_stack([rng.uniform(0.0, lx, n), rng.uniform(0.0, ly, n),
+                               rng.uniform(0.0, ly, n)])
+        box = Box(0.0, lx, ly, ly)
+    else:
+        area = np.pi * np.sum(radius**2) / cfg.minimize.phi_initial
+        lx = math.sqrt(area * sc.aspect_ratio)
+        ly = area / lx
+        pos = np.column_stack([rng.uniform(0.0, lx, n), rng.uniform(0.0, ly, n)])
+        box = Box(0.0, lx, ly)
     return System(
-        pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), Box(0.0, lx, ly),
+        pos, np.zeros_like(pos), radius, masses(radius, cfg.contact.mass), box,
         law_from(cfg), skin=cfg.neighbors.skin,
     )
 
@@ -152,7 +167,7 @@ class Relaxer:
         if wide:
             system.set_skin(self.first_skin)
         res = minimize(
-            system, prm, time_unit(law, overlap_guess(law, pressure)), pressure,
+            system, prm, time_unit(law, overlap_guess(law, pressure, system.box.dim)), pressure,
             box_mode=self.box_mode,
             progress=(lambda it, r: report(stage, it, r)) if report else None,
         )
@@ -284,9 +299,11 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
     t0 = time.perf_counter()
     system = initial_state(cfg)
     law = system.law
+    dim = system.box.dim
     by_pressure = cfg.target.pressure is not None
-    p_target = cfg.target.pressure if by_pressure else pressure_guess(law, cfg.target.delta0)
-    delta_est = overlap_guess(law, p_target) if by_pressure else cfg.target.delta0
+    p_target = (cfg.target.pressure if by_pressure
+                else pressure_guess(law, cfg.target.delta0, dim))
+    delta_est = overlap_guess(law, p_target, dim) if by_pressure else cfg.target.delta0
     force_tol = effective_force_tol(system, delta_est, cfg.minimize.force_tol, log)
     relax = Relaxer(system, cfg, progress, log, first_skin=push_off_skin(cfg, system),
                     stall_tol=force_tol)
@@ -305,9 +322,9 @@ def build(cfg: PackConfig, log=None, progress=None) -> Packing:
         system.box, law, skin=cfg.neighbors.skin,
     )
     diag = diagnose(packed)
-    # the protocol balances the packing against both box lengths (independent) or
+    # the protocol balances the packing against every box length (independent) or
     # one scale factor (isotropic): that sets the isostatic count
-    box_dof = 2 if cfg.minimize.box == "independent" else 1
+    box_dof = dim if cfg.minimize.box == "independent" else 1
     t_moduli = time.perf_counter()
     diag.update(moduli.measure(packed, diag["delta0"], box_dof=box_dof, log=log))
     log(f"moduli: {time.perf_counter() - t_moduli:.3g} s")

@@ -3,8 +3,9 @@
 What the refusals need to know about a packing before FIRE runs:
 
 * :func:`expected_box`: the length and periodic height of the packing's box, in
-  closed form for the crystal and the chain (their lattices), and at the
-  jammed packing fraction :data:`PHI_JAMMED` for a disordered packing (its
+  closed form for the crystals and the chain (their lattices), and at the
+  jammed packing fraction :data:`PHI_JAMMED` (:data:`PHI_JAMMED_3D` for
+  spheres) for a disordered packing (its
   final box is known only after FIRE; the fraction varies by ~1 % over
   delta0 = 1e-6-1e-2, so Lx by ~0.5 %);
 * :func:`height_refusal`: a periodic height below twice the neighbour cutoff
@@ -28,6 +29,8 @@ from granshock_cli.scenes.crystal import (
     CHAIN_PERIOD,
     RADIUS,
     crystal_overlap_from_pressure,
+    fcc_layers,
+    fcc_overlap_from_pressure,
     lattice_size,
     spacing,
 )
@@ -35,6 +38,7 @@ from granshock_cli.scenes.disordered import initial_state
 from granshock_cli.scenes.law import law_from, overlap_guess
 
 PHI_JAMMED = 0.843  # packing fraction of the protocol's packings at delta0 ~ 1e-6-2e-3
+PHI_JAMMED_3D = 0.64  # the same for spheres: measured 0.637 at N = 300 and delta0 = 1e-3
 
 
 def target_overlap(cfg: PackConfig) -> float:
@@ -45,13 +49,16 @@ def target_overlap(cfg: PackConfig) -> float:
         return float(t.delta0)
     law = law_from(cfg)
     if cfg.scene.kind == "disordered":
-        return float(overlap_guess(law, t.pressure))
+        return float(overlap_guess(law, t.pressure, cfg.scene.dimension))
+    if cfg.scene.kind == "fcc":
+        return float(fcc_overlap_from_pressure(law, t.pressure))
     return float(crystal_overlap_from_pressure(law, t.pressure, cfg.scene.kind == "hexagonal"))
 
 
 def expected_box(cfg: PackConfig) -> tuple[float, float]:
-    """(Lx, Ly) [d] of the packing ``cfg`` builds: the lattice's for a crystal or a
-    chain (to the wall overlap, ~delta0), an estimate for a disordered packing."""
+    """(Lx, Ly) [d] of the packing ``cfg`` builds (in 3D Lz = Ly): the lattice's for a
+    crystal or a chain (to the wall overlap, ~delta0), an estimate for a disordered
+    packing."""
     sc = cfg.scene
     a = spacing(target_overlap(cfg))
     if sc.kind == "chain":
@@ -59,7 +66,15 @@ def expected_box(cfg: PackConfig) -> tuple[float, float]:
     if sc.kind == "hexagonal":
         nx, ny = lattice_size(cfg, a)
         return (nx - 1) * a * math.sqrt(3.0) / 2.0 + 2.0 * RADIUS, ny * a
+    if sc.kind == "fcc":
+        nx, n = fcc_layers(sc.n_particles, sc.aspect_ratio)
+        return (nx - 1) * a / math.sqrt(2.0) + 2.0 * RADIUS, n * a * math.sqrt(2.0)
     p = sc.polydispersity
+    if sc.dimension == 3:
+        mean_r3 = (1.0 + p * p) / 8.0  # <R^3> of radii uniform in [(1-p), (1+p)] / 2
+        ly = (sc.n_particles * 4.0 / 3.0 * math.pi * mean_r3 / PHI_JAMMED_3D
+              / sc.aspect_ratio) ** (1.0 / 3.0)
+        return sc.aspect_ratio * ly, ly
     mean_r2 = 0.25 * (1.0 + p * p / 3.0)  # <R^2> of radii uniform in [(1-p), (1+p)] / 2
     area = sc.n_particles * math.pi * mean_r2 / PHI_JAMMED
     lx = math.sqrt(area * sc.aspect_ratio)
@@ -75,9 +90,10 @@ def neighbour_cutoff(cfg: PackConfig) -> float:
 def smallest_n(cfg: PackConfig, height: float) -> int:
     """The smallest grain count whose starting box, at this aspect ratio, is at least
     ``height`` [d] high. Ly ~ sqrt(N / aspect_ratio) gives the estimate; the drawn
-    radii (their total area) move it by a fraction of a percent, so it is checked."""
+    radii (their total area) move it by a fraction of a percent, so it is checked.
+    Spheres: Ly ~ (N / aspect_ratio)^(1/3)."""
     sc = cfg.scene
-    n = math.ceil(sc.n_particles * (height / initial_state(cfg).box.ly) ** 2)
+    n = math.ceil(sc.n_particles * (height / initial_state(cfg).box.ly) ** sc.dimension)
     while True:
         grown = cfg.model_copy(update={"scene": sc.model_copy(update={"n_particles": n})})
         if initial_state(grown).box.ly >= height:
@@ -107,11 +123,13 @@ def height_refusal(cfg: PackConfig) -> str | None:
                 f"{ny * a:.4g} d, below twice the neighbour cutoff 2 (1 d + neighbors.skin = "
                 f"{skin:g}) = {twice:.3g} d (a pair would meet through two periodic images); "
                 "lower scene.aspect_ratio or neighbors.skin, or raise scene.n_particles")
+    if sc.kind == "fcc":
+        return _fcc_refusal(cfg, twice)
     ly = initial_state(cfg).box.ly
     if ly >= twice:
         return None
-    # Ly ~ sqrt(N / aspect_ratio); the suggested ratio is rounded down, so it is admitted
-    ar_max = sc.aspect_ratio * (ly / twice) ** 2
+    # Ly ~ (N / aspect_ratio)^(1/D); the suggested ratio is rounded down, so it is admitted
+    ar_max = sc.aspect_ratio * (ly / twice) ** sc.dimension
     ar_text = f"{math.floor(ar_max * 100.0) / 100.0:.3g}"
     n_min = smallest_n(cfg, twice)
     return (f"scene.aspect_ratio = {sc.aspect_ratio:g}, scene.n_particles = {sc.n_particles}: "
@@ -121,3 +139,16 @@ def height_refusal(cfg: PackConfig) -> str | None:
             f"pair would meet through two periodic images); lower scene.aspect_ratio to at most "
             f"{ar_text} at this N, or raise scene.n_particles to at least about {n_min} at "
             "this aspect ratio")
+
+
+def _fcc_refusal(cfg: PackConfig, twice: float) -> str | None:
+    """Why the fcc crystal's period n a (n cells of side a across) is too small."""
+    sc = cfg.scene
+    period = fcc_layers(sc.n_particles, sc.aspect_ratio)[1] * spacing(target_overlap(cfg))
+    period *= math.sqrt(2.0)
+    if period >= twice:
+        return None
+    return (f"neighbors.skin = {cfg.neighbors.skin:g}: the fcc crystal's periodic section is "
+            f"{period:.4g} d wide, below twice the neighbour cutoff 2 (1 d + neighbors.skin) "
+            f"= {twice:.3g} d (a pair would meet through two periodic images); lower "
+            "neighbors.skin or scene.aspect_ratio, or raise scene.n_particles")

@@ -19,6 +19,13 @@ from granshock_cli.md.law_scales import typical_eps
 # Empirical P ~ C eps delta^(alpha-1) for 2D jammed disks (C ~ Z phi / (4 pi <R^2>));
 # only a starting guess, refined by the overlap loop.
 PRESSURE_PER_OVERLAP = 1.05
+# Spheres: P = Z phi <f r> / (6 v) ~ Z phi f / (pi d^2) (a force per area); measured 1.38
+# on the protocol's N = 300 packing at delta0 = 1e-3; likewise a starting guess.
+PRESSURE_PER_OVERLAP_3D = 1.4
+
+
+def _per_overlap(dim: int) -> float:
+    return PRESSURE_PER_OVERLAP_3D if dim == 3 else PRESSURE_PER_OVERLAP
 
 
 def law_from(cfg: PackConfig) -> ContactLaw:
@@ -26,11 +33,12 @@ def law_from(cfg: PackConfig) -> ContactLaw:
     return ContactLaw(cfg.contact.alpha, cfg.contact.prefactor, cfg.contact.eps)
 
 
-def pressure_guess(law: ContactLaw, delta0: float) -> float:
-    """The pressure [E*] of a jammed packing at mean overlap delta0 [d], a starting guess."""
-    return PRESSURE_PER_OVERLAP * typical_eps(law) * delta0 ** (law.alpha - 1.0)
+def pressure_guess(law: ContactLaw, delta0: float, dim: int = 2) -> float:
+    """The pressure [E*] of a jammed packing at mean overlap delta0 [d] in ``dim``
+    dimensions, a starting guess."""
+    return _per_overlap(dim) * typical_eps(law) * delta0 ** (law.alpha - 1.0)
 
 
-def overlap_guess(law: ContactLaw, pressure: float) -> float:
+def overlap_guess(law: ContactLaw, pressure: float, dim: int = 2) -> float:
     """The mean overlap [d] of a jammed packing at ``pressure`` [E*]: pressure_guess inverted."""
-    return (pressure / (PRESSURE_PER_OVERLAP * typical_eps(law))) ** (1.0 / (law.alpha - 1.0))
+    return (pressure / (_per_overlap(dim) * typical_eps(law))) ** (1.0 / (law.alpha - 1.0))

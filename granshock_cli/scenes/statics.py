@@ -235,5 +235,12 @@ class ArrayGrains:
 
 
 def as_grains(grains) -> DiskGrains | ArrayGrains:
-    """``grains`` as the moduli read it: a 2D System wrapped, grains as they are."""
-    return DiskGrains(grains) if isinstance(grains, System) else grains
+    """``grains`` as the moduli read it: a 2D System wrapped, a 3D System as its
+    arrays, grains as they are."""
+    if not isinstance(grains, System):
+        return grains
+    box = grains.box
+    if box.lz is None:
+        return DiskGrains(grains)
+    return ArrayGrains(grains.pos, grains.radius, grains.mass, (box.x_lo, box.x_hi),
+                       (box.ly, box.lz), grains.law)
