@@ -48,6 +48,8 @@ def describe_file(path) -> dict:
     out["provenance"] = {k: par[k] for k in PROVENANCE if k in par}
     out.update(_config(par))
     out["box"] = {k: par.get(k) for k in ("x_lo", "x_hi", "ly")}
+    if "lz" in par:  # spheres: the z period too (a 2D file has none)
+        out["box"]["lz"] = par["lz"]
     out["contact_law"] = par.get("contact_law")
     try:
         out.update(_packing(path) if kind == "packing" else _run(path, layout, par))

@@ -58,6 +58,10 @@ UNITS = {
     "moduli_solve_residual": "1", "moduli_contact_changes": "1", "moduli_shear_coupling": "1",
     "moduli_nonaffine_rms": "d", "moduli_bulk_area_ratio": "1", "moduli_bulk_grains": "1",
     "moduli_bulk_margin": "d", "hessian_negative_modes": "1", "moduli_measured": "1",
+    # spheres (scene.dimension 3): the further stresses (force per area), the z period,
+    # and the fcc crystal's layers and cells across
+    "sigma_zz": "E*", "sigma_xz": "E*", "sigma_yz": "E*", "lz": "d", "fcc_layers": "1",
+    "fcc_cells": "1",
 }
 
 # A run's scalar time series and their units (written by the recorder of a native run

@@ -80,8 +80,10 @@ def headline(d: dict) -> list[str]:
         lines.append(f"config hash {d['config_hash']} ({ok})")
     if "n_particles" in d:
         box = d["box"]
+        z_period = f", z period {box['lz']:.6g} d" if box.get("lz") is not None else ""
         lines.append(f"{d['scene_kind']}, N = {d['n_particles']}, walls at x = "
-                     f"{box['x_lo']:.6g} and {box['x_hi']:.6g} d, y period {box['ly']:.6g} d")
+                     f"{box['x_lo']:.6g} and {box['x_hi']:.6g} d, y period {box['ly']:.6g} d"
+                     + z_period)
     if d["kind"] == "run":
         f, r = d["frames"], d["records"]
         lines.append(f"frames: {f['count']} at t = {_range(f['time'])} ({f['note']})")
