@@ -172,16 +172,22 @@ def fcc_lattice(law, nx: int, n: int, delta0: float):
     2 sqrt(2) contact forces. Returns (pos (N, 3), radius (N,), x_hi, period),
     spheres ordered by layer, the walls at x = 0 and x_hi.
     """
-    r = spacing(delta0)
-    a = r * math.sqrt(2.0)
+    a = spacing(delta0) * math.sqrt(2.0)
     dw = _wall_overlap(law, delta0, 2.0 * math.sqrt(2.0))
     k, j, m = np.meshgrid(np.arange(nx), np.arange(2 * n), np.arange(2 * n), indexing="ij")
     keep = ((k + j + m) % 2 == 0).ravel()
     half = a / 2.0
     pos = np.column_stack([(RADIUS - dw) + k.ravel()[keep] * half, j.ravel()[keep] * half,
                            m.ravel()[keep] * half])
-    x_hi = 2.0 * (RADIUS - dw) + (nx - 1) * half
-    return pos, np.full(len(pos), RADIUS), x_hi, n * a
+    return (pos, np.full(len(pos), RADIUS), *fcc_box(law, nx, n, delta0))
+
+
+def fcc_box(law, nx: int, n: int, delta0: float) -> tuple[float, float]:
+    """(x_hi, period) [d] of :func:`fcc_lattice`'s crystal: the walls touch the
+    boundary layers with the balancing overlap, the section is n cube sides."""
+    a = spacing(delta0) * math.sqrt(2.0)
+    dw = _wall_overlap(law, delta0, 2.0 * math.sqrt(2.0))
+    return 2.0 * (RADIUS - dw) + (nx - 1) * (a / 2.0), n * a
 
 
 def fcc_target_overlap(cfg: PackConfig, law) -> float:

@@ -29,6 +29,7 @@ from granshock_cli.scenes.crystal import (
     CHAIN_PERIOD,
     RADIUS,
     crystal_overlap_from_pressure,
+    fcc_box,
     fcc_layers,
     fcc_overlap_from_pressure,
     lattice_size,
@@ -67,8 +68,8 @@ def expected_box(cfg: PackConfig) -> tuple[float, float]:
         nx, ny = lattice_size(cfg, a)
         return (nx - 1) * a * math.sqrt(3.0) / 2.0 + 2.0 * RADIUS, ny * a
     if sc.kind == "fcc":
-        nx, n = fcc_layers(sc.n_particles, sc.aspect_ratio)
-        return (nx - 1) * a / math.sqrt(2.0) + 2.0 * RADIUS, n * a * math.sqrt(2.0)
+        return fcc_box(law_from(cfg), *fcc_layers(sc.n_particles, sc.aspect_ratio),
+                       target_overlap(cfg))
     p = sc.polydispersity
     if sc.dimension == 3:
         mean_r3 = (1.0 + p * p) / 8.0  # <R^3> of radii uniform in [(1-p), (1+p)] / 2
@@ -143,9 +144,7 @@ def height_refusal(cfg: PackConfig) -> str | None:
 
 def _fcc_refusal(cfg: PackConfig, twice: float) -> str | None:
     """Why the fcc crystal's period n a (n cells of side a across) is too small."""
-    sc = cfg.scene
-    period = fcc_layers(sc.n_particles, sc.aspect_ratio)[1] * spacing(target_overlap(cfg))
-    period *= math.sqrt(2.0)
+    period = expected_box(cfg)[1]
     if period >= twice:
         return None
     return (f"neighbors.skin = {cfg.neighbors.skin:g}: the fcc crystal's periodic section is "
