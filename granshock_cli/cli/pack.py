@@ -36,7 +36,8 @@ def pack(
     threads: ThreadsOption = None,
     quiet: QuietOption = False,
 ) -> None:
-    """Build a jammed disordered packing, a hexagonal crystal or a chain.
+    """Build a jammed disordered packing (disks, or spheres with scene.dimension: 3), a
+    hexagonal crystal, an fcc crystal of spheres or a chain.
 
     Disordered packings are force-balanced by FIRE 2.0 with the box as a degree of
     freedom, at the target mean overlap (target.delta0) or pressure (target.pressure).
@@ -46,6 +47,8 @@ def pack(
     Example:
 
         granshock pack configs/pack_disordered.yaml -o results/packing.h5 --set target.delta0=1e-4
+
+        granshock pack configs/pack_3d.yaml -o results/spheres.h5
     """
     from granshock_cli import api
 

@@ -159,3 +159,28 @@ def test_a_stall_beyond_the_accept_factor_exits_1_and_writes_nothing(stalling, t
     assert "what to change: loosen minimize.force_tol" in res.stderr
     assert "Traceback" not in res.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("config", ["pack_3d.yaml", "pack_fcc.yaml"])
+def test_sphere_packings_are_stored_in_3d_and_described(config, tmp_path):
+    """A 3D packing file: H5MD dimension 3, periodic y and z, (N, 3) positions, sphere
+    masses, read back with box.dim 3; granshock info names its z period."""
+    out = tmp_path / "p.h5"
+    res = run("pack", ROOT / "configs" / config, "-o", out, "-q", "--json",
+              "--set", "scene.n_particles=250")
+    assert res.exit_code == 0, res.output
+    summary = json.loads(res.stdout)
+    with h5py.File(out) as f:
+        box = f["particles/all/box"]
+        assert box.attrs["dimension"] == 3
+        assert [b.decode() for b in box.attrs["boundary"]] == ["none", "periodic", "periodic"]
+        n = f["particles/all/radius"].shape[0]
+        assert f["particles/all/position/value"].shape == (1, n, 3)
+    packing = read_packing(out)
+    assert packing.box.dim == 3 and packing.pos.shape == (n, 3)
+    assert packing.box.lz == pytest.approx(summary["lz"], rel=1e-15)
+    assert packing.mass_model == "sphere" and packing.config["scene"]["dimension"] == 3
+    assert packing.diagnostics["sigma_zz"] == summary["sigma_zz"]
+    info = runner.invoke(app, ["info", str(out)])
+    assert info.exit_code == 0, info.output
+    assert f"z period {packing.box.lz:.6g} d" in info.output
