@@ -39,16 +39,20 @@ MEANINGS = {
     "delta0": (None, "mean overlap over the contacts between grains that are not rattlers "
                "(the force network); in a shock summary, the packing's"),
     "pressure": (None, "(sigma_xx + sigma_yy) / 2 of the relaxed packing's contact virial "
-                 "(a chain: the mean contact force)"),
-    "packing_fraction": ("1", "area fraction of the grains in the box"),
+                 "over its area, a force per length (spheres: (sigma_xx + sigma_yy + "
+                 "sigma_zz) / 3 over the volume, a force per area; a chain: the mean contact "
+                 "force)"),
+    "packing_fraction": ("1", "area fraction of the grains in the box (spheres: volume "
+                         "fraction)"),
     "contact_number": ("1", "mean number of contacts per grain, wall contacts included"),
     "contact_number_no_rattlers": ("1", "the same over the grains that are not rattlers "
                                    "(grains with fewer than 3 contacts among non-rattlers, "
-                                   "removed iteratively; 2 on a chain)"),
+                                   "removed iteratively; 4 for spheres, 2 on a chain)"),
     "rattler_fraction": ("1", "fraction of grains that are rattlers"),
     "force_residual": ("1", "largest net force on a grain over the mean contact force "
                        "(wall contacts included)"),
-    "stress_anisotropy": ("1", "|sigma_xx - sigma_yy| / P of the relaxed box"),
+    "stress_anisotropy": ("1", "|sigma_xx - sigma_yy| / P of the relaxed box (spheres: the "
+                          "largest difference of sigma_xx, sigma_yy, sigma_zz over P)"),
     "wall_seconds": (None, "wall-clock time of the packing, of the run's loop, or of the "
                      "sweep"),
     "bulk_modulus": (None, "2D bulk modulus B from small strains relaxed by a Newton step on "
