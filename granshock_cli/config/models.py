@@ -218,8 +218,7 @@ class Minimize(Section):
     newton: bool = Field(
         True, description="finish each minimisation with Newton's method on the exact "
         "sparse Hessian once FIRE has reached a force residual of 1e-5 (FIRE takes over again "
-        "if Newton does not reach a minimum); false: FIRE alone. 2D only: with "
-        "scene.dimension 3 it defaults to (and must be) false"
+        "if Newton does not reach a minimum); false: FIRE alone"
     )
 
     @model_serializer(mode="wrap")
@@ -259,27 +258,20 @@ class PackConfig(Section):
     def _scene_target(self):
         if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
             raise ValueError("target.delta0: must be > 0 for a disordered packing")
-        resolve_dimension(self.scene, self.contact, self.minimize)
+        resolve_dimension(self.scene, self.contact)
         return self
 
 
-def resolve_dimension(scene: Scene, contact: Contact, minimize: Minimize) -> None:
-    """The keys whose default follows scene.dimension: spheres' masses and FIRE alone
-    in 3D (Newton's finish is 2D only). A 2D config is left as it is, so its resolved
-    form and hash do not change; an explicit 2D-only value in 3D is refused."""
-    if scene.dimension != 3:
+def resolve_dimension(scene: Scene, contact: Contact) -> None:
+    """The key whose default follows scene.dimension: spheres' masses in 3D. A 2D
+    config is left as it is, so its resolved form and hash do not change; an explicit
+    disk mass in 3D is refused."""
+    if scene.dimension != 3 or contact.mass == "sphere":
         return
-    if contact.mass != "sphere":
-        if "mass" in contact.model_fields_set:
-            raise ValueError("contact.mass: spheres (scene.dimension 3) have sphere masses "
-                             "4/3 pi R^3; use contact.mass: sphere or leave it out")
-        object.__setattr__(contact, "mass", "sphere")
-    if minimize.newton:
-        if "newton" in minimize.model_fields_set:
-            raise ValueError("minimize.newton: Newton's finish works on disks only; "
-                             "scene.dimension 3 needs minimize.newton: false (or leave it "
-                             "out)")
-        object.__setattr__(minimize, "newton", False)
+    if "mass" in contact.model_fields_set:
+        raise ValueError("contact.mass: spheres (scene.dimension 3) have sphere masses "
+                         "4/3 pi R^3; use contact.mass: sphere or leave it out")
+    object.__setattr__(contact, "mass", "sphere")
 
 
 PACK_SECTIONS = ("scene", "target", "contact", "neighbors", "minimize")
@@ -503,7 +495,7 @@ class ShockConfig(Section):
                 object.__setattr__(self, "contact", Contact())
             if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
                 raise ValueError("target.delta0: must be > 0 for a disordered packing")
-            resolve_dimension(self.scene, self.contact, self.minimize)
+            resolve_dimension(self.scene, self.contact)
         return self
 
     def pack_config(self) -> PackConfig:

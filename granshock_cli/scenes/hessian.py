@@ -12,7 +12,7 @@ d on the degrees of freedom, c_x = e_xi - e_xj and c_a = e_ai - e_aj
 k_w on (x_i, x_i), and the right wall, at x = Lx, couples x_i to Lx. The
 enthalpy U + P V (V = Lx Ly, or Lx Ly Lz) adds d^2 (P V) / dL_a dL_b.
 
-:func:`contacts` and :func:`assemble` take a 2D ``System`` (its neighbour list's
+:func:`contacts` and :func:`assemble` take a ``System`` (disks or spheres: its neighbour list's
 pairs, so Newton's and the moduli's bits are those they were fixed with);
 :func:`contacts_of` and :func:`assemble_terms` take plain arrays in any D, the
 touching pairs found by :func:`touching_pairs`. :mod:`~granshock_cli.scenes.moduli`
@@ -80,10 +80,12 @@ def geometry(pos, i, j, delta, f, alpha: float, periods) -> Contacts:
 
 
 def contacts(system: System) -> Contacts:
-    """The geometry and normal stiffness of every touching pair of a 2D ``system``
-    (its neighbour list's pairs, in their order)."""
+    """The geometry and normal stiffness of every touching pair of ``system`` (its
+    neighbour list's pairs, in their order; periodic in y, and z for spheres)."""
     i, j, delta, f = contact_pairs(system)
-    return geometry(system.pos, i, j, delta, f, system.law.alpha, (system.box.ly,))
+    box = system.box
+    periods = (box.ly,) if box.lz is None else (box.ly, box.lz)
+    return geometry(system.pos, i, j, delta, f, system.law.alpha, periods)
 
 
 def touching_pairs(pos: np.ndarray, radius: np.ndarray, periods) -> tuple:
@@ -141,7 +143,7 @@ def wall_terms(x, radius, wall_eps, walls, alpha: float) -> tuple:
 
 
 def wall_stiffness(system: System) -> tuple[np.ndarray, np.ndarray]:
-    """(grain, k_w) of every wall contact of a 2D ``system``, see :func:`wall_terms`."""
+    """(grain, k_w) of every wall contact of ``system``, see :func:`wall_terms`."""
     box = system.box
     return wall_terms(system.pos[:, 0], system.radius, system.wall_eps, (box.x_lo, box.x_hi),
                       system.law.alpha)
@@ -241,15 +243,17 @@ def assemble_terms(n: int, pairs, walls, box=None, diagonal_first: bool = False
 
 def assemble(system: System, i, j, k, t, nvec, box=None,
              diagonal_first: bool = False) -> sp.csr_matrix:
-    """H of a 2D ``system``'s contact energy from the pairs' blocks (k, t, nvec) and
+    """H of a ``system``'s contact energy from the pairs' blocks (k, t, nvec) and
     the walls, see :func:`assemble_terms`.
 
-    box None: (2N, 2N) on the grains. box (s, P): (2N + 2, 2N + 2) of the
-    enthalpy U + P Lx Ly, the box lengths Lx, Ly last, s ((m,) or (m, 1)) the
-    pairs' image shifts in y.
+    box None: (D N, D N) on the grains. box (s, P): (D N + D, D N + D) of the
+    enthalpy U + P V, the box lengths Lx, Ly (, Lz) last, s ((m,) or (m, D - 1))
+    the pairs' image shifts in y (and z).
     """
     b = system.box
     wg, wk = wall_stiffness(system)
     right = system.radius[wg] > b.x_hi - system.pos[wg, 0]
-    terms = None if box is None else (np.reshape(box[0], (len(i), 1)), box[1], (b.lx, b.ly))
+    lengths = (b.lx, b.ly) if b.lz is None else (b.lx, b.ly, b.lz)
+    terms = None if box is None else (np.reshape(box[0], (len(i), len(lengths) - 1)), box[1],
+                                      lengths)
     return assemble_terms(system.n, (i, j, k, t, nvec), (wg, wk, right), terms, diagonal_first)

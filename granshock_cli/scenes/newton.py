@@ -8,15 +8,16 @@ has found the basin, Newton's method converges quadratically whatever the
 conditioning.
 
 Variables q = (x_0, y_0, ..., x_N-1, y_N-1, Lx, Ly) in absolute coordinates
-(the left wall fixed at x = 0): the box lengths enter through the right wall
-(overlap r_i - (Lx - x_i)) and the periodic image (d_y = y_i - y_j - s Ly,
-s the image shift of the pair), so a pair block K = k n n^T - (f / r)(1 - n n^T)
-enters H as c_a K_ab c_b^T with c_x = e_xi - e_xj, c_y = e_yi - e_yj - s e_Ly.
-The enthalpy U + P Lx Ly adds P on (Lx, Ly). ``box: isotropic`` keeps one
-scale factor (dLx, dLy) = (Lx, Ly) dmu; ``fixed`` drops the box.
+(the left wall fixed at x = 0; spheres add z_i and Lz): the box lengths enter
+through the right wall (overlap r_i - (Lx - x_i)) and the periodic images
+(d_y = y_i - y_j - s Ly, s the image shift of the pair; likewise z), so a pair
+block K = k n n^T - (f / r)(1 - n n^T) enters H as c_a K_ab c_b^T with
+c_x = e_xi - e_xj, c_y = e_yi - e_yj - s e_Ly. The enthalpy U + P V adds
+d^2 (P V) / dL_a dL_b (P on (Lx, Ly) in 2D). ``box: isotropic`` keeps one
+scale factor dL = L dmu; ``fixed`` drops the box.
 
-Rattlers (fewer than three contacts, :func:`~granshock_cli.scenes.packing.
-find_rattlers`) and grains whose own 2x2 block is not positive definite are
+Rattlers (fewer than D + 1 contacts, :func:`~granshock_cli.scenes.packing.
+find_rattlers`) and grains whose own D x D block is not positive definite are
 unstable across their contacts while their force is not yet zero: their pair
 blocks keep only the normal term, with the secant stiffness f / delta, which
 closes a lone contact's overlap in one step (see :func:`hessian`).
@@ -49,7 +50,7 @@ if TYPE_CHECKING:
 
 from granshock_cli.md.system import Box, System
 from granshock_cli.scenes.hessian import assemble, contacts, pair_block
-from granshock_cli.scenes.packing import find_rattlers
+from granshock_cli.scenes.packing import find_rattlers, min_contacts, net_force_norms
 
 MU_SHIFT = 1e-12  # relative diagonal shift of the Newton matrix (see the module doc)
 MAX_STEPS = 30  # Newton steps before giving up (measured: 3-8 from FIRE's 1e-5 state)
@@ -74,20 +75,24 @@ class NewtonResult:
 
 def _pairs(system: System):
     """Contacts (i, j, f, k, n, r, s, loose): s the y image shift of d = pos_i -
-    pos_j; loose: the pair touches a rattler (see :func:`hessian`)."""
+    pos_j ((m,); spheres (m, 2), y and z); loose: the pair touches a rattler (see
+    :func:`hessian`)."""
     c = contacts(system)
     box = system.box
     x = system.pos[:, 0]
     walls = ((system.radius > x - box.x_lo).astype(np.int64)
              + (system.radius > box.x_hi - x).astype(np.int64))
-    rattler = find_rattlers(system.n, c.i, c.j, walls)
+    rattler = find_rattlers(system.n, c.i, c.j, walls, min_contacts(box.dim))
     loose = rattler | unstable_grains(system.n, c.i, c.j, c.k, c.f / c.r, c.nvec, walls)
-    return c.i, c.j, c.f, c.k, c.nvec, c.r, c.s[:, 0], loose[c.i] | loose[c.j]
+    shift = c.s[:, 0] if box.lz is None else c.s
+    return c.i, c.j, c.f, c.k, c.nvec, c.r, shift, loose[c.i] | loose[c.j]
 
 
 def unstable_grains(n, i, j, k, t, nvec, walls) -> np.ndarray:
-    """Grains whose own 2x2 block of H (the others held fixed) is not positive
+    """Grains whose own D x D block of H (the others held fixed) is not positive
     definite: a grain about to lose a contact, whose Newton step would climb."""
+    if nvec.shape[1] == 3:
+        return _unstable_spheres(n, i, j, k, t, nvec, walls)
     blk = np.zeros((n, 3))  # xx, yy, xy
     for a, (u, v) in enumerate(((0, 0), (1, 1), (0, 1))):
         kab = pair_block(k, t, nvec, u, v)
@@ -98,8 +103,23 @@ def unstable_grains(n, i, j, k, t, nvec, walls) -> np.ndarray:
     return (walls == 0) & ((det <= 0.0) | (trace <= 0.0)) | (walls > 0) & (blk[:, 1] <= 0.0)
 
 
+def _unstable_spheres(n, i, j, k, t, nvec, walls) -> np.ndarray:
+    """:func:`unstable_grains` for spheres: the 3x3 block's eigenvalues, those of its
+    y-z block for a grain on a wall (a wall adds to xx only)."""
+    blk = np.zeros((n, 3, 3))
+    for u in range(3):
+        for v in range(u, 3):
+            kab = pair_block(k, t, nvec, u, v)
+            blk[:, u, v] = blk[:, v, u] = np.bincount(i, kab, n) + np.bincount(j, kab, n)
+    free = np.linalg.eigvalsh(blk)[:, 0] <= 0.0
+    walled = np.linalg.eigvalsh(blk[:, 1:, 1:])[:, 0] <= 0.0
+    return (walls == 0) & free | (walls > 0) & walled
+
+
 def generalized_forces(system: System, pressure: float, pairs) -> np.ndarray:
-    """g = -dH/dq, (2N + 2,): the grains' net forces, then the box's."""
+    """g = -dH/dq, (D N + D,): the grains' net forces, then the box's."""
+    if system.box.lz is not None:
+        return _generalized_forces3(system, pressure, pairs)
     n = system.n
     _, _, f, _, nvec, _, s, _ = pairs
     g = np.empty(2 * n + 2)
@@ -115,8 +135,25 @@ def generalized_forces(system: System, pressure: float, pairs) -> np.ndarray:
     return g
 
 
+def _generalized_forces3(system: System, pressure: float, pairs) -> np.ndarray:
+    """:func:`generalized_forces` of spheres, (3N + 3,): the box's after the grains'."""
+    n = system.n
+    _, _, f, _, nvec, _, s, _ = pairs
+    box = system.box
+    g = np.empty(3 * n + 3)
+    g[: 3 * n] = system.force.ravel()
+    over = system.radius - (box.x_hi - system.pos[:, 0])
+    touch = over > 0.0
+    f_right = system.law.force(system.wall_eps[touch], over[touch]).sum()
+    g[3 * n] = f_right - pressure * box.ly * box.lz
+    # dU/dL_a = sum f s_a n_a (the image's overlap grows by s_a n_a per unit of L_a)
+    g[3 * n + 1] = -np.sum(f * s[:, 0] * nvec[:, 1]) - pressure * box.lx * box.lz
+    g[3 * n + 2] = -np.sum(f * s[:, 1] * nvec[:, 2]) - pressure * box.lx * box.ly
+    return g
+
+
 def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
-    """d^2 H / dq^2 (2N + 2, 2N + 2), see the module doc."""
+    """d^2 H / dq^2 (D N + D, D N + D), see the module doc."""
     i, j, f, k, nvec, r, s, loose = pairs
     # A rattler's contacts are unstable across their normal (the tension term
     # -f/r) while its force is not yet zero: Newton would climb to the saddle.
@@ -133,15 +170,18 @@ def hessian(system: System, pressure: float, pairs) -> sp.csr_matrix:
 
 
 def box_map(system: System, box_mode: str) -> sp.csr_matrix:
-    """T: reduced DOFs -> q (grains, then none, mu, or Lx and Ly)."""
+    """T: reduced DOFs -> q (grains, then none, mu, or the D box lengths)."""
     import scipy.sparse as sp
-    n2 = 2 * system.n
+    box = system.box
+    dim = box.dim
+    n2 = dim * system.n
     eye = sp.identity(n2, format="csr")
     if box_mode == "independent":
-        return sp.identity(n2 + 2, format="csr")
+        return sp.identity(n2 + dim, format="csr")
     if box_mode == "fixed":
-        return sp.vstack([eye, sp.csr_matrix((2, n2))]).tocsr()
-    col = sp.csr_matrix(np.array([[system.box.lx], [system.box.ly]]))
+        return sp.vstack([eye, sp.csr_matrix((dim, n2))]).tocsr()
+    lengths = [box.lx, box.ly] if box.lz is None else [box.lx, box.ly, box.lz]
+    col = sp.csr_matrix(np.array(lengths)[:, None])
     return sp.bmat([[eye, None], [None, col]]).tocsr()
 
 
@@ -151,14 +191,17 @@ def measure(system: System, pressure: float, box_mode: str):
     pairs = _pairs(system)
     g = generalized_forces(system, pressure, pairs)
     fmean = summ.force_sum / summ.n_contacts if summ.n_contacts else 0.0
-    fmax = float(np.hypot(system.force[:, 0], system.force[:, 1]).max())
+    fmax = float(net_force_norms(system.force).max())
     residual = fmax / fmean if fmean > 0.0 else math.inf
-    area = system.box.area
-    sxx, syy = summ.virial_xx / area, summ.virial_yy / area
+    box = system.box
+    vol = box.volume
+    normal = [summ.virial_xx / vol, summ.virial_yy / vol]
+    if box.lz is not None:
+        normal.append(summ.virial_zz / vol)
     if box_mode == "independent":
-        err = max(abs(sxx - pressure), abs(syy - pressure)) / pressure
+        err = max(abs(s - pressure) for s in normal) / pressure
     elif box_mode == "isotropic":
-        err = abs(0.5 * (sxx + syy) - pressure) / pressure
+        err = abs(sum(normal) / len(normal) - pressure) / pressure
     else:
         err = 0.0
     return pairs, g, residual, err
@@ -167,9 +210,11 @@ def measure(system: System, pressure: float, box_mode: str):
 def apply(system: System, dq: np.ndarray) -> None:
     """q += dq: grains move, the box takes its new lengths (left wall at 0)."""
     n = system.n
-    system.pos += dq[: 2 * n].reshape(n, 2)
     box = system.box
-    system.box = Box(0.0, box.x_hi + dq[2 * n], box.ly + dq[2 * n + 1])
+    dim = box.dim
+    system.pos += dq[: dim * n].reshape(n, dim)
+    lz = None if box.lz is None else box.lz + dq[dim * n + 2]
+    system.box = Box(0.0, box.x_hi + dq[dim * n], box.ly + dq[dim * n + 1], lz)
     system.wrap()
 
 

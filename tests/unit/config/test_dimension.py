@@ -48,12 +48,12 @@ def test_explicit_dimension_2_hashes_like_none():
     assert a.contact.mass == "disk" and a.minimize.newton
 
 
-def test_3d_resolves_sphere_masses_and_fire_alone():
+def test_3d_resolves_sphere_masses():
     cfg = pack(scene={"kind": "disordered", "dimension": 3})
     data = cfgmod.resolved(cfg)
     assert data["scene"]["dimension"] == 3
     assert data["contact"]["mass"] == "sphere"
-    assert data["minimize"]["newton"] is False
+    assert cfg.minimize.newton and "newton" not in data["minimize"]  # at its default
     # the resolved form loads back to itself (what a packing file records)
     again = cfgmod.validate(cfgmod.PackConfig, json.loads(json.dumps(data)), "resolved")
     assert cfgmod.resolved(again) == data
@@ -72,8 +72,6 @@ def test_fcc_is_3d_by_default():
     ({"scene": {"kind": "chain", "dimension": 3}}, "scene.dimension", "chain"),
     ({"scene": {"kind": "disordered", "dimension": 3}, "contact": {"mass": "disk"}},
      "contact.mass", "sphere masses"),
-    ({"scene": {"kind": "disordered", "dimension": 3}, "minimize": {"newton": True}},
-     "minimize.newton", "disks only"),
     ({"scene": {"kind": "fcc", "polydispersity": 0.1}}, "scene.polydispersity", "must be 0"),
     ({"scene": {"kind": "disordered", "dimension": 4}}, "scene.dimension", "2 or 3"),
 ])
@@ -87,6 +85,7 @@ def test_refusals_name_the_key(data, key, words):
 @pytest.mark.parametrize("data", [
     {"scene": {"kind": "disordered", "dimension": 3}, "contact": {"mass": "sphere"}},
     {"scene": {"kind": "disordered", "dimension": 3}, "minimize": {"newton": False}},
+    {"scene": {"kind": "disordered", "dimension": 3}, "minimize": {"newton": True}},
     {"scene": {"kind": "fcc", "dimension": 3}},
     {"scene": {"kind": "disordered"}, "contact": {"mass": "disk"}, "minimize": {"newton": True}},
 ])

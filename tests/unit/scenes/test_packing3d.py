@@ -242,10 +242,31 @@ def test_a_box_too_thin_for_the_list_is_refused_in_3d():
     assert height_refusal(pack_config(scene__kind="fcc", scene__n_particles=64)) is None
 
 
-def test_3d_refusals_reach_the_builder():
+def test_3d_refusal_of_disk_masses():
     with pytest.raises(InputError, match=r"contact\.mass"):
         cfgmod.validate(cfgmod.PackConfig, {"scene": {"kind": "disordered", "dimension": 3},
                                             "contact": {"mass": "disk"}}, "cfg")
-    with pytest.raises(InputError, match=r"minimize\.newton"):
-        cfgmod.validate(cfgmod.PackConfig, {"scene": {"kind": "disordered", "dimension": 3},
-                                            "minimize": {"newton": True}}, "cfg")
+
+
+def test_newton_finishes_a_sphere_packing_in_the_same_minimum(packed3d):
+    """Newton's finish (the default) and FIRE alone reach the same 3D packing: the
+    same force network, positions to 1e-5 d (as the 2D test_newton), the same
+    overlap, both within their force tolerance."""
+    a = packed3d.diagnostics
+    fire = build(spheres(target__delta0=1e-3, minimize__newton=False))
+    b = fire.diagnostics
+    assert a["newton_steps"] > 0 and a["newton_fallbacks"] == 0 and b["newton_steps"] == 0
+    for d in (a, b):
+        assert d["force_residual"] <= d["force_tol_effective"]
+    assert abs(a["delta0"] / b["delta0"] - 1.0) < 1e-4
+    ref_a = naive_statics(packed3d.pos, packed3d.radius, packed3d.box)
+    ref_b = naive_statics(fire.pos, fire.radius, fire.box)
+    rat = naive_rattlers(packed3d.n, ref_a["i"], ref_a["j"], ref_a["walls"])
+    net_a = {(i, j) for i, j in zip(ref_a["i"], ref_a["j"], strict=True)
+             if not (rat[i] or rat[j])}
+    net_b = {(i, j) for i, j in zip(ref_b["i"], ref_b["j"], strict=True)
+             if not (rat[i] or rat[j])}
+    assert net_a == net_b
+    shift = packed3d.pos[~rat] - fire.pos[~rat]
+    shift[:, 1:] -= np.median(shift[:, 1:], axis=0)  # the free translations in y and z
+    assert np.abs(shift).max() < 1e-5
