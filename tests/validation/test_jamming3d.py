@@ -5,8 +5,8 @@ theory/jamming.py), over two decades of delta0.
 
 The contacts, rattlers and Z are recounted here from the positions by an O(N^2) numpy
 pass, apart from the package's neighbour list and its moduli's count; the exponents are
-fitted in log-log with errors from the scatter over seeds. Runs a few minutes
-(``make validate``).
+fitted in log-log with errors from the scatter over seeds. Runs about a minute
+(49 s at load 1 on 2 cores; ``make validate``).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from granshock_cli.theory.jamming import isostatic_contact_number, jamming_expon
 pytestmark = pytest.mark.slow
 
 N = 1000  # Z - Z_iso >= 0.05, N (Z - Z_iso) >= 50 at the smallest delta0: bulk scaling
-DELTA0 = (1e-4, 1e-3, 1e-2)  # two decades; 1e-5 costs 250k FIRE iterations (5 min) a seed
+DELTA0 = (1e-4, 1e-3, 1e-2)  # two decades; 1e-5 took 250k FIRE iterations (5 min) a seed
 SEEDS = (1, 2, 3)
 # Systematic allowances on the exponents, on top of 3 standard errors:
 # P = Z phi <f r> / (6 <v>), so P / (Z phi) ~ <delta^(3/2)> carries the Hertz exponent
