@@ -218,7 +218,10 @@ class Minimize(Section):
     newton: bool = Field(
         True, description="finish each minimisation with Newton's method on the exact "
         "sparse Hessian once FIRE has reached a force residual of 1e-5 (FIRE takes over again "
-        "if Newton does not reach a minimum); false: FIRE alone"
+        "if Newton does not reach a minimum); false: FIRE alone. Default true in 2D, false "
+        "with scene.dimension 3, where the sparse LU of the spheres' Hessian costs more "
+        "than the FIRE iterations it saves (measured at N = 10^4, delta0 = 1e-3: 231 s "
+        "against 121 s; equal at N = 2000)"
     )
 
     @model_serializer(mode="wrap")
@@ -258,15 +261,19 @@ class PackConfig(Section):
     def _scene_target(self):
         if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
             raise ValueError("target.delta0: must be > 0 for a disordered packing")
-        resolve_dimension(self.scene, self.contact)
+        resolve_dimension(self.scene, self.contact, self.minimize)
         return self
 
 
-def resolve_dimension(scene: Scene, contact: Contact) -> None:
-    """The key whose default follows scene.dimension: spheres' masses in 3D. A 2D
-    config is left as it is, so its resolved form and hash do not change; an explicit
-    disk mass in 3D is refused."""
-    if scene.dimension != 3 or contact.mass == "sphere":
+def resolve_dimension(scene: Scene, contact: Contact, minimize: Minimize) -> None:
+    """The keys whose default follows scene.dimension: spheres' masses, and FIRE alone
+    (minimize.newton false) in 3D. A 2D config is left as it is, so its resolved form
+    and hash do not change; an explicit disk mass in 3D is refused."""
+    if scene.dimension != 3:
+        return
+    if "newton" not in minimize.model_fields_set:
+        object.__setattr__(minimize, "newton", False)
+    if contact.mass == "sphere":
         return
     if "mass" in contact.model_fields_set:
         raise ValueError("contact.mass: spheres (scene.dimension 3) have sphere masses "
@@ -495,7 +502,7 @@ class ShockConfig(Section):
                 object.__setattr__(self, "contact", Contact())
             if self.scene.kind == "disordered" and self.target.delta0 == 0.0:
                 raise ValueError("target.delta0: must be > 0 for a disordered packing")
-            resolve_dimension(self.scene, self.contact)
+            resolve_dimension(self.scene, self.contact, self.minimize)
         return self
 
     def pack_config(self) -> PackConfig:

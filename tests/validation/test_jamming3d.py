@@ -6,7 +6,7 @@ theory/jamming.py), over two decades of delta0.
 The contacts, rattlers and Z are recounted here from the positions by an O(N^2) numpy
 pass, apart from the package's neighbour list and its moduli's count; the exponents are
 fitted in log-log with errors from the scatter over seeds. Runs about a minute
-(49 s at load 1 on 2 cores; ``make validate``).
+(49 s at load 1 on 2 cores, with Newton's finish; ``make validate``).
 """
 
 from __future__ import annotations
@@ -82,7 +82,10 @@ def measured():
             cfg = cfgmod.validate(cfgmod.PackConfig, {
                 "scene": {"kind": "disordered", "dimension": 3, "n_particles": N,
                           "aspect_ratio": 4.0, "seed": seed},
-                "target": {"delta0": delta0}}, "jamming3d")
+                "target": {"delta0": delta0},
+                # Newton's finish: 49 s for the nine packings against 132 s with FIRE
+                # alone (the 3D default, which wins only from N ~ 10^4 on)
+                "minimize": {"newton": True}}, "jamming3d")
             p = build(cfg)
             d = p.diagnostics
             assert d["force_residual"] <= 1.01 * d["force_tol_effective"]

@@ -48,12 +48,15 @@ def test_explicit_dimension_2_hashes_like_none():
     assert a.contact.mass == "disk" and a.minimize.newton
 
 
-def test_3d_resolves_sphere_masses():
+def test_3d_resolves_sphere_masses_and_fire_alone():
     cfg = pack(scene={"kind": "disordered", "dimension": 3})
     data = cfgmod.resolved(cfg)
     assert data["scene"]["dimension"] == 3
     assert data["contact"]["mass"] == "sphere"
-    assert cfg.minimize.newton and "newton" not in data["minimize"]  # at its default
+    assert data["minimize"]["newton"] is False
+    # Newton's finish works in 3D too, when asked for
+    on = pack(scene={"kind": "disordered", "dimension": 3}, minimize={"newton": True})
+    assert on.minimize.newton and "newton" not in cfgmod.resolved(on)["minimize"]
     # the resolved form loads back to itself (what a packing file records)
     again = cfgmod.validate(cfgmod.PackConfig, json.loads(json.dumps(data)), "resolved")
     assert cfgmod.resolved(again) == data

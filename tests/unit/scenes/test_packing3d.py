@@ -249,12 +249,13 @@ def test_3d_refusal_of_disk_masses():
 
 
 def test_newton_finishes_a_sphere_packing_in_the_same_minimum(packed3d):
-    """Newton's finish (the default) and FIRE alone reach the same 3D packing: the
+    """Newton's finish and FIRE alone (the 3D default) reach the same 3D packing: the
     same force network, positions to 1e-5 d (as the 2D test_newton), the same
     overlap, both within their force tolerance."""
-    a = packed3d.diagnostics
-    fire = build(spheres(target__delta0=1e-3, minimize__newton=False))
+    fire = packed3d
     b = fire.diagnostics
+    packed3d = build(spheres(target__delta0=1e-3, minimize__newton=True))
+    a = packed3d.diagnostics
     assert a["newton_steps"] > 0 and a["newton_fallbacks"] == 0 and b["newton_steps"] == 0
     for d in (a, b):
         assert d["force_residual"] <= d["force_tol_effective"]
