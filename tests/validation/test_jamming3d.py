@@ -83,8 +83,8 @@ def measured():
                 "scene": {"kind": "disordered", "dimension": 3, "n_particles": N,
                           "aspect_ratio": 4.0, "seed": seed},
                 "target": {"delta0": delta0},
-                # Newton's finish: 49 s for the nine packings against 132 s with FIRE
-                # alone (the 3D default, which wins only from N ~ 10^4 on)
+                # Newton's finish: 49 s for the nine packings at load 1, against 132 s
+                # with FIRE alone (the 3D default, ahead from N ~ 10^4 on) at load 5
                 "minimize": {"newton": True}}, "jamming3d")
             p = build(cfg)
             d = p.diagnostics
