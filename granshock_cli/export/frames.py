@@ -84,9 +84,18 @@ class Source:
 
 def wrapped_y(pos: np.ndarray, ly: float) -> np.ndarray:
     """Positions with y brought into [0, ly) (the run wraps y only at list builds)."""
+    return wrapped(pos, Box(0.0, 0.0, ly))
+
+
+def wrapped(pos: np.ndarray, box: Box) -> np.ndarray:
+    """Positions with y in [0, ly) and, in a 3D box, z in [0, lz) [d] (the run wraps
+    them only at list builds)."""
     out = np.array(pos, dtype=np.float64)
-    out[:, 1] = np.mod(out[:, 1], ly)
-    out[out[:, 1] >= ly, 1] = 0.0  # mod can round up to ly itself
+    for axis, period in ((1, box.ly), (2, box.lz)):
+        if period is None or out.shape[1] <= axis:
+            continue
+        out[:, axis] = np.mod(out[:, axis], period)
+        out[out[:, axis] >= period, axis] = 0.0  # mod can round up to the period itself
     return out
 
 
@@ -95,11 +104,10 @@ def _packing(path: Path) -> Source:
 
     def frames(indices=None):
         for _ in [0] if indices is None else indices:  # its one frame
-            yield Frame(0, 0.0, wrapped_y(p.pos, p.box.ly), np.zeros_like(p.pos), p.box.x_lo,
-                        0.0)
+            yield Frame(0, 0.0, wrapped(p.pos, p.box), np.zeros_like(p.pos), p.box.x_lo, 0.0)
 
     return Source(path, "packing", p.box, p.radius, p.mass, np.array([0]), np.array([0.0]),
-                  p.config_hash, frames)
+                  p.config_hash, frames, lz=p.box.lz)
 
 
 def _run(path: Path) -> Source:
@@ -119,11 +127,11 @@ def _run(path: Path) -> Source:
 
     def frames(indices=None):
         for step, time, pos, vel in storage.iter_frames(path, indices):
-            yield Frame(step, time, wrapped_y(pos, box.ly), np.asarray(vel, np.float64),
+            yield Frame(step, time, wrapped(pos, box), np.asarray(vel, np.float64),
                         piston_at(step), u_p if step > 0 else 0.0)
 
     return Source(path, "run", box, run.radius, run.mass, run.frames_step, run.frames_time,
-                  _stored_hash(path), frames)
+                  _stored_hash(path), frames, lz=box.lz)
 
 
 def _stored_hash(path: Path) -> str:
