@@ -33,11 +33,12 @@ def export(
 ) -> None:
     """Write a packing or run as GSD, extended XYZ or a LAMMPS data file.
 
-    gsd (OVITO, MDAnalysis, freud): every stored frame, 2D, with the grains'
-    diameters and masses, the piston and the far wall as particles of their own
-    types, the time in each frame's log. xyz (OVITO, ASE): the same as text,
-    float64 exact. lammps-data: a packing for read_data, atom_style sphere, with
-    the density column that gives LAMMPS granshock's disk masses. Exit 2 for a
+    gsd (OVITO, MDAnalysis, freud): every stored frame, 2D disks or 3D spheres,
+    with the grains' diameters and masses, the piston and the far wall as
+    particles of their own types, the time in each frame's log. xyz (OVITO,
+    ASE): the same as text, float64 exact. lammps-data: a packing for read_data,
+    atom_style sphere, dimension 2 or 3, with the density column that gives
+    LAMMPS granshock's disk or sphere masses. Exit 2 for a
     file that is not a packing or run, an unknown suffix, or a run asked for
     lammps-data; nothing is half-written.
 

@@ -76,8 +76,9 @@ PrefactorOpt = Annotated[Prefactor, _opt("--prefactor", "P", "hertz: 4/3 sqrt(R_
 EpsOpt = Annotated[float, _opt("--eps", "EPS", "The prefactor for --prefactor "
                                "constant.")]
 
-MassOpt = Annotated[Mass, _opt("--mass", "MODEL", "Grain masses at density 1: disk pi R^2 "
-                               "or sphere 4/3 pi R^3 (as the run had them).")]
+MassOpt = Annotated[Optional[Mass], _opt(  # noqa: UP045
+    "--mass", "MODEL", "Grain masses at density 1: disk pi R^2 or sphere 4/3 pi R^3 (as "
+    "the run had them); default: disk in 2D, sphere in 3D (where disk is refused).")]
 
 UnitsOpt = Annotated[UnitSystem, _opt("--units", "SYSTEM", "granshock (lengths in d, times "
                                       "in d sqrt(rho/E*)) or lj (give --modulus and "
@@ -122,7 +123,7 @@ def import_run(
     alpha: AlphaOpt = 2.5,
     prefactor: PrefactorOpt = Prefactor.hertz,
     eps: EpsOpt = 1.0,
-    mass: MassOpt = Mass.disk,
+    mass: MassOpt = None,
     units: UnitsOpt = UnitSystem.granshock,
     modulus: ModulusOpt = None,
     density: DensityOpt = None,
@@ -145,9 +146,10 @@ def import_run(
     options). The piston is a group of grains moved at one speed (a frozen layer
     under LAMMPS fix move); the first frame is the packing at rest. Dump
     positions with full precision (dump_modify format float %.17g): overlaps are
-    ~1e-3 d. 2D only. Exit 2, with nothing written, for a dump with missing
-    columns, atom counts that change, a piston that does not move or an unknown
-    piston type, a 3D file.
+    ~1e-3 d. 2D disks or 3D spheres (a z that varies: walls in x, y and z
+    periodic). Exit 2, with nothing written, for a dump with missing columns,
+    atom counts that change, a piston that does not move or an unknown piston
+    type, a 3D file whose z is not periodic or stated to have disk masses.
 
     Example:
 
@@ -162,7 +164,8 @@ def import_run(
         options = {"piston_speed": piston_speed, "piston_layer": piston_layer,
                    "piston_type": piston_type, "wall_layer": wall_layer, "wall_type": wall_type,
                    "data": str(data) if data is not None else None, "alpha": alpha,
-                   "prefactor": prefactor.value, "eps": eps, "mass": mass.value,
+                   "prefactor": prefactor.value, "eps": eps,
+                   "mass": mass.value if mass is not None else None,
                    "units": units.value, "modulus": modulus, "density": density,
                    "length_unit": length_unit, "dt": dt, "bin_width": bin_width,
                    "strips": strips, "moduli": moduli.value}

@@ -3,11 +3,12 @@
 GSD has no atom ids: a particle is its row, the same in every frame (HOOMD
 keeps the order; granshock's export writes the grains, then the piston and the
 far wall). Boxes are centred on the origin and periodic in every direction; a
-frame's ``log/granshock/origin`` (granshock's export) shifts positions back to
-granshock's coordinates and ``log/granshock/time`` gives the time. Velocities
-are required (HOOMD writes them only with ``dynamic=['property', 'momentum']``).
-Radii are half of ``particles/diameter``; without a diameter chunk in the file
-the ``radius`` given is used. Errors name the file and the frame.
+frame's ``log/granshock/origin`` (granshock's export: (x, y) in 2D, (x, y, z) in
+3D) shifts positions back to granshock's coordinates and ``log/granshock/time``
+gives the time. Velocities are required (HOOMD writes them only with
+``dynamic=['property', 'momentum']``). Radii are half of ``particles/diameter``;
+without a diameter chunk in the file the ``radius`` given is used. Errors name
+the file and the frame.
 """
 
 from __future__ import annotations
@@ -63,8 +64,9 @@ def _frame(traj, k: int, path: Path, radius, n0) -> Frame:
         raise InputError(f"{where}: a tilted box: granshock's boxes are orthogonal")
     log = snap.log or {}
     origin = np.zeros(dim)
-    if "granshock/origin" in log:
-        origin[:2] = np.asarray(log["granshock/origin"], dtype=np.float64)[:2]
+    if "granshock/origin" in log:  # (x, y) of disks, (x, y, z) of spheres
+        stored = np.asarray(log["granshock/origin"], dtype=np.float64).ravel()[:dim]
+        origin[:len(stored)] = stored
     pos = np.asarray(snap.particles.position, dtype=np.float64)[:, :dim] + origin
     vel = np.asarray(snap.particles.velocity, dtype=np.float64)[:, :dim]
     time = float(np.asarray(log["granshock/time"]).ravel()[0]) if "granshock/time" in log \

@@ -28,11 +28,12 @@ CLEARANCE = 1.0
 
 
 def free_system(pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, mass: np.ndarray,
-                ly: float, law: ContactLaw) -> System:
-    """A System of the grains with walls out of their reach: grain-grain contacts only."""
+                ly: float, law: ContactLaw, lz: float | None = None) -> System:
+    """A System of the grains with walls out of their reach: grain-grain contacts only;
+    disks (lz None) or spheres in a box of z period lz [d]."""
     x = pos[:, 0]
     box = Box(float((x - radius).min() - CLEARANCE), float((x + radius).max() + CLEARANCE),
-              float(ly))
+              float(ly), None if lz is None else float(lz))
     return System(pos.copy(), vel.copy(), radius, mass, box, law, skin=SKIN)
 
 
@@ -73,17 +74,17 @@ def _root(excess, edge: float, sign: float, scale: float) -> float:
 
 
 def measure(pos: np.ndarray, radius: np.ndarray, mass: np.ndarray, ly: float,
-            law: ContactLaw, log=None, with_moduli: bool = True) -> dict:
+            law: ContactLaw, log=None, with_moduli: bool = True, lz: float | None = None) -> dict:
     """The pack diagnostics and (``with_moduli``) moduli of the first frame's grains
     between walls placed by :func:`wall_planes`, with the planes as ``wall_plane_lo``
-    / ``_hi``."""
-    free = free_system(pos, np.zeros_like(pos), radius, mass, ly, law)
+    / ``_hi``; spheres when the z period ``lz`` [d] is given."""
+    free = free_system(pos, np.zeros_like(pos), radius, mass, ly, law, lz)
     lo, hi = wall_planes(free)
-    walled = System(pos.copy(), np.zeros_like(pos), radius, mass, Box(lo, hi, float(ly)),
-                    law, skin=SKIN)
+    box = Box(lo, hi, float(ly), None if lz is None else float(lz))
+    walled = System(pos.copy(), np.zeros_like(pos), radius, mass, box, law, skin=SKIN)
     diag = diagnose(walled)
-    if with_moduli:
-        diag.update(moduli.measure(walled, diag["delta0"], box_dof=2, log=log))
+    if with_moduli:  # balanced against every box length: Lx, Ly (and Lz)
+        diag.update(moduli.measure(walled, diag["delta0"], box_dof=box.dim, log=log))
     else:
         diag["moduli_measured"] = False
     diag.update(wall_plane_lo=lo, wall_plane_hi=hi)

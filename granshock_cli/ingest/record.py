@@ -2,20 +2,30 @@
 
 :class:`Layout` is what the first frame fixes: which rows are the piston, the
 far wall and the grains (sorted by their first x, as a packing is), the run's
-box (the piston's face, the far wall's face, the period in y) and the bins.
-:class:`FrameRecorder` measures a frame as :class:`experiment.recorder.Recorder`
-measures a native record (same fields, same units, ``storage.SERIES``) and keeps
-a thinned set of frames within :data:`FRAME_BUDGET`.
+box (the piston's face, the far wall's face, the period in y, and in z for
+spheres) and the bins. :class:`FrameRecorder` measures a frame as
+:class:`experiment.recorder.Recorder` measures a native record (same fields,
+same units, ``storage.SERIES``; the profiles of :data:`FIELDS_3D` and a k x k
+grid of y-z columns' fronts for spheres) and keeps a thinned set of frames
+within :data:`FRAME_BUDGET`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from granshock_cli.analysis.front import front_position, strip_fronts
-from granshock_cli.analysis.profiles import FIELDS, bin_edges, profiles, strip_velocity
+from granshock_cli.analysis.profiles import (
+    FIELDS,
+    FIELDS_3D,
+    bin_edges,
+    cell_velocity,
+    profiles,
+    strip_velocity,
+)
 from granshock_cli.ingest.frames import Frame
 from granshock_cli.ingest.packing import free_system
 from granshock_cli.md.contact import ContactLaw
@@ -31,6 +41,13 @@ FRAME_BUDGET = 128 * 2**20
 STRIP_HEIGHT = 5.0  # [d] the roughness strips of record.strips: auto (experiment.plan)
 
 
+def auto_strips(box: Box) -> int:
+    """record.strips: auto as a native run has it: y strips ~5 d high (disks); the side
+    k of a k x k grid of y-z columns ~5 d a side (spheres, k from sqrt(ly lz))."""
+    side = box.ly if box.lz is None else math.sqrt(box.ly * box.lz)
+    return max(1, round(side / STRIP_HEIGHT))
+
+
 @dataclass(frozen=True)
 class Layout:
     """Rows (of the first frame, in atom-id order) and geometry of an imported run.
@@ -38,8 +55,8 @@ class Layout:
     grains: the rows of the shocked grains, by increasing first x; piston, wall:
     masks of the piston's and the far wall's rows. box: the piston's face (its
     grains' largest x + R), the far wall's face (its grains' smallest x - R, or
-    the grains' largest x + R without a wall) and the period ly [d]; y_lo: the
-    frame's lower y bound (y is measured from it).
+    the grains' largest x + R without a wall), the period ly (and lz) [d]; y_lo,
+    z_lo: the frame's lower y (z) bound (y and z are measured from them).
     """
 
     grains: np.ndarray
@@ -52,6 +69,7 @@ class Layout:
     y_lo: float
     edges: np.ndarray
     n_strips: int
+    z_lo: float = 0.0
 
     @classmethod
     def build(cls, first: Frame, piston: np.ndarray, wall: np.ndarray, mass: np.ndarray,
@@ -62,17 +80,35 @@ class Layout:
         x_lo = float((x + r)[piston].max())
         x_hi = float((x - r)[wall].min()) if wall.any() else float((x + r)[grains].max())
         ly = float(first.box_hi[1] - first.box_lo[1])
-        box = Box(x_lo, x_hi, ly)
-        n_strips = strips if strips is not None else max(1, round(ly / STRIP_HEIGHT))
+        spheres = first.dimension == 3
+        lz = float(first.box_hi[2] - first.box_lo[2]) if spheres else None
+        box = Box(x_lo, x_hi, ly, lz)
+        n_strips = strips if strips is not None else auto_strips(box)
         return cls(grains, piston, wall, first.radius, mass, law, box,
-                   float(first.box_lo[1]), bin_edges(x_lo, x_hi, bin_width), int(n_strips))
+                   float(first.box_lo[1]), bin_edges(x_lo, x_hi, bin_width), int(n_strips),
+                   float(first.box_lo[2]) if spheres else 0.0)
+
+    @property
+    def fields(self) -> dict[str, str]:
+        """The profiles recorded and their units: FIELDS (disks) or FIELDS_3D (spheres)."""
+        return FIELDS if self.box.lz is None else FIELDS_3D
 
     def positions(self, frame: Frame) -> np.ndarray:
-        """The frame's positions with y in [0, ly) (every row)."""
+        """The frame's positions with y in [0, ly) (and z in [0, lz)) (every row)."""
         pos = np.array(frame.pos, dtype=np.float64)
-        ly = self.box.ly
-        pos[:, 1] = np.mod(pos[:, 1] - self.y_lo, ly)
+        pos[:, 1] = np.mod(pos[:, 1] - self.y_lo, self.box.ly)
+        if self.box.lz is not None:
+            pos[:, 2] = np.mod(pos[:, 2] - self.z_lo, self.box.lz)
         return pos
+
+    def front_cells(self, pos: np.ndarray, vel: np.ndarray, mass: np.ndarray) -> np.ndarray:
+        """u_x on the roughness cells: (n_strips, n_bins) y strips of disks, (k, k,
+        n_bins) y-z columns of spheres (k = n_strips), as the native recorder bins it."""
+        box = self.box
+        if box.lz is None:
+            return strip_velocity(pos, vel, mass, self.edges, box.ly, self.n_strips)
+        return cell_velocity(pos, vel, mass, self.edges, box.ly, box.lz,
+                             (self.n_strips, self.n_strips))
 
 
 class FrameRecorder:
@@ -83,11 +119,12 @@ class FrameRecorder:
         self.u_p = u_p
         self.centres = 0.5 * (layout.edges[1:] + layout.edges[:-1])
         self.series = {k: [] for k in SERIES}
-        self.profiles = {k: [] for k in FIELDS}
+        self.profiles = {k: [] for k in layout.fields}
         self.strips: list[np.ndarray] = []
         self.kept: list[tuple[int, int, float, np.ndarray, np.ndarray]] = []
         self.stride = 1
-        self.capacity = max(2, FRAME_BUDGET // (32 * max(len(layout.grains), 1)))
+        per_grain = 16 * layout.box.dim  # positions and velocities, float64
+        self.capacity = max(2, FRAME_BUDGET // (per_grain * max(len(layout.grains), 1)))
         self.work = 0.0
         self.last = None  # (step, time, positions, velocities) of the grains, last frame
 
@@ -95,7 +132,8 @@ class FrameRecorder:
         """Measure one frame (granshock units); ``piston_x``: the piston's face [d]."""
         lay = self.layout
         pos = lay.positions(frame)
-        system = free_system(pos, frame.vel, lay.radius, lay.mass, lay.box.ly, lay.law)
+        system = free_system(pos, frame.vel, lay.radius, lay.mass, lay.box.ly, lay.law,
+                             lay.box.lz)
         summ = system.compute_forces(stats=True)
         grain, _ = system.grain_observables()
         g = lay.grains
@@ -106,8 +144,8 @@ class FrameRecorder:
             self.work += 0.5 * (piston_force + self.series["piston_force"][-1]) * travel
         gpos, gvel = system.pos[g], frame.vel[g]
         prof = profiles(gpos, gvel, lay.radius[g], lay.mass[g], grain[g], lay.edges,
-                        lay.box.ly)
-        ustrip = strip_velocity(gpos, gvel, lay.mass[g], lay.edges, lay.box.ly, lay.n_strips)
+                        lay.box.ly, lay.box.lz)
+        ustrip = lay.front_cells(gpos, gvel, lay.mass[g])
         values = {
             "step": step, "time": time,
             "kinetic_energy": float(0.5 * np.sum(lay.mass[g, None] * gvel**2)),
@@ -119,7 +157,7 @@ class FrameRecorder:
         }
         for k, v in values.items():
             self.series[k].append(v)
-        for k in FIELDS:
+        for k in lay.fields:
             self.profiles[k].append(prof[k])
         self.strips.append(strip_fronts(self.centres, ustrip, self.u_p))
         self.keep(step, time, gpos, gvel)

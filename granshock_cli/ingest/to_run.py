@@ -13,6 +13,8 @@ and wall forces; the piston's work is their integral over the frames
 packing (:mod:`~granshock_cli.ingest.packing`: delta0, moduli, c_longitudinal).
 Only the records and a thinned set of frames (:data:`FRAME_BUDGET`) are kept,
 so memory is that of one frame plus the records, whatever the length of the run.
+A 3D run (a z that varies) is of spheres in a box walled in x and periodic in y
+and z; its grains have sphere masses.
 """
 
 from __future__ import annotations
@@ -28,7 +30,6 @@ import numpy as np
 
 from granshock_cli import config as cfgmod
 from granshock_cli import provenance, storage, theory
-from granshock_cli.analysis.profiles import FIELDS as FIELDS_UNITS
 from granshock_cli.errors import InputError
 from granshock_cli.ingest import detect_format, open_frames
 from granshock_cli.ingest import packing as first_frame
@@ -64,7 +65,7 @@ class Options:
     alpha: float = 2.5
     prefactor: str = "hertz"
     eps: float = 1.0
-    mass: str = "disk"
+    mass: str | None = None  # None: disk in 2D, sphere in 3D (resolved_mass)
     units: str = "granshock"
     modulus: float | None = None
     density: float | None = None
@@ -106,8 +107,6 @@ def frames_of(path: Path, opts: Options, kind: str):
     stream, so the first frame is parsed once."""
     frames = open_frames(path, kind=kind)
     first = next(frames)
-    if first.dimension == 3:
-        raise InputError(f"{path}: a 3D run (z varies); 3D import waits for the 3D scene")
     if first.radius is None:
         if opts.data is not None:
             radius = data_radii(opts.data, first)
@@ -123,7 +122,24 @@ def frames_of(path: Path, opts: Options, kind: str):
     if not first.periodic[1]:
         raise InputError(f"{path}: y is not periodic in the first frame: granshock's "
                          "scene has walls in x and a periodic y")
+    if first.dimension == 3 and not first.periodic[2]:
+        raise InputError(f"{path}: a 3D run (z varies) whose z is not periodic in the first "
+                         "frame: granshock's 3D scene has walls in x and periodic y and z "
+                         "(LAMMPS: boundary f p p)")
     return first, frames
+
+
+def resolved_mass(opts: Options, dimension: int) -> Options:
+    """``opts`` with its mass model: as stated, or disk in 2D and sphere in 3D; a 3D run
+    stated to have disk masses is refused (its grains are spheres)."""
+    if opts.mass is None:
+        return replace(opts, mass="sphere" if dimension == 3 else "disk")
+    if opts.mass not in MASS_MODELS:
+        raise InputError(f"--mass {opts.mass}: one of {', '.join(MASS_MODELS)}")
+    if dimension == 3 and opts.mass != "sphere":
+        raise InputError(f"--mass {opts.mass}: a 3D run's grains are spheres (--mass sphere, "
+                         "the default in 3D)")
+    return opts
 
 
 def with_radius(frames, radius: np.ndarray):
@@ -207,6 +223,7 @@ class Importer:
         self.format = detect_format(self.path)
         self.law = law_of(opts)
         first, self.frames = frames_of(self.path, opts, self.format)
+        self.opts = opts = resolved_mass(opts, first.dimension)
         self.units = units_of(opts.units, first.radius, opts.modulus, opts.density,
                               opts.length_unit)
         self.first = self.units.frame(first)
@@ -221,7 +238,7 @@ class Importer:
             " and moduli (exact Hessian)" if with_moduli else ""))
         self.diagnostics = first_frame.measure(lay.positions(self.first), lay.radius,
                                                lay.mass, lay.box.ly, self.law, log=self.log,
-                                               with_moduli=with_moduli)
+                                               with_moduli=with_moduli, lz=lay.box.lz)
         self.t0 = frame_time(self.first, self.units, opts)
         self.step0 = self.first.step
         self.track = PistonTrack(self.piston_x(self.first), self.t0,
@@ -351,7 +368,7 @@ def write(imp: Importer, rec: FrameRecorder, output: Path, wall_seconds: float) 
     last = rec.last
     storage.write_run(
         output, packing=packing, records=arrays, series_units=storage.SERIES,
-        profile_units=dict(FIELDS_UNITS), edges=lay.edges, frames=arrays, config=resolved,
+        profile_units=dict(lay.fields), edges=lay.edges, frames=arrays, config=resolved,
         config_yaml=cfgmod.to_yaml(resolved), config_hash=chash,
         provenance={**provenance.record(), **origin(imp)},
         plan_attrs=plan_attrs(rec, dt, expected, lay.box), summary=summary,

@@ -147,7 +147,11 @@ BAD = {
     "missing column": (lambda fr: [with_atoms(f, drop_vx) for f in fr], GROUPS, "'vx'"),
     "atom count": (lambda fr: [*fr[:3], with_atoms(fr[3], drop_last), *fr[4:]], GROUPS,
                    "frame 3"),
-    "3D": (lambda fr: [with_atoms(f, add_z) for f in fr], GROUPS, "3D import waits"),
+    "3D, z not periodic": (lambda fr: [with_atoms(f, add_z).replace("BOX BOUNDS ff pp pp",
+                                                                     "BOX BOUNDS ff pp ff")
+                                       for f in fr], GROUPS, "whose z is not periodic"),
+    "3D with disk masses": (lambda fr: [with_atoms(f, add_z) for f in fr],
+                            (*GROUPS, "--mass", "disk"), "--mass disk: a 3D run"),
     "piston at rest": (piston_at_rest, GROUPS, "piston has not moved"),
     "unknown type": (lambda fr: fr, ("--piston-type", "7"), "--piston-type 7"),
     "piston not at the end": (lambda fr: fr, ("--piston-type", "1"), "grains lie beyond it"),
