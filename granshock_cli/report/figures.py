@@ -498,7 +498,7 @@ def snapshot_caption(pick: Pick) -> str:
     t = float(pick.run.data.frames_time[-1])
     return (f"The last stored frame of the Fig. 2 run, at t = {t:.0f} (time unit "
             "d sqrt(rho/E*)) after the piston started: grains coloured by u_x/u_P, the piston "
-            "and the front (dashed).")
+            f"and the front (dashed).{rf.section_note(pick.run.data.box)}")
 
 
 def fig2_caption(pick: Pick) -> str:

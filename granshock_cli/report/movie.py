@@ -1,5 +1,7 @@
 """A movie of a shock for the report: the grains of a run with trajectory frames
-(``record.trajectory``) coloured by u_x / u_P, with the piston and the front.
+(``record.trajectory``) coloured by u_x / u_P, with the piston and the front;
+spheres in their section by the mid-plane z = Lz / 2
+(:func:`~granshock_cli.report.run_figures.plane_view`).
 
 MP4 (H.264) through ffmpeg: the system's when it is on the path, else the
 binary the imageio-ffmpeg wheel carries (a dependency, so every install has
@@ -115,7 +117,11 @@ def frames_rgb(run: Run, indices: list[int]):
     fig.set_layout_engine("none")  # laid out once: the frames do not jitter
     try:
         for frame in src.frames(indices):
-            coll.set_offsets(frame.pos)
+            pos, radius = rf.plane_view(frame.pos, src.radius, src.box)
+            coll.set_offsets(pos)
+            if src.dimension == 3:  # the spheres the mid-plane cuts change frame to frame
+                coll.set_widths(2 * radius)
+                coll.set_heights(2 * radius)
             coll.set_array(np.clip(frame.vel[:, 0] / u_p, -0.5, 2.0))
             piston.set_xdata([frame.piston_x] * 2)
             x_front = _front_at(run, frame.step)
@@ -177,7 +183,7 @@ def caption(run: Run, n: int, n_stored: int, kind: str) -> str:
     return (f"{run.path.name}: M = {run.get('mach'):.2f}, delta0 = {run.get('delta0'):.3g}, "
             f"u_P = {run.get('piston_speed'):.3g}. Grains coloured by u_x/u_P (0 to 1.5), the "
             f"piston (thick line) and the front (dashed); {n} of the run's {n_stored} "
-            f"frames at {FPS} per second ({what}).")
+            f"frames at {FPS} per second ({what}).{rf.section_note(run.data.box)}")
 
 
 def build(data: ReportData, out: Path, log=None) -> Movie:

@@ -1,5 +1,11 @@
 """Figures of single runs: Fig. 2 (profiles, front), Fig. 6 (shapes), Fig. 10
-(roughness) and a snapshot of the grains."""
+(roughness) and a snapshot of the grains.
+
+Spheres (a 3D run) are drawn in their section by the mid-plane z = Lz / 2 on the
+x-y plane: each sphere the plane cuts as the circle where it cuts it, of radius
+sqrt(R^2 - dz^2) (dz: the centre's distance from the plane, across the z period),
+so the picture is the packing's true cross-section, not an overlapping projection.
+"""
 
 from __future__ import annotations
 
@@ -109,20 +115,50 @@ def snapshot_size(run) -> tuple[float, float]:
     return width, min(8.0, max(2.2, 1.3 + 0.85 * width * box.ly / box.lx))
 
 
+def section_radius(pos: np.ndarray, radius: np.ndarray, lz: float) -> np.ndarray:
+    """The radius [d] of each sphere's circle in the plane z = lz / 2: sqrt(R^2 - dz^2)
+    with dz the centre's distance from the plane across the z period, 0 for a sphere
+    the plane misses (|dz| >= R)."""
+    dz = pos[:, 2] - 0.5 * lz
+    dz = dz - lz * np.round(dz / lz)  # the nearest image of the plane
+    return np.sqrt(np.maximum(radius * radius - dz * dz, 0.0))
+
+
+def plane_view(pos: np.ndarray, radius: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
+    """What is drawn of the grains on the x-y plane: (centres (N, 2), radii (N,)) [d].
+    Disks as they are (the arrays given); spheres by their mid-plane section
+    (:func:`section_radius`; radius 0 for those the plane misses, drawn as nothing)."""
+    if box.lz is None:
+        return pos, radius
+    return np.ascontiguousarray(pos[:, :2]), section_radius(pos, radius, box.lz)
+
+
+SECTION_NOTE = ("Spheres in the section by the mid-plane z = Lz/2 = {z:.3g} d: each sphere "
+                "the plane cuts drawn as its circle there, of radius sqrt(R^2 - dz^2) (dz: "
+                "its centre's distance from the plane).")
+
+
+def section_note(box) -> str:
+    """The caption's sentence on what a 3D picture shows; empty for disks."""
+    return "" if box.lz is None else " " + SECTION_NOTE.format(z=0.5 * box.lz)
+
+
 def plot_snapshot(run, ax=None):
-    """The last stored frame: grains coloured by u_x / u_P, the front marked."""
+    """The last stored frame: grains coloured by u_x / u_P, the front marked; spheres
+    in their mid-plane section (:func:`plane_view`)."""
     fig, ax = style.new_axes(ax, figsize=snapshot_size(run))
     d = run.frames
-    pos = d.positions[-1]
     vel_x = _frame_velocity(run)
     u_p = run.get("piston_speed")
-    coll = grain_collection(ax, d.radius, pos, d.box)
+    pos, radius = plane_view(d.positions[-1], d.radius, d.box)
+    coll = grain_collection(ax, radius, pos, d.box)
     coll.set_array(np.clip(vel_x / u_p, -0.5, 2.0))
     ax.axvline(d.series["front"][-1], color="k", lw=1.2, ls="--", label="front")
     ax.axvline(d.series["piston_position"][-1], color="0.2", lw=3, label="piston")
     fig.colorbar(coll, ax=ax, label=r"$u_x/u_P$", pad=0.01, fraction=0.02, aspect=10)
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.01), ncol=2, fontsize=8)
-    ax.set_title(rf"$t = {d.frames_time[-1]:.0f}\ d\,\sqrt{{\rho/E^*}}$", loc="left",
+    where = "" if d.box.lz is None else rf", section $z = {0.5 * d.box.lz:.3g}\,d$"
+    ax.set_title(rf"$t = {d.frames_time[-1]:.0f}\ d\,\sqrt{{\rho/E^*}}${where}", loc="left",
                  fontsize=10)
     return ax
 
