@@ -47,13 +47,23 @@ def describe_file(path) -> dict:
         return {**out, **_checkpoint(path, layout)}
     out["provenance"] = {k: par[k] for k in PROVENANCE if k in par}
     out.update(_config(par))
-    out["box"] = {k: par.get(k) for k in ("x_lo", "x_hi", "ly")}
+    out["box"] = _box(par)
     out["contact_law"] = par.get("contact_law")
     try:
         out.update(_packing(path) if kind == "packing" else _run(path, layout, par))
     except InputError as exc:  # described as far as it goes, and why no further
         out.update(readable=False, problem=str(exc))
     return out
+
+
+def _box(par: dict) -> dict:
+    """The walls and periods [d]; a 3D file's also its z period lz, its dimension and
+    its volume lx ly lz [d^3] (a 2D file's box is described as it always was)."""
+    box = {k: par.get(k) for k in ("x_lo", "x_hi", "ly")}
+    if par.get("lz") is not None and None not in box.values():
+        box.update(lz=par["lz"], dimension=3,
+                   volume=(box["x_hi"] - box["x_lo"]) * box["ly"] * par["lz"])
+    return box
 
 
 def _config(par: dict) -> dict:

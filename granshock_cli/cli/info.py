@@ -80,8 +80,11 @@ def headline(d: dict) -> list[str]:
         lines.append(f"config hash {d['config_hash']} ({ok})")
     if "n_particles" in d:
         box = d["box"]
+        periods = (f"y period {box['ly']:.6g} d" if "lz" not in box else
+                   f"3D, y and z periods {box['ly']:.6g} and {box['lz']:.6g} d, volume "
+                   f"{box['volume']:.6g} d^3")
         lines.append(f"{d['scene_kind']}, N = {d['n_particles']}, walls at x = "
-                     f"{box['x_lo']:.6g} and {box['x_hi']:.6g} d, y period {box['ly']:.6g} d")
+                     f"{box['x_lo']:.6g} and {box['x_hi']:.6g} d, {periods}")
     if d["kind"] == "run":
         f, r = d["frames"], d["records"]
         lines.append(f"frames: {f['count']} at t = {_range(f['time'])} ({f['note']})")
