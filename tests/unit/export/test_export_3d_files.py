@@ -133,3 +133,28 @@ def test_lammps_data_of_a_3d_packing_gives_the_sphere_masses(fcc_run, tmp_path):
     # the disks' masses pi r^2 are what the same file would give in 2D: far off here
     assert np.min(np.abs(lammps_mass - math.pi * r * r)) > 0.25
     np.testing.assert_array_equal(atoms[:, 4:7], naive_wrap(packing.pos, box.ly, box.lz))
+
+
+@pytest.mark.slow
+def test_lammps_reads_a_3d_packing_files_sphere_masses(fcc_run, tmp_path):
+    """LAMMPS itself (``.venv-ref``, make bench) reads the data file exported from the
+    3D packing file: its masses (density x 4/3 pi r^3) are the file's to an ulp, its
+    positions the file's (wrapped), its z periodic from 0 to Lz."""
+    from tests.validation import test_export_readers as readers
+
+    if not readers.LMP.exists():
+        pytest.skip("LAMMPS is installed into .venv-ref by make bench")
+    path, _, packing, _ = fcc_run
+    data = tmp_path / "fcc.data"
+    export(path, data)
+    atoms = readers.lammps_reads(data, tmp_path, dimension=3)
+    back = storage.read_packing(path)
+    assert atoms.shape == (packing.n, 6)
+    ulps = np.abs(atoms[:, 1] - back.mass) / np.spacing(back.mass)
+    assert ulps.max() <= 1.0
+    np.testing.assert_array_equal(atoms[:, 2], back.radius)
+    np.testing.assert_array_equal(atoms[:, 3:6], naive_wrap(back.pos, back.box.ly,
+                                                            back.box.lz))
+    bounds = (tmp_path / "atoms.dump").read_text().split("ITEM: BOX BOUNDS")[1].splitlines()
+    assert bounds[0].split() == ["ff", "pp", "pp"]
+    assert [float(v) for v in bounds[3].split()] == [0.0, back.box.lz]
