@@ -209,3 +209,57 @@ def test_a_3d_dump_imports_into_a_3d_run_file(tmp_path):
     assert run.positions.shape == (5, n_grains, 3)
     np.testing.assert_array_equal(run.mass, 4.0 / 3.0 * np.pi * run.radius**3)
     assert "u_z" in run.profiles and run.strips.shape[1:] == (1, 1)
+
+
+PISTON_DECK = """units lj
+dimension 3
+atom_style sphere
+boundary f p p
+read_data {data}
+region near block INF {x_cut} INF INF INF INF units box
+group piston region near
+fix push piston move linear {u_p} 0.0 0.0
+timestep 0.01
+dump d all custom 50 {dump} id type x y z vx vy vz radius
+dump_modify d sort id time yes format float %.17g
+run 150
+"""
+
+
+@pytest.mark.slow
+def test_a_3d_dump_lammps_writes_reads_back(tmp_path):
+    """LAMMPS itself (``.venv-ref``, make bench) reads the data file of a 3D packing
+    file, moves its first layer at U_P and dumps: granshock reads 4 frames of spheres
+    in a box periodic in y and z, the first at the data file's positions, the piston
+    measured at U_P."""
+    import subprocess
+
+    from tests.validation import test_export_readers as readers
+
+    if not readers.LMP.exists():
+        pytest.skip("LAMMPS is installed into .venv-ref by make bench")
+    packing = write_fcc_packing(tmp_path / "fcc.h5", nx=6, n=2)
+    export(tmp_path / "fcc.h5", tmp_path / "fcc.data")
+    x_cut = float(packing.pos[:, 0].min()) + 0.1
+    deck = tmp_path / "in.piston"
+    deck.write_text(PISTON_DECK.format(data=tmp_path / "fcc.data", dump=tmp_path / "fcc.dump",
+                                       x_cut=x_cut, u_p=U_P))
+    subprocess.run([str(readers.LMP), "-in", str(deck), "-log", "none", "-screen", "none"],
+                   check=True, cwd=tmp_path, timeout=120)
+    first, rest = to_run.frames_of(tmp_path / "fcc.dump", to_run.Options(), "lammps-dump")
+    frames = [first, *rest]
+    assert len(frames) == 4 and first.dimension == 3
+    assert first.periodic.tolist() == [False, True, True]
+    wrapped = packing.pos.copy()
+    wrapped[:, 1:] = np.mod(wrapped[:, 1:], [packing.box.ly, packing.box.lz])
+    np.testing.assert_array_equal(first.pos, wrapped)
+    np.testing.assert_array_equal(first.box_hi[1:] - first.box_lo[1:],
+                                  [packing.box.ly, packing.box.lz])
+    piston = first.pos[:, 0] < x_cut
+    assert piston.sum() == packing.n // 6
+    track = to_run.PistonTrack(float(first.pos[piston, 0].mean()), first.time)
+    for f in frames[1:]:
+        track.update(f.index, f.step, f.time, float(f.pos[piston, 0].mean()))
+    assert track.speed == pytest.approx(U_P, rel=1e-9)
+    still = frames[-1].pos[~piston]
+    np.testing.assert_array_equal(still, first.pos[~piston])  # nothing else integrates
