@@ -127,3 +127,12 @@ def test_the_3d_movie_redraws_the_section_every_frame(fcc_run_file, monkeypatch)
                                                         packing.box.lz), atol=1e-12)
     assert not np.array_equal(widths[0], widths[-1])
     assert "sqrt(R^2 - dz^2)" in movie.caption(run, 5, 5, "gif")
+
+
+def test_the_roughness_caption_names_the_cells_of_a_3d_run(fcc_run_file, frames_run):
+    from granshock_cli.report.figures import fig10_caption
+
+    run, _ = fcc_run_file
+    assert "over the y-z columns" in fig10_caption([run])
+    flat = Run(frames_run[0], storage.read_run(frames_run[0]).summary)
+    assert "over the y strips" in fig10_caption([flat])
