@@ -183,4 +183,4 @@ def test_sphere_packings_are_stored_in_3d_and_described(config, tmp_path):
     assert packing.diagnostics["sigma_zz"] == summary["sigma_zz"]
     info = runner.invoke(app, ["info", str(out)])
     assert info.exit_code == 0, info.output
-    assert f"z period {packing.box.lz:.6g} d" in info.output
+    assert f"y and z periods {packing.box.ly:.6g} and {packing.box.lz:.6g} d" in info.output
