@@ -327,10 +327,14 @@ def series_block() -> str:
 
 
 def profiles_block() -> str:
-    from granshock_cli.analysis.profiles import FIELDS
+    from granshock_cli.analysis.profiles import FIELDS, FIELDS_3D
 
-    rows = ["| profile | unit |", "|---|---|"]
-    rows += [f"| `observables/profiles/{k}` | {_cell(u)} |" for k, u in FIELDS.items()]
+    rows = ["| profile | unit | runs |", "|---|---|---|"]
+    rows += [f"| `observables/profiles/{k}` | {_cell(u)} | "
+             f"{'disks and spheres' if k in FIELDS else 'spheres (3D) only'} |"
+             for k, u in FIELDS_3D.items()]
+    rows += [f"| `observables/profiles/{k}` | {_cell(u)} | disks (2D) only |"
+             for k, u in FIELDS.items() if k not in FIELDS_3D]
     return "\n".join(rows)
 
 

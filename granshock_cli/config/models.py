@@ -392,7 +392,9 @@ class Record(Section):
         "run's length is predicted from the packing's sound speed before it starts)")
     bin_width: float = Field(1.0, gt=0.0, description="width of the x bins of profiles [d]")
     strips: Count | Literal["auto"] = Field(
-        "auto", description="y strips for the front roughness; auto: strips ~5 d high"
+        "auto", description="y strips for the front roughness; auto: strips ~5 d high. "
+        "Spheres (3D): k, the side of a k x k grid of y-z columns; auto: k = "
+        "round(sqrt(Ly Lz) / 5), at least 1"
     )
     trajectory: bool = Field(False, description=(
         "store particle positions and velocities every trajectory_every records (about "

@@ -5,11 +5,14 @@ with the activation front; particles recorded) and prices it with a throughput
 measured once on this machine (:mod:`granshock_cli.experiment.calibration`).
 The parts of the model that are not geometry are empirical and stated here:
 
-* a disordered packing not yet built is estimated from its config: packing
-  fraction :data:`PHI_JAMMED`, largest overlap :data:`OVERLAP_MAX_RATIO` x delta0,
-  FIRE iterations ``FIRE_ITERATIONS * (N/1000)^FIRE_N_EXPONENT *
+* a disordered packing not yet built is estimated from its config: the box of
+  :func:`granshock_cli.scenes.geometry.expected_box` (the jammed packing
+  fraction of disks or of spheres), largest overlap :data:`OVERLAP_MAX_RATIO` x
+  delta0, FIRE iterations ``FIRE_ITERATIONS * (N/1000)^FIRE_N_EXPONENT *
   (delta0/1e-3)^FIRE_DELTA_EXPONENT`` (measured at N = 10^3-10^5, delta0 =
-  1e-5-1e-2; one random start to the next scatters by up to 2x);
+  1e-5-1e-2 on disks; one random start to the next scatters by up to 2x; the
+  throughput of spheres is not yet calibrated: their dry run prices them at the
+  disks' per-particle rates);
 * the 2D packing's sound speed is its measured c_longitudinal, or
   :data:`granshock_cli.experiment.plan.C0_RATIO_DISORDERED` of the 1D chain's
   unless the packing file has a measured c0, and a shock's speed is the 1D
@@ -34,8 +37,8 @@ from granshock_cli.experiment.plan import Plan
 from granshock_cli.md.contact import ContactLaw
 from granshock_cli.md.material import grain_mass
 from granshock_cli.md.system import Box
-from granshock_cli.scenes.geometry import PHI_JAMMED
-from granshock_cli.scenes.law import law_from, overlap_guess
+from granshock_cli.scenes.geometry import expected_box, target_overlap
+from granshock_cli.scenes.law import law_from
 
 OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
@@ -62,19 +65,18 @@ class PackingEstimate:
 
 
 def estimate_packing(cfg: cfgmod.PackConfig) -> PackingEstimate:
-    """A disordered packing's geometry from its config (for the cost of a plan)."""
+    """A disordered packing's geometry from its config (for the cost of a plan): disks
+    or spheres (``scene.dimension``), the box and a pressure target's overlap as
+    :mod:`granshock_cli.scenes.geometry` estimates them."""
     sc = cfg.scene
     law = law_from(cfg)
     p = sc.polydispersity
     radius = np.array([0.5 * (1.0 - p), 0.5 * (1.0 + p)])
-    mean_r2 = 0.25 * (1.0 + p * p / 3.0)  # <R^2> of radii uniform in [(1-p), (1+p)] / 2
-    area = sc.n_particles * math.pi * mean_r2 / PHI_JAMMED
-    lx = math.sqrt(area * sc.aspect_ratio)
-    t = cfg.target
-    delta0 = float(t.delta0) if t.delta0 is not None else overlap_guess(law, t.pressure)
+    lx, ly = expected_box(cfg)
+    delta0 = target_overlap(cfg)
     return PackingEstimate(
         sc.kind, sc.n_particles, radius, grain_mass(radius, cfg.contact.mass),
-        Box(0.0, lx, area / lx), law, cfg.contact.mass,
+        Box(0.0, lx, ly, ly if sc.dimension == 3 else None), law, cfg.contact.mass,
         {"delta0": delta0, "overlap_max": OVERLAP_MAX_RATIO * delta0}, cfgmod.resolved(cfg),
     )
 

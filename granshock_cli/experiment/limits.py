@@ -129,7 +129,7 @@ def of_config(cfg: ShockConfig) -> Subject:
     m_min = float(grain_mass(0.5 * (1.0 - sc.polydispersity), c.mass))
     chain = theory.chain_parameters(c.alpha, c.prefactor, c.eps, c.mass)
     return Subject(sc.kind, sc.n_particles, sc.aspect_ratio, delta0, lx, force, m_min, chain,
-                   c.alpha, False)
+                   c.alpha, False, sc.dimension)
 
 
 def simulated_time(integ, lx: float, v_s: float) -> float:

@@ -185,7 +185,8 @@ def select_roughness(data: ReportData) -> list[Run] | Skip:
     one = typical(data)
     candidates = middle_group(data) or ([one] if one else [])
     rough = [r for r in candidates if (r.data.analysis or {}).get("roughness_series")]
-    return spread(rough) if rough else Skip("no run with several y strips")
+    return spread(rough) if rough else Skip(
+        "no run with several y strips (y-z columns for spheres)")
 
 
 @dataclass(frozen=True)

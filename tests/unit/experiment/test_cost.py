@@ -11,6 +11,8 @@ from granshock_cli import config as cfgmod
 from granshock_cli.experiment import cost
 from granshock_cli.experiment.plan import make_plan
 from granshock_cli.scenes import build
+from granshock_cli.scenes.geometry import PHI_JAMMED, PHI_JAMMED_3D
+from granshock_cli.scenes.law import law_from, overlap_guess
 from granshock_cli.sweep.dryrun import makespan
 
 
@@ -32,9 +34,29 @@ def test_the_estimated_box_holds_the_grains_at_the_jammed_density():
     est = cost.estimate_packing(cfg)
     # radii uniform in [0.4, 0.6]: <pi R^2> = pi (0.25 + 0.01/3)
     grains = 5000 * math.pi * (0.25 + 0.01 / 3.0)
-    assert grains / est.box.area == pytest.approx(cost.PHI_JAMMED, rel=1e-12)
+    assert grains / est.box.area == pytest.approx(PHI_JAMMED, rel=1e-12)
     assert est.box.lx / est.box.ly == pytest.approx(3.0, rel=1e-12)
     assert est.diagnostics["delta0"] == 1e-3 and list(est.radius) == [0.4, 0.6]
+
+
+def test_the_estimated_sphere_box_holds_the_spheres_at_their_jammed_density():
+    """Spheres (scene.dimension 3): a box Lx x Ly x Ly holding <4/3 pi R^3> N at the
+    spheres' jammed fraction, not the disks' (0.84 / 0.64 off: the check can fail),
+    and a pressure target's overlap from the 3D guess (the 2D one differs)."""
+    cfg = cfgmod.validate(cfgmod.PackConfig, {"scene": {"kind": "disordered", "dimension": 3,
+                                                        "n_particles": 5000,
+                                                        "aspect_ratio": 3.0},
+                                              "target": {"pressure": 1e-4}}, "t")
+    est = cost.estimate_packing(cfg)
+    # radii uniform in [0.4, 0.6]: <R^3> = (1 + p^2) / 8 with p = 0.2
+    grains = 5000 * 4.0 / 3.0 * math.pi * (1.0 + 0.04) / 8.0
+    assert est.box.dim == 3 and est.box.lz == est.box.ly
+    assert grains / est.box.volume == pytest.approx(PHI_JAMMED_3D, rel=1e-12)
+    assert est.box.lx / est.box.ly == pytest.approx(3.0, rel=1e-12)
+    law = law_from(cfg)
+    assert est.diagnostics["delta0"] == pytest.approx(overlap_guess(law, 1e-4, 3), rel=1e-15)
+    assert overlap_guess(law, 1e-4, 3) != pytest.approx(overlap_guess(law, 1e-4, 2), rel=0.05)
+    assert est.mass[0] == pytest.approx(4.0 / 3.0 * math.pi * 0.4**3, rel=1e-15)
 
 
 def test_fire_iterations_from_the_documented_constants_and_the_stored_packing(jammed):

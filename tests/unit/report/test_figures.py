@@ -28,7 +28,7 @@ NO_DATA = {
     "fig7": "needs several runs",
     "fig8": "needs several runs",
     "fig9": "needs a sweep over u_P (collapse.json)",
-    "fig10": "no run with several y strips",
+    "fig10": "no run with several y strips (y-z columns for spheres)",
 }
 
 # a figure skipped after its fallback skipped too is named by its main title
