@@ -72,7 +72,7 @@ def shock(config, output="run.h5", resume=False, *, overrides=None, cache_dir=No
         from granshock_cli.experiment import calibration, dryrun
 
         atomic.check_writable(output)
-        cal = calibration.load(cache_dir, log=log)
+        cal = calibration.load(cache_dir, log=log, dim=dryrun.dimension_of(cfg, base_dir))
         n_threads = threads or numba.config.NUMBA_NUM_THREADS
         return plain(dryrun.shock_plan(cfg, cal, cache_dir=cache_dir, base_dir=base_dir,
                                        threads=n_threads))
@@ -167,7 +167,7 @@ def sweep(config, out_dir=None, workers=None, scheduler=None, *, retry_failed=Fa
 
 def _sweep_dry_run(sw, out: Path, workers, scheduler, retry_failed, source, log) -> dict:
     from granshock_cli.experiment import calibration
-    from granshock_cli.sweep.dryrun import sweep_plan
+    from granshock_cli.sweep.dryrun import sweep_dimensions, sweep_plan
     from granshock_cli.sweep.executor import DaskExecutor
 
     if scheduler:
@@ -176,8 +176,8 @@ def _sweep_dry_run(sw, out: Path, workers, scheduler, retry_failed, source, log)
             workers = executor.workers
         finally:
             executor.shutdown()
-    cal = calibration.load(log=log)
-    return sweep_plan(sw, out, workers or os.cpu_count() or 1, cal, retry_failed=retry_failed,
+    cals = {dim: calibration.load(log=log, dim=dim) for dim in sweep_dimensions(sw, source)}
+    return sweep_plan(sw, out, workers or os.cpu_count() or 1, cals, retry_failed=retry_failed,
                       source=source)
 
 

@@ -10,9 +10,9 @@ The parts of the model that are not geometry are empirical and stated here:
   fraction of disks or of spheres), largest overlap :data:`OVERLAP_MAX_RATIO` x
   delta0, FIRE iterations ``FIRE_ITERATIONS * (N/1000)^FIRE_N_EXPONENT *
   (delta0/1e-3)^FIRE_DELTA_EXPONENT`` (measured at N = 10^3-10^5, delta0 =
-  1e-5-1e-2 on disks; one random start to the next scatters by up to 2x; the
-  throughput of spheres is not yet calibrated: their dry run prices them at the
-  disks' per-particle rates);
+  1e-5-1e-2 on disks; one random start to the next scatters by up to 2x;
+  spheres: :data:`FIRE_3D`), at the calibrated cost of a FIRE iteration of
+  disks or of spheres;
 * the 2D packing's sound speed is its measured c_longitudinal, or
   :data:`granshock_cli.experiment.plan.C0_RATIO_DISORDERED` of the 1D chain's
   unless the packing file has a measured c0, and a shock's speed is the 1D
@@ -44,6 +44,11 @@ OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
 FIRE_N_EXPONENT = 0.55
 FIRE_DELTA_EXPONENT = -0.42
+# Spheres (FIRE alone, the 3D default): the iterations grow about as N (local
+# exponents 0.94-1.11 at N = 2000-10^4, delta0 = 1e-3) and as delta0^-0.53 (a fit
+# over 1e-4-1e-2 at N = 2000, whose local slopes are -0.23 and -0.82); these five
+# packings are within 1.52x of it (benchmarks/NOTES.md).
+FIRE_3D = {"iterations": 1.0e4, "n_exponent": 1.0, "delta_exponent": -0.53}
 
 
 @dataclass
@@ -81,8 +86,12 @@ def estimate_packing(cfg: cfgmod.PackConfig) -> PackingEstimate:
     )
 
 
-def fire_iterations(n: int, delta0: float) -> float:
-    """Expected FIRE iterations of the disordered protocol (see the module docstring)."""
+def fire_iterations(n: int, delta0: float, dim: int = 2) -> float:
+    """Expected FIRE iterations of the disordered protocol of disks or spheres (see
+    the module docstring)."""
+    if dim == 3:
+        return (FIRE_3D["iterations"] * (n / 1000.0) ** FIRE_3D["n_exponent"]
+                * (max(delta0, 1e-9) / 1e-3) ** FIRE_3D["delta_exponent"])
     return (FIRE_ITERATIONS * (n / 1000.0) ** FIRE_N_EXPONENT
             * (max(delta0, 1e-9) / 1e-3) ** FIRE_DELTA_EXPONENT)
 

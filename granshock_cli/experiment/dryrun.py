@@ -35,6 +35,19 @@ class Source:
     c0_cached: dict | None = None
 
 
+def dimension_of(cfg: cfgmod.ShockConfig, base_dir: Path | None = None) -> int:
+    """D of the grains a shock config's run moves (which calibration prices it): its
+    packing file's box, or its scene's ``dimension``. A file that cannot be read
+    counts as 2D: the dry run then names what is wrong with it."""
+    if cfg.packing is None:
+        return cfg.pack_config().scene.dimension
+    try:
+        with storage.h5_attrs(source.packing_file(cfg, base_dir), "parameters") as par:
+            return 3 if "lz" in par else 2
+    except (InputError, OSError, KeyError):
+        return 2
+
+
 def find_packing(cfg: cfgmod.ShockConfig, cache_dir: Path | None, base_dir: Path | None,
                  cal: Calibration) -> Source:
     if cfg.packing is not None:
@@ -56,7 +69,8 @@ def estimate_source(pack_cfg: cfgmod.PackConfig, cal: Calibration) -> Source:
     if pack_cfg.scene.kind != "disordered":
         return Source(build(pack_cfg), None, "to build")
     est = cost.estimate_packing(pack_cfg)
-    seconds = 1e-9 * cost.fire_iterations(est.n, est.diagnostics["delta0"]) * est.n * cal.fire_ns
+    iterations = cost.fire_iterations(est.n, est.diagnostics["delta0"], pack_cfg.scene.dimension)
+    seconds = 1e-9 * iterations * est.n * cal.fire_ns
     return Source(est, None, "to build", pack_seconds=seconds)
 
 

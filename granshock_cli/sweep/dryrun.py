@@ -70,9 +70,20 @@ def makespan(tasks: list[tuple[str, float, tuple[str, ...]]], workers: int,
     return max(done.values(), default=0.0)
 
 
-def sweep_plan(sweep: SweepConfig, out_dir: Path, workers: int, cal: Calibration, *,
-               retry_failed: bool = False, source: str = "sweep") -> dict:
-    """The plan of every point and the predicted cost of the sweep (plain data)."""
+def sweep_dimensions(sweep: SweepConfig, source: str = "sweep") -> set[int]:
+    """The grain dimensions (2: disks, 3: spheres) the sweep's points run."""
+    return {dryrun.dimension_of(p.config) for p in expand(sweep, source)}
+
+
+def sweep_plan(sweep: SweepConfig, out_dir: Path, workers: int,
+               cal: Calibration | dict[int, Calibration], *, retry_failed: bool = False,
+               source: str = "sweep") -> dict:
+    """The plan of every point and the predicted cost of the sweep (plain data).
+
+    ``cal``: the calibration, or one per grain dimension of the points (a sweep of
+    disks and spheres is priced with each one's)."""
+    cals = cal if isinstance(cal, dict) else {2: cal}
+    first = cals[min(cals)]
     points = expand(sweep, source)
     cls = classify(points, out_dir, retry_failed, dry=True)
     rows, tasks, known = [], [], {}
@@ -83,8 +94,9 @@ def sweep_plan(sweep: SweepConfig, out_dir: Path, workers: int, cal: Calibration
             row["reason"] = cls.errors.get(p.run_id, "")
             rows.append(row)
             continue
-        src = _source(p, out_dir, cal, known)
-        plan = dryrun.shock_plan(p.config, cal, src=src, threads=1)
+        here = cals.get(dryrun.dimension_of(p.config), first)
+        src = _source(p, out_dir, here, known)
+        plan = dryrun.shock_plan(p.config, here, src=src, threads=1)
         deps = []
         if src.status == "to build":
             deps.append(f"pack:{p.pack_id}")
@@ -109,7 +121,8 @@ def sweep_plan(sweep: SweepConfig, out_dir: Path, workers: int, cal: Calibration
         "particle_steps": sum(r.get("particle_steps", 0.0) for r in rows),
         "cpu_seconds": cpu,
         # the sweep's own process starts (imports) before its workers do
-        "predicted_wall_seconds": (cal.startup_s + makespan(tasks, workers, cal.startup_s)
+        "predicted_wall_seconds": (first.startup_s + makespan(tasks, workers, first.startup_s)
                                    if tasks else 0.0),
-        "prediction": cal.describe(), "points": rows,
+        "prediction": "; ".join(c.describe() for _, c in sorted(cals.items())),
+        "points": rows,
     }

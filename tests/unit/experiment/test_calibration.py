@@ -27,9 +27,9 @@ def measured(monkeypatch):
     """measure() replaced by a counter returning a fresh calibration of this machine."""
     calls = []
 
-    def fake():
-        calls.append(1)
-        return here(measured_utc="now", step_ns=50.0)
+    def fake(dim=2):
+        calls.append(1 if dim == 2 else dim)
+        return here(measured_utc="now", step_ns=50.0 if dim == 2 else 120.0, dim=dim)
 
     monkeypatch.setattr(calibration, "measure", fake)
     return calls
@@ -76,7 +76,7 @@ def test_an_unreadable_cache_is_measured_and_replaced(tmp_path, measured):
 
 def test_a_failed_measurement_is_not_cached(tmp_path, monkeypatch):
     """A zero cost (a timer that did not move) would price every run at nothing."""
-    monkeypatch.setattr(calibration, "measure", lambda: here(record_ns=0.0))
+    monkeypatch.setattr(calibration, "measure", lambda dim=2: here(record_ns=0.0))
     assert calibration.load(tmp_path).record_ns == 0.0
     assert not calibration.cache_path(tmp_path).exists()
 
@@ -85,3 +85,19 @@ def test_a_read_only_cache_still_gives_the_measurement(tmp_path, measured):
     blocked = tmp_path / "file_not_folder"
     blocked.write_text("")  # the cache folder cannot be made under a file
     assert calibration.load(blocked / "cache").step_ns == 50.0
+
+
+def test_spheres_have_a_calibration_of_their_own(tmp_path, measured):
+    """A 3D plan asks for the spheres' calibration: measured on spheres and cached
+    beside the disks' (calibration_3d.json), never answered with the disks' file,
+    and the disks' is not replaced by it; its description says spheres."""
+    calibration.cache_path(tmp_path).write_text(json.dumps(asdict(here())))
+    spheres = calibration.load(tmp_path, dim=3)
+    assert measured == [3] and spheres.dim == 3 and spheres.step_ns == 120.0
+    assert calibration.cache_path(tmp_path, 3).name == "calibration_3d.json"
+    assert calibration.load(tmp_path, dim=3) == spheres and measured == [3]  # cached
+    assert calibration.load(tmp_path) == here() and measured == [3]  # the disks' untouched
+    assert "spheres" in spheres.describe() and "spheres" not in here().describe()
+    # a file holding the disks' numbers under the spheres' name is measured again
+    calibration.cache_path(tmp_path, 3).write_text(json.dumps(asdict(here())))
+    assert calibration.load(tmp_path, dim=3).dim == 3 and measured == [3, 3]

@@ -121,3 +121,17 @@ def test_makespan_of_a_small_graph():
     assert makespan(tasks, 2, 1.0) == pytest.approx(7.0)
     # one worker runs everything in order: 1 + 3 + 4 + 2 + 1
     assert makespan(tasks, 1, 1.0) == pytest.approx(11.0)
+
+
+@pytest.mark.parametrize(("n", "delta0", "measured"), [
+    (2000, 1e-3, 13914), (5000, 1e-3, 32994), (10000, 1e-3, 71342),
+    (2000, 1e-2, 8147), (2000, 1e-4, 92138)])
+def test_the_spheres_iteration_model_is_within_its_stated_factor_of_the_measured(
+        n, delta0, measured):
+    """The FIRE iterations of five sphere packings (benchmarks/NOTES.md, seed 1, FIRE
+    alone) against cost.FIRE_3D: within the 1.52x its comment states (1.6 allowed);
+    the disks' model is 2.1x off at N = 2000, delta0 = 1e-3 and fails there."""
+    model = cost.fire_iterations(n, delta0, 3)
+    assert 1 / 1.6 < model / measured < 1.6
+    if (n, delta0) == (2000, 1e-3):
+        assert not 1 / 1.6 < cost.fire_iterations(n, delta0, 2) / measured < 1.6

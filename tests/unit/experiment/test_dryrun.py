@@ -86,3 +86,35 @@ def test_the_plan_counts_what_the_run_then_does(tmp_path):
     assert plan["steps"] == pytest.approx(ran["n_steps"], rel=0.05)
     assert plan["records"] == pytest.approx(ran["n_records"], rel=0.05)
     assert plan["particle_steps"] == pytest.approx(ran["particle_steps"], rel=0.2)
+
+
+def test_the_dimension_of_a_run_is_its_scenes_or_its_packing_files(tmp_path, jammed_path):
+    """Which calibration prices a run: a sphere scene or a sphere packing file is 3D, a
+    disk scene or a disk file 2D; a file that cannot be read counts as 2D (the dry run
+    then refuses it by name)."""
+    from tests.unit.experiment.fcc3d import write_fcc
+
+    def dim(data):
+        return dryrun.dimension_of(shock_cfg(data))
+    assert dim({"scene": {"kind": "disordered", "dimension": 3}}) == 3
+    assert dim({"scene": {"kind": "fcc"}}) == 3
+    assert dim({"scene": {"kind": "disordered"}}) == 2
+    assert dim({"packing": str(jammed_path)}) == 2
+    _, fcc = write_fcc(tmp_path / "fcc.h5", nx=8)
+    assert dim({"packing": str(fcc)}) == 3
+    assert dim({"packing": str(tmp_path / "missing.h5")}) == 2
+
+
+def test_a_sphere_packing_to_build_is_priced_by_the_spheres_iteration_model():
+    """FIRE on spheres: iterations from cost.FIRE_3D (about N^1, measured), so twice
+    the spheres cost about 4x as much at the same ns per grain-iteration, and not
+    the disks' 2^1.55."""
+    def spheres(n):
+        return shock_cfg({"scene": {"kind": "disordered", "dimension": 3,
+                                    "n_particles": n}}).pack_config()
+    small, big = (dryrun.estimate_source(spheres(n), CAL) for n in (1000, 2000))
+    want = 1e-9 * cost.FIRE_3D["iterations"] * 1000 * 50.0
+    assert small.pack_seconds == pytest.approx(want, rel=1e-9)
+    ratio = big.pack_seconds / small.pack_seconds
+    assert ratio == pytest.approx(2.0 ** (1.0 + cost.FIRE_3D["n_exponent"]), rel=1e-9)
+    assert ratio != pytest.approx(2.0 ** 1.55, rel=0.05)

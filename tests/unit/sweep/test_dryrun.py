@@ -73,3 +73,23 @@ def test_a_missing_packing_file_is_an_input_error_naming_the_key(tmp_path):
     with pytest.raises(InputError) as exc:
         sweep_plan(sweep, tmp_path / "out", 1, CAL)
     assert exc.value.exit_code == 2 and "absent.h5" in str(exc.value)
+
+
+def test_a_sweep_of_disks_and_spheres_prices_each_with_its_own_calibration(tmp_path):
+    """scene.kind as an axis, hexagonal (disks) and fcc (spheres): with a calibration
+    per dimension, the spheres' run costs its calibration's (3x the disks' per
+    particle here, so 3x the one-calibration price) and the disks' is unchanged;
+    both calibrations are described."""
+    from dataclasses import replace
+    spheres = replace(CAL, step_ns=90.0, record_ns=900.0, dim=3)
+    base = {"scene": {"n_particles": 800, "aspect_ratio": 8.0, "polydispersity": 0.0},
+            "target": {"delta0": 1e-3}, "analysis": {"c0": "theory"},
+            "piston": {"speed": 1e-3}}
+    sweep = SweepConfig(base=base, axes={"scene.kind": ["hexagonal", "fcc"]})
+    one = {p["values"]["scene.kind"]: p for p in sweep_plan(sweep, tmp_path, 1, CAL)["points"]}
+    plan = sweep_plan(sweep, tmp_path, 1, {2: CAL, 3: spheres})
+    each = {p["values"]["scene.kind"]: p for p in plan["points"]}
+    assert each["fcc"]["seconds"] == pytest.approx(3.0 * one["fcc"]["seconds"], rel=1e-12)
+    assert each["hexagonal"]["seconds"] == one["hexagonal"]["seconds"]
+    assert plan["prediction"].count("throughput calibrated") == 2
+    assert "spheres" in plan["prediction"]
