@@ -299,8 +299,8 @@ def test_every_help_example_runs(tmp_path, jammed_path):
             assert args[0] == command, args
             if command in ("shock", "sweep"):
                 args = [*args, "--dry-run"]
-            if command == "pack":
-                (results / "packing.h5").unlink()
+            if command == "pack":  # rebuild the example's own output, small
+                (tmp_path / args[args.index("-o") + 1]).unlink(missing_ok=True)
                 args = [*args, "--set", "scene.n_particles=200"]
             res = _granshock(args, tmp_path)
             assert res.returncode == 0, (args, res.stderr)
