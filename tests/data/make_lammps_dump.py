@@ -13,7 +13,9 @@ within ``wall`` of each x end frozen, the left layer moved at u_P by ``fix
 move``, ``gran/hertz/history`` with Kn = 4/3 E*, granshock's hertz law), with the
 piston and far-wall layers given atom types 2 and 3 and a ``dump custom`` of id,
 type, x, y, vx, vy every ``every`` steps. :func:`run_piston` is also what
-tests/validation/test_import_lammps.py runs at N ~ 2000.
+tests/validation/test_import_lammps.py runs at N ~ 2000, and, on a sphere packing,
+what tests/validation/test_lammps_3d.py runs: the same deck in 3D (:data:`DECK3D`:
+``dimension 3``, no ``enforce2d``, z periodic, x y z vx vy vz dumped).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks" / "reference"))
 
 from lammps_ref import KN_HERTZ, mass_file_for, write_lammps_data  # noqa: E402
+from lammps_ref3d import write_lammps_data3d  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 LMP = Path("/work/main/.venv-ref/bin/lmp")
@@ -71,10 +74,17 @@ thermo       ${every}
 run          ${nsteps}
 """
 
+# The 3D deck: DECK less enforce2d, in three dimensions (the data file has z bounds
+# as the period, so change_box makes only x fixed, as in 2D).
+DECK3D = (DECK.replace("dimension   2", "dimension   3")
+          .replace("fix          2d   all enforce2d\n", "")
+          .replace("id type x y vx vy", "id type x y z vx vy vz"))
+
 # Positions to 10 digits (overlaps of 1e-3 d resolved to 1e-5 of themselves at x ~ 30 d),
 # velocities to 5: the committed fixture stays under 300 KB.
 FIXTURE_FORMAT = "%d %d %.10g %.10g %.5g %.5g"
 FULL_FORMAT = "%d %d %.17g %.17g %.17g %.17g"
+FULL_FORMAT3D = "%d %d %.17g %.17g %.17g %.17g %.17g %.17g"
 
 
 def layer_margin(x: np.ndarray, radius: np.ndarray, wall: float) -> float:
@@ -87,16 +97,26 @@ def layer_margin(x: np.ndarray, radius: np.ndarray, wall: float) -> float:
 
 
 def run_piston(packing, work: Path, *, u_p: float, dt: float, nsteps: int, every: int,
-               wall: float = 1.0, fmt: str = FULL_FORMAT, timeout: float = 3600) -> dict:
-    """Run the deck on ``packing`` (a granshock Packing) in ``work``; the paths of the
-    data file and the dump, and the LAMMPS log."""
+               wall: float = 1.0, fmt: str | None = None, kn: float = KN_HERTZ,
+               timeout: float = 3600) -> dict:
+    """Run the deck on ``packing`` (a granshock Packing, disks or spheres) in ``work``;
+    the paths of the data file and the dump, and the LAMMPS log. ``fmt``: the dump's
+    line format (None: every column to 17 digits); ``kn``: the pair style's Kn
+    (granshock's hertz law unless a test means to break it)."""
     work = Path(work)
-    data = write_lammps_data(work / "packing.data", packing.pos, packing.radius, packing.mass,
-                             packing.box.x_lo, packing.box.x_hi, 0.0, packing.box.ly)
+    box = packing.box
+    if box.dim == 3:
+        data = write_lammps_data3d(work / "packing.data", packing.pos, packing.radius,
+                                   packing.mass, box.x_lo, box.x_hi, 0.0, box.ly, 0.0, box.lz)
+        deck_text, full = DECK3D, FULL_FORMAT3D
+    else:
+        data = write_lammps_data(work / "packing.data", packing.pos, packing.radius,
+                                 packing.mass, box.x_lo, box.x_hi, 0.0, box.ly)
+        deck_text, full = DECK, FULL_FORMAT
     deck = work / "in.piston"
-    deck.write_text(DECK.replace("FORMAT", fmt))  # LAMMPS substitutes no ${} in quotes
+    deck.write_text(deck_text.replace("FORMAT", fmt or full))  # no ${} substituted in quotes
     dump = work / "piston.dump"
-    variables = {"data": data, "massfile": mass_file_for(data), "wall": wall, "kn": KN_HERTZ,
+    variables = {"data": data, "massfile": mass_file_for(data), "wall": wall, "kn": kn,
                  "uP": u_p, "dt": dt, "every": every, "dump": dump, "nsteps": nsteps}
     cmd = [str(LMP), "-in", str(deck), "-log", str(work / "log.lammps"), "-screen", "none"]
     for k, v in variables.items():
