@@ -13,6 +13,7 @@ errors the analysis quotes, added in quadrature; the runs are independent):
 
 * v_S, the front speed (issue 25 asks for 1 %; the assertion is the 2D test's);
 * u_behind, the material speed behind the front;
+* the width of the steady front (its error the 2D test's ``width_err``);
 * c0, the packing's c_longitudinal from the moduli: the imported first frame is the
   packing LAMMPS read (positions to 17 digits), so to 1e-6.
 
@@ -20,6 +21,8 @@ The input that must fail: LAMMPS with Kn 10 % above the hertz law. Every force
 scales by 1.1, so the packing stays balanced and the run is the true one with time
 faster by sqrt(1.1) at the same u_P, i.e. at u_P / u_P* lower by 1 / sqrt(1.1): the
 front must run faster, by more than 1 % and by more than three standard errors.
+And LAMMPS's piston 5 % fast must move u_behind out of its three standard errors
+(about 3 % at u_P*).
 
 One packing (configs/shock_3d.yaml's): N = 4000 spheres, aspect 10 (69 d long,
 7 d across: the y and z periods over 5 x the pair cutoff), delta0 = 1e-3; a weak
@@ -34,11 +37,11 @@ import time
 
 import pytest
 
-from granshock_cli import api
+from granshock_cli import api, storage
 from granshock_cli import config as cfgmod
 from granshock_cli.experiment.source import build_and_write
 from tests.data import make_lammps_dump as lmp
-from tests.validation.test_import_lammps import within
+from tests.validation.test_import_lammps import width_err, within
 
 pytestmark = [
     pytest.mark.slow,
@@ -51,6 +54,7 @@ ASPECT = 10.0
 RATIOS = (1.0, 20.0)  # u_P / u_P*
 WALL = 1.0  # [d] the frozen layers
 KN_OFF = 1.1  # the wrong Kn / the hertz law's
+FAST = 1.05  # the wrong piston speed / granshock's
 
 
 @pytest.fixture(scope="module")
@@ -86,27 +90,31 @@ def native_run(packing, runs, ratio: float) -> tuple[dict, dict]:
                             "analysis": {"c0": "moduli"}, "checkpoint": {"every": 0}},
                            work / "native.h5", threads=1)
         native["wall_time"] = time.perf_counter() - t0
+        native["width_err"] = width_err(storage.read_run(work / "native.h5").analysis)
         runs[ratio] = native, api.info(work / "native.h5")["plan"]
     return runs[ratio]
 
 
-def lammps_run(packing, runs, ratio: float, kn: float = lmp.KN_HERTZ) -> dict:
-    """The LAMMPS run of the same packing, piston and steps, imported and analysed."""
+def lammps_run(packing, runs, ratio: float, kn: float = lmp.KN_HERTZ,
+               fast: float = 1.0) -> dict:
+    """The LAMMPS run of the same packing, piston and steps, imported and analysed
+    (``kn``, ``fast``: a wrong Kn, a piston ``fast`` times granshock's u_P)."""
     pk, _, root = packing
     native, plan = native_run(packing, runs, ratio)
-    work = root / f"r{ratio:g}_kn{kn:.6g}"
+    work = root / f"r{ratio:g}_kn{kn:.6g}_u{fast:g}"
     work.mkdir()
     t0 = time.perf_counter()
-    out = lmp.run_piston(pk, work, u_p=native["piston_speed"], dt=native["dt"],
+    out = lmp.run_piston(pk, work, u_p=fast * native["piston_speed"], dt=native["dt"],
                          nsteps=native["n_steps"], every=int(plan["record_every"]), wall=WALL,
                          kn=kn)
     lammps_time = time.perf_counter() - t0
     imported = api.import_run(out["dump"], work / "lammps.h5",
                               {"piston_type": 2, "wall_type": 3, "data": str(out["data"])})
     imported["wall_time"] = lammps_time
-    keys = ("v_S", "v_S_err", "c0", "u_behind", "u_behind_err", "width", "n_records",
-            "wall_time")
-    print(json.dumps({"u_P/u_P*": ratio, "kn": kn, "n_steps": native["n_steps"],
+    imported["width_err"] = width_err(storage.read_run(work / "lammps.h5").analysis)
+    keys = ("v_S", "v_S_err", "c0", "u_behind", "u_behind_err", "width", "width_err",
+            "n_records", "wall_time")
+    print(json.dumps({"u_P/u_P*": ratio, "kn": kn, "fast": fast, "n_steps": native["n_steps"],
                       **{k: (native.get(k), imported.get(k)) for k in keys}}))
     return imported
 
@@ -125,6 +133,8 @@ def test_lammps_and_granshock_measure_the_same_3d_shock(packing, runs, ratio):
     assert within(imported["v_S"], native["v_S"], imported["v_S_err"], native["v_S_err"])
     assert within(imported["u_behind"], native["u_behind"], imported["u_behind_err"],
                   native["u_behind_err"])
+    assert within(imported["width"], native["width"], imported["width_err"],
+                  native["width_err"])
 
 
 def test_a_tenth_stiffer_lammps_runs_a_faster_front(packing, runs):
@@ -139,3 +149,14 @@ def test_a_tenth_stiffer_lammps_runs_a_faster_front(packing, runs):
     # u_P / u_P* can only slow the front
     assert shift < math.sqrt(KN_OFF) - 1.0 + 3.0 * math.hypot(stiff["v_S_err"],
                                                                native["v_S_err"]) / native["v_S"]
+
+
+def test_a_faster_lammps_piston_moves_u_behind(packing, runs):
+    """The negative of the u_behind check: a piston 5 % fast in LAMMPS."""
+    native, _ = native_run(packing, runs, RATIOS[0])
+    fast = lammps_run(packing, runs, RATIOS[0], fast=FAST)
+    shift = fast["u_behind"] / native["u_behind"] - 1.0
+    print(f"piston x {FAST:g}: u_behind LAMMPS / granshock - 1 = {shift:+.3%}")
+    assert fast["piston_speed"] == pytest.approx(FAST * native["piston_speed"], rel=1e-9)
+    assert not within(fast["u_behind"], native["u_behind"], fast["u_behind_err"],
+                      native["u_behind_err"])
