@@ -11,7 +11,10 @@ Verlet at granshock's dt, a frame every granshock record; granshock's run has fl
 walls. Compared as in 2D, each within three standard errors of the difference (the
 errors the analysis quotes, added in quadrature; the runs are independent):
 
-* v_S, the front speed (issue 25 asks for 1 %; the assertion is the 2D test's);
+* v_S, the front speed (issue 25 asks for 1 %; the assertion is the 2D test's: the
+  combined standard error is 1.0 % at u_P* and 0.8 % at 20 u_P* on this packing,
+  and hardly smaller on one twice as long, so 1 % is not resolved; measured +0.28 %
+  and +0.10 %);
 * u_behind, the material speed behind the front;
 * the width of the steady front (its error the 2D test's ``width_err``);
 * c0, the packing's c_longitudinal from the moduli: the imported first frame is the
