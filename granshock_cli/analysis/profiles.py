@@ -275,3 +275,21 @@ def cell_velocity(pos, vel, mass, edges, ly, lz, n_cells) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         u = np.where(m > 0, p / m, 0.0)
     return u.reshape(n_y, n_z, n)
+
+
+STRIP_SIZE = 5.0  # [d] the side of a roughness cell for record.strips: auto
+
+
+def auto_strips(ly: float, lz: float | None = None) -> int:
+    """record.strips: auto: y strips about 5 d high (disks), or the side k of a k x k
+    grid of y-z columns about 5 d a side (spheres, k from sqrt(ly lz)); at least 1."""
+    side = ly if lz is None else math.sqrt(ly * lz)
+    return max(1, round(side / STRIP_SIZE))
+
+
+def front_cells(pos, vel, mass, edges, ly, lz, n_strips) -> np.ndarray:
+    """u_x on the roughness cells: (n_strips, n_bins) y strips of disks (lz None), or
+    (k, k, n_bins) y-z columns of spheres (k = n_strips)."""
+    if lz is None:
+        return strip_velocity(pos, vel, mass, edges, ly, n_strips)
+    return cell_velocity(pos, vel, mass, edges, ly, lz, (n_strips, n_strips))

@@ -31,7 +31,7 @@ import numba
 
 from granshock_cli import __version__
 from granshock_cli import config as cfgmod
-from granshock_cli.analysis.profiles import bin_edges
+from granshock_cli.analysis.profiles import auto_strips, bin_edges
 from granshock_cli.experiment.recorder import Recorder
 from granshock_cli.experiment.source import default_cache_dir
 from granshock_cli.md.fire import FireParams, minimize
@@ -115,8 +115,7 @@ def _time_steps(system, threads: int):
 
 def _time_records(vv) -> float:
     box = vv.sys.box
-    side = box.ly if box.lz is None else math.sqrt(box.ly * box.lz)
-    rec = Recorder(bin_edges(box.x_lo, box.x_hi, 1.0), box.ly, 1e-4, max(1, round(side / 5)),
+    rec = Recorder(bin_edges(box.x_lo, box.x_hi, 1.0), box.ly, 1e-4, auto_strips(box.ly, box.lz),
                    lz=box.lz)
     rec.record(vv, vv.n_active)
     t = time.perf_counter()

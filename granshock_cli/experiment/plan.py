@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from granshock_cli import theory
-from granshock_cli.analysis.profiles import bin_edges
+from granshock_cli.analysis.profiles import auto_strips, bin_edges
 from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError
 from granshock_cli.experiment.limits import chain_of, max_duration, of_packing, refusal
@@ -108,11 +108,8 @@ def record_strips(cfg: ShockConfig, packing: Packing) -> int:
     ``auto`` (k = sqrt(ly lz) / 5 rounded, at least 1)."""
     strips = cfg.record.strips
     box = packing.box
-    if box.lz is not None:
-        auto = max(1, round(math.sqrt(box.ly * box.lz) / 5.0))
-        return auto if strips == "auto" else int(strips)
-    if not uniform_in_y(packing):
-        return max(1, round(packing.box.ly / 5.0)) if strips == "auto" else int(strips)
+    if box.lz is not None or not uniform_in_y(packing):
+        return auto_strips(box.ly, box.lz) if strips == "auto" else int(strips)
     if strips != "auto" and strips > 1:
         what = "a chain is one line" if packing.kind == "chain" else (
             "a crystal of minimal height is uniform in y (scene.height: full for a roughness)")

@@ -18,13 +18,7 @@ import numpy as np
 
 from granshock_cli.analysis.coarse import CG_FIELDS, cg_profiles
 from granshock_cli.analysis.front import front_position, strip_fronts
-from granshock_cli.analysis.profiles import (
-    FIELDS,
-    FIELDS_3D,
-    cell_velocity,
-    profiles,
-    strip_velocity,
-)
+from granshock_cli.analysis.profiles import FIELDS, FIELDS_3D, front_cells, profiles
 from granshock_cli.md.contact_table import contact_table
 from granshock_cli.md.grain_table import G_ENERGY
 from granshock_cli.storage import SERIES
@@ -80,11 +74,8 @@ class Recorder:
         if self.cg_width:
             prof.update(self.cg(vv, static))
         front = front_position(self.centres, prof["u_x"], self.u_p)
-        if self.lz is None:
-            ustrip = strip_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.n_strips)
-        else:
-            ustrip = cell_velocity(s.pos, s.vel, s.mass, self.edges, self.ly, self.lz,
-                                   (self.n_strips, self.n_strips))
+        ustrip = front_cells(s.pos, s.vel, s.mass, self.edges, self.ly, self.lz,
+                             self.n_strips)
         values = {
             "step": vv.step,
             "time": vv.step * vv.dt,

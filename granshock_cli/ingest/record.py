@@ -12,7 +12,6 @@ within :data:`FRAME_BUDGET`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,10 +20,10 @@ from granshock_cli.analysis.front import front_position, strip_fronts
 from granshock_cli.analysis.profiles import (
     FIELDS,
     FIELDS_3D,
+    auto_strips,
     bin_edges,
-    cell_velocity,
+    front_cells,
     profiles,
-    strip_velocity,
 )
 from granshock_cli.ingest.frames import Frame
 from granshock_cli.ingest.packing import free_system
@@ -38,16 +37,6 @@ from granshock_cli.storage import SERIES
 # every second one, and so on. 128 MB keeps 500 frames of 2 x 10^4 grains and 4 of
 # 10^6; the run file is built in memory, so this bounds its size too.
 FRAME_BUDGET = 128 * 2**20
-STRIP_HEIGHT = 5.0  # [d] the roughness strips of record.strips: auto (experiment.plan)
-
-
-def auto_strips(box: Box) -> int:
-    """record.strips: auto as a native run has it: y strips ~5 d high (disks); the side
-    k of a k x k grid of y-z columns ~5 d a side (spheres, k from sqrt(ly lz))."""
-    side = box.ly if box.lz is None else math.sqrt(box.ly * box.lz)
-    return max(1, round(side / STRIP_HEIGHT))
-
-
 @dataclass(frozen=True)
 class Layout:
     """Rows (of the first frame, in atom-id order) and geometry of an imported run.
@@ -83,7 +72,7 @@ class Layout:
         spheres = first.dimension == 3
         lz = float(first.box_hi[2] - first.box_lo[2]) if spheres else None
         box = Box(x_lo, x_hi, ly, lz)
-        n_strips = strips if strips is not None else auto_strips(box)
+        n_strips = strips if strips is not None else auto_strips(ly, lz)
         return cls(grains, piston, wall, first.radius, mass, law, box,
                    float(first.box_lo[1]), bin_edges(x_lo, x_hi, bin_width), int(n_strips),
                    float(first.box_lo[2]) if spheres else 0.0)
@@ -102,13 +91,9 @@ class Layout:
         return pos
 
     def front_cells(self, pos: np.ndarray, vel: np.ndarray, mass: np.ndarray) -> np.ndarray:
-        """u_x on the roughness cells: (n_strips, n_bins) y strips of disks, (k, k,
-        n_bins) y-z columns of spheres (k = n_strips), as the native recorder bins it."""
-        box = self.box
-        if box.lz is None:
-            return strip_velocity(pos, vel, mass, self.edges, box.ly, self.n_strips)
-        return cell_velocity(pos, vel, mass, self.edges, box.ly, box.lz,
-                             (self.n_strips, self.n_strips))
+        """u_x on the roughness cells, as the native recorder bins it
+        (:func:`~granshock_cli.analysis.profiles.front_cells`)."""
+        return front_cells(pos, vel, mass, self.edges, self.box.ly, self.box.lz, self.n_strips)
 
 
 class FrameRecorder:

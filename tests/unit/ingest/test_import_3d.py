@@ -11,13 +11,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from granshock_cli.analysis.profiles import auto_strips
 from granshock_cli.errors import InputError
 from granshock_cli.export import export
 from granshock_cli.ingest import open_frames, to_run
 from granshock_cli.ingest.frames import Frame
-from granshock_cli.ingest.record import FrameRecorder, Layout, auto_strips
+from granshock_cli.ingest.record import FrameRecorder, Layout
 from granshock_cli.md.material import grain_mass
-from granshock_cli.md.system import Box
 from tests.unit.export.fcc_files import DELTA0, LAW, fcc_packing, write_fcc_packing, write_fcc_run
 
 U_P = 0.01  # [d/t] the dump's piston speed
@@ -129,8 +129,8 @@ def test_the_3d_layout_has_the_z_period_and_a_grid_of_columns():
     box = packing.box
     assert lay.box.lz == box.lz and lay.box.dim == 3
     assert lay.box.x_lo == pytest.approx(packing.pos[:, 0].min() + 0.5, abs=1e-15)
-    assert auto_strips(Box(0, 1, 10.0, 10.0)) == 2 and auto_strips(Box(0, 1, 10.0)) == 2
-    assert auto_strips(Box(0, 1, 10.0, 40.0)) == 4  # sqrt(ly lz) / 5
+    assert auto_strips(10.0, 10.0) == 2 and auto_strips(10.0) == 2
+    assert auto_strips(10.0, 40.0) == 4  # sqrt(ly lz) / 5
     shift = np.array([0.0, 0.0, -3.0 * box.lz])  # three periods below the box
     got, want = lay.positions(replace(first, pos=first.pos + shift)), lay.positions(first)
     dz = np.abs(got[:, 2] - want[:, 2])
