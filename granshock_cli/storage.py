@@ -120,8 +120,7 @@ def _write_box(grp: h5py.Group, box: Box) -> None:
     b = grp.create_group("box")
     b.attrs["dimension"] = np.int32(box.dim)
     b.attrs["boundary"] = np.array([b"none"] + [b"periodic"] * (box.dim - 1), dtype="S8")
-    edges = [box.x_hi - box.x_lo, box.ly] + ([] if box.lz is None else [box.lz])
-    b.create_dataset("edges", data=np.array(edges)).attrs["unit"] = "d"
+    b.create_dataset("edges", data=np.array(box.lengths)).attrs["unit"] = "d"
 
 
 def _box_attrs(box: Box) -> dict:

@@ -329,20 +329,14 @@ def integrator(cfg: ShockConfig, packing: Packing, plan: Plan) -> PistonVerlet:
         return ChainVerlet(system, plan.dt, piston=piston, eta=plan.eta,
                            delta_limit=plan.delta_limit)
     twice = 2.0 * max_cutoff(packing.radius, cfg.neighbors.skin)
-    if packing.box.ly < twice:
-        raise InputError(
-            f"neighbors.skin = {cfg.neighbors.skin:g}: the packing's period Ly = "
-            f"{packing.box.ly:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
-            "a pair would meet through two images); use a smaller skin, or build the packing "
-            "with this skin (a minimal-height crystal has the rows its own skin needs)"
-        )
-    if packing.box.lz is not None and packing.box.lz < twice:
-        raise InputError(
-            f"neighbors.skin = {cfg.neighbors.skin:g}: the packing's period Lz = "
-            f"{packing.box.lz:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
-            "a pair would meet through two images); use a smaller skin, or a packing with a "
-            "wider z period"
-        )
+    remedies = ("build the packing with this skin (a minimal-height crystal has the rows its "
+                "own skin needs)", "a packing with a wider z period")
+    for name, period, remedy in zip(("Ly", "Lz"), packing.box.periods, remedies, strict=False):
+        if period < twice:
+            raise InputError(
+                f"neighbors.skin = {cfg.neighbors.skin:g}: the packing's period {name} = "
+                f"{period:.6g} d is shorter than twice the neighbour cutoff ({twice:.6g} d; "
+                f"a pair would meet through two images); use a smaller skin, or {remedy}")
     system = packing.system(skin=cfg.neighbors.skin)
     return VelocityVerlet(system, plan.dt, piston=piston, eta=plan.eta,
                           delta_limit=plan.delta_limit)

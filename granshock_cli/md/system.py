@@ -68,6 +68,16 @@ class Box:
         return self.area if self.lz is None else self.lx * self.ly * self.lz
 
     @property
+    def periods(self) -> tuple[float, ...]:
+        """The periodic lengths [d]: (ly,) in 2D, (ly, lz) in 3D."""
+        return (self.ly,) if self.lz is None else (self.ly, self.lz)
+
+    @property
+    def lengths(self) -> tuple[float, ...]:
+        """The box's D lengths [d]: (lx, ly) or (lx, ly, lz), x first."""
+        return (self.lx, *self.periods)
+
+    @property
     def section(self) -> float:
         """The measure of a wall, what a wall force is divided by for a pressure:
         ly [d] in 2D, ly lz [d^2] in 3D."""

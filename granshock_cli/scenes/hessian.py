@@ -83,9 +83,7 @@ def contacts(system: System) -> Contacts:
     """The geometry and normal stiffness of every touching pair of ``system`` (its
     neighbour list's pairs, in their order; periodic in y, and z for spheres)."""
     i, j, delta, f = contact_pairs(system)
-    box = system.box
-    periods = (box.ly,) if box.lz is None else (box.ly, box.lz)
-    return geometry(system.pos, i, j, delta, f, system.law.alpha, periods)
+    return geometry(system.pos, i, j, delta, f, system.law.alpha, system.box.periods)
 
 
 def touching_pairs(pos: np.ndarray, radius: np.ndarray, periods) -> tuple:
@@ -253,7 +251,6 @@ def assemble(system: System, i, j, k, t, nvec, box=None,
     b = system.box
     wg, wk = wall_stiffness(system)
     right = system.radius[wg] > b.x_hi - system.pos[wg, 0]
-    lengths = (b.lx, b.ly) if b.lz is None else (b.lx, b.ly, b.lz)
-    terms = None if box is None else (np.reshape(box[0], (len(i), len(lengths) - 1)), box[1],
-                                      lengths)
+    terms = None if box is None else (np.reshape(box[0], (len(i), b.dim - 1)), box[1],
+                                      b.lengths)
     return assemble_terms(system.n, (i, j, k, t, nvec), (wg, wk, right), terms, diagonal_first)

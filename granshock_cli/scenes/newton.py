@@ -180,8 +180,7 @@ def box_map(system: System, box_mode: str) -> sp.csr_matrix:
         return sp.identity(n2 + dim, format="csr")
     if box_mode == "fixed":
         return sp.vstack([eye, sp.csr_matrix((dim, n2))]).tocsr()
-    lengths = [box.lx, box.ly] if box.lz is None else [box.lx, box.ly, box.lz]
-    col = sp.csr_matrix(np.array(lengths)[:, None])
+    col = sp.csr_matrix(np.array(box.lengths)[:, None])
     return sp.bmat([[eye, None], [None, col]]).tocsr()
 
 

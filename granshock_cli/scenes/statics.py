@@ -243,4 +243,4 @@ def as_grains(grains) -> DiskGrains | ArrayGrains:
     if box.lz is None:
         return DiskGrains(grains)
     return ArrayGrains(grains.pos, grains.radius, grains.mass, (box.x_lo, box.x_hi),
-                       (box.ly, box.lz), grains.law)
+                       box.periods, grains.law)
