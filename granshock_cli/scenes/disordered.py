@@ -11,8 +11,8 @@ shock runs; disks in 2D, spheres with ``scene.dimension: 3``):
    to 1 %) at pressures a decade apart from 1e-2 down to the target (tighter
    intermediate stages only polish states the next stage rearranges anyway),
    then to ``minimize.force_tol`` at the target, Newton's method on the exact
-   Hessian (:mod:`granshock_cli.scenes.newton`, disks only) finishing it when
-   ``minimize.newton`` is on;
+   Hessian (:mod:`granshock_cli.scenes.newton`) finishing it when
+   ``minimize.newton`` is on (by default for disks; spheres use FIRE alone);
 3. a target overlap is reached by updating the pressure, P <- P (delta0 /
    delta)^(alpha - 1) (the Hertzian scaling), and re-minimising;
 4. grains are sorted by x, so grain 0 is next to the piston and a shock run

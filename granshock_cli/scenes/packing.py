@@ -105,7 +105,7 @@ def stresses(table: np.ndarray, box: Box) -> dict:
     """The contact virial over the box's area (volume in 3D): sigma_xx, sigma_yy,
     sigma_xy, and in 3D sigma_zz, sigma_xz, sigma_yz [E*] (a force per length in
     2D, per area in 3D)."""
-    measure = box.area if box.lz is None else box.volume
+    measure = box.volume
     w = table[:, G_VIRIAL].sum(axis=0)
     out = {"sigma_xx": w[0] / measure, "sigma_yy": w[1] / measure, "sigma_xy": w[2] / measure}
     if box.lz is not None:
