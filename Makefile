@@ -8,7 +8,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-test
 
-.PHONY: test test-portable demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 accuracy extremes docs minimisers
+.PHONY: test test-portable demo validate bench bench-large lint install clean clean-cache sweep-smoke fig5 fig5-3d accuracy extremes docs minimisers
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -68,6 +68,15 @@ fig5: $(STAMP)
 	$(BIN)/python -m benchmarks.fig5 results/sweep_fig5
 	$(BIN)/granshock report results/sweep_fig5 -o results/sweep_fig5/report --force
 	@echo "report: $(CURDIR)/results/sweep_fig5/report/report.html"
+
+# The 3D master curve (issue 25): 90 runs at N = 2 x 10^4 spheres; the wall time
+# goes to benchmarks/results/fig5_3d.json. The dry run prices it at about 3.3 h
+# on this machine's 2 cores (the sphere packings dominate).
+fig5-3d: $(STAMP)
+	$(BIN)/python -m benchmarks.fig5 results/sweep_3d --config configs/sweep_3d.yaml \
+		--name fig5_3d --target-minutes 90
+	$(BIN)/granshock report results/sweep_3d -o results/sweep_3d/report --force
+	@echo "report: $(CURDIR)/results/sweep_3d/report/report.html"
 
 # Speed against accuracy: presets and a converged reference on weak and strong
 # shocks, convergence in dt, finite size, force tolerance (about 40 minutes).

@@ -27,7 +27,8 @@ SWEEP_COLLAPSE_KEYS = (
     "c0_exponent", "c0_exponent_err", "ustar_exponent", "ustar_exponent_err",
     "strong_exponent", "strong_exponent_err", "collapse_residual", "dyakov_stable",
     "ustar_exponent_syst", "ustar_method", "strong_exponent_template", "dyakov_margin",
-    "c0_weak_ratio",
+    "c0_weak_ratio", "strong_delta0_exponent", "strong_delta0_exponent_err",
+    "strong_delta0_template",
 )
 
 
@@ -107,6 +108,12 @@ MEANINGS = {
     "strong_exponent_err": ("1", "its standard error"),
     "strong_exponent_template": ("1", "the apparent slope of the chain's master curve on the "
                                  "same u_P / u_P* window"),
+    "strong_delta0_exponent": ("1", "exponent h of v_S ~ delta0^h at a fixed u_P on the "
+                               "strong branch (strong shocks do not feel the "
+                               "precompression: h -> 0, against 1/4 for weak shocks)"),
+    "strong_delta0_exponent_err": ("1", "its standard error"),
+    "strong_delta0_template": ("1", "the same h on the chain's master curve at the same "
+                               "points (small, not zero, at a finite u_P / u_P*)"),
     "collapse_residual": ("1", "rms of log(M / M_theory(u_P / u_P*)) over all points"),
     "dyakov_stable": ("true/false", "every point of the measured Hugoniot is stable by "
                       "Dyakov's test, -1 < j^2 dV/dP < 1 + 2 M_S, by more than dyakov_sigma "

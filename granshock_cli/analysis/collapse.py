@@ -7,8 +7,8 @@
   (template_shape, chosen by validation), the systematic error and the
   clusters of the others; per-delta0 ``u_star`` on the chain template's scale
   (:mod:`~granshock_cli.analysis.ustar`, :mod:`~granshock_cli.analysis.ustar_estimators`);
-* the strong branch against the template's own slope on the same points
-  (:mod:`~granshock_cli.analysis.strong`);
+* the strong branch against the template's own slope on the same points, and
+  how it depends on delta0 at a fixed u_P (:mod:`~granshock_cli.analysis.strong`);
 * the collapse residual: rms of log(M / M_theory(u_P / u_P*)) over all points;
 * the Hugoniot, and Dyakov's test judged on the data with its errors
   (:mod:`~granshock_cli.analysis.dyakov`).
@@ -33,7 +33,12 @@ from granshock_cli import theory
 from granshock_cli.analysis import ustar_estimators
 from granshock_cli.analysis.c0 import c0_fits, weak_limit
 from granshock_cli.analysis.dyakov import DYAKOV_SIGMA, dyakov_curve
-from granshock_cli.analysis.strong import strong_exponent, strong_exponent_template
+from granshock_cli.analysis.strong import (
+    strong_delta0_exponent,
+    strong_delta0_template,
+    strong_exponent,
+    strong_exponent_template,
+)
 from granshock_cli.analysis.ustar import Curve
 
 
@@ -237,10 +242,15 @@ def strong_keys(groups: list[Group], per: dict, alpha: float, r: float) -> dict:
     used = [(g, per[g.key]["u_star"]) for g in groups if math.isfinite(per[g.key]["u_star"])]
     meas = strong_exponent([(g.u_p, g.v_s, us) for g, us in used])
     tmpl = strong_exponent_template([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
+    dep = strong_delta0_exponent([(g.u_p, g.v_s, us, g.delta0) for g, us in used])
+    dep_tmpl = strong_delta0_template([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
     return {"strong_exponent": meas["exponent"], "strong_exponent_err": meas["exponent_err"],
             "strong_exponent_template": tmpl["exponent"],
             "strong_exponent_theory": float(theory.strong_shock_exponent(alpha)),
-            "strong_points": meas["n"], "strong_window": [meas["y_min"], meas["y_max"]]}
+            "strong_points": meas["n"], "strong_window": [meas["y_min"], meas["y_max"]],
+            "strong_delta0_exponent": dep["exponent"],
+            "strong_delta0_exponent_err": dep["exponent_err"],
+            "strong_delta0_template": dep_tmpl["exponent"], "strong_delta0_groups": dep["n_delta0"]}
 
 
 def dyakov_keys(per: dict) -> dict:

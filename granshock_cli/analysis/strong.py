@@ -5,6 +5,14 @@ u_P/u_P* -> inf; on the points a sweep has (u_P/u_P* from 10 to a few hundred)
 the master curve's own apparent slope is 0.17-0.19. So the measured slope is
 compared with the slope the same fit gives on the template at the same
 u_P/u_P* (``strong_exponent_template``), beside the asymptote.
+
+Strong shocks do not feel the precompression (the sonic vacuum, delta >>
+delta0: v_S depends on u_P alone), while c0 ~ delta0^(1/4) does: at a fixed u_P
+the strong branch's v_S ~ delta0^h with h -> 0, against 1/4 for weak shocks
+(van den Wildenberg et al., PRL 111, 218003 (2013), saw it in 3D).
+:func:`strong_delta0_exponent` measures h on the strong points of every delta0
+at once; :func:`strong_delta0_template` is the master curve's own h on the same
+points (small, not zero: 1/4 - (5/4) times its apparent slope there).
 """
 
 from __future__ import annotations
@@ -64,4 +72,56 @@ def strong_exponent_template(groups: list[tuple[np.ndarray, float, float]], alph
              theory.master_curve(np.asarray(u, float) / us, alpha=alpha, delta0=d0, R=r), us)
             for u, us, d0 in groups]
     out = strong_exponent(tmpl)
+    return {"exponent": out["exponent"], "n": out["n"]}
+
+
+def _strong_points(groups):
+    """(log u_P, log v_S, log delta0, group index) of the strong points of every group."""
+    cols = [[], [], [], []]
+    for g, (u_p, v_s, u_star, d0) in enumerate(groups):
+        u_p, v_s = np.asarray(u_p, float), np.asarray(v_s, float)
+        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
+        for col, vals in zip(cols, (np.log(u_p[ok]), np.log(v_s[ok]),
+                                    np.full(ok.sum(), math.log(d0)), np.full(ok.sum(), g)),
+                             strict=True):
+            col.append(vals)
+    return [np.concatenate(c) if c else np.array([]) for c in cols]
+
+
+def strong_delta0_exponent(groups: list[tuple[np.ndarray, np.ndarray, float, float]]) -> dict:
+    """h in log v_S = s log u_P + h log delta0 + const over the strong points.
+
+    groups: (u_P, v_S, u_P*, delta0) per delta0. One intercept for all, so h
+    carries how the strong branches of different delta0 sit relative to each
+    other at the same u_P. Needs strong points at two delta0 or more and one
+    point more than the three coefficients.
+    """
+    x, y, ld, gi = _strong_points(groups)
+    n_groups = len(np.unique(gi))
+    out = {"exponent": math.nan, "exponent_err": math.nan, "slope": math.nan,
+           "n": len(x), "n_delta0": n_groups}
+    if n_groups < 2 or len(x) < 4:
+        return out
+    a_mat = np.column_stack([x, ld, np.ones_like(x)])
+    coef, *_ = np.linalg.lstsq(a_mat, y, rcond=None)
+    res = y - a_mat @ coef
+    cov = np.linalg.pinv(a_mat.T @ a_mat) * float(res @ res) / (len(x) - 3)
+    out.update(exponent=float(coef[1]), exponent_err=float(math.sqrt(cov[1, 1])),
+               slope=float(coef[0]))
+    return out
+
+
+def strong_delta0_template(groups: list[tuple[np.ndarray, float, float]], alpha: float,
+                           r: float = 0.5) -> dict:
+    """The h of :func:`strong_delta0_exponent` on the master curve at the same points.
+
+    groups: (u_P, u_P*, delta0) per delta0; v_S = delta0^a M(u_P/u_P*) with a
+    the c0 exponent (alpha - 2)/2 (c0's prefactor cancels in h). No noise.
+    """
+    a = theory.sound_speed_exponent(alpha)
+    tmpl = [(np.asarray(u, float),
+             d0 ** a * theory.master_curve(np.asarray(u, float) / us, alpha=alpha,
+                                           delta0=d0, R=r), us, d0)
+            for u, us, d0 in groups]
+    out = strong_delta0_exponent(tmpl)
     return {"exponent": out["exponent"], "n": out["n"]}

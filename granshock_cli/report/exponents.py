@@ -70,6 +70,13 @@ def summary_rows(c: dict) -> list[list[str]]:
         rows.append(["" if math.isfinite(tmpl) else "v_S ~ u_P^s (strong shocks)",
                      "" if math.isfinite(tmpl) else fmt_pm(s, s_err), f"{asym:.3f} (asymptote)",
                      _sigmas(s, s_err, asym)])
+    h, h_err = _num(c, "strong_delta0_exponent"), _num(c, "strong_delta0_exponent_err")
+    if math.isfinite(h):
+        tmpl = _num(c, "strong_delta0_template")
+        rows.append(["v_S ~ delta0^h at fixed u_P (strong shocks)", fmt_pm(h, h_err),
+                     f"{tmpl:.3f} (template on the points)", _sigmas(h, h_err, tmpl)])
+        weak = _reference(c, "c0_exponent")
+        rows.append(["", "", f"{weak:.3f} (weak shocks, as c0)", _sigmas(h, h_err, weak)])
     return rows
 
 
@@ -153,8 +160,17 @@ def strong_line(c: dict) -> Para | None:
         text += (f"The chain's master curve on the same points has the apparent slope "
                  f"{tmpl:.3f} ({_sigmas(s, s_err, tmpl)} sigma), the reference for this "
                  "window; ")
-    return Para([text + f"the asymptote {asym:g} ({_sigmas(s, s_err, asym)} sigma) is only "
-                 "reached as u_P/u_P* -> inf."])
+    text += (f"the asymptote {asym:g} ({_sigmas(s, s_err, asym)} sigma) is only reached as "
+             "u_P/u_P* -> inf.")
+    h, h_err = _num(c, "strong_delta0_exponent"), _num(c, "strong_delta0_exponent_err")
+    if math.isfinite(h):
+        tmpl, weak = _num(c, "strong_delta0_template"), _reference(c, "c0_exponent")
+        text += (f" At a fixed u_P the strong branch goes as delta0^h with h = "
+                 f"{fmt_pm(h, h_err)} over {c.get('strong_delta0_groups')} delta0: strong "
+                 f"shocks do not feel the precompression. The master curve has h = {tmpl:.3f} "
+                 f"on the same points ({_sigmas(h, h_err, tmpl)} sigma); weak shocks go as c0, "
+                 f"h = {weak:g} ({_sigmas(h, h_err, weak)} sigma).")
+    return Para([text])
 
 
 def _law(fit: dict, free: bool) -> str:

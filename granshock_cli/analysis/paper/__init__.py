@@ -51,14 +51,16 @@ def claims(collapse: dict | None, runs: Sequence[dict], crystal: Sequence[dict] 
     per = (collapse or {}).get("per_delta0")
     if collapse:
         sweep = [exponents.c0_claim(collapse), exponents.ustar_claim(collapse),
-                 *exponents.strong_claims(collapse)]
+                 *exponents.strong_claims(collapse), exponents.strong_delta0_claim(collapse)]
     else:
         why = not_measured("needs a sweep over delta0 and u_P (collapse.json)")
         sweep = [Claim(k, s, w, e, "n/a", why) for k, s, w, e in (
             ("c0_exponent", "c0 ~ delta0^(1/4)", "Sec. III.C, Fig. 5a inset", "1/4"),
             ("ustar_exponent", "u_P* ~ delta0^(5/4)", "Sec. III.C, Fig. 5b inset", "5/4"),
             ("strong_exponent", "v_S ~ u_P^(1/5) for strong shocks", "Sec. III.C, Fig. 5b",
-             "1/5"))]
+             "1/5"),
+            ("strong_delta0", "Strong shocks do not feel the precompression: v_S at a fixed "
+             "u_P independent of delta0", "Sec. III.C (the strong-shock scaling)", "0"))]
     out = [front.steady_claim(runs), front.behind_claim(runs), *front.jump_claims(runs), *sweep,
            front.width_claim(runs, per, "weak", 50.0), front.width_claim(runs, per, "strong", 10.0),
            *front.asymmetry_claims(runs, per), front.roughness_claim(runs)]

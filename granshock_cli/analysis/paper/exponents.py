@@ -7,6 +7,7 @@ import math
 
 from granshock_cli.analysis.strong import STRONG_MIN
 from granshock_cli.analysis.verdicts import (
+    AGREE_SIGMA,
     Claim,
     Verdict,
     finite,
@@ -103,6 +104,42 @@ def strong_claims(collapse: dict) -> list[Claim]:
               where, f"{asym:.3g}", fmt_pm(s, err), two_sided(s, err, asym),
               f"the same slope against the asymptotic exponent ({span})"),
     ]
+
+
+def strong_delta0_claim(collapse: dict) -> Claim:
+    """Strong shocks do not feel the precompression: at a fixed u_P the strong
+    branch's v_S ~ delta0^h with h the master curve's own (-> 0), while weak
+    shocks go as c0 ~ delta0^(1/4).
+
+    The verdict can say no: h away from the template's differs (a weak-like
+    1/4 among them); an error too large to tell the template's h from the weak
+    branch's 1/4 is not measured, since agreeing with both would say nothing.
+    """
+    h, err = number(collapse, "strong_delta0_exponent"), number(collapse,
+                                                                "strong_delta0_exponent_err")
+    tmpl, weak = number(collapse, "strong_delta0_template"), number(collapse,
+                                                                    "c0_exponent_theory")
+    weak = weak if finite(weak) else 0.25
+    what = ("Strong shocks do not feel the precompression: v_S at a fixed u_P independent of "
+            "delta0 (delta >> delta0), unlike c0 ~ delta0^(1/4)")
+    where = "Sec. III.C (the strong-shock scaling)"
+    n_d0 = collapse.get("strong_delta0_groups") or 0
+    if not finite(h):
+        why = (f"strong points (u_P/u_P* >= {STRONG_MIN:g}) at {n_d0} delta0: h needs them at "
+               "two delta0 or more, and four points")
+        return Claim("strong_delta0", what, where, "0", "n/a", not_measured(why))
+    note = (f"h in log v_S = s log u_P + h log delta0 + const over the strong points of "
+            f"{n_d0} delta0; the reference is the master curve's h on the same points "
+            f"({tmpl:.3f}: 1/4 - (5/4) x its apparent slope, -> 0 as u_P/u_P* -> inf); "
+            f"weak shocks would give {weak:g} ({abs(h - weak) / err:.1f} sigma away)"
+            if finite(err) and err > 0 else "")
+    if not (finite(err) and abs(weak - tmpl) > AGREE_SIGMA * err):
+        return Claim("strong_delta0", what, where, f"{tmpl:.3f} (template)", fmt_pm(h, err),
+                     not_measured(f"the error of h ({fmt_pm(h, err)}) cannot tell the "
+                                  f"template's {tmpl:.3f} from the weak branch's {weak:g}"),
+                     note)
+    return Claim("strong_delta0", what, where, f"{tmpl:.3f} (template)", fmt_pm(h, err),
+                 two_sided(h, err, tmpl), note)
 
 
 def dyakov_claim(collapse: dict) -> Claim:

@@ -152,6 +152,23 @@ def test_strong_exponent_against_the_template_and_the_asymptote():
     assert none.verdict.agrees is None
 
 
+def test_strong_delta0_against_the_template_and_the_weak_branch():
+    """h near the template's agrees; a weak-like 1/4 differs; an error so large that the
+    template's h and 1/4 are within 2 errors of each other decides nothing."""
+    base = collapse(strong_delta0_exponent=0.02, strong_delta0_exponent_err=0.03,
+                    strong_delta0_template=0.015, strong_delta0_groups=2)
+    c = exponents.strong_delta0_claim(base)
+    assert c.verdict.text == "agrees" and c.expected == "0.015 (template)"
+    assert "7.7 sigma" in c.note  # (0.25 - 0.02) / 0.03 from the weak branch
+    weak = exponents.strong_delta0_claim({**base, "strong_delta0_exponent": 0.25})
+    assert weak.verdict.text == "differs by 7.8 sigma"  # (0.25 - 0.015) / 0.03
+    vague = exponents.strong_delta0_claim({**base, "strong_delta0_exponent_err": 0.2})
+    assert vague.verdict.agrees is None and "cannot tell" in vague.verdict.text
+    none = exponents.strong_delta0_claim({**base, "strong_delta0_exponent": None,
+                                          "strong_delta0_groups": 1})
+    assert none.verdict.agrees is None and "at 1 delta0" in none.verdict.text
+
+
 def test_dyakov_stable_unstable_and_unjudged():
     assert exponents.dyakov_claim(collapse()).verdict.text == "agrees"
     bad = collapse(dyakov_stable=False, dyakov_margin=-12.0,

@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from granshock_cli import theory
-from granshock_cli.analysis.strong import strong_exponent, strong_exponent_template
+from granshock_cli.analysis.strong import (
+    strong_delta0_exponent,
+    strong_delta0_template,
+    strong_exponent,
+    strong_exponent_template,
+)
 
 
 def test_strong_exponent_with_separate_intercepts():
@@ -45,3 +50,67 @@ def test_template_slope_on_the_fig5_strong_points_is_below_one_fifth():
     far = u_star * np.geomspace(1e4, 1e6, 5)
     assert strong_exponent_template([(far, u_star, 1e-3)], 2.5)["exponent"] == pytest.approx(
         theory.strong_shock_exponent(2.5), abs=0.003)
+
+
+def _fig5_grid(delta0s=(1e-4, 1e-3, 1e-2), ratios=(0.1, 300.0, 10)):
+    out = []
+    for d0 in delta0s:
+        us = theory.crossover_speed(d0, alpha=2.5, R=0.5)
+        out.append((us * np.geomspace(*ratios), us, d0))
+    return out
+
+
+@pytest.mark.parametrize("h", [0.0, 0.1, 0.25])
+def test_strong_delta0_exponent_recovers_a_known_dependence(h):
+    """v_S = delta0^h u_P^0.2 on the strong points of three delta0 whose u_P ranges
+    hardly overlap (speeds relative to u_P*, as a sweep has them): h and the slope come
+    back to rounding."""
+    groups = [(u, d0**h * u**0.2, us, d0) for u, us, d0 in _fig5_grid()]
+    out = strong_delta0_exponent(groups)
+    assert out["exponent"] == pytest.approx(h, abs=1e-9)
+    assert out["slope"] == pytest.approx(0.2, abs=1e-9)
+    assert out["n_delta0"] == 3
+
+
+def test_weak_shocks_give_the_c0_exponent_and_one_delta0_gives_nothing():
+    """The input that must say no: a branch that only follows c0 ~ delta0^(1/4) (v_S
+    flat in u_P) gives h = 1/4, far from the template's; one delta0 alone has no h."""
+    flat = [(u, 0.3 * d0**0.25 * np.ones_like(u), us, d0) for u, us, d0 in _fig5_grid()]
+    assert strong_delta0_exponent(flat)["exponent"] == pytest.approx(0.25, abs=1e-9)
+    one = strong_delta0_exponent(flat[:1])
+    assert math.isnan(one["exponent"]) and one["n_delta0"] == 1
+
+
+def test_template_h_is_small_on_the_grid_and_vanishes_far_out():
+    """The master curve's own h on the sweep's strong points: 1/4 - (5/4) x its
+    apparent slope there, 0.0145 on the fig5-3d grid (a slope of 0.188), and -> 0 as
+    u_P/u_P* -> inf; data that follow the template exactly give it back."""
+    grid = _fig5_grid()
+    tmpl = strong_delta0_template(grid, 2.5)
+    assert tmpl["exponent"] == pytest.approx(0.0145, abs=0.001)
+    data = [(u, 0.7 * d0**0.25 * theory.master_curve(u / us, delta0=d0), us, d0)
+            for u, us, d0 in grid]
+    assert strong_delta0_exponent(data)["exponent"] == pytest.approx(tmpl["exponent"],
+                                                                     abs=1e-12)
+    far = strong_delta0_template(_fig5_grid(ratios=(1e4, 1e6, 5)), 2.5)
+    assert abs(far["exponent"]) < 0.002
+
+
+def test_strong_delta0_error_covers_noisy_data():
+    """2 % noise on the template, 400 draws: the pulls (h - h_template) / err follow
+    Student's t with the fit's 9 degrees of freedom (std sqrt(9/7) = 1.13, 7.6 % beyond
+    2). An error too small by 1.5x would put a quarter of the draws beyond 2."""
+    grid = _fig5_grid()
+    tmpl = strong_delta0_template(grid, 2.5)["exponent"]
+    exact = [(u, d0**0.25 * theory.master_curve(u / us, delta0=d0), us, d0)
+             for u, us, d0 in grid]
+    rng = np.random.default_rng(7)
+    pulls = []
+    for _ in range(400):
+        data = [(u, v * (1 + 0.02 * rng.standard_normal(len(u))), us, d0)
+                for u, v, us, d0 in exact]
+        out = strong_delta0_exponent(data)
+        pulls.append((out["exponent"] - tmpl) / out["exponent_err"])
+    pulls = np.asarray(pulls)
+    assert 0.95 < np.std(pulls) < 1.3
+    assert 0.04 < np.mean(np.abs(pulls) > 2.0) < 0.12
