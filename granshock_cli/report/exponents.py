@@ -166,8 +166,9 @@ def strong_line(c: dict) -> Para | None:
     if math.isfinite(h):
         tmpl, weak = _num(c, "strong_delta0_template"), _reference(c, "c0_exponent")
         text += (f" At a fixed u_P the strong branch goes as delta0^h with h = "
-                 f"{fmt_pm(h, h_err)} over {c.get('strong_delta0_groups')} delta0: strong "
-                 f"shocks do not feel the precompression. The master curve has h = {tmpl:.3f} "
+                 f"{fmt_pm(h, h_err)} over {c.get('strong_delta0_groups')} delta0 (0 if "
+                 f"strong shocks did not feel the precompression at all). The master curve has "
+                 f"h = {tmpl:.3f} "
                  f"on the same points ({_sigmas(h, h_err, tmpl)} sigma); weak shocks go as c0, "
                  f"h = {weak:g} ({_sigmas(h, h_err, weak)} sigma).")
     return Para([text])

@@ -35,6 +35,8 @@ def run_input(run: Run) -> dict:
     """A disordered run's summary, with the error of its roughness plateau when its file
     has the series (:func:`granshock_cli.analysis.paper.front.plateau_error`)."""
     s = dict(run.summary)
+    box = getattr(run.data, "box", None)
+    s.setdefault("dimension", 2 if box is None else box.dim)
     a = run.data.analysis or {}
     t0, t1 = run.get("window_start_time"), run.get("window_end_time")
     if a.get("roughness_series") and math.isfinite(t0) and math.isfinite(t1):
@@ -58,6 +60,23 @@ def rows(data: ReportData) -> list[verdicts.Claim]:
                         [crystal_input(r) for r in data.crystal], alpha)
 
 
+DIMENSION_NOTE = (
+    "These runs are sphere packings (3D); the paper's runs are disks (2D) and its theory the "
+    "1D Hertz chain. Dimension-free, and judged as stated: the exponents (c0 ~ delta0^(1/4) "
+    "and u_P* ~ delta0^(5/4) from the Hertz law alone, v_S ~ u_P^(1/5) as u_P/u_P* -> inf), "
+    "strong shocks not feeling delta0, steady fronts, u_behind = u_P, the jump conditions, "
+    "asymmetric strong fronts and Dyakov's criterion. Not dimension-free, so a difference "
+    "there is a measurement of spheres rather than a failure: the chain master curve's "
+    "shape (the template slope and the template's h are the chain's), the widths (~50 and "
+    "~10 grains are the 2D paper's), the 5-6 grain roughness (of a 1D front line; here a "
+    "front surface) and U_thermal (one contact per grain; a sphere has about 3).")
+
+
+def is_3d(data: ReportData) -> bool:
+    return any(getattr(r.data, "box", None) is not None and r.data.box.dim == 3
+               for r in data.disordered)
+
+
 def section(data: ReportData) -> list[Section]:
     """The paper's statements table ([] without any run to judge them on)."""
     if not (_analysed(data) or data.crystal):
@@ -67,5 +86,6 @@ def section(data: ReportData) -> list[Section]:
               for k, v in (("agree", True), ("differ", False), ("not measured", None))}
     tally = ", ".join(f"{n} {k}" for k, n in counts.items())
     return [Section("The paper, line by line", [
-        Para([INTRO]), Para([f"{len(claims)} statements: {tally}."]),
+        Para([INTRO]), *([Para([DIMENSION_NOTE])] if is_3d(data) else []),
+        Para([f"{len(claims)} statements: {tally}."]),
         Table(verdicts.HEAD, [c.row() for c in claims], kind="text")])]

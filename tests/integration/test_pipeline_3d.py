@@ -98,3 +98,4 @@ def test_a_sweep_of_spheres_and_its_report(spheres, tmp_path):
     assert res.exit_code == 0, res.output
     text = (tmp_path / "report" / "report.md").read_text()
     assert "mid-plane" in text
+    assert "These runs are sphere packings (3D)" in text

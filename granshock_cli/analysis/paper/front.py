@@ -260,10 +260,13 @@ def _less_rough_when_stronger(runs: Sequence[dict]) -> str:
 def roughness_claim(runs: Sequence[dict], limit: float = 6.0) -> Claim:
     """The roughness plateau stays below 5-6 grains (Fig. 10): the roughest run against 6."""
     what, where = "The front roughness plateaus below 5-6 grains", "Sec. III.E, Fig. 10"
-    sel = [r for r in runs if finite(r.get("roughness"))]
+    # a front taken on a single strip or column has a roughness of 0 by construction
+    sel = [r for r in runs if finite(r.get("roughness")) and r["roughness"] > 0]
     if not sel:
-        return Claim("roughness", what, where, f"< {limit:g} d", "n/a",
-                     not_measured("no run with a roughness"))
+        why = ("no run with a roughness" if not any(finite(r.get("roughness")) for r in runs)
+               else "every run's front was taken on a single strip or column (record.strips "
+               "1, a box less than two 5 d strips across), so it has no spread to judge")
+        return Claim("roughness", what, where, f"< {limit:g} d", "n/a", not_measured(why))
     top = max(sel, key=lambda r: r["roughness"])
     err = number(top, "roughness_err")
     return Claim("roughness", what, where, f"< {limit:g} d",

@@ -43,7 +43,6 @@ def thermal_ratio_error(run: dict, alpha: float) -> float:
     return abs(ratio) * math.hypot(rel_t, rel_u)
 
 
-NO_2D_THEORY = "no 2D theory"
 
 
 def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -> Claim:
@@ -57,6 +56,7 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
     from delta0 to the mean delta_S, and the paper gives no 2D form, so the
     disordered runs' ratio is quoted with the verdict ``no 2D theory`` (None):
     the [1/2, 1] interval would judge a 2D measurement against a 1D number.
+    Sphere runs (``dimension`` 3) say ``no 3D theory``, with z/2 ~ 3.
     Runs marked ``chain: True`` (a 1D chain) are judged on the interval.
     """
     what = "The thermal energy behind strong shocks is U_thermal (energy jump condition)"
@@ -75,9 +75,12 @@ def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -
     if chain:
         verdict = interval(v, e, 0.5, 1.0)
     else:
-        verdict = Verdict(None, f"{NO_2D_THEORY}: the paper's U_thermal is the chain's")
-        note += (", where a grain of a 2D packing has about z/2 = 2 contacts and the paper "
-                 "gives no 2D form: no verdict")
+        # z/2 = D contacts a grain at isostaticity (z = 2D)
+        dim = max(int(number(r, "dimension")) if finite(r.get("dimension")) else 2
+                  for r in sel)
+        verdict = Verdict(None, f"no {dim}D theory: the paper's U_thermal is the chain's")
+        note += (f", where a grain of a {dim}D packing has about z/2 = {dim} contacts and the "
+                 f"paper gives no {dim}D form: no verdict")
     if any(finite(w) for w in weak):
         note += f"; weak shocks ({REGIME_TEXT['weak']}): {value_range(weak, '{:.3g}')}"
     return Claim("thermal", what, where, "0.5 to 1 (chain)", fmt_pm(v, e), verdict, note)

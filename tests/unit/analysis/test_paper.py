@@ -282,6 +282,16 @@ def test_roughness_below_six_grains():
     assert c.verdict.text == "differs by 6.0 sigma"
 
 
+def test_roughness_of_single_strip_fronts_is_not_a_measurement():
+    """One strip (or one y-z column) gives a roughness of 0 by construction: it must not
+    agree with the bound; rough runs beside it are still judged."""
+    one = [run(1.0, roughness=0.0, roughness_err=0.0), run(2.0, roughness=0.0)]
+    c = front.roughness_claim(one)
+    assert c.verdict.agrees is None and "single strip or column" in c.verdict.text
+    c = front.roughness_claim([*one, run(3.0, roughness=9.0, roughness_err=0.5)])
+    assert c.verdict.text == "differs by 6.0 sigma" and "of 1 run" in c.note
+
+
 def test_roughness_plateau_error_from_the_late_half_of_the_window():
     t = np.arange(100.0)
     series = np.where(t < 50, 0.0, 1.0)  # the late half of [20, 99] is constant
@@ -343,6 +353,12 @@ def test_thermal_ratio_of_2d_runs_has_no_theory_to_agree_with():
         c = thermal.thermal_claim([thermal_run(ratio)], None, 2.5)
         assert c.verdict.agrees is None and c.verdict.text.startswith("no 2D theory")
         assert c.measured != "n/a" and "z/2 = 2" in c.note
+
+
+def test_thermal_ratio_of_sphere_runs_says_3d():
+    c = thermal.thermal_claim([{**thermal_run(0.7), "dimension": 3}], None, 2.5)
+    assert c.verdict.agrees is None and c.verdict.text.startswith("no 3D theory")
+    assert "z/2 = 3" in c.note
 
 
 def test_thermal_ratio_error_propagates_the_overlap_jump():

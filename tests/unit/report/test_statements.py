@@ -67,3 +67,21 @@ def test_section_counts_the_verdicts_and_lists_every_statement(make_run, make_da
 
 def test_no_runs_no_section(make_data):
     assert statements.section(make_data()) == []
+
+
+def test_sphere_runs_say_which_statements_are_dimension_free(make_run):
+    """A 3D run's summary carries its dimension into the claims (the thermal note's z/2)
+    and the section says which of the paper's statements hold in any dimension; a 2D
+    report does not."""
+    from granshock_cli.md.system import Box
+
+    run = disordered(make_run, "s")
+    run.data.box = Box(x_lo=0.0, x_hi=40.0, ly=8.0, lz=8.0)
+    assert statements.run_input(run)["dimension"] == 3
+    flat = disordered(make_run, "d")
+    assert statements.run_input(flat)["dimension"] == 2
+    for runs, shown in (([run], True), ([flat], False)):
+        data = SimpleNamespace(disordered=runs, crystal=[], collapse=None)
+        (sec,) = statements.section(data)
+        paras = [b.text[0] for b in sec.blocks if isinstance(b, Para)]
+        assert (statements.DIMENSION_NOTE in paras) is shown
