@@ -40,11 +40,16 @@ DAMPING_RESOLUTION = 0.1  # dt <= this x m_red / eta
 # the triangular lattice's long waves sqrt(9/8)
 C0_RATIO_DISORDERED = 0.63
 C0_RATIO_HEXAGONAL = math.sqrt(9.0 / 8.0)
+# The fcc crystal along [100]: a sphere's four bonds to the next layer, d / sqrt(2)
+# away at 45 degrees, stiffen it as 2k over half the squared spacing, the chain's k
+# over d^2 (sqrt(C11 / rho) = (2R - delta0) sqrt(k / m) sqrt(1 - F / (k r)): 1 to O(delta0))
+C0_RATIO_FCC = 1.0
 
 
 def c0_ratio(kind: str) -> float:
     """The packing's sound speed over the 1D chain's, when not measured."""
-    return {"chain": 1.0, "hexagonal": C0_RATIO_HEXAGONAL}.get(kind, C0_RATIO_DISORDERED)
+    return {"chain": 1.0, "hexagonal": C0_RATIO_HEXAGONAL,
+            "fcc": C0_RATIO_FCC}.get(kind, C0_RATIO_DISORDERED)
 
 
 def sound_ratio(packing, c0_theory: float) -> float:

@@ -7,11 +7,14 @@ import math
 import pytest
 
 from granshock_cli import config as cfgmod
+from granshock_cli import theory
 from granshock_cli.errors import InputError
 from granshock_cli.experiment.limits import of_packing, refusal
 from granshock_cli.experiment.loop import PistonLoop
-from granshock_cli.experiment.plan import make_plan
+from granshock_cli.experiment.plan import c0_ratio, make_plan
+from granshock_cli.md.contact import ContactLaw
 from granshock_cli.scenes import build
+from tests.unit.experiment.fcc3d import fcc_speed
 
 N_CHAIN = 80
 
@@ -110,3 +113,17 @@ def test_speed_ratio_has_no_meaning_in_a_sonic_vacuum():
     with pytest.raises(InputError, match=r"piston\.speed_ratio"):
         make_plan(shock_cfg(**{"piston.speed_ratio": 2.0}), packing)
     assert make_plan(shock_cfg(**{"piston.speed": 1e-3}), packing).u_star == 0.0
+
+
+@pytest.mark.parametrize("delta0", [1e-4, 1e-3, 1e-2])
+def test_fcc_sound_ratio_is_the_lattice_sums(delta0):
+    """An fcc packing without measured moduli is planned with sqrt(C11 / rho) of its
+    lattice sums (tests/unit/experiment/fcc3d.py) over the chain's c0: 1 to O(delta0),
+    not the disordered packings' 0.63."""
+    law = ContactLaw()
+    eps = float(law.pair_eps(0.5, 0.5))
+    mass = math.pi / 6.0
+    chain = float(theory.sound_speed(delta0, alpha=law.alpha, R=0.5, m=mass, eps=eps))
+    assert fcc_speed(law, delta0, mass) / chain == pytest.approx(c0_ratio("fcc"),
+                                                                 rel=2 * delta0)
+    assert c0_ratio("fcc") != c0_ratio("disordered")
