@@ -43,8 +43,6 @@ def thermal_ratio_error(run: dict, alpha: float) -> float:
     return abs(ratio) * math.hypot(rel_t, rel_u)
 
 
-
-
 def thermal_claim(runs: Sequence[dict], per_delta0: dict | None, alpha: float) -> Claim:
     """The fluctuation energy behind strong shocks against the paper's U_thermal.
 
