@@ -46,8 +46,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.name} sweep: {el / 60:.1f} min, resumed from {out}: not recorded as "
               f"the benchmark (remove {out} to time a whole sweep)", file=sys.stderr)
         return res.returncode
-    write(args.name, {"config": str(Path(args.config).resolve().relative_to(ROOT))
-                      if Path(args.config).resolve().is_relative_to(ROOT) else args.config,
+    config = Path(args.config).resolve()
+    write(args.name, {"config": str(config.relative_to(ROOT) if config.is_relative_to(ROOT)
+                                    else config),
                       "overrides": args.overrides, "wall_seconds": el,
                       "wall_minutes": el / 60, "target_minutes": args.target_minutes,
                       "environment_start": start, "summary": summary})

@@ -38,6 +38,7 @@ from granshock_cli.analysis.strong import (
     strong_delta0_template,
     strong_exponent,
     strong_exponent_template,
+    template_groups,
 )
 from granshock_cli.analysis.ustar import Curve
 
@@ -241,9 +242,9 @@ def strong_keys(groups: list[Group], per: dict, alpha: float, r: float) -> dict:
     """The strong-branch keys: measured slope, the template's on the same points, 1/5."""
     used = [(g, per[g.key]["u_star"]) for g in groups if math.isfinite(per[g.key]["u_star"])]
     meas = strong_exponent([(g.u_p, g.v_s, us) for g, us in used])
-    tmpl = strong_exponent_template([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
     dep = strong_delta0_exponent([(g.u_p, g.v_s, us, g.delta0) for g, us in used])
-    dep_tmpl = strong_delta0_template([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
+    curve = template_groups([(g.u_p, us, g.delta0) for g, us in used], alpha, r)
+    tmpl, dep_tmpl = strong_exponent_template(curve), strong_delta0_template(curve, alpha)
     return {"strong_exponent": meas["exponent"], "strong_exponent_err": meas["exponent_err"],
             "strong_exponent_template": tmpl["exponent"],
             "strong_exponent_theory": float(theory.strong_shock_exponent(alpha)),

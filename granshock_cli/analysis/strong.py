@@ -26,24 +26,27 @@ from granshock_cli import theory
 STRONG_MIN = 10.0  # u_P / u_P* above which a shock counts as strong
 
 
+def _strong_points(groups):
+    """(log u_P, log v_S, group index, u_P/u_P*) of the strong points of every group
+    (u_P, v_S, u_P*, ...): u_P/u_P* >= STRONG_MIN and a finite positive v_S."""
+    cols = [[], [], [], []]
+    for g, (u_p, v_s, u_star, *_) in enumerate(groups):
+        u_p, v_s = np.asarray(u_p, float), np.asarray(v_s, float)
+        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
+        for col, vals in zip(cols, (np.log(u_p[ok]), np.log(v_s[ok]), np.full(ok.sum(), g),
+                                    u_p[ok] / u_star), strict=True):
+            col.append(vals)
+    return [np.concatenate(c) if c else np.array([]) for c in cols]
+
+
 def strong_exponent(groups: list[tuple[np.ndarray, np.ndarray, float]]) -> dict:
     """Common slope of log v_S vs log u_P over the strong points of every group.
 
     groups: (u_P, v_S, u_P*) per delta0. Each group gets its own intercept.
     y_min, y_max: the range of u_P/u_P* of the points used.
     """
-    xs, ys, gid, yr = [], [], [], []
-    for g, (u_p, v_s, u_star) in enumerate(groups):
-        u_p = np.asarray(u_p, float)
-        v_s = np.asarray(v_s, float)
-        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
-        xs.append(np.log(u_p[ok]))
-        ys.append(np.log(v_s[ok]))
-        gid.append(np.full(ok.sum(), g))
-        yr.append(u_p[ok] / u_star)
-    x = np.concatenate(xs) if xs else np.array([])
-    y = np.concatenate(ys) if ys else np.array([])
-    gi = np.concatenate(gid) if gid else np.array([], int)
+    x, y, gi, ratios = _strong_points(groups)
+    gi = gi.astype(int)
     groups_used = np.unique(gi)
     out = {"exponent": math.nan, "exponent_err": math.nan, "n": len(x),
            "min_ratio": STRONG_MIN, "y_min": math.nan, "y_max": math.nan}
@@ -55,37 +58,28 @@ def strong_exponent(groups: list[tuple[np.ndarray, np.ndarray, float]]) -> dict:
     res = y - a_mat @ coef
     dof = max(len(x) - a_mat.shape[1], 1)
     cov = np.linalg.pinv(a_mat.T @ a_mat) * float(res @ res) / dof
-    ratios = np.concatenate(yr)
     out.update(exponent=float(coef[0]), exponent_err=float(math.sqrt(cov[0, 0])),
                y_min=float(ratios.min()), y_max=float(ratios.max()))
     return out
 
 
-def strong_exponent_template(groups: list[tuple[np.ndarray, float, float]], alpha: float,
-                             r: float = 0.5) -> dict:
+def template_groups(groups: list[tuple[np.ndarray, float, float]], alpha: float,
+                    r: float = 0.5) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
+    """(u_P, M(u_P/u_P*), u_P*, delta0) per group (u_P, u_P*, delta0): the master curve
+    on the sweep's points, for the ``*_template`` references."""
+    return [(np.asarray(u, float),
+             theory.master_curve(np.asarray(u, float) / us, alpha=alpha, delta0=d0, R=r),
+             us, d0) for u, us, d0 in groups]
+
+
+def strong_exponent_template(tmpl: list[tuple[np.ndarray, np.ndarray, float, float]]) -> dict:
     """The slope :func:`strong_exponent` finds on the master curve at the same points.
 
-    groups: (u_P, u_P*, delta0) per delta0; v_S is replaced by the template's
-    M(u_P/u_P*) (c0 drops out with the intercepts). No noise, so no error.
+    tmpl: :func:`template_groups`; v_S is the template's M(u_P/u_P*) (c0 drops
+    out with the intercepts). No noise, so no error.
     """
-    tmpl = [(np.asarray(u, float),
-             theory.master_curve(np.asarray(u, float) / us, alpha=alpha, delta0=d0, R=r), us)
-            for u, us, d0 in groups]
     out = strong_exponent(tmpl)
     return {"exponent": out["exponent"], "n": out["n"]}
-
-
-def _strong_points(groups):
-    """(log u_P, log v_S, log delta0, group index) of the strong points of every group."""
-    cols = [[], [], [], []]
-    for g, (u_p, v_s, u_star, d0) in enumerate(groups):
-        u_p, v_s = np.asarray(u_p, float), np.asarray(v_s, float)
-        ok = (u_p / u_star >= STRONG_MIN) & (v_s > 0) & np.isfinite(v_s)
-        for col, vals in zip(cols, (np.log(u_p[ok]), np.log(v_s[ok]),
-                                    np.full(ok.sum(), math.log(d0)), np.full(ok.sum(), g)),
-                             strict=True):
-            col.append(vals)
-    return [np.concatenate(c) if c else np.array([]) for c in cols]
 
 
 def strong_delta0_exponent(groups: list[tuple[np.ndarray, np.ndarray, float, float]]) -> dict:
@@ -96,7 +90,8 @@ def strong_delta0_exponent(groups: list[tuple[np.ndarray, np.ndarray, float, flo
     other at the same u_P. Needs strong points at two delta0 or more and one
     point more than the three coefficients.
     """
-    x, y, ld, gi = _strong_points(groups)
+    x, y, gi, _ = _strong_points(groups)
+    ld = np.log([g[3] for g in groups])[gi.astype(int)] if len(x) else np.array([])
     n_groups = len(np.unique(gi))
     out = {"exponent": math.nan, "exponent_err": math.nan, "slope": math.nan,
            "n": len(x), "n_delta0": n_groups}
@@ -111,17 +106,13 @@ def strong_delta0_exponent(groups: list[tuple[np.ndarray, np.ndarray, float, flo
     return out
 
 
-def strong_delta0_template(groups: list[tuple[np.ndarray, float, float]], alpha: float,
-                           r: float = 0.5) -> dict:
+def strong_delta0_template(tmpl: list[tuple[np.ndarray, np.ndarray, float, float]],
+                           alpha: float) -> dict:
     """The h of :func:`strong_delta0_exponent` on the master curve at the same points.
 
-    groups: (u_P, u_P*, delta0) per delta0; v_S = delta0^a M(u_P/u_P*) with a
-    the c0 exponent (alpha - 2)/2 (c0's prefactor cancels in h). No noise.
+    tmpl: :func:`template_groups`; v_S = delta0^a M(u_P/u_P*) with a the c0
+    exponent (alpha - 2)/2 (c0's prefactor cancels in h). No noise.
     """
     a = theory.sound_speed_exponent(alpha)
-    tmpl = [(np.asarray(u, float),
-             d0 ** a * theory.master_curve(np.asarray(u, float) / us, alpha=alpha,
-                                           delta0=d0, R=r), us, d0)
-            for u, us, d0 in groups]
-    out = strong_delta0_exponent(tmpl)
+    out = strong_delta0_exponent([(u, d0**a * m, us, d0) for u, m, us, d0 in tmpl])
     return {"exponent": out["exponent"], "n": out["n"]}

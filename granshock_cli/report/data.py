@@ -50,6 +50,12 @@ class Run:
     def kind(self) -> str:
         return self.summary.get("scene_kind", "")
 
+    @property
+    def dimension(self) -> int:
+        """3 for a run of spheres (its box has a z period), else 2."""
+        box = getattr(self.data, "box", None)
+        return 2 if box is None else box.dim
+
     def get(self, key, default=math.nan):
         v = self.summary.get(key)
         return default if v is None else v

@@ -490,8 +490,7 @@ def fig10_caption(runs: list[Run]) -> str:
     at = " and ".join(f"{d:.3g}" for d in d0)
     mach = (f"M = {machs[0]:.2f}" if len(runs) == 1 else
             f"M = {machs[0]:.2f} to {machs[-1]:.2f}")
-    cells = ("y-z columns" if any(r.data.box is not None and r.data.box.lz is not None
-                                  for r in runs) else "y strips")
+    cells = "y-z columns" if any(r.dimension == 3 for r in runs) else "y strips"
     return (f"Delta_x(t), the spread of the front position over the {cells}, for "
             f"{plural(len(runs), 'shock')} at delta0 = {at} ({mach}); thin lines: every "
             "record, thick: the running mean over 9 records.")

@@ -35,8 +35,7 @@ def run_input(run: Run) -> dict:
     """A disordered run's summary, with the error of its roughness plateau when its file
     has the series (:func:`granshock_cli.analysis.paper.front.plateau_error`)."""
     s = dict(run.summary)
-    box = getattr(run.data, "box", None)
-    s.setdefault("dimension", 2 if box is None else box.dim)
+    s.setdefault("dimension", run.dimension)
     a = run.data.analysis or {}
     t0, t1 = run.get("window_start_time"), run.get("window_end_time")
     if a.get("roughness_series") and math.isfinite(t0) and math.isfinite(t1):
@@ -73,8 +72,7 @@ DIMENSION_NOTE = (
 
 
 def is_3d(data: ReportData) -> bool:
-    return any(getattr(r.data, "box", None) is not None and r.data.box.dim == 3
-               for r in data.disordered)
+    return any(r.dimension == 3 for r in data.disordered)
 
 
 def section(data: ReportData) -> list[Section]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from granshock_cli import theory
 from granshock_cli.analysis.strong import STRONG_MIN
 from granshock_cli.analysis.verdicts import (
     AGREE_SIGMA,
@@ -119,7 +120,7 @@ def strong_delta0_claim(collapse: dict) -> Claim:
                                                                 "strong_delta0_exponent_err")
     tmpl, weak = number(collapse, "strong_delta0_template"), number(collapse,
                                                                     "c0_exponent_theory")
-    weak = weak if finite(weak) else 0.25
+    weak = weak if finite(weak) else theory.sound_speed_exponent(collapse.get("alpha") or 2.5)
     what = ("Strong shocks do not feel the precompression: v_S at a fixed u_P independent of "
             "delta0 (delta >> delta0), unlike c0 ~ delta0^(1/4)")
     where = "Sec. III.C (the strong-shock scaling)"

@@ -13,6 +13,7 @@ from granshock_cli.analysis.strong import (
     strong_delta0_template,
     strong_exponent,
     strong_exponent_template,
+    template_groups,
 )
 
 
@@ -42,13 +43,14 @@ def test_template_slope_on_the_fig5_strong_points_is_below_one_fifth():
     u_star = 1e-4
     u = u_star * np.geomspace(0.1, 300, 12)
     m = theory.master_curve(u / u_star, delta0=1e-3)
-    tmpl = strong_exponent_template([(u, u_star, 1e-3)], 2.5)
+    tmpl = strong_exponent_template(template_groups([(u, u_star, 1e-3)], 2.5))
     assert tmpl["exponent"] == pytest.approx(0.185, abs=0.005)
     assert tmpl["n"] == 5
     meas = strong_exponent([(u, 0.3 * m, u_star)])
     assert meas["exponent"] == pytest.approx(tmpl["exponent"], abs=1e-12)
     far = u_star * np.geomspace(1e4, 1e6, 5)
-    assert strong_exponent_template([(far, u_star, 1e-3)], 2.5)["exponent"] == pytest.approx(
+    far_tmpl = strong_exponent_template(template_groups([(far, u_star, 1e-3)], 2.5))
+    assert far_tmpl["exponent"] == pytest.approx(
         theory.strong_shock_exponent(2.5), abs=0.003)
 
 
@@ -86,13 +88,13 @@ def test_template_h_is_small_on_the_grid_and_vanishes_far_out():
     apparent slope there, 0.0145 on the fig5-3d grid (a slope of 0.188), and -> 0 as
     u_P/u_P* -> inf; data that follow the template exactly give it back."""
     grid = _fig5_grid()
-    tmpl = strong_delta0_template(grid, 2.5)
+    tmpl = strong_delta0_template(template_groups(grid, 2.5), 2.5)
     assert tmpl["exponent"] == pytest.approx(0.0145, abs=0.001)
     data = [(u, 0.7 * d0**0.25 * theory.master_curve(u / us, delta0=d0), us, d0)
             for u, us, d0 in grid]
     assert strong_delta0_exponent(data)["exponent"] == pytest.approx(tmpl["exponent"],
                                                                      abs=1e-12)
-    far = strong_delta0_template(_fig5_grid(ratios=(1e4, 1e6, 5)), 2.5)
+    far = strong_delta0_template(template_groups(_fig5_grid(ratios=(1e4, 1e6, 5)), 2.5), 2.5)
     assert abs(far["exponent"]) < 0.002
 
 
@@ -101,7 +103,7 @@ def test_strong_delta0_error_covers_noisy_data():
     Student's t with the fit's 9 degrees of freedom (std sqrt(9/7) = 1.13, 7.6 % beyond
     2). An error too small by 1.5x would put a quarter of the draws beyond 2."""
     grid = _fig5_grid()
-    tmpl = strong_delta0_template(grid, 2.5)["exponent"]
+    tmpl = strong_delta0_template(template_groups(grid, 2.5), 2.5)["exponent"]
     exact = [(u, d0**0.25 * theory.master_curve(u / us, delta0=d0), us, d0)
              for u, us, d0 in grid]
     rng = np.random.default_rng(7)
