@@ -37,6 +37,8 @@ from granshock_cli.storage import SERIES
 # every second one, and so on. 128 MB keeps 500 frames of 2 x 10^4 grains and 4 of
 # 10^6; the run file is built in memory, so this bounds its size too.
 FRAME_BUDGET = 128 * 2**20
+
+
 @dataclass(frozen=True)
 class Layout:
     """Rows (of the first frame, in atom-id order) and geometry of an imported run.
