@@ -1,8 +1,8 @@
 """Preconditioned L-BFGS and nonlinear CG on the enthalpy of a packing, box included.
 
-The function is H = U + P_t Lx Ly in the absolute coordinates of
-:mod:`granshock_cli.scenes.newton` (grains, then the box: independent Lx, Ly;
-isotropic one log-scale u, L_a = L_a0 e^u; fixed none); its minimum is a
+The function is H = U + P_t V (V = Lx Ly, or Lx Ly Lz for spheres) in the absolute
+coordinates of :mod:`granshock_cli.scenes.newton` (grains, then the box:
+independent Lx, Ly[, Lz]; isotropic one log-scale u, L_a = L_a0 e^u; fixed none); its minimum is a
 force-balanced packing with sigma_aa = P_t, the state FIRE and Newton reach
 (converged: max |F_i| <= force_tol x the mean contact force and |sigma_aa -
 P_t| <= stress_tol x P_t, judged as :func:`newton.measure` does).
@@ -96,7 +96,8 @@ class Result:
 
 
 class Enthalpy:
-    """H(z) and its gradient for ``system`` at pressure P_t, z the reduced vector."""
+    """H(z) and its gradient for ``system`` at pressure P_t, z the reduced vector
+    (the D coordinates of each grain, then the box's DOFs)."""
 
     def __init__(self, system: System, pressure: float, box_mode: str):
         if system.box.x_lo != 0.0:
@@ -105,90 +106,119 @@ class Enthalpy:
         self.p = float(pressure) if box_mode != "fixed" else 0.0
         self.mode = box_mode
         self.n = system.n
-        self.nb = BOX_DOFS[box_mode]
-        self.lx0, self.ly0 = system.box.x_hi, system.box.ly
+        self.dim = system.box.dim
+        self.nb = self.dim if box_mode == "independent" else BOX_DOFS[box_mode]
+        self.l0 = system.box.lengths  # (Lx, Ly[, Lz]) at the start [d]
         self.power = law_terms(system.law).normal
         self.evals = 0
         self.rebuilds = 0
         system.ensure_list()
 
     def size(self) -> int:
-        return 2 * self.n + self.nb
+        return self.dim * self.n + self.nb
 
     def pack(self) -> np.ndarray:
         """z of the system's current state."""
         z = np.empty(self.size())
-        z[: 2 * self.n] = self.system.pos.ravel()
+        z[: self.dim * self.n] = self.system.pos.ravel()
         box = self.system.box
         if self.mode == "independent":
-            z[-2:] = box.x_hi, box.ly
+            z[-self.dim:] = box.lengths
         elif self.mode == "isotropic":
-            z[-1] = math.log(box.x_hi / self.lx0)
+            z[-1] = math.log(box.x_hi / self.l0[0])
         return z
 
-    def box_of(self, z):
+    def box_of(self, z) -> tuple[float, ...]:
+        """The D box lengths (Lx, Ly[, Lz]) [d] of z."""
         if self.mode == "independent":
-            return float(z[-2]), float(z[-1])
+            return tuple(float(v) for v in z[-self.dim:])
         if self.mode == "isotropic":
             s = math.exp(z[-1])
-            return self.lx0 * s, self.ly0 * s
-        return self.lx0, self.ly0
+            return tuple(length * s for length in self.l0)
+        return self.l0
+
+    def _box(self, lengths) -> Box:
+        return Box(0.0, *lengths)
 
     def unpack(self, z) -> None:
         """Put z into the system (positions wrapped) and evaluate its forces."""
         s = self.system
-        s.pos[:] = z[: 2 * self.n].reshape(self.n, 2)
-        s.box = Box(0.0, *self.box_of(z))
+        s.pos[:] = z[: self.dim * self.n].reshape(self.n, self.dim)
+        s.box = self._box(self.box_of(z))
         s.wrap()
         s.compute_forces(stats=False)
 
-    def _ensure_list(self, zpos, ly):
+    def _ensure_list(self, zpos, lengths):
         nl = self.system.nl
-        room = nl.skin - abs(ly - nl.ref_ly)
-        if room > 0.0 and not enthalpy.moved_beyond(zpos, nl.ref_pos, ly, 0.25 * room * room):
+        periods = lengths[1:]
+        room = nl.skin - abs(periods[0] - nl.ref_ly)
+        if self.dim == 3:
+            room -= abs(periods[1] - nl.ref_lz)
+        ref = (nl.ref_ly, nl.ref_lz if self.dim == 3 else 1.0)
+        if room > 0.0 and not enthalpy.moved_beyond(zpos, nl.ref_pos, ref, 0.25 * room * room):
             return
         s = self.system
         s.pos[:] = zpos
-        s.box = Box(0.0, s.box.x_lo + s.box.lx, ly)
+        s.box = Box(0.0, s.box.x_hi, *periods)
         s.rebuild()
         self.rebuilds += 1
 
     def __call__(self, z, g):
-        """phi = H - H(start) (differences keep P_t A's round-off out of it) and
+        """phi = H - H(start) (differences keep P_t V's round-off out of it) and
         g = dH/dz into ``g``; returns (phi, U, (residual, stress error))."""
-        n = self.n
-        zpos = z[: 2 * n].reshape(n, 2)
-        lx, ly = self.box_of(z)
-        self._ensure_list(zpos, ly)
+        n, dim = self.n, self.dim
+        zpos = z[: dim * n].reshape(n, dim)
+        lengths = self.box_of(z)
+        self._ensure_list(zpos, lengths)
         nl, s = self.system.nl, self.system
-        u, wxx, wyy, dlx, dly, ncont, fsum, fmax2 = enthalpy.evaluate(
-            zpos, s.radius, s.wall_eps, (nl.start, nl.index, nl.eps), (lx, ly), self.power,
-            g[: 2 * n].reshape(n, 2))
+        box3 = (*lengths, 1.0) if dim == 2 else lengths
+        u, w, dl, ncont, fsum, fmax2 = enthalpy.evaluate(
+            zpos, s.radius, s.wall_eps, (nl.start, nl.index, nl.eps), box3, self.power,
+            g[: dim * n].reshape(n, dim))
         self.evals += 1
         p = self.p
-        glx, gly = dlx + p * ly, dly + p * lx
+        vol = math.prod(lengths)
+        # dH/dL_a = dU/dL_a + P_t V / L_a, V / L_a as the product of the others
+        glen = [dl[a] + p * math.prod(lengths[b] for b in range(dim) if b != a)
+                for a in range(dim)]
         if self.mode == "independent":
-            g[-2], g[-1] = glx, gly
+            g[-dim:] = glen
         elif self.mode == "isotropic":
-            g[-1] = lx * glx + ly * gly
-        phi = u + p * ((lx - self.lx0) * ly + self.lx0 * (ly - self.ly0))
+            g[-1] = sum(lengths[a] * glen[a] for a in range(dim))
+        phi = u + p * self._volume_change(lengths)
         fmean = fsum / ncont if ncont > 0 else 0.0
         residual = math.sqrt(fmax2) / fmean if fmean > 0.0 else math.inf
-        area = lx * ly
-        sxx, syy = wxx / area, wyy / area
+        normal = [w[a] / vol for a in range(dim)]
         if self.mode == "independent":
-            err = max(abs(sxx - p), abs(syy - p)) / p
+            err = max(abs(sa - p) for sa in normal) / p
         elif self.mode == "isotropic":
-            err = abs(0.5 * (sxx + syy) - p) / p
+            err = abs(sum(normal) / dim - p) / p
         else:
             err = 0.0
         return phi, u, (residual, err)
 
+    def _volume_change(self, lengths) -> float:
+        """V - V0 as a telescoping sum of one-length changes, sum_a L0_<a (L_a - L0_a)
+        L_>a (each term small, so the difference keeps its digits where V - V0 formed
+        directly would not)."""
+        l0 = self.l0
+        total = 0.0
+        for a in range(len(lengths)):
+            term = lengths[a] - l0[a]
+            for b in range(len(lengths)):
+                if b < a:
+                    term *= l0[b]
+                elif b > a:
+                    term *= lengths[b]
+            total += term
+        return total
+
     def wrap(self, z) -> None:
-        """Wrap z's y into [0, Ly) (at a refresh: the memory holds differences only)."""
-        _, ly = self.box_of(z)
-        y = z[1: 2 * self.n: 2]
-        y -= ly * np.floor(y / ly)
+        """Wrap z's y (and z) into [0, L) (at a refresh: the memory holds differences only)."""
+        lengths = self.box_of(z)
+        for axis in range(1, self.dim):
+            c = z[axis: self.dim * self.n: self.dim]
+            c -= lengths[axis] * np.floor(c / lengths[axis])
 
 
 @serial
@@ -285,6 +315,7 @@ class Packing:
         self.params = params
         self.fn = Enthalpy(system, pressure, box_mode)
         self.n = system.n
+        self.dim = system.box.dim
         self.clock = _Clock()
 
     def evaluate(self, z, g):
@@ -303,7 +334,7 @@ class Packing:
         t0 = clock.add("list", t0)
         p, _, _ = pmod.assemble(self.system, self.box_mode, self.params.mu_rel)
         t0 = clock.add("assemble", t0)
-        factor = pmod.factorise(p, self.params.precon, 2 * self.n)
+        factor = pmod.factorise(p, self.params.precon, self.dim * self.n, self.dim)
         clock.add("factorise", t0)
         return factor
 
@@ -324,7 +355,8 @@ def descend(problem, z, params: Params, progress=None, report_every: int = 1000)
     problem: evaluate(z, g) -> (phi, |phi| scale, conv) writing the gradient
     into g; converged(conv); refresh(z) -> a :class:`~granshock_cli.scenes.precon.
     Factor` (may change z to an equivalent state); handover(z) -> (converged,
-    steps), changing z; n: grains (the first 2n entries of z), for the step caps;
+    steps), changing z; n, dim: grains and D (the first D n entries of z), for the
+    step caps;
     clock: a _Clock the CPU seconds go to.
     """
     return _Descent(problem, z, params).run(progress, report_every)
@@ -445,7 +477,7 @@ class _Descent:
             dphi0 = enthalpy.dot(g, d)
         self.d = d
         fresh = self.mem.count == 0 and self.d_prev is None
-        grain_step = max(enthalpy.max_grain_step(d, self.problem.n), 1e-300)
+        grain_step = max(enthalpy.max_grain_step(d, self.problem.n, self.problem.dim), 1e-300)
         t_init = self.first_trial(fresh, dphi0, grain_step)
         eps_k = linesearch.EPS_REL * abs(self.u)
         tr, n_probes = linesearch.search(self.probe, self.phi, dphi0, t_init, self.sigma,

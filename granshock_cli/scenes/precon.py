@@ -1,7 +1,8 @@
 """The contact-stiffness preconditioner of a packing: P = T^T K T + mu I.
 
 K is the normal-stiffness part of the enthalpy's Hessian in the absolute
-coordinates q = (x_i, y_i, Lx, Ly) of :mod:`granshock_cli.scenes.newton`: per
+coordinates q = (x_i, y_i, Lx, Ly) of :mod:`granshock_cli.scenes.newton` (spheres:
+(x_i, y_i, z_i, Lx, Ly, Lz)): per
 contact k n n^T (k = dF/ddelta, n the unit normal) on the pair's grains and,
 through the coefficient vectors there, on the box lengths (the right wall on
 Lx, the periodic image on Ly); a wall contact adds k_w on its grain's x. It is
@@ -70,10 +71,11 @@ class Factor:
     method: str
 
 
-def factorise(p, method: str = "splu-mmd", grain_dofs: int | None = None) -> Factor:
+def factorise(p, method: str = "splu-mmd", grain_dofs: int | None = None,
+              dim: int = 2) -> Factor:
     """Factorise the SPD matrix ``p`` by ``method`` (one of :data:`METHODS`);
-    ``grain_dofs``: the rows of grain coordinates (x, y interleaved, the box after
-    them; default all), which amg-sa's near-null space needs.
+    ``grain_dofs``: the rows of grain coordinates (x, y[, z] interleaved, ``dim`` a
+    grain, the box after them; default all), which amg-sa's near-null space needs.
 
     splu-*: SuperLU's complete LU without pivoting (P is SPD: the diagonal
     pivots are safe) in the given column order (MMD on A + A^T, COLAMD, or
@@ -94,7 +96,7 @@ def factorise(p, method: str = "splu-mmd", grain_dofs: int | None = None) -> Fac
         scale = float(p.diagonal().mean())
         return Factor(lambda r: r / scale, 0, time.process_time() - t0, method)
     if method in AMG_METHODS:
-        solve, nnz = _amg(p, method, p.shape[0] if grain_dofs is None else grain_dofs)
+        solve, nnz = _amg(p, method, p.shape[0] if grain_dofs is None else grain_dofs, dim)
         return Factor(solve, nnz, time.process_time() - t0, method)
     if method == "splu-rcm":
         from scipy.sparse.csgraph import reverse_cuthill_mckee
@@ -163,9 +165,9 @@ def _lu_solve(lp, li, lv, up, ui, uv, perm_r, perm_c, b, w, x):
         x[i] = w[perm_c[i]]
 
 
-def _amg(p, method: str, grain_dofs: int):
+def _amg(p, method: str, grain_dofs: int, dim: int = 2):
     """(one V-cycle x = M^-1 b as a function, the nonzeros of all levels) for
-    amg-sa (smoothed aggregation, near-null space the x and y translations) or
+    amg-sa (smoothed aggregation, near-null space the D translations) or
     amg-rs (classical Ruge-Stueben), built by pyamg.
 
     The cycle is pyamg's with symmetric Gauss-Seidel before and after each
@@ -182,9 +184,9 @@ def _amg(p, method: str, grain_dofs: int):
                           "which granshock does not depend on") from exc
     a = p.tocsr()
     if method == "amg-sa":
-        b = np.zeros((a.shape[0], 2))  # the box rows get no near-null vector
-        b[0:grain_dofs:2, 0] = 1.0
-        b[1:grain_dofs:2, 1] = 1.0
+        b = np.zeros((a.shape[0], dim))  # the box rows get no near-null vector
+        for axis in range(dim):
+            b[axis:grain_dofs:dim, axis] = 1.0
         ml = pyamg.smoothed_aggregation_solver(a, B=b)
     else:
         ml = pyamg.ruge_stuben_solver(a)

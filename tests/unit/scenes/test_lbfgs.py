@@ -66,9 +66,10 @@ def test_evaluate_matches_the_force_kernel(handover):
     summ = system.compute_forces()
     grad = np.empty_like(system.pos)
     nl = system.nl
-    u, wxx, wyy, _, _, ncont, fsum, fmax2 = enthalpy.evaluate(
+    u, (wxx, wyy, wzz), (_, _, dlz), ncont, fsum, fmax2 = enthalpy.evaluate(
         system.pos, system.radius, system.wall_eps, (nl.start, nl.index, nl.eps),
-        (system.box.lx, system.box.ly), law_terms(system.law).normal, grad)
+        (system.box.lx, system.box.ly, 1.0), law_terms(system.law).normal, grad)
+    assert wzz == 0.0 and dlz == 0.0  # disks: no z terms
     assert np.allclose(-grad, system.force, rtol=0, atol=1e-13 * np.abs(system.force).max()
                        + 1e-18)
     table, _ = system.grain_observables()
@@ -134,6 +135,7 @@ class Quadratic:
         self.a = q @ np.diag(np.geomspace(1.0, 100.0, n)) @ q.T
         self.b = rng.normal(size=n)
         self.n = n // 2
+        self.dim = 2
         self.clock = lbfgs._Clock()
         self.exact = exact_precon
 
