@@ -21,7 +21,7 @@ from .snapshots import Snapshot, pack_config
 
 
 def _relaxer(snap: Snapshot) -> disordered.Relaxer:
-    cfg = pack_config(snap.n, snap.delta0, snap.seed)
+    cfg = pack_config(snap.n, snap.delta0, snap.seed, snap.dim)
     return disordered.Relaxer(snap.system, cfg, None, None, stall_tol=snap.force_tol)
 
 

@@ -20,12 +20,13 @@ from granshock_cli.scenes.packing import diagnose
 TOL_SLACK = 1e-6
 
 
-def stress_error(sxx: float, syy: float, pressure: float, box_mode: str) -> float:
-    """The stress error the box mode judges, as in newton.measure."""
+def stress_error(normal, pressure: float, box_mode: str) -> float:
+    """The stress error the box mode judges, as in newton.measure; normal: the D
+    normal stresses (sigma_xx, sigma_yy[, sigma_zz])."""
     if box_mode == "independent":
-        return max(abs(sxx - pressure), abs(syy - pressure)) / pressure
+        return max(abs(s - pressure) for s in normal) / pressure
     if box_mode == "isotropic":
-        return abs(0.5 * (sxx + syy) - pressure) / pressure
+        return abs(sum(normal) / len(normal) - pressure) / pressure
     return 0.0
 
 
@@ -36,15 +37,16 @@ def measure(system: System, pressure: float, box_mode: str, force_tol: float,
     table, _ = system.grain_observables()
     energy = float(table[:, 0].sum())  # column 0: each grain's share of the elastic energy
     box = system.box
-    err = stress_error(diag["sigma_xx"], diag["sigma_yy"], pressure, box_mode)
+    normal = [diag["sigma_xx"], diag["sigma_yy"]] + ([diag["sigma_zz"]] if box.lz else [])
+    err = stress_error(normal, pressure, box_mode)
     residual = diag["force_residual"]
-    return {
+    out = {
         "delta0": diag["delta0"],
         "n_contacts": diag["n_contacts"] + diag["n_wall_contacts"],
         "n_rattlers": diag["n_rattlers"],
         "z_no_rattlers": diag["contact_number_no_rattlers"],
         "energy": energy,
-        "enthalpy": energy + pressure * box.lx * box.ly,
+        "enthalpy": energy + pressure * box.volume,
         "pressure": diag["pressure"],
         "sigma_xx": diag["sigma_xx"],
         "sigma_yy": diag["sigma_yy"],
@@ -55,18 +57,25 @@ def measure(system: System, pressure: float, box_mode: str, force_tol: float,
         "tolerances_met": bool(residual <= force_tol * (1 + TOL_SLACK)
                                and err <= stress_tol * (1 + TOL_SLACK)),
     }
+    if box.lz is not None:
+        out.update(sigma_zz=diag["sigma_zz"], lz=float(box.lz))
+    return out
 
 
 def save_state(path: Path, system: System) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, pos=system.pos, radius=system.radius, lx=system.box.lx, ly=system.box.ly)
+    lz = np.nan if system.box.lz is None else system.box.lz
+    np.savez(tmp, pos=system.pos, radius=system.radius, lx=system.box.lx, ly=system.box.ly,
+             lz=lz)
     tmp.replace(path)
 
 
 def load_state(path: Path) -> dict:
     z = np.load(path)
-    return {k: z[k] for k in ("pos", "radius", "lx", "ly")}
+    out = {k: z[k] for k in ("pos", "radius", "lx", "ly")}
+    out["lz"] = z.get("lz", np.nan)  # states saved before spheres: disks
+    return out
 
 
 def _by_radius(state: dict) -> np.ndarray:
@@ -76,15 +85,17 @@ def _by_radius(state: dict) -> np.ndarray:
 
 
 def position_difference(state: dict, ref: dict) -> float:
-    """Median over grains of |r - r_ref| [d] after removing the uniform y
-    translation (the one exact zero mode: the walls fix x, y is periodic)."""
+    """Median over grains of |r - r_ref| [d] after removing the uniform y (and z)
+    translation (the exact zero modes: the walls fix x, y and z are periodic)."""
     if not np.array_equal(np.sort(state["radius"]), np.sort(ref["radius"])):
         raise ValueError("not the same grains")
     d = _by_radius(state) - _by_radius(ref)
-    ly = float(ref["ly"])
-    d[:, 1] -= ly * np.round(d[:, 1] / ly)
-    d[:, 1] -= np.median(d[:, 1])
-    return float(np.median(np.hypot(d[:, 0], d[:, 1])))
+    for axis, key in ((1, "ly"), (2, "lz")):
+        if axis < d.shape[1]:
+            length = float(ref[key])
+            d[:, axis] -= length * np.round(d[:, axis] / length)
+            d[:, axis] -= np.median(d[:, axis])
+    return float(np.median(np.sqrt((d**2).sum(axis=1))))
 
 
 def differences(m: dict, ref: dict, state: dict, ref_state: dict) -> dict:

@@ -18,11 +18,12 @@ DELTA0_TOL = 1e-4
 
 
 def _group(rec: dict) -> tuple:
-    return rec["n"], rec["delta0"], rec["level"]
+    return rec["n"], rec.get("dim", 2), rec["delta0"], rec["level"]
 
 
 def seed_scatter(rows: list[dict]) -> dict:
-    """{(n, delta0, level): (contacts std, rattlers std, seeds)} of the default's minima."""
+    """{(n, dim, delta0, level): (contacts std, rattlers std, seeds)} of the default's
+    minima."""
     by = defaultdict(list)
     for r in rows:
         if r["candidate"] == "default":
@@ -74,11 +75,11 @@ def summarise(rows: list[dict]) -> tuple[list[dict], list[dict]]:
     for r in rows:
         by[(*_group(r), r["candidate"])].append(r)
     summary = []
-    for (n, delta0, level, cand), rs in sorted(by.items(), key=lambda kv: (
-            kv[0][0], kv[0][1], kv[0][2], kv[0][3] != "default", kv[0][3])):
+    for (n, dim, delta0, level, cand), rs in sorted(by.items(), key=lambda kv: (
+            kv[0][:4], kv[0][4] != "default", kv[0][4])):
         vs = [r.get("vs_default") or {} for r in rs]
         summary.append({
-            "n": n, "delta0": delta0, "level": level, "candidate": cand,
+            "n": n, "dim": dim, "delta0": delta0, "level": level, "candidate": cand,
             "seeds": sorted(r["seed"] for r in rs),
             "iterations": _median([r["iterations"] for r in rs]),
             "force_evals": _median([r["force_evals"] for r in rs]),
@@ -97,13 +98,18 @@ def summarise(rows: list[dict]) -> tuple[list[dict], list[dict]]:
             "max_d_rattlers": _max_abs([v.get("d_rattlers") for v in vs]),
             "median_position_diff": _median([v.get("median_position_diff") for v in vs]),
         })
-    listed = [{"n": k[0], "delta0": k[1], "level": k[2], "contacts_std": v[0],
+    listed = [{"n": k[0], "dim": k[1], "delta0": k[2], "level": k[3], "contacts_std": v[0],
                "rattlers_std": v[1], "seeds": v[2]} for k, v in sorted(scatter.items())]
     return listed, summary
 
 
 def _g(x, fmt="{:.3g}"):
     return "-" if x is None else fmt.format(x)
+
+
+def _size(row: dict) -> str:
+    """N, marked for spheres (rows from before spheres are disks)."""
+    return f"{row['n']} spheres" if row.get("dim", 2) == 3 else str(row["n"])
 
 
 def line(rec: dict) -> str:
@@ -137,7 +143,7 @@ def markdown(doc: dict, env: dict) -> str:
         k = len(s["seeds"])
         same = f"{s['same_minimum']}/{k}" + (f" ({s['undecided']} ?)" if s["undecided"] else "")
         out.append(
-            f"| {s['n']} | {s['delta0']:.0e} | {s['level']} | {s['candidate']} | "
+            f"| {_size(s)} | {s['delta0']:.0e} | {s['level']} | {s['candidate']} | "
             f"{','.join(map(str, s['seeds']))} | {_g(s['iterations'], '{:.0f}')} | "
             f"{_g(s['force_evals'], '{:.0f}')} | {_g(s['cpu_seconds'], '{:.2f}')} | "
             f"{_g(s['us_per_eval'], '{:.0f}')} | {_g(s['speedup'], '{:.2f}')} | "
@@ -152,7 +158,8 @@ def markdown(doc: dict, env: dict) -> str:
             "|" + "---|" * 15]
     cpu_default = {r["snapshot"]: r["cpu_seconds"] for r in doc["records"]
                    if r["candidate"] == "default"}
-    for r in sorted(doc["records"], key=lambda r: (r["n"], r["delta0"], r["level"], r["seed"],
+    for r in sorted(doc["records"], key=lambda r: (r.get("dim", 2), r["n"], r["delta0"],
+                                                   r["level"], r["seed"],
                                                    r["candidate"] != "default")):
         m, vs = r["minimum"], r.get("vs_default") or {}
         ref = cpu_default.get(r["snapshot"])
@@ -170,7 +177,7 @@ def markdown(doc: dict, env: dict) -> str:
             "| N | delta0 | level | seeds | contacts std | rattlers std |",
             "|---|---|---|---|---|---|"]
     for s in doc["seed_scatter"]:
-        out.append(f"| {s['n']} | {s['delta0']:.0e} | {s['level']} | {s['seeds']} | "
+        out.append(f"| {_size(s)} | {s['delta0']:.0e} | {s['level']} | {s['seeds']} | "
                    f"{_g(s['contacts_std'], '{:.1f}')} | {_g(s['rattlers_std'], '{:.1f}')} |")
     out += ["", "Runs:", ""]
     out += [f"- {r['started']} on {r['cpu']}: {len(r['specs'])} snapshots asked x "

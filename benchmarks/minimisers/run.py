@@ -1,7 +1,10 @@
 """The minimiser benchmark: every candidate on every saved state, to the same minimum?
 
     python -m benchmarks.minimisers.run [--sizes 2000 10000 40000] [--deltas 1e-5 1e-3]
-        [--seeds 1 2 3] [--levels r1e-3 r1e-5] [--only NAME ...] [--make] [--redo]
+        [--seeds 1 2 3] [--levels [start] r1e-3 r1e-5] [--dim 2|3] [--only NAME ...]
+        [--make] [--redo]
+
+``--dim 3``: sphere packings (``scene.dimension: 3``), their own snapshots.
 
 Candidates are collected from ``benchmarks/minimisers/cand_*.py`` (the
 contract is in :mod:`benchmarks.minimisers`). For each snapshot and candidate
@@ -145,7 +148,8 @@ def measure_one(path: Path, name: str, fn: Callable, state_dir: Path) -> dict:
                               snap.stress_tol)
     minimum.save_state(state_dir / f"{path.stem}__{name}.npz", system)
     return {
-        "snapshot": path.stem, "n": snap.n, "delta0": snap.delta0, "seed": snap.seed,
+        "snapshot": path.stem, "n": snap.n, "dim": snap.dim, "delta0": snap.delta0,
+        "seed": snap.seed,
         "level": snap.level, "candidate": name,
         "cpu_seconds": cpu,
         "iterations": int(out["iterations"]),
@@ -205,9 +209,10 @@ def save(doc: dict, records: dict, results_dir: Path) -> None:
 
 def run(specs: list[tuple[int, float, int, str]], names: list[str] | None = None,
         redo: bool = False, make: bool = False, snapshot_dir: Path | None = None,
-        results_dir: Path = RESULTS, warmup: bool = True, log=print) -> dict:
+        results_dir: Path = RESULTS, warmup: bool = True, log=print, dim: int = 2) -> dict:
     """Measure ``names`` (default: every candidate) on the snapshots ``specs``
-    (n, delta0, seed, level); the results document, also written to disk."""
+    (n, delta0, seed, level) of dimension ``dim``; the results document, also
+    written to disk."""
     set_threads(1)
     snapshot_dir = Path(snapshot_dir or snapshots.DIR)
     state_dir = snapshot_dir / "minima"
@@ -223,20 +228,23 @@ def run(specs: list[tuple[int, float, int, str]], names: list[str] | None = None
     doc = _load(results_dir)
     records = {(r["snapshot"], r["candidate"]): r for r in doc["records"]}
     this_run = {"started": environment()["date"], "cpu": environment()["cpu"],
-                "specs": [list(s) for s in specs], "candidates": names, "skipped": skipped}
+                "specs": [list(s) for s in specs], "dim": dim, "candidates": names,
+                "skipped": skipped}
     doc["runs"].append(this_run)
     if warmup:
-        wpath = snapshots.make(*WARMUP[:3], log=log, directory=snapshot_dir)[WARMUP[3]]
+        wpath = snapshots.make(*WARMUP[:3], log=log, directory=snapshot_dir,
+                               dim=dim, need=(WARMUP[3],))[WARMUP[3]]
         for name in names:
             measure_one(wpath, name, registry[name], state_dir / "warmup")
     for n, delta0, seed, level in specs:
-        path = snapshots.path_of(n, delta0, seed, level, snapshot_dir)
+        path = snapshots.path_of(n, delta0, seed, level, snapshot_dir, dim)
         if not path.exists():
             if not make:
                 log(f"skip {path.name}: not built (--make builds it)")
                 this_run["skipped"].append(path.stem)
                 continue
-            snapshots.make(n, delta0, seed, log=log, directory=snapshot_dir)
+            snapshots.make(n, delta0, seed, log=log, directory=snapshot_dir, dim=dim,
+                           need=(level,))
         for name in names:
             done = records.get((path.stem, name))
             # a pair is measured again if its final state is gone from the cache:
@@ -258,15 +266,20 @@ def main(argv=None) -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 10000, 40000])
     ap.add_argument("--deltas", type=float, nargs="+", default=[1e-5, 1e-3])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    ap.add_argument("--levels", nargs="+", default=list(snapshots.LEVELS),
+    # "start" (all of round 1) is asked for by name: the default levels are the
+    # ones the 2D study measured
+    ap.add_argument("--levels", nargs="+", default=["r1e-3", "r1e-5"],
                     choices=list(snapshots.LEVELS))
+    ap.add_argument("--dim", type=int, choices=(2, 3), default=2,
+                    help="2: disks; 3: spheres (scene.dimension 3)")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="these candidates (and default)")
     ap.add_argument("--make", action="store_true", help="build missing snapshots")
     ap.add_argument("--redo", action="store_true", help="measure pairs already measured again")
     a = ap.parse_args(argv)
     specs = [(n, d, s, lv) for n in a.sizes for d in a.deltas for s in a.seeds
              for lv in a.levels]
-    run(specs, a.only, redo=a.redo, make=a.make, log=lambda msg: print(msg, flush=True))
+    run(specs, a.only, redo=a.redo, make=a.make, log=lambda msg: print(msg, flush=True),
+        dim=a.dim)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.minimisers import cand_fire, report, run, snapshots
+from benchmarks.minimisers import cand_fire, minimum, report, run, snapshots
 from granshock_cli.md import fire
 from granshock_cli.md.system import System
 from granshock_cli.scenes import disordered
@@ -176,3 +176,52 @@ def test_the_amg_candidate_without_pyamg_is_skipped(monkeypatch):
     finally:
         monkeypatch.undo()
         importlib.reload(cand_amg)
+
+
+@pytest.fixture(scope="module")
+def spheredir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("minimisers3d")
+    snapshots.make(200, DELTA0, SEED, log=lambda msg: None, directory=d, dim=3)
+    return d
+
+
+def test_sphere_snapshots_keep_their_dimension_and_round_one_starts_unbalanced(spheredir):
+    paths = {lv: snapshots.path_of(200, DELTA0, SEED, lv, spheredir, 3)
+             for lv in snapshots.LEVELS}
+    assert all(p.exists() and "_3d_" in p.name for p in paths.values())
+    snaps = {lv: snapshots.load(p) for lv, p in paths.items()}
+    for s in snaps.values():
+        assert s.dim == 3 and s.system.pos.shape == (200, 3) and s.system.box.lz > 0.0
+    # "start" is the last loose stage's state, a decade above the target pressure: far
+    # from balance there; r1e-3 and r1e-5 are FIRE's at the target, further on
+    start, mid = snaps["start"], snaps["r1e-3"]
+    assert start.build_iterations < mid.build_iterations < snaps["r1e-5"].build_iterations
+    m_start = minimum.measure(start.system, start.pressure, start.box_mode, 1e-9, 1e-9)
+    m_mid = minimum.measure(mid.system, mid.pressure, mid.box_mode, 1e-9, 1e-9)
+    assert m_start["stress_error"] > 1.0  # sigma ~ 10 P_t
+    assert m_mid["force_residual"] <= 1e-3 * (1 + 1e-6) < m_start["force_residual"]
+    assert {"sigma_zz", "lz"} <= set(m_mid)
+
+
+def test_the_default_from_a_sphere_snapshot_is_the_protocols_minimum(spheredir, tmp_path):
+    doc = run.run([(200, DELTA0, SEED, "start")], snapshot_dir=spheredir, results_dir=tmp_path,
+                  warmup=False, log=lambda msg: None, dim=3)
+    ref = doc["records"][0]
+    assert ref["dim"] == 3 and ref["converged"] and ref["minimum"]["tolerances_met"]
+    m = ref["minimum"]
+    assert m["enthalpy"] == pytest.approx(
+        m["energy"] + snapshots.load(snapshots.path_of(200, DELTA0, SEED, "start", spheredir, 3))
+        .pressure * m["lx"] * m["ly"] * m["lz"], rel=1e-12)
+    assert "200 spheres" in (tmp_path / "minimisers.md").read_text()
+
+
+def test_position_difference_removes_the_periodic_shifts_in_z_too():
+    rng = np.random.default_rng(1)
+    ref = {"pos": rng.uniform(0, 5, (50, 3)), "radius": rng.uniform(0.4, 0.6, 50),
+           "lx": 5.0, "ly": 5.0, "lz": 5.0}
+    moved = dict(ref, pos=ref["pos"] + [0.0, 0.3, 0.2])
+    moved["pos"][::3, 2] += 5.0  # some grains across the z period
+    assert minimum.position_difference(moved, ref) < 1e-12
+    bent = dict(ref, pos=ref["pos"].copy())
+    bent["pos"][:, 2] += 0.01 * ref["pos"][:, 0]  # a shear, not a translation
+    assert minimum.position_difference(bent, ref) > 1e-3
