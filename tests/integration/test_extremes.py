@@ -1,10 +1,13 @@
 """Stability at the extremes, fast: a few points of the extremes grid through the
 command line (a refusal, the sonic vacuum both ways, near jamming, an extreme
-aspect ratio), and the grid's own verdicts shown to say no when they must.
+aspect ratio; in 3D a section too thin and the fcc crystal's sonic vacuum), and the
+grid's own verdicts shown to say no when they must.
 The whole grid is tests/validation/test_extremes.py (``make validate``)."""
 
 from __future__ import annotations
 
+import json
+import math
 import shutil
 
 import h5py
@@ -117,3 +120,48 @@ def test_the_verdicts_say_no(dirs, tmp_path):
         data[...] = values
     assert ex.non_finite_series(run) == []
     assert "kinetic_energy" in ex.non_finite_series(broken)
+
+
+def test_a_sphere_point_is_judged_with_sphere_masses_and_says_no(dirs, tmp_path):
+    """The fcc crystal's sonic vacuum (500 spheres, alpha 2.5, u_P = 0.01) finishes
+    cleanly, and its verdict fails a NaN in its file, a v_S just outside either bound
+    and an energy error above the tolerance. Its v_S is judged against the 1D theory
+    of a chain of sphere masses: measured within 1 % of it (as the 2D crystal), which
+    the disks' chain (1.22 x faster at this u_P) would put outside the band."""
+    point = next(p for p in ex.grid() if p.name == "fcc_vacuum_a2.5")
+    out = dirs[0] / "fcc_vacuum_judged.h5"
+    code, stdout, stderr, crash = ex.invoke(point.config, out, dirs[1])
+    assert code == 0 and crash is None, stderr
+    summary = json.loads(stdout)
+    row = ex.judge_run(point, summary, out)
+    assert row["ok"] and row["c_longitudinal"] == 0.0, row
+    assert row["v_S"] == pytest.approx(row["v_s_theory"], rel=0.02)
+    lo, hi = row["v_S_bounds"]
+    for v_s in (math.nan, 0.999 * lo, 1.001 * hi):
+        assert not ex.judge_run(point, {**summary, "v_S": v_s}, out)["ok"]
+    assert not ex.judge_run(point, {**summary, "energy_balance_error": 1.01e-4}, out)["ok"]
+    broken = tmp_path / "broken3d.h5"
+    shutil.copy(out, broken)
+    with h5py.File(broken, "a") as f:
+        data = f["observables/kinetic_energy/value"]
+        values = np.array(data[()])
+        values[len(values) // 2] = np.inf
+        data[...] = values
+    judged = ex.judge_run(point, summary, broken)
+    assert not judged["ok"] and "kinetic_energy" in judged["checks"]["non_finite"]
+
+
+def test_the_sphere_bounds_scale_with_the_sphere_chain():
+    """Dimensional analysis: the chain's v_S(u_P) is c(m) f(u_P / c(m)) with c ~ m^(-1/2),
+    so the sphere chain's bounds at u_P are the disk chain's at u_P / s, times s, with
+    s = sqrt(m_disk / m_sphere) = sqrt(3/2). Disk bounds on a sphere front would be
+    s x too low."""
+    s = math.sqrt(1.5)
+    for u_p in (1e-4, 1e-2):
+        disk = ex.speed_bounds(u_p / s, 1e-5, 2.5, 0.0)
+        sphere = ex.speed_bounds(u_p, 1e-5, 2.5, 0.0, mass="sphere")
+        assert sphere == pytest.approx((s * disk[0], s * disk[1]), rel=1e-12)
+    assert ex.u_star(1e-5, 2.5, "sphere") == pytest.approx(s * ex.u_star(1e-5, 2.5), rel=1e-12)
+    assert ex.mass_of(SUBSET["sphere_aspect50_N500"].config) == "sphere"
+    assert ex.mass_of({"scene": {"kind": "fcc"}}) == "sphere"
+    assert ex.mass_of(SUBSET["aspect50_N300"].config) == "disk"

@@ -43,6 +43,12 @@ SCENE = {"kind": "disordered", "n_particles": 300, "aspect_ratio": 4.0, "seed": 
 ALPHAS = (2.0, 2.5, 3.0)
 OVERLAPS = (1e-6, 1e-5, 1e-1)
 DAMPED_SCENE = {"n_particles": 1000, "aspect_ratio": 8.0}
+# Disordered spheres: 500 at aspect ratio 10 are a box ~36 d x 3.6 d x 3.6 d, as long as
+# the 2D points' (34 d), so the fit window is the same (N = 400 at aspect ratio 4, 17 d,
+# is refused by it). Packing one took 20 s at delta0 = 1e-5, 4 s at 1e-1 and 100 s at
+# 1e-6 (wall, one thread, a loaded machine), so 1e-6 is packed once, at alpha 2.5.
+SPHERES = {"dimension": 3, "n_particles": 500, "aspect_ratio": 10.0}
+SPHERE_OVERLAPS = (1e-5, 1e-1)
 WEAK = 1e-3  # u_P / u_P* of the weakest piston
 INSIDE, OUTSIDE = 0.97, 1.03  # x the largest admitted speed: just inside, just outside
 # The energy balance converges as dt^1.98 (make accuracy, dt_factor 0.005-0.08), and
@@ -78,18 +84,31 @@ class Point:
     tags: tuple[str, ...] = field(default=())
 
 
-def chain_params(alpha: float) -> dict:
-    r, m, eps = theory.chain_parameters(alpha, "hertz", 1.0, "disk")
+def chain_params(alpha: float, mass: str = "disk") -> dict:
+    """The 1D theory's chain of mean grains: disk masses in 2D, sphere masses in 3D."""
+    r, m, eps = theory.chain_parameters(alpha, "hertz", 1.0, mass)
     return {"alpha": alpha, "R": r, "m": m, "eps": eps}
 
 
-def u_star(delta0: float, alpha: float) -> float:
-    return float(theory.crossover_speed(delta0, **chain_params(alpha)))
+def dimension_of(cfg: dict) -> int:
+    """The dimension of a point's scene: 3 for spheres (the fcc crystal is 3D only)."""
+    scene = cfg["scene"]
+    return 3 if scene.get("dimension") == 3 or scene["kind"] == "fcc" else 2
 
 
-def u_max(delta0: float, alpha: float, max_overlap: float = 0.1) -> float:
+def mass_of(cfg: dict) -> str:
+    """The grains' mass model a point's scene implies (spheres in 3D, as the config's)."""
+    return "sphere" if dimension_of(cfg) == 3 else "disk"
+
+
+def u_star(delta0: float, alpha: float, mass: str = "disk") -> float:
+    return float(theory.crossover_speed(delta0, **chain_params(alpha, mass)))
+
+
+def u_max(delta0: float, alpha: float, max_overlap: float = 0.1, mass: str = "disk") -> float:
     """The largest piston speed whose 1D shocked overlap is ``max_overlap`` [d/t]."""
-    return float(theory.piston_speed_from_overlap(max_overlap, delta0, **chain_params(alpha)))
+    return float(theory.piston_speed_from_overlap(max_overlap, delta0,
+                                                  **chain_params(alpha, mass)))
 
 
 def eta_critical(u_p: float, delta0: float, alpha: float) -> float:
@@ -224,13 +243,101 @@ def preset_points() -> list[Point]:
                                                      preset="precise"))]
 
 
+def sphere_overlap_points() -> list[Point]:
+    """delta0 x alpha x u_P for disordered spheres (:data:`SPHERES`): weak, crossover
+    and strongest at delta0 = 1e-5 for every alpha, 3 % too fast at alpha 2.5; weak and
+    strongest at 1e-6 (alpha 2.5: its packing costs ~5 x the one at 1e-5); delta0 =
+    1e-1 refused at the default max_overlap, run weak and strongest at 0.3.
+    The speeds are those of the 1D chain of sphere masses, as the code's own."""
+    pts, sphere = [], "sphere"
+    d0 = SPHERE_OVERLAPS[0]
+    for alpha in ALPHAS:
+        tag = f"a{alpha:g}_d{d0:g}"
+        pts += [Point(f"sphere_weak_{tag}", sphere_config(delta0=d0, alpha=alpha, ratio=WEAK)),
+                Point(f"sphere_crossover_{tag}", sphere_config(delta0=d0, alpha=alpha,
+                                                               ratio=1.0)),
+                Point(f"sphere_strongest_{tag}", sphere_config(
+                    delta0=d0, alpha=alpha, speed=INSIDE * u_max(d0, alpha, mass=sphere)))]
+    pts.append(Point(f"sphere_too_fast_a2.5_d{d0:g}", sphere_config(
+        delta0=d0, speed=OUTSIDE * u_max(d0, 2.5, mass=sphere)),
+        "refuse", ("piston.speed", "integration.max_overlap")))
+    d0 = SPHERE_OVERLAPS[0] / 10.0
+    pts += [Point(f"sphere_weak_a2.5_d{d0:g}", sphere_config(delta0=d0, ratio=WEAK)),
+            Point(f"sphere_strongest_a2.5_d{d0:g}", sphere_config(
+                delta0=d0, speed=INSIDE * u_max(d0, 2.5, mass=sphere)))]
+    d0, wide = SPHERE_OVERLAPS[1], {"max_overlap": 0.3}
+    tag = f"a2.5_d{d0:g}"
+    pts += [Point(f"sphere_compressed_{tag}", sphere_config(delta0=d0, ratio=WEAK), "refuse",
+                  ("target.delta0 = 0.1", "already reaches integration.max_overlap")),
+            Point(f"sphere_compressed_weak_{tag}", sphere_config(delta0=d0, ratio=WEAK,
+                                                                 integration=wide)),
+            Point(f"sphere_compressed_strongest_{tag}", sphere_config(
+                delta0=d0, speed=INSIDE * u_max(d0, 2.5, 0.3, sphere), integration=wide))]
+    return pts
+
+
+def sphere_config(**kw) -> dict:
+    """:func:`config` of a disordered sphere packing (:data:`SPHERES`), tagged 3D."""
+    return config(scene={**SPHERES, **kw.pop("scene", {})}, **kw)
+
+
+def sphere_refused_points() -> list[Point]:
+    """What 3D refuses: a y-z section too thin for the cutoff, a box too short at aspect
+    ratio 0.25 (which 2D admits at N = 1500), disk masses on spheres, a 2D scene (the
+    hexagonal crystal) in 3D."""
+    return [
+        Point("sphere_aspect50_N500", sphere_config(scene={"aspect_ratio": 50.0}, ratio=10.0),
+              "refuse", ("scene.aspect_ratio", "periodic height")),
+        Point("sphere_aspect0.25_N1500", sphere_config(
+            scene={"aspect_ratio": 0.25, "n_particles": 1500}, ratio=10.0),
+              "refuse", ("scene.n_particles", "scene.aspect_ratio", "front-speed fit")),
+        Point("sphere_disk_mass", sphere_config(ratio=10.0, contact={"mass": "disk"}),
+              "refuse", ("contact.mass", "sphere")),
+        Point("hexagonal_dimension3", config(
+            scene={"kind": "hexagonal", "dimension": 3}, ratio=10.0),
+              "refuse", ("dimension", "hexagonal")),
+    ]
+
+
+def fcc_points() -> list[Point]:
+    """The fcc crystal at its extremes: delta0 = 0 (speed_ratio refused, piston.speed
+    runs) at alpha 2.5 and 3; delta0 = 1e-5 weak and strongest; the thinnest section
+    (2 cells, aspect ratio 50 asked) and that section refused at skin 0.6."""
+    fcc, sphere = {"kind": "fcc", "n_particles": 500, "aspect_ratio": 10.0}, "sphere"
+    pts = []
+    for alpha in (2.5, 3.0):
+        tag = f"a{alpha:g}"
+        pts += [Point(f"fcc_vacuum_ratio_{tag}", config(scene=fcc, delta0=0.0, alpha=alpha,
+                                                        ratio=10.0),
+                      "refuse", ("piston.speed_ratio", "sonic vacuum", "piston.speed")),
+                Point(f"fcc_vacuum_{tag}", config(scene=fcc, delta0=0.0, alpha=alpha,
+                                                  speed=1e-2))]
+    d0 = SPHERE_OVERLAPS[0]
+    thin = {**fcc, "aspect_ratio": 50.0}
+    pts += [Point(f"fcc_weak_a2.5_d{d0:g}", config(scene=fcc, delta0=d0, ratio=WEAK)),
+            Point(f"fcc_strongest_a2.5_d{d0:g}", config(
+                scene=fcc, delta0=d0, speed=INSIDE * u_max(d0, 2.5, mass=sphere))),
+            Point("fcc_aspect50", config(scene=thin, ratio=10.0)),
+            Point("fcc_aspect50_skin0.6", config(scene=thin, ratio=10.0,
+                                                 neighbors={"skin": 0.6}),
+                  "refuse", ("neighbors.skin", "periodic section"))]
+    return pts
+
+
+def sphere_points() -> list[Point]:
+    """The 3D points (tag "3d"): disordered spheres and the fcc crystal."""
+    return [Point(p.name, p.config, p.expect, p.match, ("3d",))
+            for p in (*sphere_overlap_points(), *sphere_refused_points(), *fcc_points())]
+
+
 def grid() -> list[Point]:
     return [*overlap_points(), *damping_points(), *size_points(), *vacuum_points(),
-            *preset_points()]
+            *preset_points(), *sphere_points()]
 
 
 FAST_SUBSET = ("chain_N2", "vacuum_ratio_chain_a2.5", "vacuum_chain_a2.5",
-               "weak_a2.5_d1e-06", "crystal_aspect50", "aspect50_N300")
+               "weak_a2.5_d1e-06", "crystal_aspect50", "aspect50_N300",
+               "sphere_aspect50_N500", "fcc_vacuum_ratio_a2.5")
 
 
 def energy_tol(preset: str) -> float:
@@ -240,17 +347,17 @@ def energy_tol(preset: str) -> float:
 
 
 def speed_bounds(u_p: float, delta0: float, alpha: float, c_sound: float,
-                 v_s_err: float = 0.0) -> tuple[float, float]:
+                 v_s_err: float = 0.0, mass: str = "disk") -> tuple[float, float]:
     """(lowest, highest) v_S [d/t] a compressive shock may have, with v_S's fit error.
 
     Lowest: faster than the material behind it (u_P: V/V0 = 1 - u_P/v_S > 0), not
     slower than sound, c_sound (the packing's c_L; 0 in a sonic vacuum), within
     :data:`SOUND_SYST`, and at least :data:`SCALE_MIN` x the 1D strong-shock theory.
     Highest: :data:`SCALE_MAX` x that theory. Both theory bounds and the sound bound
-    are widened by three fit errors.
+    are widened by three fit errors. ``mass``: the chain's grains, "sphere" in 3D.
     """
     err = 3.0 * (v_s_err if v_s_err is not None and math.isfinite(v_s_err) else 0.0)
-    scale = float(theory.shock_speed(u_p, delta0, **chain_params(alpha)))
+    scale = float(theory.shock_speed(u_p, delta0, **chain_params(alpha, mass)))
     lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err, SCALE_MIN * scale - err)
     return lowest, SCALE_MAX * scale + err
 
@@ -291,7 +398,7 @@ def judge_run(p: Point, summary: dict, out: Path) -> dict:
     packing = storage.read_packing(summary["packing"])
     c_sound = float(packing.diagnostics.get("c_longitudinal") or 0.0)
     v_s, u_p, d0 = summary.get("v_S"), summary["piston_speed"], summary["delta0"]
-    lo, hi = speed_bounds(u_p, d0, alpha, c_sound, summary.get("v_S_err"))
+    lo, hi = speed_bounds(u_p, d0, alpha, c_sound, summary.get("v_S_err"), mass_of(cfg))
     energy = summary.get("energy_balance_error")
     checks = {
         "non_finite": non_finite_series(out),
@@ -312,7 +419,7 @@ def requested_speed(cfg: dict) -> float:
     piston = cfg["piston"]
     if piston.get("speed") is not None:
         return float(piston["speed"])
-    us = u_star(cfg["target"]["delta0"], cfg["contact"]["alpha"])
+    us = u_star(cfg["target"]["delta0"], cfg["contact"]["alpha"], mass_of(cfg))
     return piston["speed_ratio"] * us if us > 0 else math.nan
 
 
@@ -326,6 +433,7 @@ def run_point(p: Point, work: Path, cache: Path) -> dict:
            "u_p_requested": requested_speed(p.config),
            "seconds": time.perf_counter() - t, "message": " ".join(stderr.split())[-1500:],
            "alpha": p.config["contact"]["alpha"], "scene": p.config["scene"]["kind"],
+           "dimension": dimension_of(p.config),
            "delta0_target": p.config["target"]["delta0"]}
     if crash is not None:
         return {**row, "outcome": "failed", "ok": False, "crash": repr(crash)}
@@ -340,27 +448,31 @@ def run_point(p: Point, work: Path, cache: Path) -> dict:
 
 
 def envelope(alpha: float = 2.5, n_particles: int = 1000, max_overlap: float = 0.1,
-             delta0s=None, speeds=None) -> dict:
+             delta0s=None, speeds=None, scene=None) -> dict:
     """Which (delta0, u_P) the limits admit for a disordered packing of ``n_particles``
-    (aspect ratio 4, default keys): the reason code (:data:`REASONS`) of every cell of
-    a regular grid, from :func:`granshock_cli.experiment.limits.config_refusal` itself,
-    so the figure draws the limits the code applies."""
+    (``scene``: the 2D points' by default, aspect ratio 4; :data:`SPHERES` for 3D; default
+    keys): the reason code (:data:`REASONS`) of every cell of a regular grid, from
+    :func:`granshock_cli.experiment.limits.config_refusal` itself, so the figure draws
+    the limits the code applies."""
     from granshock_cli import config as cfgmod
     from granshock_cli.experiment.limits import config_refusal
 
     delta0s = np.logspace(-8, math.log10(0.2), 36) if delta0s is None else np.asarray(delta0s)
     speeds = np.logspace(-18, 0, 55) if speeds is None else np.asarray(speeds)
     codes = np.zeros((len(speeds), len(delta0s)), int)
-    scene = {**SCENE, "n_particles": n_particles}
+    scene = {**SCENE, **(scene or {}), "n_particles": n_particles}
+    dim = dimension_of({"scene": scene})
     for j, d0 in enumerate(delta0s):
         for i, u in enumerate(speeds):
             cfg = cfgmod.validate(cfgmod.ShockConfig, config(
                 scene=scene, delta0=float(d0), alpha=alpha, speed=float(u),
                 integration={"max_overlap": max_overlap}), "envelope")
             codes[i, j] = reason_code(config_refusal(cfg))
+    mass = mass_of({"scene": scene})
     return {"alpha": alpha, "n_particles": n_particles, "max_overlap": max_overlap,
+            "dimension": dim, "aspect_ratio": scene["aspect_ratio"],
             "delta0": delta0s.tolist(), "u_p": speeds.tolist(),
-            "u_star": [u_star(d, alpha) for d in delta0s], "codes": codes.tolist(),
+            "u_star": [u_star(d, alpha, mass) for d in delta0s], "codes": codes.tolist(),
             "reasons": list(REASONS)}
 
 
@@ -387,28 +499,59 @@ def write_figure(data: dict, out: Path = RESULTS) -> Path:
     import matplotlib.pyplot as plt
 
     from granshock_cli.report import style
-    from tests.validation.extremes_figures import plot_envelope
+    from tests.validation.extremes_figures import by_dimension, plot_envelope
 
-    fig, ax = plt.subplots(figsize=(9.6, 4.8))
-    plot_envelope(data["envelopes"], data["points"], ax)
+    panels = by_dimension(data["envelopes"], data["points"])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9.6, 4.8 * len(panels)), squeeze=False)
+    for ax, (envelopes, points) in zip(axes[:, 0], panels.values(), strict=True):
+        plot_envelope(envelopes, points, ax)
     fig.tight_layout()
     base = out / "extremes_envelope"
     style.save(fig, str(base))
     return base.with_suffix(".png")
 
 
-def main(argv=None) -> int:
-    """Run the grid (``--only NAME,NAME``: those points), write extremes.json and the
-    envelope figure; exit 1 if any point did not do what it must. ``--figure``: only
-    draw the figure again from extremes.json."""
-    args = list(argv if argv is not None else sys.argv[1:])
-    if "--figure" in args:
-        print(f"figure: {write_figure(json.loads((RESULTS / 'extremes.json').read_text()))}")
-        return 0
+def envelopes_of(dim: int) -> list[dict]:
+    """The envelopes drawn for a dimension's points: 2D at N = 1000 for alpha 2.5, 2, 3;
+    3D for the disordered spheres' scene (:data:`SPHERES`) at alpha 2.5."""
+    if dim == 3:
+        return [envelope(2.5, SPHERES["n_particles"], scene=SPHERES)]
+    return [envelope(alpha) for alpha in (2.5, 2.0, 3.0)]
+
+
+def merged(old: dict, rows: list[dict], envelopes: list[dict]) -> tuple[list, list]:
+    """A selection's rows and envelopes over an earlier extremes.json: its rows of
+    points not run again, and its envelopes of dimensions not drawn again, are kept."""
+    names = {r["name"] for r in rows}
+    dims = {e.get("dimension", 2) for e in envelopes}
+    kept = [r for r in old.get("points", []) if r["name"] not in names]
+    kept_env = [e for e in old.get("envelopes", []) if e.get("dimension", 2) not in dims]
+    return kept + rows, kept_env + envelopes
+
+
+def selection(args: list[str]) -> list[Point]:
+    """The points ``--only NAME,NAME`` and ``--tag TAG`` (e.g. 3d) keep of the grid."""
     points = grid()
     if "--only" in args:
         keep = set(args[args.index("--only") + 1].split(","))
         points = [p for p in points if p.name in keep]
+    if "--tag" in args:
+        tag = args[args.index("--tag") + 1]
+        points = [p for p in points if tag in p.tags]
+    return points
+
+
+def main(argv=None) -> int:
+    """Run the grid, write extremes.json and the envelope figure; exit 1 if any point
+    did not do what it must. ``--only NAME,NAME`` or ``--tag 3d``: only those points
+    (and their dimension's envelopes), merged into the existing extremes.json.
+    ``--figure``: only draw the figure again from extremes.json."""
+    args = list(argv if argv is not None else sys.argv[1:])
+    path = RESULTS / "extremes.json"
+    if "--figure" in args:
+        print(f"figure: {write_figure(json.loads(path.read_text()))}")
+        return 0
+    points = selection(args)
     t = time.perf_counter()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -421,12 +564,19 @@ def main(argv=None) -> int:
                   f"{row['seconds']:.1f} s {row.get('v_S', '')} {row.get('v_S_bounds', '')}"
                   f" {row.get('energy_balance_error', '')}"
                   + ("" if row["outcome"] == "ran" else f" {row['message'][:160]}"))
-    envelopes = [envelope(alpha) for alpha in (2.5, 2.0, 3.0)]
+    envelopes = [e for dim in sorted({dimension_of(p.config) for p in points})
+                 for e in envelopes_of(dim)]
+    earlier = {}
+    if ("--only" in args or "--tag" in args) and path.exists():
+        old = json.loads(path.read_text())
+        rows, envelopes = merged(old, rows, envelopes)
+        earlier = {"merged_into": {k: old[k] for k in ("environment", "wall_minutes",
+                                                       "selection", "merged_into") if k in old}}
     data = {"points": rows, "envelopes": envelopes,
             "counts": {k: sum(r["outcome"] == k for r in rows)
                        for k in ("ran", "refused", "failed")},
             "not_ok": [r["name"] for r in rows if not r["ok"]],
-            "wall_minutes": (time.perf_counter() - t) / 60}
+            "wall_minutes": (time.perf_counter() - t) / 60, "selection": args, **earlier}
     write("extremes", data)
     print(f"figure: {write_figure(data)}; {data['counts']}, not ok: {data['not_ok']}")
     return 0 if not data["not_ok"] else 1

@@ -4,7 +4,8 @@
 An envelope is what :func:`granshock_cli.experiment.limits.config_refusal` says on a
 regular grid of (delta0, u_P) for one packing config: a reason code per cell (0:
 admitted, else the index of the refusal in ``reasons``). The points are the rows of
-``benchmarks/results/extremes.json``: the grid's runs, refusals and failures.
+``benchmarks/results/extremes.json``: the grid's runs, refusals and failures. Each
+dimension is its own panel (:func:`by_dimension`): disks' limits and spheres' differ.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from granshock_cli.report import style
 
 SHADES = ("#ffffff", "#f4a582", "#ca0020", "#92c5de", "#bababa", "#999999")
 ALPHA_COLOURS = {2.0: "tab:green", 2.5: "tab:blue", 3.0: "tab:purple"}
-MARKERS = {"disordered": "o", "hexagonal": "s", "chain": "D"}
+MARKERS = {"disordered": "o", "hexagonal": "s", "chain": "D", "fcc": "^"}
 
 
 def vacuum_x(envelope: dict) -> float:
@@ -66,11 +67,21 @@ def plot_envelope(envelopes: list[dict], points: list[dict], ax=None):
     ax.set_ylim(u[0], u[-1])
     ax.set_xlabel(r"$\delta_0\ [d]$")
     ax.set_ylabel(style.U_P)
-    ax.set_title(f"Admitted piston speeds, disordered N = {first['n_particles']}, "
+    what = "spheres" if first.get("dimension", 2) == 3 else "disks"
+    ax.set_title(f"Admitted piston speeds, disordered {what} N = {first['n_particles']} "
+                 f"(aspect {first.get('aspect_ratio', 4.0):g}), "
                  f"max_overlap {first['max_overlap']:g}", fontsize=9)
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
               framealpha=0.9)
     return ax
+
+
+def by_dimension(envelopes: list[dict], points: list[dict]) -> dict:
+    """{dimension: (its envelopes, its points)} for each dimension with an envelope, in
+    order (rows and envelopes without a dimension are 2D: files from before 3D)."""
+    dims = sorted({e.get("dimension", 2) for e in envelopes})
+    return {d: ([e for e in envelopes if e.get("dimension", 2) == d],
+                [p for p in points if p.get("dimension", 2) == d]) for d in dims}
 
 
 def draw_points(ax, points: list[dict], x_vacuum: float) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from granshock_cli.report.style import plt
-from tests.validation.extremes_figures import plot_envelope, vacuum_x
+from tests.validation.extremes_figures import by_dimension, plot_envelope, vacuum_x
 
 
 def envelope(alpha):
@@ -49,4 +49,21 @@ def test_the_envelope_shows_the_codes_outlines_and_points():
     assert sum("admitted" in t for t in labels) == 2
     assert {"refused (2.5): fast", "refused (2.5): compressed", "refused (2.5): weak"} <= set(
         labels) and not any("short" in t for t in labels)
+    plt.close(fig)
+
+
+def test_each_dimension_is_its_own_panel():
+    """Spheres' points go with the 3D envelope only, rows and envelopes without a
+    dimension (files from before 3D) with the 2D one; an fcc point is a triangle."""
+    env3 = {**envelope(2.5), "dimension": 3}
+    sphere = {**POINTS[0], "dimension": 3, "scene": "fcc"}
+    panels = by_dimension([envelope(2.5), env3, envelope(3.0)], [*POINTS, sphere])
+    assert list(panels) == [2, 3]
+    assert [e["alpha"] for e in panels[2][0]] == [2.5, 3.0] and panels[3][0] == [env3]
+    assert panels[2][1] == POINTS and panels[3][1] == [sphere]
+    fig, ax = plt.subplots()
+    plot_envelope(*panels[3], ax)
+    drawn = [ln.get_marker() for ln in ax.lines if len(ln.get_xdata()) == 1]
+    assert drawn == ["^"]
+    assert "spheres" in ax.get_title()
     plt.close(fig)
