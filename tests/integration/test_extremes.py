@@ -123,11 +123,16 @@ def test_the_verdicts_say_no(dirs, tmp_path):
 
 
 def test_a_sphere_point_is_judged_with_sphere_masses_and_says_no(dirs, tmp_path):
-    """The fcc crystal's sonic vacuum (500 spheres, alpha 2.5, u_P = 0.01) finishes
-    cleanly, and its verdict fails a NaN in its file, a v_S just outside either bound
-    and an energy error above the tolerance. Its v_S is judged against the 1D theory
-    of a chain of sphere masses: measured within 1 % of it (as the 2D crystal), which
-    the disks' chain (1.22 x faster at this u_P) would put outside the band."""
+    """The fcc crystal's sonic vacuum (500 spheres, 62 (100) layers, alpha 2.5, u_P =
+    0.01) finishes cleanly, and its verdict fails a NaN in its file, a v_S just outside
+    either bound and an energy error above the tolerance.
+
+    Reference: the [100] layers are a 1D chain of spacing r / sqrt 2 whose per-sphere
+    force is 4 cos^alpha(45 deg) eps Delta^(alpha - 1) (four contacts at 45 degrees),
+    and a sonic-vacuum chain's v_S scales as spacing x (eps / m)^(1/alpha), so the
+    front runs at 2^(2/alpha - 1) = 0.8706 x the chain of sphere masses'. Measured
+    +2.0 % above that (the 2D chain's discrete front: +3.8 %); within 4 %. The chain's
+    own speed is 13 % off and the disks' chain 21 % off: both fail."""
     point = next(p for p in ex.grid() if p.name == "fcc_vacuum_a2.5")
     out = dirs[0] / "fcc_vacuum_judged.h5"
     code, stdout, stderr, crash = ex.invoke(point.config, out, dirs[1])
@@ -135,7 +140,11 @@ def test_a_sphere_point_is_judged_with_sphere_masses_and_says_no(dirs, tmp_path)
     summary = json.loads(stdout)
     row = ex.judge_run(point, summary, out)
     assert row["ok"] and row["c_longitudinal"] == 0.0, row
-    assert row["v_S"] == pytest.approx(row["v_s_theory"], rel=0.02)
+    lattice = 2.0 ** (2.0 / 2.5 - 1.0) * row["v_s_theory"]
+    assert row["v_S"] == pytest.approx(lattice, rel=0.04)
+    assert row["v_S"] != pytest.approx(row["v_s_theory"], rel=0.04)
+    disks = float(theory.shock_speed(0.01, 0.0, **ex.chain_params(2.5))) * 2.0 ** -0.2
+    assert row["v_S"] != pytest.approx(disks, rel=0.04)
     lo, hi = row["v_S_bounds"]
     for v_s in (math.nan, 0.999 * lo, 1.001 * hi):
         assert not ex.judge_run(point, {**summary, "v_S": v_s}, out)["ok"]
@@ -153,15 +162,17 @@ def test_a_sphere_point_is_judged_with_sphere_masses_and_says_no(dirs, tmp_path)
 
 def test_the_sphere_bounds_scale_with_the_sphere_chain():
     """Dimensional analysis: the chain's v_S(u_P) is c(m) f(u_P / c(m)) with c ~ m^(-1/2),
-    so the sphere chain's bounds at u_P are the disk chain's at u_P / s, times s, with
-    s = sqrt(m_disk / m_sphere) = sqrt(3/2). Disk bounds on a sphere front would be
-    s x too low."""
+    so the sphere chain's upper bound at u_P is the disk chain's at u_P / s, times s,
+    with s = sqrt(m_disk / m_sphere) = sqrt(3/2) (disk bounds on a sphere front would be
+    s x too low); the lower edge is SCALE_MIN_3D's, not 2D's."""
     s = math.sqrt(1.5)
     for u_p in (1e-4, 1e-2):
         disk = ex.speed_bounds(u_p / s, 1e-5, 2.5, 0.0)
-        sphere = ex.speed_bounds(u_p, 1e-5, 2.5, 0.0, mass="sphere")
-        assert sphere == pytest.approx((s * disk[0], s * disk[1]), rel=1e-12)
+        sphere = ex.speed_bounds(u_p, 1e-5, 2.5, 0.0, dim=3)
+        assert sphere[1] == pytest.approx(s * disk[1], rel=1e-12)
+        assert sphere[0] == pytest.approx(s * disk[0] * ex.SCALE_MIN_3D / ex.SCALE_MIN,
+                                          rel=1e-12)
     assert ex.u_star(1e-5, 2.5, "sphere") == pytest.approx(s * ex.u_star(1e-5, 2.5), rel=1e-12)
     assert ex.mass_of(SUBSET["sphere_aspect50_N500"].config) == "sphere"
-    assert ex.mass_of({"scene": {"kind": "fcc"}}) == "sphere"
+    assert ex.dimension_of({"scene": {"kind": "fcc"}}) == 3
     assert ex.mass_of(SUBSET["aspect50_N300"].config) == "disk"

@@ -16,11 +16,14 @@ point. The grid covers delta0 in {1e-6, 1e-5, 1e-1} x alpha in {2, 2.5, 3} at
 u_P from 1e-3 u_P* to just below the largest speed ``integration.max_overlap``
 admits (and just above it), eta up to 10 eta_c, chains from N = 2, aspect ratios
 0.25 and 50 of the disordered packing and of the crystal, and delta0 = 0 (the
-sonic vacuum) for the crystal and the chain. ``tests/validation/test_extremes.py``
-runs it (``make validate``), ``tests/integration/test_extremes.py`` a subset;
-``python -m tests.validation.extremes`` runs it and writes
+sonic vacuum) for the crystal and the chain. In 3D (:func:`sphere_points`, tag
+"3d"): disordered spheres at delta0 in {1e-6, 1e-5, 1e-1} and alpha in {2, 2.5, 3},
+the fcc crystal at delta0 = 0 and at its thinnest section, and what 3D refuses.
+``tests/validation/test_extremes.py`` runs it (``make validate``),
+``tests/integration/test_extremes.py`` a subset; ``python -m tests.validation.extremes``
+runs it (``--tag 3d``: the 3D points alone) and writes
 benchmarks/results/extremes.json and the envelope figure
-(``extremes_envelope.png``/``.pdf``, :func:`write_figure`).
+(``extremes_envelope.png``/``.pdf``, :func:`write_figure`, a panel per dimension).
 """
 
 from __future__ import annotations
@@ -69,6 +72,14 @@ SOUND_SYST = 0.03
 # wider than the measured spread on either side.
 SCALE_MIN = 0.4
 SCALE_MAX = 1.5
+# Spheres, against the chain of sphere masses: measured 0.45-0.83 in disordered packings
+# (N = 500; the weak fronts, at c_L, lowest: near jamming a sphere packing's c_L is ~0.5 of
+# its chain's c0, a disk packing's ~0.6), 0.83-0.92 in the fcc crystal (whose [100]
+# layers are a chain of 2^(2/alpha - 1) x the chain's strong-shock speed: 0.87 at alpha
+# 2.5). The sound bound holds as in 2D (measured weak v_S / c_L: fcc 0.991 +- 0.006,
+# disordered at delta0 = 0.1 0.982 +- 0.006, c_L / c0 within 1.7 % at N = 8000). The
+# lower edge is a third below the lowest measured, as 2D's; 2D's upper edge contains 3D's.
+SCALE_MIN_3D = 0.33
 
 
 @dataclass(frozen=True)
@@ -347,18 +358,20 @@ def energy_tol(preset: str) -> float:
 
 
 def speed_bounds(u_p: float, delta0: float, alpha: float, c_sound: float,
-                 v_s_err: float = 0.0, mass: str = "disk") -> tuple[float, float]:
+                 v_s_err: float = 0.0, dim: int = 2) -> tuple[float, float]:
     """(lowest, highest) v_S [d/t] a compressive shock may have, with v_S's fit error.
 
     Lowest: faster than the material behind it (u_P: V/V0 = 1 - u_P/v_S > 0), not
     slower than sound, c_sound (the packing's c_L; 0 in a sonic vacuum), within
     :data:`SOUND_SYST`, and at least :data:`SCALE_MIN` x the 1D strong-shock theory.
     Highest: :data:`SCALE_MAX` x that theory. Both theory bounds and the sound bound
-    are widened by three fit errors. ``mass``: the chain's grains, "sphere" in 3D.
+    are widened by three fit errors. ``dim`` 3: the chain of sphere masses, and
+    :data:`SCALE_MIN_3D`.
     """
     err = 3.0 * (v_s_err if v_s_err is not None and math.isfinite(v_s_err) else 0.0)
+    mass, scale_min = ("sphere", SCALE_MIN_3D) if dim == 3 else ("disk", SCALE_MIN)
     scale = float(theory.shock_speed(u_p, delta0, **chain_params(alpha, mass)))
-    lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err, SCALE_MIN * scale - err)
+    lowest = max(u_p, (1.0 - SOUND_SYST) * c_sound - err, scale_min * scale - err)
     return lowest, SCALE_MAX * scale + err
 
 
@@ -398,7 +411,8 @@ def judge_run(p: Point, summary: dict, out: Path) -> dict:
     packing = storage.read_packing(summary["packing"])
     c_sound = float(packing.diagnostics.get("c_longitudinal") or 0.0)
     v_s, u_p, d0 = summary.get("v_S"), summary["piston_speed"], summary["delta0"]
-    lo, hi = speed_bounds(u_p, d0, alpha, c_sound, summary.get("v_S_err"), mass_of(cfg))
+    lo, hi = speed_bounds(u_p, d0, alpha, c_sound, summary.get("v_S_err"),
+                          dimension_of(cfg))
     energy = summary.get("energy_balance_error")
     checks = {
         "non_finite": non_finite_series(out),
@@ -457,7 +471,9 @@ def envelope(alpha: float = 2.5, n_particles: int = 1000, max_overlap: float = 0
     from granshock_cli import config as cfgmod
     from granshock_cli.experiment.limits import config_refusal
 
-    delta0s = np.logspace(-8, math.log10(0.2), 36) if delta0s is None else np.asarray(delta0s)
+    # clipped: logspace's last value is 0.2 + 4e-17, above target.delta0's bound of 0.2
+    delta0s = (np.minimum(np.logspace(-8, math.log10(0.2), 36), 0.2) if delta0s is None
+               else np.asarray(delta0s))
     speeds = np.logspace(-18, 0, 55) if speeds is None else np.asarray(speeds)
     codes = np.zeros((len(speeds), len(delta0s)), int)
     scene = {**SCENE, **(scene or {}), "n_particles": n_particles}

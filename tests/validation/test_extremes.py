@@ -1,13 +1,14 @@
 """Stability at the extremes, the whole grid (``make validate``; about 4 minutes on one
-core): every point of :func:`tests.validation.extremes.grid` finishes cleanly (no NaN or
+core for the 2D points, 3 for the 3D ones): every point of :func:`tests.validation.extremes.grid` finishes cleanly (no NaN or
 inf recorded, energy balance within its preset's tolerance, v_S within its physical
 bounds) or is refused with exit 2, no run file and a message naming the limit.
 
 The bounds and tolerances, and why, are in :mod:`tests.validation.extremes`:
 :func:`~tests.validation.extremes.energy_tol` (default 1e-4, the issue's target, scaled by
 dt_factor^2 for the other presets) and :func:`~tests.validation.extremes.speed_bounds`
-(at least u_P, c_L less 3 % and 0.4 x the 1D strong-shock theory; at most 1.5 x
-that theory; the last three widened by three fit errors).
+(at least u_P, c_L less 3 % and 0.4 x the 1D strong-shock theory, 0.33 x for spheres
+against the chain of sphere masses; at most 1.5 x that theory; the last three widened
+by three fit errors).
 """
 
 from __future__ import annotations
