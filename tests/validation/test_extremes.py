@@ -1,7 +1,8 @@
 """Stability at the extremes, the whole grid (``make validate``; about 4 minutes on one
-core for the 2D points, 3 for the 3D ones): every point of :func:`tests.validation.extremes.grid` finishes cleanly (no NaN or
-inf recorded, energy balance within its preset's tolerance, v_S within its physical
-bounds) or is refused with exit 2, no run file and a message naming the limit.
+core for the 2D points, 3 for the 3D ones): every point of
+:func:`tests.validation.extremes.grid` finishes cleanly (no NaN or inf recorded, energy
+balance within its preset's tolerance, v_S within its physical bounds) or is refused
+with exit 2, no run file and a message naming the limit.
 
 The bounds and tolerances, and why, are in :mod:`tests.validation.extremes`:
 :func:`~tests.validation.extremes.energy_tol` (default 1e-4, the issue's target, scaled by

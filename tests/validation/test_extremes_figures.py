@@ -66,4 +66,6 @@ def test_each_dimension_is_its_own_panel():
     drawn = [ln.get_marker() for ln in ax.lines if len(ln.get_xdata()) == 1]
     assert drawn == ["^"]
     assert "spheres" in ax.get_title()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "ran: fcc" in labels and "ran: chain" not in labels
     plt.close(fig)
