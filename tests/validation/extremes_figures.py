@@ -58,7 +58,8 @@ def plot_envelope(envelopes: list[dict], points: list[dict], ax=None):
     ax.text(vacuum_x(first), math.sqrt(u[0] * u[-1]), r"$\delta_0 = 0$ (sonic vacuum)",
             ha="center", va="center", rotation=90, fontsize=7)
     handles += [Line2D([], [], ls="none", marker=MARKERS[k], color="0.3", label=f"ran: {k}")
-                for k in MARKERS if any(p["scene"] == k for p in points)]
+                for k in MARKERS if any(p["scene"] == k and p["outcome"] == "ran"
+                                        for p in points)]
     handles += [Line2D([], [], ls="none", marker="o", color="0.3", label="grid point: ran"),
                 Line2D([], [], ls="none", marker="x", color="0.3", label="grid point: refused"),
                 Line2D([], [], ls="none", marker="s", mfc="none", mec="red",

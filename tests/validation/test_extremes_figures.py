@@ -57,15 +57,16 @@ def test_each_dimension_is_its_own_panel():
     dimension (files from before 3D) with the 2D one; an fcc point is a triangle."""
     env3 = {**envelope(2.5), "dimension": 3}
     sphere = {**POINTS[0], "dimension": 3, "scene": "fcc"}
-    panels = by_dimension([envelope(2.5), env3, envelope(3.0)], [*POINTS, sphere])
+    refused = {**POINTS[1], "dimension": 3, "scene": "hexagonal"}
+    panels = by_dimension([envelope(2.5), env3, envelope(3.0)], [*POINTS, sphere, refused])
     assert list(panels) == [2, 3]
     assert [e["alpha"] for e in panels[2][0]] == [2.5, 3.0] and panels[3][0] == [env3]
-    assert panels[2][1] == POINTS and panels[3][1] == [sphere]
+    assert panels[2][1] == POINTS and panels[3][1] == [sphere, refused]
     fig, ax = plt.subplots()
     plot_envelope(*panels[3], ax)
     drawn = [ln.get_marker() for ln in ax.lines if len(ln.get_xdata()) == 1]
-    assert drawn == ["^"]
+    assert drawn == ["^", "x"]
     assert "spheres" in ax.get_title()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert "ran: fcc" in labels and "ran: chain" not in labels
+    assert "ran: fcc" in labels and "ran: hexagonal" not in labels  # only refused here
     plt.close(fig)
