@@ -42,12 +42,14 @@ def _outcome(relax: disordered.Relaxer, path: str, status: str, converged: bool,
 
 def default(snap: Snapshot) -> dict:
     relax = _relaxer(snap)
-    path = "newton"
+    # the polish: Newton's (disks), or FIRE's own (spheres: minimize.newton off)
+    polish = "newton" if relax.newton else "fire"
+    path = polish
     notes: list[str] = []
     try:
         if snap.level != "r1e-5":  # a r1e-5 snapshot is where FIRE hands over
             relax(snap.pressure, max(disordered.ROUND_TOL, snap.force_tol), "round 1")
-            path = "fire+newton"
+            path = "fire+" + polish
         relax.polish(snap.pressure, snap.force_tol, "polish", notes.append)
     except RunFailure as err:
         return _outcome(relax, path + "+fire fallback", f"failed: {err}", False, notes)

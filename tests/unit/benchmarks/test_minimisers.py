@@ -208,6 +208,7 @@ def test_the_default_from_a_sphere_snapshot_is_the_protocols_minimum(spheredir, 
                   warmup=False, log=lambda msg: None, dim=3)
     ref = doc["records"][0]
     assert ref["dim"] == 3 and ref["converged"] and ref["minimum"]["tolerances_met"]
+    assert ref["path"] == "fire+fire"  # spheres polish with FIRE: minimize.newton is off
     m = ref["minimum"]
     assert m["enthalpy"] == pytest.approx(
         m["energy"] + snapshots.load(snapshots.path_of(200, DELTA0, SEED, "start", spheredir, 3))
