@@ -117,38 +117,24 @@ def _unstable_spheres(n, i, j, k, t, nvec, walls) -> np.ndarray:
 
 
 def generalized_forces(system: System, pressure: float, pairs) -> np.ndarray:
-    """g = -dH/dq, (D N + D,): the grains' net forces, then the box's."""
-    if system.box.lz is not None:
-        return _generalized_forces3(system, pressure, pairs)
-    n = system.n
-    _, _, f, _, nvec, _, s, _ = pairs
-    g = np.empty(2 * n + 2)
-    g[: 2 * n] = system.force.ravel()
-    box = system.box
-    x = system.pos[:, 0]
-    over = system.radius - (box.x_hi - x)
-    touch = over > 0.0
-    f_right = system.law.force(system.wall_eps[touch], over[touch]).sum()
-    g[2 * n] = f_right - pressure * box.ly
-    # dU/dLy = sum f s n_y (the image's overlap grows by s n_y per unit of Ly)
-    g[2 * n + 1] = -np.sum(f * s * nvec[:, 1]) - pressure * box.lx
-    return g
-
-
-def _generalized_forces3(system: System, pressure: float, pairs) -> np.ndarray:
-    """:func:`generalized_forces` of spheres, (3N + 3,): the box's after the grains'."""
+    """g = -dH/dq, (D N + D,): the grains' net forces, then the box's (Lx, Ly[, Lz])."""
     n = system.n
     _, _, f, _, nvec, _, s, _ = pairs
     box = system.box
-    g = np.empty(3 * n + 3)
-    g[: 3 * n] = system.force.ravel()
+    dim = box.dim
+    lengths = box.lengths
+    shifts = s[:, None] if s.ndim == 1 else s  # the image shifts along y (and z)
+    g = np.empty(dim * n + dim)
+    g[: dim * n] = system.force.ravel()
     over = system.radius - (box.x_hi - system.pos[:, 0])
     touch = over > 0.0
     f_right = system.law.force(system.wall_eps[touch], over[touch]).sum()
-    g[3 * n] = f_right - pressure * box.ly * box.lz
-    # dU/dL_a = sum f s_a n_a (the image's overlap grows by s_a n_a per unit of L_a)
-    g[3 * n + 1] = -np.sum(f * s[:, 0] * nvec[:, 1]) - pressure * box.lx * box.lz
-    g[3 * n + 2] = -np.sum(f * s[:, 1] * nvec[:, 2]) - pressure * box.lx * box.ly
+    # d(P V)/dL_a = P V / L_a, the product of the other lengths in their order
+    g[dim * n] = f_right - pressure * math.prod(lengths[1:])
+    for a in range(1, dim):
+        # dU/dL_a = sum f s_a n_a (the image's overlap grows by s_a n_a per unit of L_a)
+        others = math.prod(lengths[b] for b in range(dim) if b != a)
+        g[dim * n + a] = -np.sum(f * shifts[:, a - 1] * nvec[:, a]) - pressure * others
     return g
 
 

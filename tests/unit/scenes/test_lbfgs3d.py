@@ -63,11 +63,12 @@ def test_the_3d_gradient_is_the_derivative_of_the_enthalpy(spheres):
     v[-1] = 1.0
     fd = (fn(z + 1e-7 * v, tmp)[0] - fn(z - 1e-7 * v, tmp)[0]) / 2e-7
     assert abs(p * z[-3] * z[-2] - fd) > 0.1 * abs(p * z[-3] * z[-2])
-    # the grains' rows and Lx against newton's generalized forces (g = -dH/dq)
+    # the grains' rows and the box's against newton's generalized forces (g = -dH/dq),
+    # two independent codes of the same derivative
     fn.unpack(z)
     g_newton = newton.generalized_forces(system, p, newton._pairs(system))
     assert np.allclose(-g_newton[:-3], g[:-3], atol=1e-12 * np.abs(g).max())
-    assert -g_newton[-3] == pytest.approx(g[-3], rel=1e-9)
+    assert -g_newton[-3:] == pytest.approx(g[-3:], rel=1e-9)
 
 
 def test_the_3d_kernel_matches_the_force_kernel(spheres):
