@@ -104,7 +104,7 @@ def run(k_rep: int = 500, repeats: int = 5) -> dict:
     vv = VelocityVerlet(ms, 0.01, piston=Piston(p.box.x_lo, 1e-3))
     vv.prime()
     fs = fresh()
-    g, pl, law = s.grains(), s.pair_list(), law_terms(s.law)
+    g, pl, law = s.grains(), s.pair_list(gather=True), law_terms(s.law)
     nch = (s.n + CHUNK - 1) // CHUNK
     red = np.zeros(nch, dtype=F.REDUCTION)
     flags = np.zeros(nch, dtype=np.int64)

@@ -768,7 +768,7 @@ def minimize(
     while True:
         prm = prm._replace(max_iter=int(min(params.max_iter, next_report)))
         status = fire_kernel.for_size(n)(
-            system.grains(), system.pair_list(),
+            system.grains(), system.pair_list(gather=True),
             (system.nl.skin, system.nl.ref_ly, system.nl.ref_lz, mid), prm, state,
             law_terms(system.law).normal, (system.acc, red, flags), mix,
         )

@@ -12,14 +12,15 @@ The force evaluation is two conflict-free passes over the half list:
 Each pass writes only its own rows, so it can run in parallel; every sum is
 formed in an order that does not depend on the thread count.
 
-The velocity-Verlet step has a third form (:mod:`granshock_cli.md.integrate`):
-on one thread, :func:`scatter_chunk` takes each pair once and subtracts its
+On one thread the force evaluation and the velocity-Verlet step
+(:mod:`granshock_cli.md.integrate`) take a third form:
+:func:`scatter_chunk` takes each pair once and subtracts its
 reaction from ``force[j]`` at once, with no slot stores and no gather (the
 two passes cost 1.3x a scatter loop on the same list, N = 10^4); in parallel,
 rows and then :func:`column_first`, which adds in the scatter's order (the
-reactions first), so the step's bits do not depend on the thread count. The
-force evaluation of a packing and FIRE use the same column pass: one order
-everywhere. Per-chunk
+reactions first), so the bits do not depend on the thread count. FIRE
+always takes the two passes (its column pass also forms FIRE's sums), in the
+same order: one order everywhere. Per-chunk
 accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.
@@ -438,6 +439,21 @@ def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):
 
 
 compute_forces_kernel = kernel(_compute_forces)
+
+
+@serial
+def scatter_forces_kernel(g, pl, n_active, walls, normal, damping, stats, acc):
+    """:func:`_compute_forces` on one thread: each pair once, its reaction
+    scattered (:func:`scatter_chunk`), in chunk order. The same bits as the two
+    passes (scatter_chunk's docstring), and it reads neither the pair-force
+    slots nor the transposed index, so a one-thread system never allocates them."""
+    n_chunks = (n_active + CHUNK - 1) // CHUNK
+    law = Law(normal=normal, damping=damping)
+    clear_forces(n_active, g, period(walls.ly, walls.lz))
+    for ch in range(n_chunks):
+        lo = ch * CHUNK
+        scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, walls, law, stats,
+                      acc[ch])
 
 
 @inline

@@ -416,9 +416,10 @@ class VelocityVerlet(PistonVerlet):
                           delta_limit=self.delta_limit, rebuild_d2=(0.5 * s.nl.skin) ** 2,
                           runaway_d2=s.nl.skin ** 2)
             law = law_terms(s.law, self.eta)
+            serial = fn is verlet_kernel.serial
             done, status = fn(
-                s.grains(), s.pair_list(), self._walls(), law.normal, law.damping, steps,
-                (s.acc, self.flags, self.totals.view(TOTALS)), fn is verlet_kernel.serial,
+                s.grains(), s.pair_list(gather=not serial), self._walls(), law.normal,
+                law.damping, steps, (s.acc, self.flags, self.totals.view(TOTALS)), serial,
             )
             self.step += done
             remaining -= done

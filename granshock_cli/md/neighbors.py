@@ -6,8 +6,12 @@ cells are then boxes in x, y and z, the geometry part of md/geometry.py picked
 by the period ``lz``, None in 2D), together with the pair
 prefactor eps_ij, so the force loop never recomputes it. A transposed index
 (for each ``j``, the slots ``k`` with ``index[k] == j``, in increasing ``k``)
-lets the force kernel gather the reaction forces without write conflicts,
-which is what makes forces independent of the thread count.
+lets the parallel force kernels gather the reaction forces without write
+conflicts, which is what makes forces independent of the thread count. It is
+made by :func:`transpose`, once per build, only when a gather pass asks for
+it: the serial passes scatter the reactions and never read it, so a
+one-thread run holds no transposed index (benchmarks/NOTES.md, the memory of
+a 3D run).
 
 Only rows ``i < n_rows`` are built: when particles are ordered by x and only a
 prefix is being integrated (the activation front of a shock run), the rest of
@@ -95,10 +99,12 @@ class NeighborList:
     start ((n_rows+1,) int64): row offsets; ``index[start[i]:start[i+1]]`` = row i.
     index ((capacity,) int64): neighbour j > i.
     eps ((capacity,) float64): eps_ij for the slot.
-    tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index.
+    tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index,
+        empty until :func:`transpose` first makes it.
     ref_pos ((N, D) float64): positions at the last build [d].
     ref_ly (float): the periodic length at the last build [d].
     ref_lz (float or None): the period in z at the last build [d] (None in 2D).
+    tr_build (int): the build (``n_builds``) the transposed index is of, -1: none.
     """
 
     skin: float
@@ -112,6 +118,7 @@ class NeighborList:
     ref_ly: float = 0.0
     n_builds: int = 0
     ref_lz: float | None = None
+    tr_build: int = -1
 
     @property
     def n_pairs(self) -> int:
@@ -229,6 +236,20 @@ def _transpose(n, n_rows, start, index, tr_start, tr_slot):
         fill[j] += 1
 
 
+def transpose(nl: NeighborList) -> None:
+    """Make ``nl``'s transposed index of its current build, if not made yet (its
+    arrays allocated on first use, grown with the list's capacity)."""
+    if nl.tr_build == nl.n_builds:
+        return
+    n = len(nl.start) - 1
+    if len(nl.tr_start) != n + 1:
+        nl.tr_start = np.zeros(n + 1, dtype=np.int64)
+    if len(nl.tr_slot) < len(nl.index):
+        nl.tr_slot = np.empty(len(nl.index), dtype=np.int64)
+    _transpose(n, nl.n_rows, nl.start, nl.index, nl.tr_start, nl.tr_slot)
+    nl.tr_build = nl.n_builds
+
+
 def max_cutoff(radius: np.ndarray, skin: float) -> float:
     return 2.0 * float(np.max(radius)) + skin
 
@@ -274,8 +295,8 @@ def empty_list(n: int, skin: float, dim: int = 2) -> NeighborList:
         start=np.zeros(n + 1, dtype=np.int64),
         index=np.empty(cap, dtype=np.int64),
         eps=np.empty(cap, dtype=np.float64),
-        tr_start=np.zeros(n + 1, dtype=np.int64),
-        tr_slot=np.empty(cap, dtype=np.int64),
+        tr_start=np.empty(0, dtype=np.int64),
+        tr_slot=np.empty(0, dtype=np.int64),
         ref_pos=np.zeros((n, dim)),
     )
 
@@ -311,11 +332,9 @@ def build(
         cap = int(n_pairs * SPARE) + 16
         nl.index = np.empty(cap, dtype=np.int64)
         nl.eps = np.empty(cap, dtype=np.float64)
-        nl.tr_slot = np.empty(cap, dtype=np.int64)
     scan(pos, radius, grid, count._replace(count_only=False),
          Rows(start=start, index=nl.index, eps=nl.eps))
     start[n_rows + 1 :] = n_pairs
-    _transpose(n, n_rows, start, nl.index, nl.tr_start, nl.tr_slot)
     nl.n_rows = n_rows
     nl.ref_pos[:] = pos
     nl.ref_ly = float(ly)

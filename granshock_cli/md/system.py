@@ -30,6 +30,7 @@ from granshock_cli.md.forces import (
     grain_observables,
     n_chunks,
     new_acc,
+    scatter_forces_kernel,
 )
 from granshock_cli.md.grain_table import width
 
@@ -173,7 +174,7 @@ class System:
         self.acc = new_acc(n)
         if self.nl is None:
             self.nl = neighbors.empty_list(n, self.skin, self.box.dim)
-        self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
+        self.pair_force = np.zeros((0, self.box.dim))  # allocated by the first gather
 
     @property
     def n(self) -> int:
@@ -184,9 +185,20 @@ class System:
         return Grains(pos=self.pos, vel=self.vel, force=self.force, radius=self.radius,
                       inv_mass=self.inv_mass, wall_eps=self.wall_eps)
 
-    def pair_list(self, nl: neighbors.NeighborList | None = None) -> PairList:
-        """The neighbour list ``nl`` (default: the system's) with the pair-force slots."""
+    def pair_list(self, nl: neighbors.NeighborList | None = None,
+                  gather: bool = False) -> PairList:
+        """The neighbour list ``nl`` (default: the system's) with the pair-force slots.
+
+        gather: for a kernel with a column pass (the parallel forces and Verlet
+        step, FIRE), which reads the slots and the transposed index: they are
+        made here, on first use (the serial passes read neither, so a
+        one-thread system holds none: capacity x (3 D + 1) x 8 bytes).
+        """
         nl = self.nl if nl is None else nl
+        if gather:
+            neighbors.transpose(nl)
+            if len(self.pair_force) < len(nl.index):
+                self.pair_force = np.zeros((len(nl.index), self.box.dim))
         return PairList(start=nl.start, index=nl.index, eps=nl.eps, tr_start=nl.tr_start,
                         tr_slot=nl.tr_slot, pair_force=self.pair_force, ref_pos=nl.ref_pos)
 
@@ -224,25 +236,17 @@ class System:
         for name in ("pos", "vel", "force", "radius", "mass", "inv_mass", "wall_eps"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
         self.nl = neighbors.empty_list(self.n, self.skin, self.box.dim)
-        self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
 
     def rebuild(self, n_rows: int | None = None) -> None:
         self.wrap()
         neighbors.build(self.nl, self.pos, self.radius, self.box.ly, self.law, n_rows,
                         self.box.lz)
-        self._fit_pair_force()
 
     def rebuild_from_reference(self) -> None:
         """Rebuild the list exactly as it was last built (for bit-identical resume)."""
         ref = self.nl.ref_pos.copy()
         neighbors.build(self.nl, ref, self.radius, self.nl.ref_ly, self.law, self.nl.n_rows,
                         self.nl.ref_lz)
-        self._fit_pair_force()
-
-    def _fit_pair_force(self) -> None:
-        """Grow the pair-force slots to the list's capacity."""
-        if len(self.pair_force) < len(self.nl.index):
-            self.pair_force = np.zeros((len(self.nl.index), self.box.dim))
 
     def ensure_list(self, n_rows: int | None = None) -> None:
         n_rows = self.n if n_rows is None else n_rows
@@ -255,14 +259,17 @@ class System:
 
     def compute_forces(self, eta: float = 0.0, u_lo: float = 0.0, stats: bool = True,
                        n_active: int | None = None) -> ForceSummary:
-        """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all)."""
+        """Evaluate ``self.force`` for grains ``[0, n_active)`` (default all): on one
+        thread by the scatter pass, in parallel by rows and columns (the same bits,
+        md/forces.py)."""
         n_active = self.n if n_active is None else int(n_active)
         self.ensure_list(n_active)
         law = law_terms(self.law, eta)
-        compute_forces_kernel.for_size(n_active)(
-            self.grains(), self.pair_list(), n_active, self.walls(u_lo), law.normal,
-            law.damping, bool(stats), self.acc,
-        )
+        fn = compute_forces_kernel.for_size(n_active)
+        serial = fn is compute_forces_kernel.serial
+        fn = scatter_forces_kernel if serial else fn
+        fn(self.grains(), self.pair_list(gather=not serial), n_active, self.walls(u_lo),
+           law.normal, law.damping, bool(stats), self.acc)
         return summarize(self.acc[: n_chunks(n_active)])
 
     def grain_observables(

@@ -10,7 +10,7 @@ import pytest
 
 from granshock_cli.md.bundles import law_terms
 from granshock_cli.md.contact import ContactLaw
-from granshock_cli.md.forces import pair_contact, wall_contact
+from granshock_cli.md.forces import compute_forces_kernel, new_acc, pair_contact, wall_contact
 from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import set_threads
 from granshock_cli.md.system import Box, System
@@ -69,6 +69,9 @@ def test_pair_helper_of_both_kernels_matches_naive(alpha, kind):
     obs, _ = s.grain_observables()
     nl, ly = s.nl, s.box.ly
     terms = law_terms(law)
+    # the slots: written by the two-pass kernel only (one thread scatters instead)
+    compute_forces_kernel.serial(s.grains(), s.pair_list(gather=True), s.n, s.walls(),
+                                 terms.normal, terms.damping, False, new_acc(s.n))
     wrong = terms._replace(normal=terms.normal._replace(am1=terms.normal.am1 + 1e-3,
                                                         exponent_code=0))
     want = np.zeros((s.n, 7))

@@ -25,6 +25,8 @@ def test_neighbour_list_matches_naive(skin, ly):
     assert listed_pairs(nl, s.n) == want
     assert any(abs(s.pos[i, 1] - s.pos[j, 1]) > ly / 2 for i, j in want)  # images in play
     # transposed index: for each j, exactly the slots naming j, in slot order
+    assert nl.tr_slot.size == 0  # made on first use only
+    neighbors.transpose(nl)
     for j in range(s.n):
         slots = nl.tr_slot[nl.tr_start[j] : nl.tr_start[j + 1]]
         assert np.all(nl.index[slots] == j)
@@ -73,6 +75,9 @@ def test_list_grows_instead_of_truncating():
     assert s.nl.n_pairs == len(want) > 3
     assert len(s.nl.index) >= s.nl.n_pairs
     assert listed_pairs(s.nl, s.n) == want
+    neighbors.transpose(s.nl)  # its slots grow with the list
+    assert len(s.nl.tr_slot) >= s.nl.n_pairs
+    assert sorted(s.nl.tr_slot[: s.nl.n_pairs]) == list(range(s.nl.n_pairs))
 
 
 def test_rebuild_criterion():

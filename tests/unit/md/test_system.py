@@ -158,3 +158,82 @@ def test_reorder_renumbers_every_grain_array():
     assert np.abs(wrong.force - before[order]).max() > 1e-3 * scale
     with pytest.raises(ValueError):
         s.reorder(order[:-1])
+
+
+def _gathered_forces(s, eager: bool):
+    """Forces, per-chunk totals and slots of the two-pass kernel (rows, then columns
+    through the transposed index) on ``s``, its slots made before the list
+    (``eager``, as every System did) or by the first gather after it."""
+    from granshock_cli.md.bundles import law_terms
+    from granshock_cli.md.forces import compute_forces_kernel, new_acc
+
+    s.nl = neighbors.empty_list(s.n, s.skin, s.box.dim)
+    if eager:
+        s.pair_list(gather=True)
+    s.rebuild()
+    terms = law_terms(s.law, 0.3)
+    acc = new_acc(s.n)
+    compute_forces_kernel.serial(s.grains(), s.pair_list(gather=True), s.n, s.walls(0.01),
+                                 terms.normal, terms.damping, True, acc)
+    return s.force.copy(), acc
+
+
+def _systems():
+    from tests.unit.md.test_dimension3 import random_spheres
+
+    return {"2D": random_system(n=150, seed=3), "3D": random_spheres(n=160, seed=4)}
+
+
+@pytest.mark.parametrize("dim", ["2D", "3D"])
+def test_a_one_thread_system_holds_no_pair_force_slots(dim):
+    """Forces, a Verlet run with list rebuilds and the observables on one thread
+    allocate neither the pair-force slots nor the transposed index; the gather
+    path (2 threads) allocates both, to the list's capacity, so the check can fail."""
+    from granshock_cli.md import jit
+    from granshock_cli.md.integrate import Piston, VelocityVerlet
+
+    s = _systems()[dim]
+    vv = VelocityVerlet(s, 0.02, piston=Piston(0.0, 0.05), eta=0.1)
+    vv.prime()
+    vv.run(300)
+    s.grain_observables()
+    assert s.nl.n_builds > 1
+    assert s.pair_force.size == 0 and s.nl.tr_slot.size == 0 and s.nl.tr_start.size == 0
+    jit.set_threads(2)
+    assert s.n >= jit.PARALLEL_MIN  # conftest lowers the threshold: the parallel build runs
+    vv.run(10)
+    assert s.pair_force.shape == (len(s.nl.index), s.box.dim)
+    assert len(s.nl.tr_slot) == len(s.nl.index) and len(s.nl.tr_start) == s.n + 1
+
+
+@pytest.mark.parametrize("dim", ["2D", "3D"])
+def test_lazy_slots_give_the_eager_forces(dim):
+    """The two-pass kernel with slots made on first use, with slots made before
+    the list, and the one-thread scatter pass of compute_forces: the same forces
+    and totals bit for bit (a dashpot and the piston moving). A transposed index
+    of an earlier build, taken as current, gives other forces: the comparison
+    sees a stale index."""
+    s = _systems()[dim]
+    lazy, acc_lazy = _gathered_forces(s, eager=False)
+    eager, acc_eager = _gathered_forces(s, eager=True)
+    s.nl = neighbors.empty_list(s.n, s.skin, s.box.dim)
+    s.pair_force = s.pair_force[:0]
+    s.compute_forces(eta=0.3, u_lo=0.01)
+    assert s.pair_force.size == 0
+    assert np.array_equal(lazy, eager) and np.array_equal(acc_lazy, acc_eager)
+    assert np.array_equal(s.force, lazy)
+    assert np.array_equal(s.acc, acc_lazy)
+    # stale: move the grains, rebuild, and mark the old transposed index current
+    neighbors.transpose(s.nl)
+    s.pos[:, 0] = s.pos[::-1, 0]
+    s.rebuild()
+    s.nl.tr_build = s.nl.n_builds
+    from granshock_cli.md.bundles import law_terms
+    from granshock_cli.md.forces import compute_forces_kernel, new_acc
+
+    terms = law_terms(s.law)
+    compute_forces_kernel.serial(s.grains(), s.pair_list(gather=True), s.n, s.walls(),
+                                 terms.normal, terms.damping, False, new_acc(s.n))
+    stale = s.force.copy()
+    s.compute_forces()
+    assert not np.array_equal(stale, s.force)
