@@ -46,8 +46,8 @@ def test_no_damping_has_no_dashpot_code():
         acc = new_acc(s.n)
         terms = law_terms(s.law)._replace(damping=damping)
         s.vel[:] = np.random.default_rng(1).normal(scale=1e-2, size=s.vel.shape)
-        compute_forces_kernel.serial(s.grains(), s.pair_list(), s.n, s.walls(), terms.normal,
-                                     terms.damping, False, acc)
+        compute_forces_kernel.serial(s.grains(), s.pair_list(gather=True), s.n, s.walls(),
+                                     terms.normal, terms.damping, False, acc)
         out[type(damping)] = (acc[:, A_DISS].sum(), s.force.copy())
     assert out[Dashpot][0] > 0.0 and out[NoDamping][0] == 0.0
     assert not np.array_equal(out[Dashpot][1], out[NoDamping][1])
