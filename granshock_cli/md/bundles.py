@@ -44,10 +44,11 @@ class Grains(NamedTuple):
 class PairList(NamedTuple):
     """The half neighbour list (see :mod:`granshock_cli.md.neighbors`) and its pair forces.
 
-    start ((n_rows + 1,) int64): row offsets, row i is ``index[start[i]:start[i+1]]``.
-    index ((capacity,) int64): the neighbour j > i of each slot.
+    start ((n_rows + 1,) int32): row offsets, row i is ``index[start[i]:start[i+1]]``.
+    index ((capacity,) int32): the neighbour j > i of each slot.
     eps ((capacity,) float64): the pair prefactor eps_ij of each slot.
-    tr_start ((N + 1,) int64), tr_slot ((capacity,) int64): the transposed index.
+    tr_start ((N + 1,) int32), tr_slot ((capacity,) int32): the transposed index
+        (empty for the serial passes, which do not read it).
     pair_force ((capacity, D) float64): force of slot k's pair on its row grain
         [E* d^2] (written by the row pass, read by the column pass).
     ref_pos ((N, D) float64): positions at the last list build [d].

@@ -38,6 +38,11 @@ from granshock_cli.md.geometry import depth, norm2, period, row, separation
 from granshock_cli.md.jit import CHUNK, kernel, loop_body, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
+# The list's integers (row offsets, neighbour indices, the transposed index): int32
+# halves them (4 + 4 x capacity bytes a grain, 33 B in 3D: benchmarks/NOTES.md), and
+# 2^31 - 1 slots is more than any box the config admits (2e7 grains) lists.
+INDEX = np.int32
+MAX_SLOTS = int(np.iinfo(INDEX).max)
 
 
 class CellGrid(NamedTuple):
@@ -83,8 +88,8 @@ class Scan(NamedTuple):
 
 
 class Rows(NamedTuple):
-    """The list a scan writes: start ((N + 1,) int64) row offsets, index
-    ((capacity,) int64) the neighbour j of each slot, eps ((capacity,) float64)
+    """The list a scan writes: start ((N + 1,) int32) row offsets, index
+    ((capacity,) int32) the neighbour j of each slot, eps ((capacity,) float64)
     its pair prefactor (see :class:`NeighborList`)."""
 
     start: np.ndarray
@@ -96,10 +101,10 @@ class Rows(NamedTuple):
 class NeighborList:
     """Half Verlet list; arrays are reused across rebuilds.
 
-    start ((n_rows+1,) int64): row offsets; ``index[start[i]:start[i+1]]`` = row i.
-    index ((capacity,) int64): neighbour j > i.
+    start ((n_rows+1,) int32): row offsets; ``index[start[i]:start[i+1]]`` = row i.
+    index ((capacity,) int32): neighbour j > i.
     eps ((capacity,) float64): eps_ij for the slot.
-    tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index,
+    tr_start ((N+1,) int32), tr_slot ((capacity,) int32): the transposed index,
         empty until :func:`transpose` first makes it.
     ref_pos ((N, D) float64): positions at the last build [d].
     ref_ly (float): the periodic length at the last build [d].
@@ -243,9 +248,9 @@ def transpose(nl: NeighborList) -> None:
         return
     n = len(nl.start) - 1
     if len(nl.tr_start) != n + 1:
-        nl.tr_start = np.zeros(n + 1, dtype=np.int64)
+        nl.tr_start = np.zeros(n + 1, dtype=INDEX)
     if len(nl.tr_slot) < len(nl.index):
-        nl.tr_slot = np.empty(len(nl.index), dtype=np.int64)
+        nl.tr_slot = np.empty(len(nl.index), dtype=INDEX)
     _transpose(n, nl.n_rows, nl.start, nl.index, nl.tr_start, nl.tr_slot)
     nl.tr_build = nl.n_builds
 
@@ -292,11 +297,11 @@ def empty_list(n: int, skin: float, dim: int = 2) -> NeighborList:
     return NeighborList(
         skin=float(skin),
         n_rows=0,
-        start=np.zeros(n + 1, dtype=np.int64),
-        index=np.empty(cap, dtype=np.int64),
+        start=np.zeros(n + 1, dtype=INDEX),
+        index=np.empty(cap, dtype=INDEX),
         eps=np.empty(cap, dtype=np.float64),
-        tr_start=np.empty(0, dtype=np.int64),
-        tr_slot=np.empty(0, dtype=np.int64),
+        tr_start=np.empty(0, dtype=INDEX),
+        tr_slot=np.empty(0, dtype=INDEX),
         ref_pos=np.zeros((n, dim)),
     )
 
@@ -326,11 +331,14 @@ def build(
     start[0] = 0
     scan = _scan.for_size(n_rows)
     scan(pos, radius, grid, count, Rows(start=start, index=nl.index, eps=nl.eps))
-    np.cumsum(start[1 : n_rows + 1], out=start[1 : n_rows + 1])
-    n_pairs = int(start[n_rows])
+    n_pairs = int(start[1 : n_rows + 1].sum(dtype=np.int64))
+    if n_pairs > MAX_SLOTS:
+        raise ValueError(f"{n_pairs} listed pairs: more than the int32 slots of a list "
+                         f"({MAX_SLOTS}); use fewer grains or a smaller skin")
+    np.cumsum(start[1 : n_rows + 1], dtype=INDEX, out=start[1 : n_rows + 1])
     if n_pairs > len(nl.index):
-        cap = int(n_pairs * SPARE) + 16
-        nl.index = np.empty(cap, dtype=np.int64)
+        cap = min(int(n_pairs * SPARE) + 16, MAX_SLOTS)
+        nl.index = np.empty(cap, dtype=INDEX)
         nl.eps = np.empty(cap, dtype=np.float64)
     scan(pos, radius, grid, count._replace(count_only=False),
          Rows(start=start, index=nl.index, eps=nl.eps))

@@ -71,7 +71,7 @@ def contact_pairs(system: System):
     nl = system.nl
     n_pairs = nl.n_pairs
     i = np.repeat(np.arange(nl.n_rows), np.diff(nl.start[: nl.n_rows + 1]))
-    j = nl.index[:n_pairs]
+    j = nl.index[:n_pairs].astype(np.int64)  # the list's int32, as i (and as before)
     d = system.pos[i] - system.pos[j]
     ly = system.box.ly
     d[:, 1] -= ly * np.round(d[:, 1] / ly)

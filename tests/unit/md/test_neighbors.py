@@ -67,9 +67,9 @@ def test_partial_rows_are_complete_rows():
 def test_list_grows_instead_of_truncating():
     s = random_system(n=120, seed=1)
     s.nl = neighbors.empty_list(s.n, s.skin)
-    s.nl.index = np.empty(3, dtype=np.int64)  # far too small on purpose
+    s.nl.index = np.empty(3, dtype=neighbors.INDEX)  # far too small on purpose
     s.nl.eps = np.empty(3)
-    s.nl.tr_slot = np.empty(3, dtype=np.int64)
+    s.nl.tr_slot = np.empty(3, dtype=neighbors.INDEX)
     s.rebuild()
     want = pairs_within(s.pos, s.radius, s.box.ly, s.skin)
     assert s.nl.n_pairs == len(want) > 3
