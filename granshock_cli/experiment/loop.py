@@ -48,6 +48,7 @@ from granshock_cli.config import ShockConfig
 from granshock_cli.errors import InputError, RunFailure
 from granshock_cli.experiment.plan import Plan
 from granshock_cli.experiment.recorder import Recorder
+from granshock_cli.md import neighbors
 from granshock_cli.md.chain import ChainSystem, ChainVerlet, not_a_line
 from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, RanAway, VelocityVerlet
 from granshock_cli.md.neighbors import max_cutoff
@@ -100,12 +101,13 @@ class PistonLoop:
         # The list of the untouched packing: records take the rows of grains the
         # activation front has not reached from it, instead of rebuilding the
         # run's partial list in full at every record (measured: ~300 full
-        # rebuilds, 10 % of a strong-shock run at N = 10^4).
+        # rebuilds, 10 % of a strong-shock run at N = 10^4). Frozen: trimmed to its
+        # pairs, with none of the arrays a rebuild or a gather needs.
         self.static_nl = None
         if self.activation and isinstance(self.vv, VelocityVerlet):
             static = packing.system(skin=cfg.neighbors.skin)
             static.rebuild()
-            self.static_nl = static.nl
+            self.static_nl = neighbors.frozen(static.nl)
         self.particle_steps = 0
         self.wall_seconds = 0.0
 

@@ -109,6 +109,16 @@ def test_observables_from_a_partial_list_and_a_static_one():
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * scale.max())
     np.testing.assert_allclose(got_tot, want_tot, rtol=1e-13)
     assert got[:, 4].sum() > 0.5 * s.n  # the system has contacts to compare
+    # the frozen copy (what a run keeps) holds its pairs only and gives the same bits
+    ice = neighbors.frozen(static)
+    assert len(ice.index) == len(ice.eps) == static.n_pairs < len(static.index)
+    assert ice.ref_pos.size == 0 and ice.tr_slot.size == 0
+    assert all(np.array_equal(a, b) for a, b in zip(s.grain_observables(ice),
+                                                    s.grain_observables(static), strict=True))
+    # the comparison sees a copy that is not the list: its prefactors 1 ulp off
+    off = neighbors.frozen(static)
+    off.eps[:] = np.nextafter(off.eps, np.inf)
+    assert not np.array_equal(s.grain_observables(off)[0], got)
 
 
 def test_rebuild_from_reference_reproduces_the_list():
