@@ -466,7 +466,7 @@ def _row_observables(i, grains, pl, geo, law, out):
     n_contacts = 0
     f_sum = 0.0
     for k in range(start[i], start[i + 1]):
-        j = index[k]
+        j = np.int64(index[k])  # the list's int32, widened: (i, j) is iterated below
         touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
