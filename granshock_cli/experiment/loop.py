@@ -102,12 +102,9 @@ class PistonLoop:
         # activation front has not reached from it, instead of rebuilding the
         # run's partial list in full at every record (measured: ~300 full
         # rebuilds, 10 % of a strong-shock run at N = 10^4). Frozen: trimmed to its
-        # pairs, with none of the arrays a rebuild or a gather needs.
+        # pairs, with none of the arrays a rebuild or a gather needs. Set by start
+        # (a copy of the run's own first list) or restore_checkpoint.
         self.static_nl = None
-        if self.activation and isinstance(self.vv, VelocityVerlet):
-            static = packing.system(skin=cfg.neighbors.skin)
-            static.rebuild()
-            self.static_nl = neighbors.frozen(static.nl)
         self.particle_steps = 0
         self.wall_seconds = 0.0
 
@@ -143,8 +140,16 @@ class PistonLoop:
 
     # -- the loop -------------------------------------------------------------
 
+    def _keeps_static_list(self) -> bool:
+        return self.activation and isinstance(self.vv, VelocityVerlet)
+
     def start(self) -> None:
         self.vv.prime()  # forces on every grain, static ones included
+        if self._keeps_static_list():
+            # prime built the full list of the untouched packing: the static list's
+            # bits, without a second system (its arrays were the peak of a 3D run's
+            # memory, benchmarks/NOTES.md)
+            self.static_nl = neighbors.frozen(self.vv.sys.nl)
         self.vv.n_active = self.n_active()
         self.vv.set_rows(self._rows())
         self.recorder.record(self.vv, self.vv.n_active, self.static_nl)
@@ -304,6 +309,10 @@ class PistonLoop:
         if attrs.get("config_hash") != self.config_hash:
             raise InputError(f"{path}: checkpoint of a different config (hash "
                              f"{attrs.get('config_hash')}, this config {self.config_hash})")
+        if self._keeps_static_list():  # of the packing, as start makes it
+            static = self.packing.system(skin=self.cfg.neighbors.skin)
+            static.rebuild()
+            self.static_nl = neighbors.frozen(static.nl)
         self.vv.restore_state(arrays, attrs)
         self.resume_warning = provenance.against_this(
             f"checkpoint {path}", provenance.recorded_versions(attrs),

@@ -303,3 +303,37 @@ def test_the_energy_bound_at_its_default_changes_no_hash(jammed_path):
         == plain
     assert cfgmod.config_hash(jammed_cfg(jammed_path, **{"integration.max_energy_error": 1e-2})) \
         != plain
+
+
+def test_the_static_list_is_the_packing_list_at_start_and_on_resume(jammed_path, tmp_path):
+    """start takes the static list from the run's first (full) list, a resume
+    builds it from the packing: both hold the pairs, prefactors and offsets of a
+    list built on the untouched packing, bit for bit (the records read it); and
+    the comparison sees a list built on moved grains."""
+    from granshock_cli.md import neighbors
+
+    packing = read_packing(jammed_path)
+    cfg = jammed_cfg(jammed_path)
+    ref = packing.system(skin=cfg.neighbors.skin)
+    ref.rebuild()
+    want = neighbors.frozen(ref.nl)
+
+    def same(nl):
+        return all(np.array_equal(getattr(nl, a), getattr(want, a))
+                   for a in ("start", "index", "eps"))
+
+    r = PistonLoop(cfg, packing, make_plan(cfg, packing))
+    assert r.static_nl is None
+    r.start()
+    r._advance()
+    assert same(r.static_nl)
+    assert r.vv.sys.nl.n_rows < packing.n  # the run's own list was cut to the front
+    ckpt = tmp_path / "run.ckpt"
+    r.save_checkpoint(ckpt)
+    resumed = PistonLoop(cfg, packing, make_plan(cfg, packing))
+    resumed.restore_checkpoint(ckpt)
+    assert same(resumed.static_nl)
+    moved = packing.system(skin=cfg.neighbors.skin)
+    moved.pos[:, 0] *= 1.01
+    moved.rebuild()
+    assert not same(neighbors.frozen(moved.nl))
