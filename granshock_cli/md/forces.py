@@ -193,8 +193,10 @@ def row_forces(i, g, pl, n_active, geo, law, stats, scatter):
     fi = zero(geo)
     w = zero(geo)
     ncont = fsum = diss = dmax = 0.0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
+    # the list's int32 widened on load: int32 loop and index arithmetic measured 5 %
+    # slower on the serial Verlet step (benchmarks/NOTES.md)
+    for k in range(np.int64(start[i]), np.int64(start[i + 1])):
+        j = np.int64(index[k])
         touch, dr, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             # dissipates: a constant of the part's type; unguarded, the unused relative
@@ -407,8 +409,8 @@ def column_first(j, tr_start, tr_slot, pair_force, force, geo):
     packing's, FIRE's, the Verlet step's, serial or parallel) adds in one order.
     """
     c = zero(geo)
-    for m in range(tr_start[j], tr_start[j + 1]):
-        c = sub(c, row(geo, pair_force, tr_slot[m]))
+    for m in range(np.int64(tr_start[j]), np.int64(tr_start[j + 1])):
+        c = sub(c, row(geo, pair_force, np.int64(tr_slot[m])))
     put(force, j, add(c, row(geo, force, j)))
 
 
@@ -465,7 +467,7 @@ def _row_observables(i, grains, pl, geo, law, out):
     gi = (row(geo, pos, i), radius[i])
     n_contacts = 0
     f_sum = 0.0
-    for k in range(start[i], start[i + 1]):
+    for k in range(np.int64(start[i]), np.int64(start[i + 1])):
         j = np.int64(index[k])  # the list's int32, widened: (i, j) is iterated below
         touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
