@@ -39,7 +39,7 @@ from granshock_cli.md.jit import CHUNK, kernel, loop_body, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
 # The list's integers (row offsets, neighbour indices, the transposed index): int32
-# halves them (4 + 4 x capacity bytes a grain, 33 B in 3D: benchmarks/NOTES.md), and
+# halves them (4 + 4 x capacity bytes a grain, 34 B in a 3D run: benchmarks/NOTES.md), and
 # 2^31 - 1 slots is more than any box the config admits (2e7 grains) lists.
 INDEX = np.int32
 MAX_SLOTS = int(np.iinfo(INDEX).max)
