@@ -12,14 +12,15 @@ The force evaluation is two conflict-free passes over the half list:
 Each pass writes only its own rows, so it can run in parallel; every sum is
 formed in an order that does not depend on the thread count.
 
-The velocity-Verlet step has a third form (:mod:`granshock_cli.md.integrate`):
-on one thread, :func:`scatter_chunk` takes each pair once and subtracts its
+On one thread the force evaluation and the velocity-Verlet step
+(:mod:`granshock_cli.md.integrate`) take a third form:
+:func:`scatter_chunk` takes each pair once and subtracts its
 reaction from ``force[j]`` at once, with no slot stores and no gather (the
 two passes cost 1.3x a scatter loop on the same list, N = 10^4); in parallel,
 rows and then :func:`column_first`, which adds in the scatter's order (the
-reactions first), so the step's bits do not depend on the thread count. The
-force evaluation of a packing and FIRE use the same column pass: one order
-everywhere. Per-chunk
+reactions first), so the bits do not depend on the thread count. FIRE
+always takes the two passes (its column pass also forms FIRE's sums), in the
+same order: one order everywhere. Per-chunk
 accumulators (``acc``, one row of :data:`ACC_WIDTH` per chunk of
 :data:`~granshock_cli.md.jit.CHUNK` particles) carry wall forces and
 statistics, and are added in chunk order by the caller.
@@ -192,8 +193,10 @@ def row_forces(i, g, pl, n_active, geo, law, stats, scatter):
     fi = zero(geo)
     w = zero(geo)
     ncont = fsum = diss = dmax = 0.0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
+    # the list's int32 widened on load: int32 loop and index arithmetic measured 5 %
+    # slower on the serial Verlet step (benchmarks/NOTES.md)
+    for k in range(np.int64(start[i]), np.int64(start[i + 1])):
+        j = np.int64(index[k])
         touch, dr, r2, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             # dissipates: a constant of the part's type; unguarded, the unused relative
@@ -406,8 +409,8 @@ def column_first(j, tr_start, tr_slot, pair_force, force, geo):
     packing's, FIRE's, the Verlet step's, serial or parallel) adds in one order.
     """
     c = zero(geo)
-    for m in range(tr_start[j], tr_start[j + 1]):
-        c = sub(c, row(geo, pair_force, tr_slot[m]))
+    for m in range(np.int64(tr_start[j]), np.int64(tr_start[j + 1])):
+        c = sub(c, row(geo, pair_force, np.int64(tr_slot[m])))
     put(force, j, add(c, row(geo, force, j)))
 
 
@@ -440,6 +443,21 @@ def _compute_forces(g, pl, n_active, walls, normal, damping, stats, acc):
 compute_forces_kernel = kernel(_compute_forces)
 
 
+@serial
+def scatter_forces_kernel(g, pl, n_active, walls, normal, damping, stats, acc):
+    """:func:`_compute_forces` on one thread: each pair once, its reaction
+    scattered (:func:`scatter_chunk`), in chunk order. The same bits as the two
+    passes (scatter_chunk's docstring), and it reads neither the pair-force
+    slots nor the transposed index, so a one-thread system never allocates them."""
+    n_chunks = (n_active + CHUNK - 1) // CHUNK
+    law = Law(normal=normal, damping=damping)
+    clear_forces(n_active, g, period(walls.ly, walls.lz))
+    for ch in range(n_chunks):
+        lo = ch * CHUNK
+        scatter_chunk((lo, min(n_active, lo + CHUNK), n_active), g, pl, walls, law, stats,
+                      acc[ch])
+
+
 @inline
 def _row_observables(i, grains, pl, geo, law, out):
     """The pairs of row i (of the list ``pl``) into ``out``; returns (contacts,
@@ -449,8 +467,8 @@ def _row_observables(i, grains, pl, geo, law, out):
     gi = (row(geo, pos, i), radius[i])
     n_contacts = 0
     f_sum = 0.0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
+    for k in range(np.int64(start[i]), np.int64(start[i + 1])):
+        j = np.int64(index[k])  # the list's int32, widened: (i, j) is iterated below
         touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain

@@ -6,8 +6,12 @@ cells are then boxes in x, y and z, the geometry part of md/geometry.py picked
 by the period ``lz``, None in 2D), together with the pair
 prefactor eps_ij, so the force loop never recomputes it. A transposed index
 (for each ``j``, the slots ``k`` with ``index[k] == j``, in increasing ``k``)
-lets the force kernel gather the reaction forces without write conflicts,
-which is what makes forces independent of the thread count.
+lets the parallel force kernels gather the reaction forces without write
+conflicts, which is what makes forces independent of the thread count. It is
+made by :func:`transpose`, once per build, only when a gather pass asks for
+it: the serial passes scatter the reactions and never read it, so a
+one-thread run holds no transposed index (benchmarks/NOTES.md, the memory of
+a 3D run).
 
 Only rows ``i < n_rows`` are built: when particles are ordered by x and only a
 prefix is being integrated (the activation front of a shock run), the rest of
@@ -34,6 +38,11 @@ from granshock_cli.md.geometry import depth, norm2, period, row, separation
 from granshock_cli.md.jit import CHUNK, kernel, loop_body, serial
 
 SPARE = 1.25  # capacity headroom so that most rebuilds reuse the arrays
+# The list's integers (row offsets, neighbour indices, the transposed index): int32
+# halves them (4 + 4 x capacity bytes a grain, 34 B in a 3D run: benchmarks/NOTES.md), and
+# 2^31 - 1 slots is more than any box the config admits (2e7 grains) lists.
+INDEX = np.int32
+MAX_SLOTS = int(np.iinfo(INDEX).max)
 
 
 class CellGrid(NamedTuple):
@@ -79,8 +88,8 @@ class Scan(NamedTuple):
 
 
 class Rows(NamedTuple):
-    """The list a scan writes: start ((N + 1,) int64) row offsets, index
-    ((capacity,) int64) the neighbour j of each slot, eps ((capacity,) float64)
+    """The list a scan writes: start ((N + 1,) int32) row offsets, index
+    ((capacity,) int32) the neighbour j of each slot, eps ((capacity,) float64)
     its pair prefactor (see :class:`NeighborList`)."""
 
     start: np.ndarray
@@ -92,13 +101,15 @@ class Rows(NamedTuple):
 class NeighborList:
     """Half Verlet list; arrays are reused across rebuilds.
 
-    start ((n_rows+1,) int64): row offsets; ``index[start[i]:start[i+1]]`` = row i.
-    index ((capacity,) int64): neighbour j > i.
+    start ((n_rows+1,) int32): row offsets; ``index[start[i]:start[i+1]]`` = row i.
+    index ((capacity,) int32): neighbour j > i.
     eps ((capacity,) float64): eps_ij for the slot.
-    tr_start ((N+1,) int64), tr_slot ((capacity,) int64): the transposed index.
+    tr_start ((N+1,) int32), tr_slot ((capacity,) int32): the transposed index,
+        empty until :func:`transpose` first makes it.
     ref_pos ((N, D) float64): positions at the last build [d].
     ref_ly (float): the periodic length at the last build [d].
     ref_lz (float or None): the period in z at the last build [d] (None in 2D).
+    tr_build (int): the build (``n_builds``) the transposed index is of, -1: none.
     """
 
     skin: float
@@ -112,6 +123,7 @@ class NeighborList:
     ref_ly: float = 0.0
     n_builds: int = 0
     ref_lz: float | None = None
+    tr_build: int = -1
 
     @property
     def n_pairs(self) -> int:
@@ -229,6 +241,36 @@ def _transpose(n, n_rows, start, index, tr_start, tr_slot):
         fill[j] += 1
 
 
+def transpose(nl: NeighborList) -> None:
+    """Make ``nl``'s transposed index of its current build, if not made yet (its
+    arrays allocated on first use, grown with the list's capacity)."""
+    if nl.tr_build == nl.n_builds:
+        return
+    n = len(nl.start) - 1
+    if len(nl.tr_start) != n + 1:
+        nl.tr_start = np.zeros(n + 1, dtype=INDEX)
+    if len(nl.tr_slot) < len(nl.index):
+        nl.tr_slot = np.empty(len(nl.index), dtype=INDEX)
+    _transpose(n, nl.n_rows, nl.start, nl.index, nl.tr_start, nl.tr_slot)
+    nl.tr_build = nl.n_builds
+
+
+def frozen(nl: NeighborList) -> NeighborList:
+    """A copy of the built list ``nl`` with only what the observables kernels read of
+    it: its row offsets, and its neighbours and prefactors trimmed to its pairs (no
+    spare capacity, no transposed index, no reference positions). For a list
+    that is never rebuilt, checked or gathered: a shock run's list of the
+    untouched packing."""
+    n_pairs = nl.n_pairs
+    dim = nl.ref_pos.shape[1]
+    return NeighborList(
+        skin=nl.skin, n_rows=nl.n_rows, start=nl.start.copy(), index=nl.index[:n_pairs].copy(),
+        eps=nl.eps[:n_pairs].copy(), tr_start=np.empty(0, dtype=INDEX),
+        tr_slot=np.empty(0, dtype=INDEX), ref_pos=np.empty((0, dim)), ref_ly=nl.ref_ly,
+        n_builds=nl.n_builds, ref_lz=nl.ref_lz,
+    )
+
+
 def max_cutoff(radius: np.ndarray, skin: float) -> float:
     return 2.0 * float(np.max(radius)) + skin
 
@@ -271,11 +313,11 @@ def empty_list(n: int, skin: float, dim: int = 2) -> NeighborList:
     return NeighborList(
         skin=float(skin),
         n_rows=0,
-        start=np.zeros(n + 1, dtype=np.int64),
-        index=np.empty(cap, dtype=np.int64),
+        start=np.zeros(n + 1, dtype=INDEX),
+        index=np.empty(cap, dtype=INDEX),
         eps=np.empty(cap, dtype=np.float64),
-        tr_start=np.zeros(n + 1, dtype=np.int64),
-        tr_slot=np.empty(cap, dtype=np.int64),
+        tr_start=np.empty(0, dtype=INDEX),
+        tr_slot=np.empty(0, dtype=INDEX),
         ref_pos=np.zeros((n, dim)),
     )
 
@@ -305,17 +347,18 @@ def build(
     start[0] = 0
     scan = _scan.for_size(n_rows)
     scan(pos, radius, grid, count, Rows(start=start, index=nl.index, eps=nl.eps))
-    np.cumsum(start[1 : n_rows + 1], out=start[1 : n_rows + 1])
-    n_pairs = int(start[n_rows])
+    n_pairs = int(start[1 : n_rows + 1].sum(dtype=np.int64))
+    if n_pairs > MAX_SLOTS:
+        raise ValueError(f"{n_pairs} listed pairs: more than the int32 slots of a list "
+                         f"({MAX_SLOTS}); use fewer grains or a smaller skin")
+    np.cumsum(start[1 : n_rows + 1], dtype=INDEX, out=start[1 : n_rows + 1])
     if n_pairs > len(nl.index):
-        cap = int(n_pairs * SPARE) + 16
-        nl.index = np.empty(cap, dtype=np.int64)
+        cap = min(int(n_pairs * SPARE) + 16, MAX_SLOTS)
+        nl.index = np.empty(cap, dtype=INDEX)
         nl.eps = np.empty(cap, dtype=np.float64)
-        nl.tr_slot = np.empty(cap, dtype=np.int64)
     scan(pos, radius, grid, count._replace(count_only=False),
          Rows(start=start, index=nl.index, eps=nl.eps))
     start[n_rows + 1 :] = n_pairs
-    _transpose(n, n_rows, start, nl.index, nl.tr_start, nl.tr_slot)
     nl.n_rows = n_rows
     nl.ref_pos[:] = pos
     nl.ref_ly = float(ly)
