@@ -22,7 +22,7 @@ from .snapshots import Snapshot, pack_config
 
 
 def _relaxer(snap: Snapshot, abc: bool) -> disordered.Relaxer:
-    cfg = pack_config(snap.n, snap.delta0, snap.seed)
+    cfg = pack_config(snap.n, snap.delta0, snap.seed, snap.dim)
     relax = disordered.Relaxer(snap.system, cfg, None, None, stall_tol=snap.force_tol)
     relax.params = replace(relax.params, abc=abc)
     return relax
@@ -55,11 +55,12 @@ def _fire_to_final(snap: Snapshot, abc: bool, path: str) -> dict:
 def _then_newton(snap: Snapshot, abc: bool, path: str) -> dict:
     relax = _relaxer(snap, abc)
     try:
+        polish = "newton" if relax.newton else "fire"  # spheres: minimize.newton off
         if snap.level != "r1e-5":  # a r1e-5 snapshot is where FIRE hands over
             relax(snap.pressure, max(disordered.ROUND_TOL, snap.force_tol), "round 1")
-            path += "+newton"
+            path += "+" + polish
         else:
-            path = "newton"
+            path = polish
         relax.params = replace(relax.params, abc=False)  # the fallback is the protocol's FIRE
         relax.polish(snap.pressure, snap.force_tol, "polish", lambda msg: None)
     except RunFailure as err:

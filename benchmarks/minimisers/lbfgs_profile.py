@@ -28,7 +28,7 @@ from granshock_cli.scenes.law import overlap_guess
 
 def fire_cost(path, iters: int) -> float:
     snap = load(path)
-    cfg = pack_config(snap.n, snap.delta0, snap.seed)
+    cfg = pack_config(snap.n, snap.delta0, snap.seed, snap.dim)
     law = snap.system.law
     mz = cfg.minimize
     prm = fire.FireParams(force_tol=snap.force_tol, pressure_tol=snap.stress_tol,
