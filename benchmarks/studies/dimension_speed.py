@@ -71,6 +71,22 @@ def summary(times: dict, cpu: dict) -> dict:
             "repeats": len(ratios), "load_after": os.getloadavg()}
 
 
+def alternate(runs: dict, repeats: int, steps: int) -> tuple[dict, dict, bool]:
+    """Blocks of ``steps`` steps of the ("baseline", "this") runs ({key: (system,
+    integrator)}), the order swapped every block: (wall, thread CPU) [us / step] by
+    key, and whether the two ended bit-identical (positions, velocities, forces)."""
+    times, cpu = {k: [] for k in runs}, {k: [] for k in runs}
+    for r in range(repeats):
+        for key in (("baseline", "this") if r % 2 == 0 else ("this", "baseline")):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            runs[key][1].run(steps)
+            times[key].append((time.perf_counter() - t0) / steps * 1e6)
+            cpu[key].append((time.thread_time() - c0) / steps * 1e6)
+    same = all(np.array_equal(getattr(runs["baseline"][0], a), getattr(runs["this"][0], a))
+               for a in ("pos", "vel", "force"))
+    return times, cpu, same
+
+
 def verlet(trees: dict, packing, eta: float, repeats: int, steps: int) -> dict:
     """Blocks of ``steps`` Verlet steps of each tree's run, alternating [us / step]."""
     runs = {}
@@ -85,15 +101,7 @@ def verlet(trees: dict, packing, eta: float, repeats: int, steps: int) -> dict:
         vv.prime()
         vv.run(200)  # compile and warm
         runs[key] = (s, vv)
-    times, cpu = {k: [] for k in runs}, {k: [] for k in runs}
-    for r in range(repeats):
-        for key in (("baseline", "this") if r % 2 == 0 else ("this", "baseline")):
-            t0, c0 = time.perf_counter(), time.thread_time()
-            runs[key][1].run(steps)
-            times[key].append((time.perf_counter() - t0) / steps * 1e6)
-            cpu[key].append((time.thread_time() - c0) / steps * 1e6)
-    same = all(np.array_equal(getattr(runs["baseline"][0], a), getattr(runs["this"][0], a))
-               for a in ("pos", "vel", "force"))
+    times, cpu, same = alternate(runs, repeats, steps)
     return {"eta": eta, "steps_per_block": steps, "bit_identical": same, "unit": "us / step",
             **summary(times, cpu)}
 

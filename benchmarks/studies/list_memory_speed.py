@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.studies.dimension_speed import load_baseline, summary, this_tree
+from benchmarks.studies.dimension_speed import alternate, load_baseline, summary, this_tree
 
 ME = Path(__file__).resolve()
 ROOT = ME.parents[2]
@@ -59,15 +59,7 @@ def verlet(trees: dict, packing, repeats: int, steps: int) -> dict:
         vv.prime()
         vv.run(200)  # compile and warm
         runs[key] = (s, vv)
-    times, cpu = {k: [] for k in runs}, {k: [] for k in runs}
-    for r in range(repeats):
-        for key in (("baseline", "this") if r % 2 == 0 else ("this", "baseline")):
-            t0, c0 = time.perf_counter(), time.thread_time()
-            runs[key][1].run(steps)
-            times[key].append((time.perf_counter() - t0) / steps * 1e6)
-            cpu[key].append((time.thread_time() - c0) / steps * 1e6)
-    same = all(np.array_equal(getattr(runs["baseline"][0], a), getattr(runs["this"][0], a))
-               for a in ("pos", "vel", "force"))
+    times, cpu, same = alternate(runs, repeats, steps)
     return {"steps_per_block": steps, "bit_identical": same, "unit": "us / step",
             **summary(times, cpu)}
 

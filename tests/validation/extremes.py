@@ -237,13 +237,17 @@ def vacuum_points() -> list[Point]:
     for kind, scene in (("chain", {"kind": "chain", "n_particles": 100}),
                         ("crystal", {"kind": "hexagonal", "n_particles": 300})):
         for alpha in (2.5, 3.0):
-            tag = f"{kind}_a{alpha:g}"
-            pts += [Point(f"vacuum_ratio_{tag}", config(scene=scene, delta0=0.0, alpha=alpha,
-                                                        ratio=10.0),
-                          "refuse", ("piston.speed_ratio", "sonic vacuum", "piston.speed")),
-                    Point(f"vacuum_{tag}", config(scene=scene, delta0=0.0, alpha=alpha,
-                                                  speed=1e-2))]
+            pts += vacuum_pair("vacuum", f"{kind}_a{alpha:g}", scene, alpha)
     return pts
+
+
+def vacuum_pair(prefix: str, tag: str, scene: dict, alpha: float) -> list[Point]:
+    """The sonic vacuum of ``scene`` at ``alpha``: a speed ratio refused (u_P* = 0),
+    piston.speed 1e-2 run."""
+    return [Point(f"{prefix}_ratio_{tag}", config(scene=scene, delta0=0.0, alpha=alpha,
+                                                  ratio=10.0),
+                  "refuse", ("piston.speed_ratio", "sonic vacuum", "piston.speed")),
+            Point(f"{prefix}_{tag}", config(scene=scene, delta0=0.0, alpha=alpha, speed=1e-2))]
 
 
 def preset_points() -> list[Point]:
@@ -317,12 +321,7 @@ def fcc_points() -> list[Point]:
     fcc, sphere = {"kind": "fcc", "n_particles": 500, "aspect_ratio": 10.0}, "sphere"
     pts = []
     for alpha in (2.5, 3.0):
-        tag = f"a{alpha:g}"
-        pts += [Point(f"fcc_vacuum_ratio_{tag}", config(scene=fcc, delta0=0.0, alpha=alpha,
-                                                        ratio=10.0),
-                      "refuse", ("piston.speed_ratio", "sonic vacuum", "piston.speed")),
-                Point(f"fcc_vacuum_{tag}", config(scene=fcc, delta0=0.0, alpha=alpha,
-                                                  speed=1e-2))]
+        pts += vacuum_pair("fcc_vacuum", f"a{alpha:g}", fcc, alpha)
     d0 = SPHERE_OVERLAPS[0]
     thin = {**fcc, "aspect_ratio": 50.0}
     pts += [Point(f"fcc_weak_a2.5_d{d0:g}", config(scene=fcc, delta0=d0, ratio=WEAK)),

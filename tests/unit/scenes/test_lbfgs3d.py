@@ -17,6 +17,7 @@ from granshock_cli.scenes import lbfgs, newton
 from granshock_cli.scenes.law import pressure_guess
 from granshock_cli.scenes.packing import diagnose
 from tests.conftest import pack_config
+from tests.unit.scenes.test_lbfgs import copy_of
 
 
 @pytest.fixture(scope="module")
@@ -31,12 +32,6 @@ def spheres():
         relax(ps, dis.STAGE_TOL, "stage", stress_tol=dis.STAGE_TOL)
     relax(p, dis.ROUND_TOL, "round")
     return system, p, cfg
-
-
-def copy_of(system):
-    s = system.copy()
-    s.box = system.box
-    return s
 
 
 def test_the_3d_gradient_is_the_derivative_of_the_enthalpy(spheres):
