@@ -12,22 +12,13 @@ from pathlib import Path
 import numpy as np
 
 from granshock_cli.md.system import System
+from granshock_cli.scenes import newton
 from granshock_cli.scenes.packing import diagnose
 
 # Relative slack on the tolerances when the harness re-measures a state: the
 # residual is recomputed with another reduction order than the candidate's own
 # test, which can differ in the last bits.
 TOL_SLACK = 1e-6
-
-
-def stress_error(normal, pressure: float, box_mode: str) -> float:
-    """The stress error the box mode judges, as in newton.measure; normal: the D
-    normal stresses (sigma_xx, sigma_yy[, sigma_zz])."""
-    if box_mode == "independent":
-        return max(abs(s - pressure) for s in normal) / pressure
-    if box_mode == "isotropic":
-        return abs(sum(normal) / len(normal) - pressure) / pressure
-    return 0.0
 
 
 def measure(system: System, pressure: float, box_mode: str, force_tol: float,
@@ -38,7 +29,7 @@ def measure(system: System, pressure: float, box_mode: str, force_tol: float,
     energy = float(table[:, 0].sum())  # column 0: each grain's share of the elastic energy
     box = system.box
     normal = [diag["sigma_xx"], diag["sigma_yy"]] + ([diag["sigma_zz"]] if box.lz else [])
-    err = stress_error(normal, pressure, box_mode)
+    err = newton.stress_error(normal, pressure, box_mode)
     residual = diag["force_residual"]
     out = {
         "delta0": diag["delta0"],

@@ -43,6 +43,7 @@ from granshock_cli.md import enthalpy, linesearch
 from granshock_cli.md.bundles import law_terms
 from granshock_cli.md.jit import serial
 from granshock_cli.md.system import Box, System
+from granshock_cli.scenes import newton
 from granshock_cli.scenes import precon as pmod
 
 BOX_DOFS = {"independent": 2, "isotropic": 1, "fixed": 0}
@@ -188,13 +189,7 @@ class Enthalpy:
         phi = u + p * self._volume_change(lengths)
         fmean = fsum / ncont if ncont > 0 else 0.0
         residual = math.sqrt(fmax2) / fmean if fmean > 0.0 else math.inf
-        normal = [w[a] / vol for a in range(dim)]
-        if self.mode == "independent":
-            err = max(abs(sa - p) for sa in normal) / p
-        elif self.mode == "isotropic":
-            err = abs(sum(normal) / dim - p) / p
-        else:
-            err = 0.0
+        err = newton.stress_error([w[a] / vol for a in range(dim)], p, self.mode)
         return phi, u, (residual, err)
 
     def _volume_change(self, lengths) -> float:
@@ -340,7 +335,6 @@ class Packing:
 
     def handover(self, z):
         """Newton from z; z takes the state it left (never worse). (converged, steps)."""
-        from granshock_cli.scenes import newton
         t0 = time.process_time()
         self.fn.unpack(z)
         res = newton.relax(self.system, self.pressure, self.box_mode, *self.tols)

@@ -183,13 +183,18 @@ def measure(system: System, pressure: float, box_mode: str):
     normal = [summ.virial_xx / vol, summ.virial_yy / vol]
     if box.lz is not None:
         normal.append(summ.virial_zz / vol)
+    return pairs, g, residual, stress_error(normal, pressure, box_mode)
+
+
+def stress_error(normal, pressure: float, box_mode: str) -> float:
+    """The stress error a box mode judges: the largest |sigma_aa - P| / P of the D
+    normal stresses ``normal`` (independent), that of their mean (isotropic), or 0
+    (fixed: the box holds no pressure)."""
     if box_mode == "independent":
-        err = max(abs(s - pressure) for s in normal) / pressure
-    elif box_mode == "isotropic":
-        err = abs(sum(normal) / len(normal) - pressure) / pressure
-    else:
-        err = 0.0
-    return pairs, g, residual, err
+        return max(abs(s - pressure) for s in normal) / pressure
+    if box_mode == "isotropic":
+        return abs(sum(normal) / len(normal) - pressure) / pressure
+    return 0.0
 
 
 def apply(system: System, dq: np.ndarray) -> None:
