@@ -25,7 +25,7 @@ from granshock_cli.errors import InputError
 from granshock_cli.summary import PACK_KEYS, SHOCK_KEYS, SWEEP_COLLAPSE_KEYS, ordered
 from granshock_cli.sweep import folder, grid, plan
 
-PROVENANCE = ("granshock_version", "git_revision", "created_utc", "host", "command",
+PROVENANCE = ("granshock_version", "git_revision", "created_utc", "host", "cpu", "command",
               "python", "numpy", "numba", "threads", "imported_from", "import_sha256",
               "piston_speed_source")
 KINDS = ("packing", "run", "checkpoint")

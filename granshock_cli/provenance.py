@@ -44,6 +44,34 @@ def revision_of(here: Path) -> str:
         return "unknown"
 
 
+def cpu_model(cpuinfo: str | None = None) -> str:
+    """This CPU's name and generation, e.g. ``AMD EPYC (family 26, model 2, stepping 1)``.
+
+    The name alone does not tell CPUs apart under a hypervisor: KVM showed the
+    one name ``AMD EPYC`` for two generations whose calibrated 3D step differed
+    2.6x (benchmarks/NOTES.md), so a calibration (and a benchmark's record)
+    carries the family, model and stepping of ``/proc/cpuinfo`` as well. ``cpuinfo``: its text (tests).
+    """
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+        except OSError:
+            cpuinfo = ""
+    fields: dict[str, str] = {}
+    for line in cpuinfo.splitlines():
+        if not line.strip():
+            if fields:
+                break  # the first processor's block is enough
+            continue
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    name = fields.get("model name") or platform.processor() or platform.machine()
+    generation = [f"{label} {fields[key]}" for key, label in
+                  (("cpu family", "family"), ("model", "model"), ("stepping", "stepping"))
+                  if fields.get(key)]
+    return f"{name} ({', '.join(generation)})" if generation else name
+
+
 def record(threads: int | None = None) -> dict:
     """Provenance attributes (plain strings and numbers)."""
     return {
@@ -51,6 +79,7 @@ def record(threads: int | None = None) -> dict:
         "git_revision": git_revision(),
         "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "host": platform.node(),
+        "cpu": cpu_model(),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "numba": numba.__version__,

@@ -9,8 +9,8 @@ other work), a record per particle, and the start-up of a fresh process
 (imports and loading the compiled kernels, through a tiny run of the
 ``shock`` command). It is cached in the granshock
 cache folder (``calibration.json``, spheres ``calibration_3d.json``), keyed by
-the CPU model, the granshock version and the thread count, and measured again
-when any of them changes.
+the CPU (its name, family, model and stepping: :func:`cpu_model`), the granshock
+version and the thread count, and measured again when any of them changes.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import datetime as _dt
 import json
 import math
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -37,6 +36,7 @@ from granshock_cli.experiment.source import default_cache_dir
 from granshock_cli.md.fire import FireParams, minimize
 from granshock_cli.md.integrate import Piston, VelocityVerlet
 from granshock_cli.md.jit import set_threads
+from granshock_cli.provenance import cpu_model
 from granshock_cli.scenes.disordered import initial_state
 
 N_CALIBRATION = 4096
@@ -67,16 +67,6 @@ class Calibration:
         return (f"throughput calibrated on {self.cpu} ({grains}{self.threads} threads) at "
                 f"{self.measured_utc}: {1e9 / self.step_ns:.3g} particle-steps/s on one "
                 f"thread, start-up {self.startup_s:.1f} s")
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def _grains(dim: int = 2):

@@ -17,7 +17,7 @@ from granshock_cli.errors import InputError
 
 # The provenance attributes of a run file the report shows (imported_from: the file,
 # format and sha256 an imported run was read from, ingest.to_run).
-PROVENANCE_KEYS = ("granshock_version", "git_revision", "created_utc", "host", "numpy",
+PROVENANCE_KEYS = ("granshock_version", "git_revision", "created_utc", "host", "cpu", "numpy",
                    "numba", "python", "contact_law", "imported_from")
 
 

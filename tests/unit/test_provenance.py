@@ -49,8 +49,33 @@ def test_record_holds_versions_and_the_thread_count(threads):
     rec = provenance.record(threads)
     assert rec["granshock_version"] == __version__
     assert rec["threads"] == threads
-    for key in ("git_revision", "created_utc", "host", "python", "numpy", "numba", "command"):
+    for key in ("git_revision", "created_utc", "host", "cpu", "python", "numpy", "numba", "command"):
         assert isinstance(rec[key], str) and rec[key]
+
+
+ZEN = """processor\t: 0
+vendor_id\t: AuthenticAMD
+cpu family\t: {family}
+model\t\t: {model}
+model name\t: AMD EPYC
+stepping\t: 1
+
+processor\t: 1
+cpu family\t: 99
+model name\t: another
+"""
+
+
+def test_two_generations_under_one_name_are_two_cpus():
+    """KVM names both 'AMD EPYC': the family and model tell them apart, read from the
+    first processor's block."""
+    zen5 = provenance.cpu_model(ZEN.format(family=26, model=2))
+    assert zen5 == "AMD EPYC (family 26, model 2, stepping 1)"
+    assert provenance.cpu_model(ZEN.format(family=25, model=17)) != zen5
+
+
+def test_a_cpuinfo_without_a_generation_gives_the_name_alone():
+    assert provenance.cpu_model("model name\t: Some CPU\n") == "Some CPU"
 
 
 def test_version_mix_names_each_value_and_its_files():

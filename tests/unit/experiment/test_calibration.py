@@ -47,7 +47,16 @@ def test_cpu_model_is_the_kernels_name_for_it():
     names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
     if not names:
         pytest.skip("no model name in /proc/cpuinfo")
-    assert calibration.cpu_model() == names[0]
+    assert calibration.cpu_model().startswith(names[0])
+
+
+def test_a_calibration_of_the_same_name_on_another_generation_is_measured_again(
+        tmp_path, measured, monkeypatch):
+    monkeypatch.setattr(calibration, "cpu_model",
+                        lambda: "AMD EPYC (family 26, model 2, stepping 1)")
+    old = here(cpu="AMD EPYC (family 25, model 17, stepping 1)")
+    calibration.cache_path(tmp_path).write_text(json.dumps(asdict(old)))
+    assert calibration.load(tmp_path).step_ns == 50.0 and measured == [1]
 
 
 def test_a_cached_calibration_of_this_machine_is_used(tmp_path, measured):
