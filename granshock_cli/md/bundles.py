@@ -122,5 +122,6 @@ class Law(NamedTuple):
 def law_terms(law, eta: float = 0.0) -> Law:
     """The kernel bundle of a :class:`~granshock_cli.md.contact.ContactLaw`: its power
     law, with a :class:`Dashpot` of ``eta`` > 0, else :class:`NoDamping`."""
-    normal = PowerLaw(alpha=float(law.alpha), am1=law.alpha - 1.0, exponent_code=int(law.law))
+    normal = PowerLaw(alpha=float(law.alpha), am1=law.alpha - 1.0, exponent_code=int(law.law),
+                      prefactor_code=int(law.prefactor_code), eps=float(law.eps))
     return Law(normal=normal, damping=Dashpot(eta=float(eta)) if eta > 0.0 else NoDamping())

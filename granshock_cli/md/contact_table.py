@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from granshock_cli.md.bundles import law_terms
-from granshock_cli.md.forces import LEFT, pair_contact, wall_contact, wall_plane
+from granshock_cli.md.forces import LEFT, derived_eps, pair_contact, wall_contact, wall_plane
 from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import serial
 
@@ -26,12 +26,22 @@ WALL_LO, WALL_HI = -1, -2  # the j of a wall contact
 
 
 @serial
-def _rows(i, pos, radius, start, index, eps, ly, law, out, n):
+def _rows(i, pos, radius, pairs, ly, law, out, n):
+    """Row i's contacts from ``pairs`` = (start, index, eps, one): a list that keeps
+    no prefactors (eps empty: a frozen list) has each derived from the radii,
+    passed to pair_contact in the scratch slot ``one``."""
+    start, index, eps, one = pairs
+    derive = eps.shape[0] < index.shape[0]
     gi = ((pos[i, 0], pos[i, 1]), radius[i])
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, eps, k, period(ly),
-                                                    law)
+        if derive:
+            one[0] = derived_eps(law, radius, i, j)
+            touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, one, 0,
+                                                        period(ly), law)
+        else:
+            touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, eps, k,
+                                                        period(ly), law)
         if touch:
             f = fm / r
             out[n, C_I] = i
@@ -49,11 +59,14 @@ def _table(g, rows, tail, split, walls, law, out):
     pos, radius, wall_eps = g.pos, g.radius, g.wall_eps
     n_grains = radius.shape[0]
     n = 0
+    one = np.empty(1)
     for i in range(n_grains):
         if i < split:
-            n = _rows(i, pos, radius, rows.start, rows.index, rows.eps, walls.ly, law, out, n)
+            n = _rows(i, pos, radius, (rows.start, rows.index, rows.eps, one), walls.ly, law,
+                      out, n)
         else:
-            n = _rows(i, pos, radius, tail.start, tail.index, tail.eps, walls.ly, law, out, n)
+            n = _rows(i, pos, radius, (tail.start, tail.index, tail.eps, one), walls.ly, law,
+                      out, n)
         for side in range(2):
             plane, normal = wall_plane(walls, side)
             d, fm = wall_contact(pos[i, 0], radius[i], wall_eps[i], plane, normal, law)

@@ -81,6 +81,7 @@ from granshock_cli.md.parts import (
     normal_energy,
     normal_force,
     pair_damping,
+    pair_eps,
 )
 
 # Columns of the per-chunk accumulator (A_WZZ: 3D only, 0 in 2D).
@@ -459,17 +460,35 @@ def scatter_forces_kernel(g, pl, n_active, walls, normal, damping, stats, acc):
 
 
 @inline
-def _row_observables(i, grains, pl, geo, law, out):
+def derived_eps(law, radius, i, j):
+    """eps_ij of grains i and j from their radii, as the list's scan stores it for a
+    slot (the same operations: the same bits), for a list that keeps none."""
+    return pair_eps(law.normal, radius[i], radius[j])
+
+
+@inline
+def _row_observables(i, grains, pl, geo, law, out, one):
     """The pairs of row i (of the list ``pl``) into ``out``; returns (contacts,
-    sum of |f|). Serial, at recording times: the bundles are read per row."""
+    sum of |f|). Serial, at recording times: the bundles are read per row.
+
+    one ((1,) float64): scratch for a list that keeps no prefactors (a frozen
+    list, :func:`granshock_cli.md.neighbors.frozen`): each pair's eps_ij is
+    derived from the radii (:func:`derived_eps`) and handed to
+    :func:`pair_contact`, the hot loops' helper, as that one slot.
+    """
     pos, radius = grains.pos, grains.radius
     start, index, eps = pl.start, pl.index, pl.eps
+    derive = eps.shape[0] < index.shape[0]
     gi = (row(geo, pos, i), radius[i])
     n_contacts = 0
     f_sum = 0.0
     for k in range(np.int64(start[i]), np.int64(start[i + 1])):
         j = np.int64(index[k])  # the list's int32, widened: (i, j) is iterated below
-        touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
+        if derive:
+            one[0] = derived_eps(law, radius, i, j)
+            touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, one, 0, geo, law)
+        else:
+            touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
         if touch:
             u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
             f = 0.5 * fm / r
@@ -500,7 +519,9 @@ def grain_observables(g, rows, tail, split, walls, law, out):
 
     Rows ``i < split`` come from the list ``rows``, rows ``i >= split`` from
     ``tail``: a shock run passes its partial list and a list of the untouched
-    packing, whose grains beyond the active rows have not moved.
+    packing, whose grains beyond the active rows have not moved. A ``tail``
+    without prefactors (a frozen list: ``eps`` empty) has them derived from the
+    radii.
 
     out ((N, WIDTH) float64 in 2D, (N, WIDTH_3D) in 3D): the per-grain table, its
     columns named in :mod:`granshock_cli.md.grain_table`. Returns (x force of the
@@ -516,11 +537,12 @@ def grain_observables(g, rows, tail, split, walls, law, out):
     f_sum = 0.0
     fw_sum = 0.0
     geo = period(walls.ly, walls.lz)
+    one = np.empty(1)
     for i in range(n):
         if i < split:
-            nc, fs = _row_observables(i, g, rows, geo, law, out)
+            nc, fs = _row_observables(i, g, rows, geo, law, out, one)
         else:
-            nc, fs = _row_observables(i, g, tail, geo, law, out)
+            nc, fs = _row_observables(i, g, tail, geo, law, out, one)
         n_contacts += nc
         f_sum += fs
         for side in range(2):

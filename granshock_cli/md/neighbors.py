@@ -257,15 +257,16 @@ def transpose(nl: NeighborList) -> None:
 
 def frozen(nl: NeighborList) -> NeighborList:
     """A copy of the built list ``nl`` with only what the observables kernels read of
-    it: its row offsets, and its neighbours and prefactors trimmed to its pairs (no
-    spare capacity, no transposed index, no reference positions). For a list
-    that is never rebuilt, checked or gathered: a shock run's list of the
-    untouched packing."""
+    it: its row offsets, and its neighbours trimmed to its pairs (no spare
+    capacity, no transposed index, no reference positions, and no prefactors:
+    :func:`~granshock_cli.md.forces.grain_observables` derives them from the
+    radii, at records only; 48 B a sphere). For a list that is never rebuilt,
+    checked or gathered: a shock run's list of the untouched packing."""
     n_pairs = nl.n_pairs
     dim = nl.ref_pos.shape[1]
     return NeighborList(
         skin=nl.skin, n_rows=nl.n_rows, start=nl.start.copy(), index=nl.index[:n_pairs].copy(),
-        eps=nl.eps[:n_pairs].copy(), tr_start=np.empty(0, dtype=INDEX),
+        eps=np.empty(0), tr_start=np.empty(0, dtype=INDEX),
         tr_slot=np.empty(0, dtype=INDEX), ref_pos=np.empty((0, dim)), ref_ly=nl.ref_ly,
         n_builds=nl.n_builds, ref_lz=nl.ref_lz,
     )

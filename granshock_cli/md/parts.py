@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from granshock_cli.md.contact import LAW_HERTZ, force_magnitude
+from granshock_cli.md.contact import LAW_HERTZ, force_magnitude, pair_prefactor
 from granshock_cli.md.jit import part_class, slot
 
 
@@ -38,11 +38,18 @@ class PowerLaw(NamedTuple):
 
     alpha (float): exponent of the potential (>= 2). am1 (float): alpha - 1.
     exponent_code (int): fast path of :func:`~granshock_cli.md.contact.force_magnitude`.
+    prefactor_code (int), eps (float): the rule eps_ij of two radii
+    (:func:`~granshock_cli.md.contact.pair_prefactor`; ``eps`` is the value of
+    ``constant``). The hot loops read eps_ij from the neighbour list's slots
+    (recomputing it there cost the 3D step 6 %, benchmarks/NOTES.md); what keeps
+    no slots (the untouched packing's list) derives it by :func:`pair_eps`.
     """
 
     alpha: float
     am1: float
     exponent_code: int
+    prefactor_code: int
+    eps: float
 
 
 class Hookean(NamedTuple):
@@ -85,6 +92,14 @@ def _hooke_lean_pull(normal, eps, d):
     return -normal.k * d
 
 
+def _power_pair_eps(normal, r_i, r_j):
+    return pair_prefactor(r_i, r_j, normal.prefactor_code, normal.eps)
+
+
+def _hooke_pair_eps(normal, r_i, r_j):
+    return 1.0  # unused by the spring's force and energy
+
+
 def _power_energy(normal, fm, d):
     return fm * d / normal.alpha
 
@@ -110,10 +125,15 @@ def _slot(name: str, table: dict, doc: str):
 _FORCE = {PowerLaw: _power_force, Hookean: _hooke_force}
 _LEAN_PULL = {PowerLaw: _power_lean_pull, Hookean: _hooke_lean_pull}
 _ENERGY = {PowerLaw: _power_energy, Hookean: _hooke_energy}
+_PAIR_EPS = {PowerLaw: _power_pair_eps, Hookean: _hooke_pair_eps}
 _SWEEPS = {PowerLaw: _power_sweeps, Hookean: _hooke_sweeps}
 
 normal_force = _slot("normal_force", _FORCE, """\
 Force magnitude [E* d^2] of a contact of overlap d > 0 and prefactor eps.""")
+
+pair_eps = _slot("pair_eps", _PAIR_EPS, """\
+The prefactor eps_ij of a contact of grains of radii r_i, r_j, as the neighbour
+list stores it for its slots (the same operations, so the same bits).""")
 
 normal_energy = _slot("normal_energy", _ENERGY, """\
 Energy [E* d^3] of a contact of overlap d > 0 whose force magnitude is fm

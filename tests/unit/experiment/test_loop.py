@@ -307,9 +307,10 @@ def test_the_energy_bound_at_its_default_changes_no_hash(jammed_path):
 
 def test_the_static_list_is_the_packing_list_at_start_and_on_resume(jammed_path, tmp_path):
     """start takes the static list from the run's first (full) list, a resume
-    builds it from the packing: both hold the pairs, prefactors and offsets of a
-    list built on the untouched packing, bit for bit (the records read it); and
-    the comparison sees a list built on moved grains."""
+    builds it from the packing: both hold the pairs and offsets of a list built on
+    the untouched packing, bit for bit (the records read it; prefactors are not
+    kept, the records derive them); and the comparison sees a list built on
+    moved grains."""
     from granshock_cli.md import neighbors
 
     packing = read_packing(jammed_path)
@@ -319,8 +320,8 @@ def test_the_static_list_is_the_packing_list_at_start_and_on_resume(jammed_path,
     want = neighbors.frozen(ref.nl)
 
     def same(nl):
-        return all(np.array_equal(getattr(nl, a), getattr(want, a))
-                   for a in ("start", "index", "eps"))
+        return nl.eps.size == 0 and all(np.array_equal(getattr(nl, a), getattr(want, a))
+                                        for a in ("start", "index"))
 
     r = PistonLoop(cfg, packing, make_plan(cfg, packing))
     assert r.static_nl is None

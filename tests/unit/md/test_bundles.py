@@ -21,8 +21,9 @@ def test_law_terms(alpha, code):
     n = t.normal
     assert n.alpha == alpha and n.am1 == alpha - 1.0
     assert n.exponent_code == (law.law if code is None else code)
-    # one Numba signature whatever the caller passed: floats and an int
-    assert [type(v) for v in n] == [float, float, int]
+    assert (n.prefactor_code, n.eps) == (law.prefactor_code, law.eps)
+    # one Numba signature whatever the caller passed: floats and ints
+    assert [type(v) for v in n] == [float, float, int, int, float]
     assert type(t.damping.eta) is float
     assert law_terms(law).damping == NoDamping() == law_terms(law, eta=0.0).damping
 

@@ -230,6 +230,26 @@ def test_3d_virials_and_the_per_grain_table_match_numpy():
     assert np.abs(obs[:, G_WZZ] - wrong[:, G_WZZ]).max() > 1e-6 * np.abs(want[:, G_WZZ]).max()
 
 
+def test_a_frozen_3d_list_gives_the_tables_bits_with_its_prefactors_derived():
+    """A run's records take the untouched spheres' rows from a frozen list, which
+    keeps no eps_ij (48 B a sphere): the table derived from the radii has the
+    bits of the full list's, and a tail 1 ulp off is seen."""
+    s = random_spheres()
+    s.rebuild()
+    want = s.grain_observables()
+    static = s.nl
+    s.nl = neighbors.empty_list(s.n, s.skin, 3)
+    s.rebuild(60)
+    ice = neighbors.frozen(static)
+    assert ice.eps.size == 0 and len(ice.index) == static.n_pairs
+    got = s.grain_observables(ice)
+    assert all(np.array_equal(a, b) for a, b in zip(got, want, strict=True))
+    assert want[0][:, G_CONTACTS].sum() > s.n  # contacts to compare
+    off = neighbors.frozen(static)
+    off.eps = np.nextafter(static.eps[: static.n_pairs], np.inf)
+    assert not np.array_equal(s.grain_observables(off)[0], want[0])
+
+
 def fcc_system(nx=4, ny=3, nz=3, delta0=1e-3):
     cfg = fcc_crystal(nx, ny, nz, delta0=delta0)
     box = Box(cfg["x_lo"], cfg["x_hi"], cfg["y_hi"] - cfg["y_lo"], cfg["z_hi"] - cfg["z_lo"])

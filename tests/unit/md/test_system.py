@@ -7,6 +7,7 @@ import pytest
 
 from granshock_cli.md import neighbors
 from granshock_cli.md.contact import ContactLaw
+from granshock_cli.md.contact_table import contact_table
 from granshock_cli.md.system import Box, System
 from tests.conftest import random_system
 from tests.naive import forces_energy_virial, pairs_within
@@ -109,16 +110,35 @@ def test_observables_from_a_partial_list_and_a_static_one():
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * scale.max())
     np.testing.assert_allclose(got_tot, want_tot, rtol=1e-13)
     assert got[:, 4].sum() > 0.5 * s.n  # the system has contacts to compare
-    # the frozen copy (what a run keeps) holds its pairs only and gives the same bits
+    # the frozen copy (what a run keeps) holds its pairs only, no prefactors (the
+    # records derive them from the radii), and gives the same bits
     ice = neighbors.frozen(static)
-    assert len(ice.index) == len(ice.eps) == static.n_pairs < len(static.index)
+    assert len(ice.index) == static.n_pairs < len(static.index) and ice.eps.size == 0
     assert ice.ref_pos.size == 0 and ice.tr_slot.size == 0
     assert all(np.array_equal(a, b) for a, b in zip(s.grain_observables(ice),
                                                     s.grain_observables(static), strict=True))
-    # the comparison sees a copy that is not the list: its prefactors 1 ulp off
+    assert np.array_equal(contact_table(s, ice), contact_table(s, static))
+    # the comparison sees a tail whose prefactors are 1 ulp off
     off = neighbors.frozen(static)
-    off.eps[:] = np.nextafter(off.eps, np.inf)
+    off.eps = np.nextafter(static.eps[: static.n_pairs], np.inf)
     assert not np.array_equal(s.grain_observables(off)[0], got)
+    assert not np.array_equal(contact_table(s, off), contact_table(s, static))
+
+
+def test_a_frozen_list_derives_the_prefactors_of_the_systems_law():
+    """The derived eps_ij follow the law's rule: under 'paper' (4/3 R_ij, not 4/3
+    sqrt(R_ij)) the frozen tail gives the paper law's table, not Hertz's."""
+    tables = {}
+    for rule in ("hertz", "paper"):
+        s = random_system(n=300, seed=3, skin=0.2, law=ContactLaw(2.5, rule))
+        s.rebuild()
+        want = s.grain_observables()[0]
+        static = s.nl
+        s.nl = neighbors.empty_list(s.n, s.skin)
+        s.rebuild(100)
+        tables[rule] = s.grain_observables(neighbors.frozen(static))[0]
+        assert np.array_equal(tables[rule], want) and want[:, 4].sum() > 0.5 * s.n
+    assert not np.allclose(tables["hertz"], tables["paper"], rtol=0.05, atol=0)
 
 
 def test_rebuild_from_reference_reproduces_the_list():
