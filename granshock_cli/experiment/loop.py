@@ -52,6 +52,7 @@ from granshock_cli.md import neighbors
 from granshock_cli.md.chain import ChainSystem, ChainVerlet, not_a_line
 from granshock_cli.md.integrate import Diverged, Piston, PistonVerlet, RanAway, VelocityVerlet
 from granshock_cli.md.neighbors import max_cutoff
+from granshock_cli.md.system import frozen_list
 from granshock_cli.scenes import Packing
 
 # The energy guard judges a run from its second record on, and once 5 contact
@@ -310,9 +311,9 @@ class PistonLoop:
             raise InputError(f"{path}: checkpoint of a different config (hash "
                              f"{attrs.get('config_hash')}, this config {self.config_hash})")
         if self._keeps_static_list():  # of the packing, as start makes it
-            static = self.packing.system(skin=self.cfg.neighbors.skin)
-            static.rebuild()
-            self.static_nl = neighbors.frozen(static.nl)
+            pk = self.packing
+            self.static_nl = frozen_list(pk.pos, pk.radius, pk.box, pk.law,
+                                         self.cfg.neighbors.skin)
         self.vv.restore_state(arrays, attrs)
         self.resume_warning = provenance.against_this(
             f"checkpoint {path}", provenance.recorded_versions(attrs),

@@ -211,10 +211,7 @@ class System:
     def wrap(self) -> None:
         """Bring y into [0, ly) (and z into [0, lz)): done only at list builds, so it
         is deterministic."""
-        for axis, length in ((1, self.box.ly), (2, self.box.lz)):
-            if length is not None:
-                c = self.pos[:, axis]
-                np.subtract(c, length * np.floor(c / length), out=c)
+        wrap_positions(self.pos, self.box)
 
     def set_skin(self, skin: float) -> None:
         """Change the neighbour skin (the list is exact for any skin; only the
@@ -303,6 +300,26 @@ class System:
             force=self.force.copy(),
             nl=None,
         )
+
+
+def wrap_positions(pos: np.ndarray, box: Box) -> None:
+    """Bring ``pos``'s y into [0, ly) (and z into [0, lz)), in place."""
+    for axis, length in ((1, box.ly), (2, box.lz)):
+        if length is not None:
+            c = pos[:, axis]
+            np.subtract(c, length * np.floor(c / length), out=c)
+
+
+def frozen_list(pos: np.ndarray, radius: np.ndarray, box: Box, law: ContactLaw,
+                skin: float) -> neighbors.NeighborList:
+    """The frozen list (:func:`neighbors.frozen`) of grains at ``pos`` as a
+    :class:`System` there would build it (its positions wrapped first), without
+    the System's arrays: what a resumed run rebuilds for its untouched packing."""
+    pos = np.array(pos, dtype=np.float64)
+    wrap_positions(pos, box)
+    nl = neighbors.empty_list(len(radius), skin, box.dim)
+    neighbors.build(nl, pos, radius, box.ly, law, None, box.lz)
+    return neighbors.frozen(nl)
 
 
 def summarize(acc: np.ndarray) -> ForceSummary:
