@@ -50,7 +50,8 @@ def cpu_model(cpuinfo: str | None = None) -> str:
     The name alone does not tell CPUs apart under a hypervisor: KVM showed the
     one name ``AMD EPYC`` for two generations whose calibrated 3D step differed
     2.6x (benchmarks/NOTES.md), so a calibration (and a benchmark's record)
-    carries the family, model and stepping of ``/proc/cpuinfo`` as well. ``cpuinfo``: its text (tests).
+    carries the family, model and stepping of ``/proc/cpuinfo`` as well.
+    ``cpuinfo``: its text (tests).
     """
     if cpuinfo is None:
         try:

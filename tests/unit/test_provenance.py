@@ -49,7 +49,8 @@ def test_record_holds_versions_and_the_thread_count(threads):
     rec = provenance.record(threads)
     assert rec["granshock_version"] == __version__
     assert rec["threads"] == threads
-    for key in ("git_revision", "created_utc", "host", "cpu", "python", "numpy", "numba", "command"):
+    for key in ("git_revision", "created_utc", "host", "cpu", "python", "numpy", "numba",
+                "command"):
         assert isinstance(rec[key], str) and rec[key]
 
 
