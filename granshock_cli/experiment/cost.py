@@ -44,11 +44,14 @@ OVERLAP_MAX_RATIO = 2.8  # largest overlap / mean overlap (measured 2.6-3.0)
 FIRE_ITERATIONS = 2.0e4  # at N = 1000, delta0 = 1e-3
 FIRE_N_EXPONENT = 0.55
 FIRE_DELTA_EXPONENT = -0.42
-# Spheres (FIRE alone, the 3D default): the iterations grow about as N (local
-# exponents 0.94-1.11 at N = 2000-10^4, delta0 = 1e-3) and as delta0^-0.53 (a fit
-# over 1e-4-1e-2 at N = 2000, whose local slopes are -0.23 and -0.82); these five
-# packings are within 1.52x of it (benchmarks/NOTES.md).
-FIRE_3D = {"iterations": 1.0e4, "n_exponent": 1.0, "delta_exponent": -0.53}
+# Spheres (FIRE alone, the 3D default): a least-squares fit of log iterations to
+# 14 packings (benchmarks/NOTES.md): N = 2000 at delta0 = 1e-2, 1e-3, 1e-4, N =
+# 5000 and 10^4 at 1e-3 (aspect 4, seed 1), and the nine of make fig5-3d (N = 2 x
+# 10^4, aspect 10, 3 seeds at each of 1e-2, 1e-3, 1e-4). Within 1.7x of each. The
+# growth slows with N and the delta0 dependence weakens with it (N = 2000: x6.6
+# from 1e-3 to 1e-4; N = 2 x 10^4: x2.0), which one power law cannot follow; the
+# fit before the N = 2 x 10^4 packings (N^1, delta0^-0.53) priced those 2-4x high.
+FIRE_3D = {"iterations": 1.5e4, "n_exponent": 0.56, "delta_exponent": -0.39}
 
 
 @dataclass

@@ -123,15 +123,30 @@ def test_makespan_of_a_small_graph():
     assert makespan(tasks, 1, 1.0) == pytest.approx(11.0)
 
 
-@pytest.mark.parametrize(("n", "delta0", "measured"), [
+SPHERE_PACKINGS = [  # (N, delta0, FIRE iterations), benchmarks/NOTES.md
     (2000, 1e-3, 13914), (5000, 1e-3, 32994), (10000, 1e-3, 71342),
-    (2000, 1e-2, 8147), (2000, 1e-4, 92138)])
+    (2000, 1e-2, 8147), (2000, 1e-4, 92138),
+    *((20000, 1e-2, i) for i in (36573, 36323, 28838)),
+    *((20000, 1e-3, i) for i in (83166, 96030, 74023)),
+    *((20000, 1e-4, i) for i in (156752, 146043, 205627))]
+
+
+@pytest.mark.parametrize(("n", "delta0", "measured"), SPHERE_PACKINGS)
 def test_the_spheres_iteration_model_is_within_its_stated_factor_of_the_measured(
         n, delta0, measured):
-    """The FIRE iterations of five sphere packings (benchmarks/NOTES.md, seed 1, FIRE
-    alone) against cost.FIRE_3D: within the 1.52x its comment states (1.6 allowed);
-    the disks' model is 2.1x off at N = 2000, delta0 = 1e-3 and fails there."""
+    """The FIRE iterations of 14 sphere packings (benchmarks/NOTES.md, FIRE alone)
+    against cost.FIRE_3D: within the 1.7x its comment states (1.75 allowed)."""
     model = cost.fire_iterations(n, delta0, 3)
-    assert 1 / 1.6 < model / measured < 1.6
-    if (n, delta0) == (2000, 1e-3):
-        assert not 1 / 1.6 < cost.fire_iterations(n, delta0, 2) / measured < 1.6
+    assert 1 / 1.75 < model / measured < 1.75
+
+
+def test_the_spheres_model_prices_the_fig5_3d_packings_together():
+    """Summed over make fig5-3d's nine packings the model is within 10 % (the
+    sweep's dry run adds them up); the fit before them, N^1 delta0^-0.53 from
+    1e4 at N = 1000, was 3x over and fails."""
+    big = [(n, d, i) for n, d, i in SPHERE_PACKINGS if n == 20000]
+    measured = sum(i for _, _, i in big)
+    model = sum(cost.fire_iterations(n, d, 3) for n, d, _ in big)
+    assert model / measured == pytest.approx(1.0, abs=0.1)
+    before = sum(1e4 * (n / 1000) * (d / 1e-3) ** -0.53 for n, d, _ in big)
+    assert before / measured > 2.5

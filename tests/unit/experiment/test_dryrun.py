@@ -106,9 +106,9 @@ def test_the_dimension_of_a_run_is_its_scenes_or_its_packing_files(tmp_path, jam
 
 
 def test_a_sphere_packing_to_build_is_priced_by_the_spheres_iteration_model():
-    """FIRE on spheres: iterations from cost.FIRE_3D (about N^1, measured), so twice
-    the spheres cost about 4x as much at the same ns per grain-iteration, and not
-    the disks' 2^1.55."""
+    """FIRE on spheres: iterations from cost.FIRE_3D (measured), so twice the spheres
+    cost 2^(1 + its N exponent) as much at the same ns per grain-iteration, and the
+    price is not the disks' model's."""
     def spheres(n):
         return shock_cfg({"scene": {"kind": "disordered", "dimension": 3,
                                     "n_particles": n}}).pack_config()
@@ -117,4 +117,5 @@ def test_a_sphere_packing_to_build_is_priced_by_the_spheres_iteration_model():
     assert small.pack_seconds == pytest.approx(want, rel=1e-9)
     ratio = big.pack_seconds / small.pack_seconds
     assert ratio == pytest.approx(2.0 ** (1.0 + cost.FIRE_3D["n_exponent"]), rel=1e-9)
-    assert ratio != pytest.approx(2.0 ** 1.55, rel=0.05)
+    disks = 1e-9 * cost.fire_iterations(1000, 1e-3, 2) * 1000 * 50.0
+    assert small.pack_seconds != pytest.approx(disks, rel=0.05)
