@@ -23,7 +23,9 @@ result would move:
   the walls, rattlers aside) and the same rattlers, which identify the minimum;
   the rattlers' own contacts, at overlaps of rounding size, may open or close,
   and the counts that include them (n_contacts, n_wall_contacts,
-  contact_number) may differ by those;
+  contact_number) may differ by those, and so may mean_contact_force, which
+  divides by them (measured on a Zen 5 EPYC: one rattler contact more, 567
+  against 566, at a force of rounding size, moved it by 1/567 = 1.8e-3);
 - the state variables the protocol targets (delta0, pressure, stresses, box)
   to STATE_RTOL = 1e-9 relative, 10^3-10^4 x the measured rounding;
 - the elastic moduli and every other derived number to DERIVED_RTOL = 1e-6: a
@@ -154,6 +156,13 @@ def packing_differences(fresh: Packing, stored: Packing) -> list[str]:
     # counts that include the rattlers' contacts may differ by the loose ones
     slack = {"n_contacts": b.loose_pairs, "n_wall_contacts": b.loose_walls,
              "contact_number": (2 * b.loose_pairs + b.loose_walls) / stored.n}
+    # the mean force divides the (unchanged) force sum by those counts: each loose
+    # contact, carrying a force of rounding size, moves it by about 1 / n_all
+    ds = stored.diagnostics
+    loose_all = b.loose_pairs + b.loose_walls
+    n_all = ds["n_contacts"] + ds["n_wall_contacts"]
+    slack["mean_contact_force"] = (abs(ds["mean_contact_force"]) * loose_all
+                                   / max(n_all - loose_all, 1))
     out += diagnostics_differences(fresh.diagnostics, stored.diagnostics,
                                    rounding_bounds(stored), slack)
     return out

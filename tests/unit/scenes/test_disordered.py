@@ -109,7 +109,8 @@ def test_the_stored_fixture_is_what_the_protocol_builds(jammed):
 @pytest.mark.portable
 def test_the_fixture_comparison_sees_small_changes(jammed):
     """The tolerances can fail: one grain moved by 10x the position tolerance,
-    the pressure off by 10x STATE_RTOL, one contact of the force network opened."""
+    the pressure off by 10x STATE_RTOL, the mean contact force off by 10 contacts'
+    worth, one contact of the force network opened."""
     same = dataclasses.replace(jammed, pos=jammed.pos.copy(),
                                diagnostics=dict(jammed.diagnostics))
     assert packing_differences(same, jammed) == []
@@ -121,6 +122,15 @@ def test_the_fixture_comparison_sees_small_changes(jammed):
         **jammed.diagnostics, "pressure": jammed.diagnostics["pressure"] * (1 + 10 * STATE_RTOL)})
     assert [d.split(":")[0] for d in packing_differences(pressed, jammed)] == [
         "diagnostics['pressure']"]
+    # the mean contact force may move by what the loose rattler contacts change in
+    # its count (one more: 1 / n_all), not by 10x that
+    d = jammed.diagnostics
+    n_all = d["n_contacts"] + d["n_wall_contacts"]
+    one_more = d["mean_contact_force"] * n_all / (n_all + 1)
+    ten_off = d["mean_contact_force"] * (1 - 10 / n_all)
+    for mean, found in ((one_more, []), (ten_off, ["diagnostics['mean_contact_force']"])):
+        shifted = dataclasses.replace(same, diagnostics={**d, "mean_contact_force": mean})
+        assert [x.split(":")[0] for x in packing_differences(shifted, jammed)] == found
     # the grain of the smallest overlap of the network (overlap_min, 0.027 delta0)
     # pulled off its neighbour: the positions and the network say so
     ly = jammed.box.ly

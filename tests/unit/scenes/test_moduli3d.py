@@ -330,16 +330,21 @@ def test_2d_moduli_of_the_stored_packing_are_the_stored_ones(jammed):
     measured across CPUs, while one contact more or less moves a modulus ~2e-3),
     every count exactly. On one machine the values are bit-identical (checked when
     the array core landed, against the previous tree)."""
-    from tests.data.compare import DERIVED_RTOL
+    from tests.data.compare import DERIVED_RTOL, rounding_bounds
 
     stored = jammed.diagnostics
     fresh = moduli.measure(jammed.system(), stored["delta0"])
     keys = [*moduli.MODULI_KEYS, "isostatic_contacts", "excess_contacts",
             "excess_contact_number", "moduli_strain", "moduli_bulk_grains"]
     assert all(k in stored for k in keys)
+    # zero up to rounding (the solve's residual, 4.4e-15 stored and 4.6e-15 on a Zen 5
+    # EPYC): judged against its bound, as the fixture comparison judges it
+    bounds = {k: v for k, v in rounding_bounds(jammed).items() if k in keys}
+    assert bounds == {"moduli_solve_residual": 1e-12}
 
     def same(got):
-        return all(got[k] == stored[k] if isinstance(stored[k], int | np.integer)
+        return all(abs(got[k]) <= bounds[k] if k in bounds
+                   else got[k] == stored[k] if isinstance(stored[k], int | np.integer)
                    else got[k] == pytest.approx(stored[k], rel=DERIVED_RTOL, abs=1e-300)
                    for k in keys)
 
@@ -347,3 +352,4 @@ def test_2d_moduli_of_the_stored_packing_are_the_stored_ones(jammed):
     # the comparison sees a change far below a contact's worth
     assert not same(dict(fresh, shear_modulus=fresh["shear_modulus"] * (1 + 10 * DERIVED_RTOL)))
     assert not same(dict(fresh, isostatic_contacts=fresh["isostatic_contacts"] + 1))
+    assert not same(dict(fresh, moduli_solve_residual=2e-12))
