@@ -44,9 +44,11 @@ from granshock_cli.progress import Progress, emitter
 from granshock_cli.scenes import Packing
 
 FORMAT_NAMES = {"lammps-dump": "LAMMPS text dump", "gsd": "GSD trajectory"}
-# --moduli auto measures the first frame's moduli up to this many atoms, so that an
-# import stays within 2 GB at any size (--moduli yes: to scenes.moduli's MAX_GRAINS).
-MODULI_AUTO_ATOMS = 100_000  # measured: their sparse LU ~4.8 KB a grain (benchmarks/NOTES.md)
+# --moduli auto measures the first frame's moduli up to this many atoms (by dimension),
+# so that an import stays within 2 GB at any size (--moduli yes: to scenes.moduli's
+# MAX_GRAINS). Measured (benchmarks/NOTES.md): the sparse LU ~4.8 KB a disk; for
+# spheres 0.73 GB at 2 x 10^4 and 16 GB at 10^5 (it grows as N^1.9).
+MODULI_AUTO_ATOMS = {2: 100_000, 3: 20_000}
 MODULI = ("auto", "yes", "no")
 MASS_MODELS = ("disk", "sphere")
 
@@ -191,14 +193,15 @@ def layout_of(first: Frame, opts: Options, law: ContactLaw) -> Layout:
     return Layout.build(first, piston, wall, mass, law, opts.bin_width, opts.strips)
 
 
-def wants_moduli(choice: str, n: int, log) -> bool:
+def wants_moduli(choice: str, n: int, log, dim: int = 2) -> bool:
     """Whether the first frame's moduli are measured (``--moduli``, see
-    :data:`MODULI_AUTO_ATOMS`)."""
+    :data:`MODULI_AUTO_ATOMS`; ``dim``: the frame's dimension)."""
     if choice not in MODULI:
         raise InputError(f"--moduli {choice}: one of {', '.join(MODULI)}")
-    if choice == "auto" and n > MODULI_AUTO_ATOMS:
-        log(f"moduli not measured: {n} atoms > {MODULI_AUTO_ATOMS} (--moduli auto; the sparse "
-            "LU needs ~5 KB a grain): c0 from the 1D theory; --moduli yes measures them")
+    limit = MODULI_AUTO_ATOMS[3 if dim == 3 else 2]
+    if choice == "auto" and n > limit:
+        log(f"moduli not measured: {n} atoms > {limit} in {dim}D (--moduli auto; the sparse "
+            "LU's memory): c0 from the 1D theory; --moduli yes measures them")
         return False
     return choice != "no"
 
@@ -233,7 +236,7 @@ class Importer:
                  f"{len(lay.grains)} grains, piston {int(lay.piston.sum())}, far wall "
                  f"{int(lay.wall.sum())}; length unit {self.units.length:.6g}, time unit "
                  f"{self.units.time:.6g} ({self.units.system})")
-        with_moduli = wants_moduli(opts.moduli, first.n, self.log)
+        with_moduli = wants_moduli(opts.moduli, first.n, self.log, first.dimension)
         self.log("the first frame's packing: contacts, delta0" + (
             " and moduli (exact Hessian)" if with_moduli else ""))
         self.diagnostics = first_frame.measure(lay.positions(self.first), lay.radius,

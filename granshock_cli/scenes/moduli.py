@@ -55,9 +55,11 @@ from granshock_cli.theory.jamming import isostatic_contact_count
 STRAIN_PER_OVERLAP = 2e-3  # applied strain / delta0: overlaps change by 0.2 %
 BULK_MARGIN = 5.0  # [d] grains closer than this to a wall are not "bulk" (wall layering)
 SOLVE_TOL = 1e-8  # relative residual |H u - F| / |F| the linear solve must reach
-# The sparse LU took 2.8 GB at 4 x 10^5 grains (benchmarks/NOTES.md): beyond this
-# many the moduli are skipped, with a note, rather than risk a shared machine's memory.
-MAX_GRAINS = 400_000
+# Beyond this many grains the moduli are skipped, with a note, rather than risk a
+# shared machine's memory (benchmarks/NOTES.md): the sparse LU took 2.8 GB at
+# 4 x 10^5 disks, and for spheres it fills far more and grows as N^1.9: 0.73 GB at
+# 2 x 10^4, 16.3 GB (and 412 s) at 10^5, so about 4 GB at 5 x 10^4.
+MAX_GRAINS = {2: 400_000, 3: 50_000}
 
 
 @dataclass(frozen=True)
@@ -451,8 +453,10 @@ def measure(system, delta0: float, box_dof: int = 2, one_dimensional: bool = Fal
                    c_longitudinal_xx=0.0,
                    longitudinal_modulus=0.0, moduli_measured=True)
         return out
-    if system.n > MAX_GRAINS:
-        log(f"moduli skipped: N = {system.n} > {MAX_GRAINS} (sparse LU memory)")
+    limit = MAX_GRAINS[3 if net.grains.dim == 3 else 2]
+    if system.n > limit:
+        grains = "spheres" if net.grains.dim == 3 else "disks"
+        log(f"moduli skipped: N = {system.n} > {limit} {grains} (the sparse LU's memory)")
         return out
     if out["moduli_bulk_grains"] < 2:
         log("moduli skipped: fewer than two network grains in the bulk")

@@ -39,10 +39,16 @@ def test_a_frame_time_is_its_own_else_its_step_times_dt():
 
 
 def test_auto_moduli_stop_at_their_memory_limit():
+    """By dimension: a sphere's LU fills far more than a disk's (16 GB at 10^5)."""
     notes = []
-    assert to_run.wants_moduli("auto", to_run.MODULI_AUTO_ATOMS, notes.append)
-    assert not to_run.wants_moduli("auto", to_run.MODULI_AUTO_ATOMS + 1, notes.append)
+    disks, spheres = to_run.MODULI_AUTO_ATOMS[2], to_run.MODULI_AUTO_ATOMS[3]
+    assert to_run.wants_moduli("auto", disks, notes.append)
+    assert not to_run.wants_moduli("auto", disks + 1, notes.append)
     assert len(notes) == 1 and "--moduli yes" in notes[0]
+    assert spheres < disks and to_run.wants_moduli("auto", spheres, notes.append, 3)
+    assert not to_run.wants_moduli("auto", spheres + 1, notes.append, 3)
+    assert to_run.wants_moduli("auto", spheres + 1, notes.append, 2)
+    assert len(notes) == 2 and "in 3D" in notes[1]
     assert to_run.wants_moduli("yes", 10**6, notes.append)
     assert not to_run.wants_moduli("no", 10, notes.append)
     with pytest.raises(InputError, match="--moduli sometimes: one of auto, yes, no"):

@@ -250,7 +250,7 @@ def test_an_unstable_network_reports_no_moduli():
 
 
 def test_large_packings_are_skipped_with_a_note(jammed, monkeypatch):
-    monkeypatch.setattr(moduli, "MAX_GRAINS", 100)
+    monkeypatch.setattr(moduli, "MAX_GRAINS", {2: 100, 3: 100})
     notes = []
     d = moduli.measure(jammed.system(), 1e-3, log=notes.append)
     assert d["shear_modulus"] is None and not d["moduli_measured"]

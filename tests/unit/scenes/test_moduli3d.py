@@ -253,6 +253,20 @@ def test_fcc_crystal_has_its_lattice_constants(delta0):
     assert d["bulk_modulus_affine"] == pytest.approx(d["bulk_modulus"], rel=1e-6)
 
 
+def test_spheres_have_their_own_size_limit(jammed, monkeypatch):
+    """The sphere LU fills far more than the disk one (16 GB at 10^5, 0.73 GB at 2 x
+    10^4): each dimension is skipped at its own limit, and the other is not."""
+    g, _ = fcc_grains(1e-3, nx=8)
+    assert moduli.MAX_GRAINS[3] < moduli.MAX_GRAINS[2]
+    monkeypatch.setattr(moduli, "MAX_GRAINS", {2: 10**9, 3: g.n - 1})
+    notes = []
+    assert not moduli.measure(g, 1e-3, log=notes.append)["moduli_measured"]
+    assert "spheres" in notes[0] and "skipped" in notes[0]
+    assert moduli.measure(jammed.system(), jammed.diagnostics["delta0"])["moduli_measured"]
+    monkeypatch.setattr(moduli, "MAX_GRAINS", {2: jammed.n - 1, 3: 10**9})
+    assert moduli.measure(g, 1e-3)["moduli_measured"]
+
+
 def test_fcc_contact_count_against_the_isostatic_one():
     """A sphere has 12 bonds, one on a wall layer 8 and the wall: with L = 2 ny nz
     spheres per (100) layer, N_gg = 6 N - 4 L and N_w = 2 L. N_iso = 3 N - 2 +
