@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from granshock_cli.md.bundles import law_terms
-from granshock_cli.md.forces import LEFT, derived_eps, pair_contact, wall_contact, wall_plane
+from granshock_cli.md.forces import LEFT, pair_contact, record_slot, wall_contact, wall_plane
 from granshock_cli.md.geometry import period
 from granshock_cli.md.jit import serial
 
@@ -28,20 +28,14 @@ WALL_LO, WALL_HI = -1, -2  # the j of a wall contact
 @serial
 def _rows(i, pos, radius, pairs, ly, law, out, n):
     """Row i's contacts from ``pairs`` = (start, index, eps, one): a list that keeps
-    no prefactors (eps empty: a frozen list) has each derived from the radii,
-    passed to pair_contact in the scratch slot ``one``."""
+    no prefactors has them derived (forces.record_slot, scratch ``one``)."""
     start, index, eps, one = pairs
-    derive = eps.shape[0] < index.shape[0]
     gi = ((pos[i, 0], pos[i, 1]), radius[i])
     for k in range(start[i], start[i + 1]):
         j = index[k]
-        if derive:
-            one[0] = derived_eps(law, radius, i, j)
-            touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, one, 0,
-                                                        period(ly), law)
-        else:
-            touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, eps, k,
-                                                        period(ly), law)
+        arr, slot_k = record_slot(eps, k, one, law, radius, i, j)
+        touch, (dx, dy), _, r, _, fm = pair_contact(gi, pos, radius, j, arr, slot_k,
+                                                    period(ly), law)
         if touch:
             f = fm / r
             out[n, C_I] = i

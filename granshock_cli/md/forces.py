@@ -460,10 +460,16 @@ def scatter_forces_kernel(g, pl, n_active, walls, normal, damping, stats, acc):
 
 
 @inline
-def derived_eps(law, radius, i, j):
-    """eps_ij of grains i and j from their radii, as the list's scan stores it for a
-    slot (the same operations: the same bits), for a list that keeps none."""
-    return pair_eps(law.normal, radius[i], radius[j])
+def record_slot(eps, k, one, law, radius, i, j):
+    """(array, slot) holding eps_ij of list slot k (pair i, j) for :func:`pair_contact`:
+    the list's own, or for a list that keeps no prefactors (``eps`` empty: a
+    frozen list, :func:`granshock_cli.md.neighbors.frozen`) the scratch ``one``
+    ((1,) float64) with eps_ij derived from the radii as the list's scan stores
+    it (:func:`~granshock_cli.md.parts.pair_eps`: the same bits). Record kernels only."""
+    if k < eps.shape[0]:
+        return eps, k
+    one[0] = pair_eps(law.normal, radius[i], radius[j])
+    return one, 0
 
 
 @inline
@@ -471,24 +477,18 @@ def _row_observables(i, grains, pl, geo, law, out, one):
     """The pairs of row i (of the list ``pl``) into ``out``; returns (contacts,
     sum of |f|). Serial, at recording times: the bundles are read per row.
 
-    one ((1,) float64): scratch for a list that keeps no prefactors (a frozen
-    list, :func:`granshock_cli.md.neighbors.frozen`): each pair's eps_ij is
-    derived from the radii (:func:`derived_eps`) and handed to
-    :func:`pair_contact`, the hot loops' helper, as that one slot.
+    one ((1,) float64): scratch for a list that keeps no prefactors (see
+    :func:`record_slot`).
     """
     pos, radius = grains.pos, grains.radius
     start, index, eps = pl.start, pl.index, pl.eps
-    derive = eps.shape[0] < index.shape[0]
     gi = (row(geo, pos, i), radius[i])
     n_contacts = 0
     f_sum = 0.0
     for k in range(np.int64(start[i]), np.int64(start[i + 1])):
         j = np.int64(index[k])  # the list's int32, widened: (i, j) is iterated below
-        if derive:
-            one[0] = derived_eps(law, radius, i, j)
-            touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, one, 0, geo, law)
-        else:
-            touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, eps, k, geo, law)
+        arr, slot_k = record_slot(eps, k, one, law, radius, i, j)
+        touch, dr, _, r, d, fm = pair_contact(gi, pos, radius, j, arr, slot_k, geo, law)
         if touch:
             u = normal_energy(law.normal, 0.5 * fm, d)  # half to each grain
             f = 0.5 * fm / r

@@ -453,7 +453,7 @@ def measure(system, delta0: float, box_dof: int = 2, one_dimensional: bool = Fal
                    c_longitudinal_xx=0.0,
                    longitudinal_modulus=0.0, moduli_measured=True)
         return out
-    limit = MAX_GRAINS[3 if net.grains.dim == 3 else 2]
+    limit = MAX_GRAINS[net.grains.dim]
     if system.n > limit:
         grains = "spheres" if net.grains.dim == 3 else "disks"
         log(f"moduli skipped: N = {system.n} > {limit} {grains} (the sparse LU's memory)")
